@@ -94,17 +94,17 @@ from scenes.grid_layout import GridLayout
 from scenes.grid_sampler import sample_suite
 
 __all__ = [
-    "AddedVariablesArgs",
     "AddedRun",
-    "NoisyGridDomain",
+    "AddedVariablesArgs",
     "Kind",
+    "NoisyGridDomain",
     "build_domain",
     "doormax_curve",
     "layout_indices",
     "main_for",
-    "smdp_learner",
     "parse_n_values",
     "run_seed",
+    "smdp_learner",
 ]
 
 Kind = Literal["redundant", "noisy"]

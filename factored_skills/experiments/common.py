@@ -1,17 +1,19 @@
-"""Plumbing shared by the grid experiments: arguments, seeds in parallel, summaries, atomic outputs.
+"""Plumbing shared by the experiments: arguments, seeds, summaries, atomic outputs.
 
 Each experiment module reads top to bottom (cleanrl style): an arguments dataclass whose fields carry
-docstrings, presets, one function that runs a single seed, and ``main(argv)`` that runs every seed,
-writes the outputs and prints what it found. This module keeps the repeated parts out of their way:
+docstrings, presets, the units it is cut into, one function that runs a unit, ``report`` that turns the
+units' results into outputs, and ``main(argv)``. This module keeps the repeated parts out of their way:
 
 - :func:`parse_args` turns the dataclass into a :class:`factored_skills.cli.Parser` (one ``--flag`` per
-  field, help text from the field's docstring) and applies ``--preset`` then explicit flags;
-- :func:`run_seeds` runs the seeds over a process pool with a tqdm progress bar (results do not depend
-  on the number of workers: every seed derives all its randomness from its own number);
+  field, help text from the field's docstring), applies ``--preset``, then ``--config FILE``, then explicit
+  flags, and adds the execution flags (``--workers``, ``--ray``, ``--resume``) that never change results;
+- :func:`config_of` is the part of the arguments that decides results (the manifest's config);
 - :func:`rng_factory` gives each learning run its own Generator from ``(experiment, seed, key)``;
 - :func:`curve_summary` turns per-seed learning curves into the metrics of :mod:`factoring.metrics`;
 - :func:`write_json`, :func:`write_npz` write atomically (temporary file, then rename), so an
   interrupted run never leaves a half-written result behind.
+
+Running the units is :mod:`factored_skills.experiments.sweep`'s job.
 """
 
 from __future__ import annotations
@@ -22,27 +24,27 @@ import dataclasses
 import inspect
 import json
 import os
-import tempfile
 import textwrap
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any, TypeVar
 
 import numpy as np
-from tqdm import tqdm
 
 from factored_skills.cli import Parser
 from factoring.metrics import summarise
+from factoring.sweep.atomic import atomic_write
+from factoring.sweep.executors import default_workers
 
 __all__ = [
+    "Execution",
+    "config_of",
     "curve_summary",
     "field_docs",
     "format_phi",
     "parse_args",
     "prepare_out_dir",
     "rng_factory",
-    "run_seeds",
     "write_json",
     "write_npz",
 ]
@@ -76,16 +78,89 @@ def _escape(text: str) -> str:
     return text.replace("%", "%%")
 
 
+def _boolean(text: str) -> bool:
+    words = {"true": True, "false": False, "1": True, "0": False}
+    if text.lower() not in words:
+        raise ValueError(text)
+    return words[text.lower()]
+
+
+_boolean.__name__ = "true/false"  # argparse names the type in its message: "invalid true/false value"
+
+
 def _flag_type(default: Any) -> Callable[[str], Any]:
-    if isinstance(default, bool):
-        return lambda text: {"true": True, "false": False, "1": True, "0": False}[text.lower()]
-    return type(default)
+    return _boolean if isinstance(default, bool) else type(default)
 
 
-def parse_args(cls: type[A], argv: Sequence[str], prog: str, presets: Mapping[str, Mapping[str, Any]]) -> A:
-    """Build ``cls`` from the command line: defaults, then ``--preset``, then explicit flags.
+#: Arguments that say where results go, not what they are: left out of the manifest's config.
+NOT_CONFIG = ("out",)
 
-    ``presets`` maps a preset name to field overrides; the first preset is the default one.
+
+@dataclasses.dataclass(frozen=True)
+class Execution:
+    """How a sweep runs; results are byte-identical whatever these are."""
+
+    workers: int
+    """local worker processes (1 = in this process)"""
+    ray: str | None
+    """Ray cluster address ('auto', 'local', 'host:port'), or None for the local pool"""
+    resume: bool
+    """keep the finished units of an interrupted sweep in ``--out`` and run only the rest"""
+
+
+def config_of(args: Any) -> dict[str, Any]:
+    """The settings that decide an experiment's results (everything but :data:`NOT_CONFIG`)."""
+    return {k: v for k, v in dataclasses.asdict(args).items() if k not in NOT_CONFIG}
+
+
+def _positive_int(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise ValueError(text)
+    return value
+
+
+_positive_int.__name__ = "positive integer"
+
+
+def _read_config(path: str, cls: type, defaults: Mapping[str, Any]) -> dict[str, Any]:
+    """Settings from a JSON file ``{"field": value, ...}``, each checked against the field's type."""
+    try:
+        document = json.loads(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ValueError(f"--config {path}: no such file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ValueError(f"--config {path}: cannot read it ({exc})") from None
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"--config {path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+    if not isinstance(document, dict):
+        raise ValueError(f"--config {path}: must be a JSON object of settings, got {type(document).__name__}")  # noqa: TRY004
+    values: dict[str, Any] = {}
+    for key, value in document.items():
+        name = key.replace("-", "_")
+        if name not in defaults or name in NOT_CONFIG:
+            known = ", ".join(k for k in defaults if k not in NOT_CONFIG)
+            raise ValueError(f"--config {path}: unknown setting {key!r} (known: {known})")
+        default = defaults[name]
+        expected = type(default)
+        ok = isinstance(value, expected) and not (isinstance(value, bool) and expected is not bool)
+        if expected is float and isinstance(value, int) and not isinstance(value, bool):
+            value, ok = float(value), True
+        if not ok:
+            raise ValueError(
+                f"--config {path}: {key!r} must be {expected.__name__}, got {json.dumps(value)}"
+            )
+        values[name] = value
+    return values
+
+
+def parse_args(
+    cls: type[A], argv: Sequence[str], prog: str, presets: Mapping[str, Mapping[str, Any]]
+) -> tuple[A, Execution]:
+    """Build ``cls`` from the command line: defaults, ``--preset``, ``--config FILE``, explicit flags.
+
+    ``presets`` maps a preset name to field overrides; the first preset is the default one. Returns the
+    arguments and the :class:`Execution` flags.
     """
     docs = field_docs(cls)
     summary = (cls.__doc__ or "").strip().splitlines()[0]
@@ -97,6 +172,9 @@ def parse_args(cls: type[A], argv: Sequence[str], prog: str, presets: Mapping[st
         default=next(iter(presets)),
         help=_escape(f"settings: {presets_help}"),
     )
+    parser.add_argument(
+        "--config", metavar="FILE", help="JSON object of settings, applied after --preset, before flags"
+    )
     defaults = {f.name: f.default for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
     for name, default in defaults.items():
         flag = "--" + name.replace("_", "-")
@@ -107,10 +185,31 @@ def parse_args(cls: type[A], argv: Sequence[str], prog: str, presets: Mapping[st
             default=argparse.SUPPRESS,
             help=_escape(docs.get(name, "")),
         )
+    execution = parser.add_argument_group("execution (never changes results)")
+    execution.add_argument(
+        "--workers",
+        type=_positive_int,
+        default=default_workers(),
+        help="local worker processes (default: one per core; 1 runs in this process)",
+    )
+    execution.add_argument(
+        "--ray",
+        metavar="ADDRESS",
+        default=None,
+        help="run units on Ray: 'auto' (this machine's cluster), 'local' (a private instance) or host:port",
+    )
+    execution.add_argument(
+        "--resume",
+        action="store_true",
+        help="keep the finished units in --out (same config only) and run the rest",
+    )
     namespace = vars(parser.parse_args(list(argv)))
     preset = namespace.pop("preset")
-    values = {**defaults, **presets[preset], **namespace}
-    return cls(**values)
+    config_file = namespace.pop("config")
+    run = Execution(namespace.pop("workers"), namespace.pop("ray"), namespace.pop("resume"))
+    from_file = _read_config(config_file, cls, defaults) if config_file else {}
+    values = {**defaults, **presets[preset], **from_file, **namespace}
+    return cls(**values), run
 
 
 def rng_factory(experiment: int, seed: int) -> Callable[[tuple], np.random.Generator]:
@@ -123,55 +222,11 @@ def rng_factory(experiment: int, seed: int) -> Callable[[tuple], np.random.Gener
     return rng_for
 
 
-def run_seeds(
-    function: Callable[[A, int], R], args: A, seeds: Iterable[int], workers: int, description: str
-) -> list[R]:
-    """Run ``function(args, seed)`` for every seed, ``workers`` at a time, with a progress bar.
-
-    Results come back in seed order whatever order they finish in.
-    """
-    seeds = list(seeds)
-    if workers < 1:
-        raise ValueError(f"workers must be >= 1, got {workers}")
-    bar = tqdm(total=len(seeds), desc=description, unit="seed", dynamic_ncols=True)
-    results: dict[int, R] = {}
-    try:
-        if workers == 1 or len(seeds) == 1:
-            for seed in seeds:
-                results[seed] = function(args, seed)
-                bar.update()
-        else:
-            with ProcessPoolExecutor(max_workers=min(workers, len(seeds))) as pool:
-                futures = {pool.submit(function, args, seed): seed for seed in seeds}
-                for future in as_completed(futures):
-                    results[futures[future]] = future.result()
-                    bar.update()
-    finally:
-        bar.close()
-    return [results[seed] for seed in seeds]
-
-
 def curve_summary(
     curves: np.ndarray, baseline: np.ndarray, threshold: float, window: int = 10
 ) -> dict[str, dict[str, float]]:
     """Metrics of ``(seeds, episodes)`` curves against the no-options curves of the same seeds."""
     return summarise(curves, baseline, threshold=threshold, window=window)
-
-
-def _atomic_write(path: Path, write: Callable[[str], None], suffix: str) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=suffix)
-    os.close(handle)
-    umask = os.umask(0)  # mkstemp makes 0600 files; give the result the mode a plain open() would
-    os.umask(umask)
-    os.chmod(temporary, 0o666 & ~umask)
-    try:
-        write(temporary)
-        os.replace(temporary, path)
-    finally:
-        if os.path.exists(temporary):
-            os.remove(temporary)
-    return path
 
 
 def write_json(path: str | os.PathLike[str], document: Any) -> Path:
@@ -182,7 +237,7 @@ def write_json(path: str | os.PathLike[str], document: Any) -> Path:
             json.dump(document, handle, indent=2, sort_keys=True)
             handle.write("\n")
 
-    return _atomic_write(Path(path), write, ".json")
+    return atomic_write(Path(path), write, ".json")
 
 
 def write_npz(path: str | os.PathLike[str], arrays: Mapping[str, np.ndarray]) -> Path:
@@ -192,7 +247,7 @@ def write_npz(path: str | os.PathLike[str], arrays: Mapping[str, np.ndarray]) ->
         with open(temporary, "wb") as handle:
             np.savez_compressed(handle, **arrays)
 
-    return _atomic_write(Path(path), write, ".npz")
+    return atomic_write(Path(path), write, ".npz")
 
 
 def prepare_out_dir(out: str) -> Path:

@@ -11,12 +11,17 @@ one seed and returns plain arrays and dicts (cheap to send back from a worker pr
 - after every training domain, the factored options' learning curves are averaged over the test domains
   (dissertation §4.3: "evaluate the learned factored state set on all five test domains and obtain an
   average"), as are the baselines' curves.
+
+The experiments cut a seed into units of work (:mod:`factoring.sweep`): the transfer loop of each
+setting is one unit, each baseline another (:func:`run_grid_baseline`). Every learning run in test domain
+``j`` draws from ``rng_for(("test", j))`` whichever unit it is in, so cutting changes no number.
 """
 
 from __future__ import annotations
 
 from collections import Counter
-from dataclasses import dataclass, field
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from sklearn.tree import DecisionTreeClassifier
@@ -25,11 +30,12 @@ from factored_skills.experiments.common import rng_factory
 from factoring.factorer import OptionFactorer
 from factoring.grouping import GroupThreshold
 from factoring.smdp import SMDPConfig
+from factoring.sweep import Unit
 from factoring.transfer import BASELINES, Protocol, TransferSetting, baseline_curves, sequential_transfer
 from minigrid_like.domain import GridDomain
 from scenes.grid_sampler import sample_suite
 
-__all__ = ["GridRun", "figure_variable", "run_grid_transfer", "sample_domains"]
+__all__ = ["GridRun", "figure_variable", "run_grid_baseline", "run_grid_transfer", "sample_domains"]
 
 
 @dataclass
@@ -138,3 +144,37 @@ def run_grid_transfer(
         stuck=[int(sum(sum(d.values()) for d in s.test_stuck)) for s in steps],
         trees=trees,
     )
+
+
+def run_grid_baseline(
+    seed: int,
+    suite_seed: int,
+    n_train: int,
+    n_test: int,
+    view_size: int | None,
+    method: str,
+    config: SMDPConfig,
+    experiment_code: int,
+    policy_scope: str = "reachable",
+) -> np.ndarray:
+    """One baseline's learning curve for one seed, averaged over its test domains: ``(episodes,)``."""
+    _, _, train, test = sample_domains(suite_seed, seed, n_train, n_test, view_size, policy_scope)
+    rng_for = rng_factory(experiment_code, seed)
+    curves = baseline_curves(train[0].options(), test, config, rng_for, methods=(method,))
+    return curves[method].mean(axis=0)
+
+
+def grid_units(seeds: int, settings: Sequence[str], baselines: Sequence[str]) -> list[Unit]:
+    """A grid sweep's units: each setting's transfer loop per seed, then each baseline per seed.
+
+    Transfer units come first: they are the longest, and the executors start units in list order.
+    """
+    return [Unit("transfer", seed, setting) for seed in range(seeds) for setting in settings] + [
+        Unit("baseline", seed, method) for seed in range(seeds) for method in baselines
+    ]
+
+
+def with_baselines(run: GridRun, results: Mapping[Unit, object], methods: Sequence[str], suffix: str = "") -> GridRun:
+    """``run`` with the curves of its seed's baseline units (``method + suffix``) attached."""
+    curves = {m: results[Unit("baseline", run.seed, m + suffix)] for m in methods}
+    return replace(run, baselines=curves)  # type: ignore[arg-type]

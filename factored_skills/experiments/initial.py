@@ -22,18 +22,21 @@ Fig. 4.2a), ``learning_curves_all.png`` (every task count, Fig. 4.2b), ``tree_<v
 
 from __future__ import annotations
 
-import time
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
-from factored_skills.experiments.common import parse_args, prepare_out_dir, run_seeds, write_json, write_npz
+from factored_skills.experiments.common import config_of, parse_args, write_json, write_npz
 from factored_skills.experiments.grid_transfer import (
     GridRun,
     figure_variable,
+    grid_units,
+    run_grid_baseline,
     run_grid_transfer,
     sample_domains,
+    with_baselines,
 )
 from factored_skills.experiments.reporting import (
     STYLES,
@@ -48,9 +51,12 @@ from factored_skills.experiments.reporting import (
     task_curves,
     tasks_shown,
 )
+from factored_skills.experiments.sweep import Sweep
 from factoring.factorer import OptionFactorer
 from factoring.plots import plot_decision_tree, plot_learning_curves
 from factoring.smdp import SMDPConfig
+from factoring.sweep import Unit
+from factoring.transfer import BASELINES
 
 EXPERIMENT_CODE = 43  # dissertation section 4.3: keeps each experiment's random streams apart
 
@@ -87,8 +93,6 @@ class InitialArgs:
     """training domains after the first are explored with 'factored' options (§3.2) or their 'own' options"""
     threshold: float = 0.0
     """reward level of the time-to-threshold metric (rolling mean, window 10)"""
-    workers: int = 2
-    """worker processes (results do not depend on it)"""
     out: str = "results/grid-initial"
     """output directory"""
 
@@ -115,8 +119,31 @@ PRESETS = {
 }
 
 
-def run_seed(args: InitialArgs, seed: int) -> GridRun:
-    """One seed of the protocol in the module docstring."""
+EXPERIMENT = "grid initial"
+ARGS = InitialArgs
+
+
+def units(args: InitialArgs) -> list[Unit]:
+    """Per seed: the factored transfer loop, and each baseline (perfect, none, unfactored)."""
+    return grid_units(args.seeds, ["factored"], BASELINES)
+
+
+def run_unit(args: InitialArgs, unit: Unit) -> GridRun | np.ndarray:
+    """One unit: a seed's transfer loop (a :class:`GridRun`) or one baseline's curve."""
+    config = SMDPConfig(args.gamma, args.alpha, args.epsilon, args.episodes, args.max_steps)
+    if unit.stage == "baseline":
+        return run_grid_baseline(
+            unit.seed,
+            args.suite_seed,
+            args.train_domains,
+            args.test_domains,
+            None,
+            unit.method,
+            config,
+            EXPERIMENT_CODE,
+            args.policy_scope,
+        )
+    seed = unit.seed
     return run_grid_transfer(
         seed=seed,
         suite_seed=args.suite_seed,
@@ -125,7 +152,7 @@ def run_seed(args: InitialArgs, seed: int) -> GridRun:
         view_size=None,
         protocol="per_domain",
         threshold=None,
-        config=SMDPConfig(args.gamma, args.alpha, args.epsilon, args.episodes, args.max_steps),
+        config=config,
         factorer=OptionFactorer(
             random_state=seed, branch=args.branch, min_impurity_decrease=args.min_impurity_decrease
         ),
@@ -133,16 +160,21 @@ def run_seed(args: InitialArgs, seed: int) -> GridRun:
         tree_after=(1, args.train_domains) if seed == 0 else (),
         policy_scope=args.policy_scope,
         explore_with=args.explore_with,
+        baselines=(),
     )
 
 
 def main(argv: Sequence[str]) -> int:
-    args = parse_args(InitialArgs, argv, "factored-skills grid initial", PRESETS)
+    args, execution = parse_args(InitialArgs, argv, "factored-skills grid initial", PRESETS)
     sample_domains(args.suite_seed, 0, args.train_domains, args.test_domains, None)  # bad sizes fail here
-    out = prepare_out_dir(args.out)
-    started = time.perf_counter()
-    runs = run_seeds(run_seed, args, range(args.seeds), args.workers, "grid initial")
-    elapsed = time.perf_counter() - started
+    with Sweep(EXPERIMENT, args, execution, units(args)) as sweep:
+        results = sweep.run(run_unit, args, units(args), EXPERIMENT)
+    return report(args, results, sweep.out)
+
+
+def report(args: InitialArgs, results: dict[Unit, object], out: Path) -> int:
+    """Write the outputs of the module docstring from the units' results, and print the findings."""
+    runs = [with_baselines(results[Unit("transfer", seed, "factored")], results, BASELINES) for seed in range(args.seeds)]
     n_max = args.train_domains
     shown = tasks_shown(n_max)
 
@@ -186,9 +218,8 @@ def main(argv: Sequence[str]) -> int:
     summary = {
         "experiment": "grid initial",
         "dissertation": "section 4.3, Fig. 4.2 and 4.4",
-        "args": asdict(args),
+        "args": config_of(args),
         "seeds": [run.seed for run in runs],
-        "elapsed_s": round(elapsed, 2),
         "n_tasks": list(range(1, n_max + 1)),
         "methods": table,
         "factored_sets": {str(n): phi_consensus(runs, n) for n in range(1, n_max + 1)},
@@ -234,7 +265,7 @@ def main(argv: Sequence[str]) -> int:
     # Report.
     print(
         f"grid initial: {len(runs)} seeds x {args.train_domains} training x {args.test_domains} test domains, "
-        f"{args.episodes} episodes; {elapsed:.1f} s"
+        f"{args.episodes} episodes"
     )
     print("\ntotal reward (area under the curve), mean ± std over seeds:")
     print_table(table, shown)

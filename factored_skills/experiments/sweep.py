@@ -1,0 +1,88 @@
+"""Run an experiment's units through :mod:`factoring.sweep`: one store, one executor, one run record.
+
+An experiment's ``main`` does::
+
+    args, execution = parse_args(...)
+    with Sweep("grid initial", args, execution, units(args)) as sweep:
+        results = sweep.run(run_unit, args, units(args), "grid initial")
+    report(args, results, sweep.out)
+
+:class:`Sweep` opens (or resumes) the result store in ``args.out``, builds the executor the flags ask for,
+runs stages of units (a later stage may depend on an earlier one's results, as the kitchen's test kitchens
+depend on its training kitchens) and, on exit, writes ``run_info.json``: which executor ran, how many units
+were reused, rerun or computed, and how long each stage took. Timings live there, not in
+``summary.json``, so the summary is byte-identical whichever executor, worker count or resume produced it.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any, Self, TypeVar
+
+from factored_skills.experiments.common import Execution, config_of, prepare_out_dir, write_json
+from factoring.sweep import ResultStore, Unit, make_executor, run_units
+
+__all__ = ["Sweep"]
+
+R = TypeVar("R")
+
+
+class Sweep:
+    """One run of ``experiment`` over ``units`` (the whole sweep, every stage) into ``args.out``."""
+
+    def __init__(self, experiment: str, args: Any, execution: Execution, units: Sequence[Unit]):
+        self.experiment = experiment
+        self.execution = execution
+        self.out: Path = prepare_out_dir(args.out)
+        ResultStore.read_manifest(self.out)  # a damaged manifest is reported before anything starts
+        self.executor = make_executor(execution.workers, execution.ray)
+        try:
+            self.store = ResultStore.open(self.out, experiment, config_of(args), units, execution.resume)
+        except BaseException:
+            self.executor.close()
+            raise
+        self.stages: list[dict[str, Any]] = []
+        self.started = time.perf_counter()
+
+    def run(
+        self, function: Callable[[Any, Unit], R], payload: Any, units: Sequence[Unit], description: str
+    ) -> dict[Unit, R]:
+        """Results of ``function(payload, unit)`` for ``units``, reusing the store's on ``--resume``."""
+        outcome = run_units(
+            function, payload, units, self.store, self.executor, description, resume=self.execution.resume
+        )
+        if outcome.reused or outcome.rerun:
+            rerun = f", {len(outcome.rerun)} corrupt and rerun ({outcome.rerun[0][1]})" if outcome.rerun else ""
+            print(f"{description}: {len(outcome.reused)} of {len(units)} units read from {self.store.units_dir}{rerun}")
+        self.stages.append(
+            {
+                "stage": description,
+                "units": len(units),
+                "reused": [u.id for u in outcome.reused],
+                "rerun": [{"unit": u.id, "reason": reason} for u, reason in outcome.rerun],
+                "ran": [u.id for u in outcome.ran],
+                "seconds": round(outcome.seconds, 3),
+            }
+        )
+        return outcome.results
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        try:
+            write_json(
+                self.out / "run_info.json",
+                {
+                    "experiment": self.experiment,
+                    "executor": self.executor.description,
+                    "resume": self.execution.resume,
+                    "stages": self.stages,
+                    "seconds": round(time.perf_counter() - self.started, 3),
+                    "finished": exc_info[0] is None,
+                },
+            )
+        finally:
+            self.executor.close()

@@ -1,0 +1,156 @@
+"""Where units run: in this process, in a local process pool, or on a Ray cluster.
+
+Every executor has one method, ``map(function, payload, units)``, which calls ``function(payload, unit)``
+for every unit and yields ``(unit, result)`` as each finishes (completion order, not submission order).
+Results do not depend on the executor because units draw all their randomness from their own seeds;
+the runner stores them by unit, so the order they arrive in does not matter either.
+
+``payload`` (the experiment's config, and for a later stage what an earlier one produced) is sent once
+per worker, not once per unit: the pool passes it to each worker's initializer, Ray puts it in its
+object store.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from typing import Any, Protocol
+
+from factoring.sweep.units import Unit
+
+__all__ = ["Executor", "LocalExecutor", "RayExecutor", "default_workers", "make_executor"]
+
+UnitFunction = Callable[[Any, Unit], Any]
+
+
+class Executor(Protocol):
+    """Runs ``function(payload, unit)`` for every unit, yielding results as they finish."""
+
+    description: str
+
+    def map(self, function: UnitFunction, payload: Any, units: Sequence[Unit]) -> Iterator[tuple[Unit, Any]]: ...
+
+    def close(self) -> None: ...
+
+
+def default_workers() -> int:
+    """The cores this process may use (its CPU affinity), at least 1."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+# -- local process pool ------------------------------------------------------------------------------------
+
+_worker_state: tuple[UnitFunction, Any] | None = None
+
+
+def _initialise_worker(function: UnitFunction, payload: Any) -> None:
+    global _worker_state
+    _worker_state = (function, payload)
+
+
+def _run_in_worker(unit: Unit) -> tuple[Unit, Any]:
+    assert _worker_state is not None, "worker initializer did not run"
+    function, payload = _worker_state
+    return unit, function(payload, unit)
+
+
+class LocalExecutor:
+    """``workers`` processes on this machine (1: in this process, no pool, easiest to debug)."""
+
+    def __init__(self, workers: int):
+        if workers < 1:
+            raise ValueError(f"--workers must be >= 1, got {workers}")
+        self.workers = workers
+        self.description = f"local, {workers} worker{'s' * (workers > 1)}"
+
+    def map(self, function: UnitFunction, payload: Any, units: Sequence[Unit]) -> Iterator[tuple[Unit, Any]]:
+        units = list(units)
+        if self.workers == 1 or len(units) <= 1:
+            for unit in units:
+                yield unit, function(payload, unit)
+            return
+        pool = ProcessPoolExecutor(
+            max_workers=min(self.workers, len(units)),
+            initializer=_initialise_worker,
+            initargs=(function, payload),
+        )
+        try:
+            pending = {pool.submit(_run_in_worker, unit) for unit in units}
+            while pending:
+                done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for future in done:
+                    yield future.result()
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+
+    def close(self) -> None:
+        return None
+
+
+# -- Ray ------------------------------------------------------------------------------------------------------
+
+
+def _run_on_ray(function: UnitFunction, payload: Any, unit: Unit) -> tuple[Unit, Any]:
+    return unit, function(payload, unit)
+
+
+class RayExecutor:
+    """Units as Ray tasks (one CPU each) on the cluster at ``address``.
+
+    ``address`` is what ``ray.init`` takes: ``"auto"`` joins the cluster this machine belongs to (started
+    with ``ray start``), ``"ray://host:port"`` or ``"host:port"`` a remote one; ``"local"`` starts a
+    private instance on this machine with ``workers`` CPUs. If Ray is already initialised in this
+    process (a test, a notebook), that instance is used and left running.
+    """
+
+    def __init__(self, address: str, workers: int | None = None):
+        try:
+            import ray
+        except ImportError:
+            raise ValueError("--ray needs Ray: pip install 'factored-skills[distributed]'") from None
+        self._ray = ray
+        self._started_here = False
+        if not ray.is_initialized():
+            options: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False, "configure_logging": False}
+            if address == "local":
+                options["num_cpus"] = workers or default_workers()
+            else:
+                options["address"] = address
+            try:
+                ray.init(**options)
+            except (ConnectionError, RuntimeError, ValueError) as exc:
+                first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+                raise ValueError(f"--ray {address}: cannot connect to a Ray cluster ({first})") from None
+            self._started_here = True
+        cpus = int(ray.cluster_resources().get("CPU", 0))
+        self.description = f"ray {address}, {cpus} CPUs"
+        self._remote = ray.remote(num_cpus=1, max_retries=2)(_run_on_ray)
+
+    def map(self, function: UnitFunction, payload: Any, units: Sequence[Unit]) -> Iterator[tuple[Unit, Any]]:
+        ray = self._ray
+        shared = ray.put(payload)
+        pending = [self._remote.remote(function, shared, unit) for unit in units]
+        try:
+            while pending:
+                done, pending = ray.wait(pending, num_returns=1)
+                for reference in done:
+                    yield ray.get(reference)
+        finally:
+            for reference in pending:
+                ray.cancel(reference)
+
+    def close(self) -> None:
+        if self._started_here and self._ray.is_initialized():
+            self._ray.shutdown()
+            self._started_here = False
+
+
+def make_executor(workers: int, ray_address: str | None) -> Executor:
+    """The executor the command line asks for: Ray if ``ray_address`` is given, else a local pool."""
+    if ray_address:
+        return RayExecutor(ray_address, workers)
+    return LocalExecutor(workers)

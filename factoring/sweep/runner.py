@@ -1,0 +1,70 @@
+"""Run a sweep's units through an executor, keeping what the store already holds."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from tqdm import tqdm
+
+from factoring.sweep.executors import Executor
+from factoring.sweep.store import CorruptResult, ResultStore
+from factoring.sweep.units import Unit
+
+__all__ = ["SweepOutcome", "run_units"]
+
+
+@dataclass
+class SweepOutcome:
+    """The results of a set of units and where each came from."""
+
+    results: dict[Unit, Any]
+    reused: list[Unit] = field(default_factory=list)
+    """Units whose results were read from the store."""
+    rerun: list[tuple[Unit, str]] = field(default_factory=list)
+    """Units whose stored file was corrupt, with the reason, and so were run again."""
+    ran: list[Unit] = field(default_factory=list)
+    """Units computed in this call (including the rerun ones)."""
+    seconds: float = 0.0
+
+
+def run_units(
+    function: Callable[[Any, Unit], Any],
+    payload: Any,
+    units: Sequence[Unit],
+    store: ResultStore,
+    executor: Executor,
+    description: str,
+    resume: bool = True,
+) -> SweepOutcome:
+    """Results of ``function(payload, unit)`` for every unit: from the store if there, else computed.
+
+    With ``resume``, valid stored results are reused and corrupt ones recomputed (never read); each new
+    result is saved the moment it arrives, so a crash loses at most the units still running.
+    """
+    started = time.perf_counter()
+    outcome = SweepOutcome(results={})
+    todo: list[Unit] = []
+    for unit in units:
+        if resume and store.path(unit).exists():
+            try:
+                outcome.results[unit] = store.load(unit)
+                outcome.reused.append(unit)
+                continue
+            except CorruptResult as exc:
+                outcome.rerun.append((unit, str(exc)))
+        todo.append(unit)
+    bar = tqdm(total=len(units), initial=len(outcome.reused), desc=description, unit="unit", dynamic_ncols=True)
+    try:
+        for unit, result in executor.map(function, payload, todo):
+            store.save(unit, result)
+            outcome.results[unit] = result
+            outcome.ran.append(unit)
+            bar.update()
+    finally:
+        bar.close()
+    outcome.results = {unit: outcome.results[unit] for unit in units}
+    outcome.seconds = time.perf_counter() - started
+    return outcome
