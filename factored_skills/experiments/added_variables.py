@@ -60,26 +60,25 @@ unlearnable attributes, findings), ``curves.npz`` (every curve behind every poin
 
 from __future__ import annotations
 
-import time
 from collections import Counter
 from collections.abc import Mapping, Sequence
-from dataclasses import asdict, dataclass, field
-from functools import partial
+from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Literal
 
 import numpy as np
 
 from factored_skills.experiments.common import (
+    config_of,
     curve_summary,
     format_phi,
     parse_args,
-    prepare_out_dir,
     rng_factory,
-    run_seeds,
     write_json,
     write_npz,
 )
 from factored_skills.experiments.reporting import STYLES
+from factored_skills.experiments.sweep import Sweep
 from factoring.doormax import DoormaxAgent, run_agent
 from factoring.factorer import OptionFactorer
 from factoring.grouping import GroupThreshold
@@ -87,6 +86,7 @@ from factoring.options import Option, apply_factoring
 from factoring.plots import plot_learning_curves, plot_metric_versus
 from factoring.smdp import LearningResult, SMDPConfig, smdp_q_learning
 from factoring.smdp_observed import smdp_q_learning_observed
+from factoring.sweep import Unit
 from factoring.transfer import TransferSetting, baseline_curves, sequential_transfer
 from minigrid_like.domain import GridDomain
 from minigrid_like.oomdp import GridOODomain
@@ -103,8 +103,10 @@ __all__ = [
     "layout_indices",
     "main_for",
     "parse_n_values",
-    "run_seed",
+    "report_for",
+    "run_unit",
     "smdp_learner",
+    "units",
 ]
 
 Kind = Literal["redundant", "noisy"]
@@ -169,8 +171,6 @@ class AddedVariablesArgs:
     """describe redundant variables as WallDistance objects in DOORMAX's OO-MDP (run for every N)"""
     threshold: float = 0.0
     """reward level of the time-to-threshold metric (rolling mean, window 10)"""
-    workers: int = 2
-    """worker processes (results do not depend on it)"""
     out: str = "results/grid-added-variables"
     """output directory"""
 
@@ -417,12 +417,37 @@ class AddedRun:
     train_colours: list[tuple[str, str]] = field(default_factory=list)
 
 
-def run_seed(args: AddedVariablesArgs, seed: int, kind: Kind) -> AddedRun:
-    """Every N for one seed: the training loop, then every method in the seed's test domains."""
+def _seed_layouts(args: AddedVariablesArgs, seed: int) -> tuple[list[int], list[int], list[GridLayout], list[GridLayout]]:
     suite = sample_suite(args.suite_seed)
     train_idx, test_idx = layout_indices(args.suite_seed, seed, args.train_domains, args.test_domains)
-    train_layouts = [suite.train[i] for i in train_idx]
-    test_layouts = [suite.test[i] for i in test_idx]
+    return train_idx, test_idx, [suite.train[i] for i in train_idx], [suite.test[i] for i in test_idx]
+
+
+def doormax_n(kind: Kind, args: AddedVariablesArgs, n: int) -> int:
+    """The N DOORMAX's OO-MDP sees: redundant variables are invisible to it unless described, so one
+    DOORMAX run (N = 0) serves every N of the redundant experiment."""
+    return n if (kind == "noisy" or args.doormax_include_redundant) else 0
+
+
+def units(kind: Kind, args: AddedVariablesArgs) -> list[Unit]:
+    """Per seed: the SMDP methods at every N (``smdp``, method ``n<N>``), then DOORMAX at every N it sees."""
+    smdp = [Unit("smdp", seed, f"n{n}") for seed in range(args.seeds) for n in args.ns]
+    doormax_ns = sorted({doormax_n(kind, args, n) for n in args.ns})
+    return smdp + [Unit("doormax", seed, f"n{n}") for seed in range(args.seeds) for n in doormax_ns]
+
+
+def run_unit(payload: tuple[Kind, AddedVariablesArgs], unit: Unit) -> dict | list[DoormaxCurve]:
+    """One unit: the SMDP methods for one (seed, N), or DOORMAX in the seed's test domains at one N."""
+    kind, args = payload
+    n = int(unit.method[1:])
+    if unit.stage == "doormax":
+        return doormax_unit(kind, args, unit.seed, n)
+    return smdp_unit(kind, args, unit.seed, n)
+
+
+def smdp_unit(kind: Kind, args: AddedVariablesArgs, seed: int, n: int) -> dict:
+    """The training loop with N added variables, then factored and the baselines in the test domains."""
+    _, _, train_layouts, test_layouts = _seed_layouts(args, seed)
     rng_for = rng_factory(EXPERIMENT_CODE, seed)
     threshold = None if args.grouping == "none" else GroupThreshold.parse(args.grouping)
     setting = TransferSetting(
@@ -433,72 +458,67 @@ def run_seed(args: AddedVariablesArgs, seed: int, kind: Kind) -> AddedRun:
         ),
         threshold=threshold,
     )
-    factored, training, perfect, none, unfactored, doormax = [], [], [], [], [], []
-    measured, steps, unlearnable = [], [], []
-    sets, raw_sets, skipped, stuck = [], [], [], []
-    doormax_done: dict[int, list[DoormaxCurve]] = {}
-    for n in args.ns:
-        train = [
-            build_domain(kind, layout, n, args.view_size, args.policy_scope, redundant_seed(seed, "train", i))
-            for i, layout in enumerate(train_layouts)
-        ]
-        test = [
-            build_domain(kind, layout, n, args.view_size, args.policy_scope, redundant_seed(seed, "test", j))
-            for j, layout in enumerate(test_layouts)
-        ]
-        # Training loop of the grouping experiment; the test domains are evaluated after the last task
-        # only (the point of Fig. 4.9 / 4.10), with the keys ("test", j) the loop itself would use.
-        loop = sequential_transfer(train, [], setting, rng_for, learner=smdp_learner)
-        source = list(train[0].options())
-        options, skips = apply_factoring(source, loop[-1].factored_sets, "projected")
-        curves, stuck_here = [], 0
-        for j, domain in enumerate(test):
-            result = smdp_learner(domain, options, rng_for(("test", j)), args.config)
-            curves.append(result.episode_rewards)
-            stuck_here += sum(result.stuck_counts().values())
-        base = baseline_curves(source, test, args.config, rng_for, learner=smdp_learner)
-        factored.append(np.mean(curves, axis=0))
-        training.append(np.stack([step.train_rewards for step in loop]))
-        perfect.append(base["perfect"].mean(axis=0))
-        none.append(base["none"].mean(axis=0))
-        unfactored.append(base["unfactored"].mean(axis=0))
-        sets.append([{k: sorted(v) for k, v in step.factored_sets.items()} for step in loop])
-        raw_sets.append([{k: sorted(v) for k, v in step.raw_factored_sets.items()} for step in loop])
-        skipped.append(dict(Counter(skip.reason.split(":")[0] for skip in skips)))
-        stuck.append(int(stuck_here))
+    train = [
+        build_domain(kind, layout, n, args.view_size, args.policy_scope, redundant_seed(seed, "train", i))
+        for i, layout in enumerate(train_layouts)
+    ]
+    test = [
+        build_domain(kind, layout, n, args.view_size, args.policy_scope, redundant_seed(seed, "test", j))
+        for j, layout in enumerate(test_layouts)
+    ]
+    # Training loop of the grouping experiment; the test domains are evaluated after the last task
+    # only (the point of Fig. 4.9 / 4.10), with the keys ("test", j) the loop itself would use.
+    loop = sequential_transfer(train, [], setting, rng_for, learner=smdp_learner)
+    source = list(train[0].options())
+    options, skips = apply_factoring(source, loop[-1].factored_sets, "projected")
+    curves, stuck = [], 0
+    for j, domain in enumerate(test):
+        result = smdp_learner(domain, options, rng_for(("test", j)), args.config)
+        curves.append(result.episode_rewards)
+        stuck += sum(result.stuck_counts().values())
+    base = baseline_curves(source, test, args.config, rng_for, learner=smdp_learner)
+    return {
+        "factored": np.mean(curves, axis=0),
+        "training": np.stack([step.train_rewards for step in loop]),
+        **{name: base[name].mean(axis=0) for name in ("perfect", "none", "unfactored")},
+        "factored_sets": [{k: sorted(v) for k, v in step.factored_sets.items()} for step in loop],
+        "raw_factored_sets": [{k: sorted(v) for k, v in step.raw_factored_sets.items()} for step in loop],
+        "skipped": dict(Counter(skip.reason.split(":")[0] for skip in skips)),
+        "stuck": int(stuck),
+    }
 
-        # DOORMAX sees the redundant variables only if they are described: otherwise one run serves every N.
-        effective = n if (kind == "noisy" or args.doormax_include_redundant) else 0
-        if effective not in doormax_done:
-            doormax_done[effective] = [
-                doormax_curve(
-                    kind, layout, effective, args, rng_for(("test", j, 1)), redundant_seed(seed, "test", j)
-                )
-                for j, layout in enumerate(test_layouts)
-            ]
-        runs = doormax_done[effective]
-        doormax.append(np.mean([r.curve for r in runs], axis=0))
-        measured.append([r.measured for r in runs])
-        steps.append([r.steps for r in runs])
-        unlearnable.append(dict(Counter(name for r in runs for name in r.unlearnable)))
+
+def doormax_unit(kind: Kind, args: AddedVariablesArgs, seed: int, n: int) -> list[DoormaxCurve]:
+    """DOORMAX in each of the seed's test domains, its OO-MDP describing ``n`` added variables."""
+    _, _, _, test_layouts = _seed_layouts(args, seed)
+    rng_for = rng_factory(EXPERIMENT_CODE, seed)
+    return [
+        doormax_curve(kind, layout, n, args, rng_for(("test", j, 1)), redundant_seed(seed, "test", j))
+        for j, layout in enumerate(test_layouts)
+    ]
+
+
+def assemble(kind: Kind, args: AddedVariablesArgs, results: Mapping[Unit, object], seed: int) -> AddedRun:
+    """One seed's :class:`AddedRun` from its units' results."""
+    train_idx, test_idx, train_layouts, _ = _seed_layouts(args, seed)
+    parts = [results[Unit("smdp", seed, f"n{n}")] for n in args.ns]
+    doormax = [results[Unit("doormax", seed, f"n{doormax_n(kind, args, n)}")] for n in args.ns]
     return AddedRun(
         seed=seed,
         n_values=args.ns,
-        factored=np.stack(factored),
-        training=np.stack(training),
+        factored=np.stack([p["factored"] for p in parts]),
+        training=np.stack([p["training"] for p in parts]),
         baselines={
-            "perfect": np.stack(perfect),
-            "none": np.stack(none),
-            "unfactored": np.stack(unfactored),
-            "doormax": np.stack(doormax),
+            **{name: np.stack([p[name] for p in parts]) for name in ("perfect", "none", "unfactored")},
+            "doormax": np.stack([np.mean([r.curve for r in runs], axis=0) for runs in doormax]),
         },
-        doormax_measured=np.array(measured, dtype=np.int64),
-        doormax_steps=np.array(steps, dtype=np.int64),
-        doormax_unlearnable=unlearnable,
-        factored_sets=sets,
-        raw_factored_sets=raw_sets,
-        skipped=skipped,
-        stuck=stuck,
+        doormax_measured=np.array([[r.measured for r in runs] for runs in doormax], dtype=np.int64),
+        doormax_steps=np.array([[r.steps for r in runs] for runs in doormax], dtype=np.int64),
+        doormax_unlearnable=[dict(Counter(name for r in runs for name in r.unlearnable)) for runs in doormax],
+        factored_sets=[p["factored_sets"] for p in parts],
+        raw_factored_sets=[p["raw_factored_sets"] for p in parts],
+        skipped=[p["skipped"] for p in parts],
+        stuck=[p["stuck"] for p in parts],
         train_layouts=train_idx,
         test_layouts=test_idx,
         train_colours=[layout.colours for layout in train_layouts],
@@ -600,7 +620,7 @@ def _added_share(runs: Sequence[AddedRun], i: int, prefix: str, raw: bool) -> di
     }
 
 
-def summarise_runs(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun], elapsed: float) -> dict:
+def summarise_runs(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun]) -> dict:
     """The ``summary.json`` document (see the module docstring)."""
     ns = args.ns
     n_max = args.train_domains
@@ -633,9 +653,8 @@ def summarise_runs(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun
     return {
         "experiment": f"grid {kind}",
         "dissertation": "section 4.5, " + ("Fig. 4.9" if kind == "redundant" else "Fig. 4.10") + ", Appendix C",
-        "args": asdict(args),
+        "args": config_of(args),
         "seeds": [r.seed for r in runs],
-        "elapsed_s": round(elapsed, 2),
         "n_values": list(ns),
         "n_tasks": n_max,
         "added_variables": f"{prefix}1..N",
@@ -741,13 +760,17 @@ def _print_table(total: Mapping[str, Mapping[str, Mapping[str, float]]], ns: Seq
 
 
 def main_for(kind: Kind, argv: Sequence[str], presets: Mapping[str, Mapping[str, object]]) -> int:
-    """The whole experiment for ``kind``: parse, run every seed, write and print the outputs."""
-    args = parse_args(AddedVariablesArgs, argv, f"factored-skills grid {kind}", presets)
+    """The whole experiment for ``kind``: parse, run every unit, write and print the outputs."""
+    args, execution = parse_args(AddedVariablesArgs, argv, f"factored-skills grid {kind}", presets)
     layout_indices(args.suite_seed, 0, args.train_domains, args.test_domains)  # bad sizes fail here
-    out = prepare_out_dir(args.out)
-    started = time.perf_counter()
-    runs = run_seeds(partial(run_seed, kind=kind), args, range(args.seeds), args.workers, f"grid {kind}")
-    elapsed = time.perf_counter() - started
+    with Sweep(f"grid {kind}", args, execution, units(kind, args)) as sweep:
+        results = sweep.run(run_unit, (kind, args), units(kind, args), f"grid {kind}")
+    return report_for(kind, args, results, sweep.out)
+
+
+def report_for(kind: Kind, args: AddedVariablesArgs, results: Mapping[Unit, object], out: Path) -> int:
+    """Write the outputs (module docstring) from the units' results, and print the findings."""
+    runs = [assemble(kind, args, results, seed) for seed in range(args.seeds)]
     ns = args.ns
     curves = _curves(runs)
     write_npz(
@@ -766,7 +789,7 @@ def main_for(kind: Kind, argv: Sequence[str], presets: Mapping[str, Mapping[str,
             ),
         },
     )
-    summary = summarise_runs(kind, args, runs, elapsed)
+    summary = summarise_runs(kind, args, runs)
     write_json(out / "summary.json", summary)
     write_json(
         out / "factored_sets.json",
@@ -793,7 +816,7 @@ def main_for(kind: Kind, argv: Sequence[str], presets: Mapping[str, Mapping[str,
     print(
         f"grid {kind}: {args.seeds} seeds x N in {list(ns)}, {args.train_domains} training x "
         f"{args.test_domains} test domains, {args.view_size}x{args.view_size} view, {args.episodes} episodes "
-        f"of at most {args.max_steps} steps; {elapsed:.1f} s"
+        f"of at most {args.max_steps} steps"
     )
     print("\ntotal reward (area under the curve), mean ± std over seeds:")
     _print_table(summary["total_reward"], ns)

@@ -17,18 +17,20 @@ view after the last task), ``total_reward_vs_tasks.png`` (AUC with std bars per 
 
 from __future__ import annotations
 
-import time
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
-from factored_skills.experiments.common import parse_args, prepare_out_dir, run_seeds, write_json, write_npz
+from factored_skills.experiments.common import config_of, parse_args, write_json, write_npz
 from factored_skills.experiments.grid_transfer import (
     GridRun,
     figure_variable,
+    run_grid_baseline,
     run_grid_transfer,
     sample_domains,
+    with_baselines,
 )
 from factored_skills.experiments.reporting import (
     STYLES,
@@ -41,10 +43,13 @@ from factored_skills.experiments.reporting import (
     task_curves,
     tasks_shown,
 )
+from factored_skills.experiments.sweep import Sweep
 from factoring.factorer import OptionFactorer
 from factoring.grouping import GroupThreshold
 from factoring.plots import plot_decision_tree, plot_learning_curves, plot_metric_versus
 from factoring.smdp import SMDPConfig
+from factoring.sweep import Unit
+from factoring.transfer import BASELINES
 
 EXPERIMENT_CODE = 442  # Appendix B (after section 4.4.1)
 VIEW_SIZES = (3, 5, 7)
@@ -82,8 +87,6 @@ class GridsizeArgs:
     """where the first domain's option policies are defined before projection: 'reachable' or 'stage'"""
     threshold: float = 0.0
     """reward level of the time-to-threshold metric (rolling mean, window 10)"""
-    workers: int = 2
-    """worker processes (results do not depend on it)"""
     out: str = "results/grid-gridsize"
     """output directory"""
 
@@ -106,37 +109,74 @@ PRESETS = {
 }
 
 
-def run_seed(args: GridsizeArgs, seed: int) -> dict[int, GridRun]:
-    """Every view size for one seed."""
-    config = SMDPConfig(args.gamma, args.alpha, args.epsilon, args.episodes, args.max_steps)
-    return {
-        k: run_grid_transfer(
-            seed=seed,
-            suite_seed=args.suite_seed,
-            n_train=args.train_domains,
-            n_test=args.test_domains,
-            view_size=k,
-            protocol="learned_once",
-            threshold=GroupThreshold.parse(args.grouping),
-            config=config,
-            factorer=OptionFactorer(
-            random_state=seed, branch=args.branch, min_impurity_decrease=args.min_impurity_decrease
-        ),
-            experiment_code=EXPERIMENT_CODE,
-            tree_after=(1, args.train_domains) if seed == 0 else (),
-            policy_scope=args.policy_scope,
-        )
+EXPERIMENT = "grid gridsize"
+ARGS = GridsizeArgs
+
+
+def units(args: GridsizeArgs) -> list[Unit]:
+    """Per seed: the transfer loop with each view size (``k3``, ``k5``, ``k7``), then each baseline in
+    each view (``none_k5``, ...): the baselines see the local view too, so they differ by size."""
+    transfer = [Unit("transfer", seed, f"k{k}") for seed in range(args.seeds) for k in VIEW_SIZES]
+    baselines = [
+        Unit("baseline", seed, f"{method}_k{k}")
+        for seed in range(args.seeds)
         for k in VIEW_SIZES
-    }
+        for method in BASELINES
+    ]
+    return transfer + baselines
+
+
+def run_unit(args: GridsizeArgs, unit: Unit) -> GridRun | np.ndarray:
+    """One unit: a seed's transfer loop in one view size (a :class:`GridRun`), or one baseline's curve."""
+    config = SMDPConfig(args.gamma, args.alpha, args.epsilon, args.episodes, args.max_steps)
+    if unit.stage == "baseline":
+        method, size = unit.method.rsplit("_k", 1)
+        return run_grid_baseline(
+            unit.seed,
+            args.suite_seed,
+            args.train_domains,
+            args.test_domains,
+            int(size),
+            method,
+            config,
+            EXPERIMENT_CODE,
+            args.policy_scope,
+        )
+    seed, k = unit.seed, int(unit.method[1:])
+    return run_grid_transfer(
+        seed=seed,
+        suite_seed=args.suite_seed,
+        n_train=args.train_domains,
+        n_test=args.test_domains,
+        view_size=k,
+        protocol="learned_once",
+        threshold=GroupThreshold.parse(args.grouping),
+        config=config,
+        factorer=OptionFactorer(random_state=seed, branch=args.branch, min_impurity_decrease=args.min_impurity_decrease),
+        experiment_code=EXPERIMENT_CODE,
+        tree_after=(1, args.train_domains) if seed == 0 else (),
+        baselines=(),
+        policy_scope=args.policy_scope,
+    )
 
 
 def main(argv: Sequence[str]) -> int:
-    args = parse_args(GridsizeArgs, argv, "factored-skills grid gridsize", PRESETS)
+    args, execution = parse_args(GridsizeArgs, argv, "factored-skills grid gridsize", PRESETS)
     sample_domains(args.suite_seed, 0, args.train_domains, args.test_domains, 3)
-    out = prepare_out_dir(args.out)
-    started = time.perf_counter()
-    per_seed = run_seeds(run_seed, args, range(args.seeds), args.workers, "grid gridsize")
-    elapsed = time.perf_counter() - started
+    with Sweep(EXPERIMENT, args, execution, units(args)) as sweep:
+        results = sweep.run(run_unit, args, units(args), EXPERIMENT)
+    return report(args, results, sweep.out)
+
+
+def report(args: GridsizeArgs, results: dict[Unit, object], out: Path) -> int:
+    """Write the outputs of the module docstring from the units' results, and print the findings."""
+    per_seed = [
+        {
+            k: with_baselines(results[Unit("transfer", seed, f"k{k}")], results, BASELINES, suffix=f"_k{k}")
+            for k in VIEW_SIZES
+        }
+        for seed in range(args.seeds)
+    ]
     n_max = args.train_domains
     shown = tasks_shown(n_max)
 
@@ -189,9 +229,8 @@ def main(argv: Sequence[str]) -> int:
     summary = {
         "experiment": "grid gridsize",
         "dissertation": "section 4.4.1 and Appendix B",
-        "args": asdict(args),
+        "args": config_of(args),
         "seeds": list(range(args.seeds)),
-        "elapsed_s": round(elapsed, 2),
         "n_tasks": list(range(1, n_max + 1)),
         "methods": table,
         "factored_sets": {
@@ -267,7 +306,7 @@ def main(argv: Sequence[str]) -> int:
 
     print(
         f"grid gridsize: {args.seeds} seeds x {args.train_domains} training x {args.test_domains} test domains, "
-        f"views {VIEW_SIZES}, {args.episodes} episodes; {elapsed:.1f} s"
+        f"views {VIEW_SIZES}, {args.episodes} episodes"
     )
     print("\ntotal reward (area under the curve), mean ± std over seeds:")
     print_table(table, shown)

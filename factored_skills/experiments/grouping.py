@@ -20,25 +20,21 @@ dotted, t = 50 % solid) and ``tree_<variable>_after_<n>.png`` (t = 50 %, seed 0)
 
 from __future__ import annotations
 
-import time
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
-from factored_skills.experiments.common import (
-    format_phi,
-    parse_args,
-    prepare_out_dir,
-    run_seeds,
-    write_json,
-    write_npz,
-)
+from factored_skills.experiments.common import config_of, format_phi, parse_args, write_json, write_npz
 from factored_skills.experiments.grid_transfer import (
     GridRun,
     figure_variable,
+    grid_units,
+    run_grid_baseline,
     run_grid_transfer,
     sample_domains,
+    with_baselines,
 )
 from factored_skills.experiments.reporting import (
     STYLES,
@@ -51,10 +47,13 @@ from factored_skills.experiments.reporting import (
     task_curves,
     tasks_shown,
 )
+from factored_skills.experiments.sweep import Sweep
 from factoring.factorer import OptionFactorer
 from factoring.grouping import HALF_GROUP, ONE_VARIABLE, GroupThreshold
 from factoring.plots import plot_decision_tree, plot_learning_curves
 from factoring.smdp import SMDPConfig
+from factoring.sweep import Unit
+from factoring.transfer import BASELINES
 
 EXPERIMENT_CODE = 441  # dissertation section 4.4.1
 THRESHOLDS: dict[str, GroupThreshold] = {"t1": ONE_VARIABLE, "half": HALF_GROUP}
@@ -93,8 +92,6 @@ class GroupingArgs:
     """where the first domain's option policies are defined before projection: 'reachable' or 'stage'"""
     threshold: float = 0.0
     """reward level of the time-to-threshold metric (rolling mean, window 10)"""
-    workers: int = 2
-    """worker processes (results do not depend on it)"""
     out: str = "results/grid-grouping"
     """output directory"""
 
@@ -118,38 +115,62 @@ PRESETS = {
 }
 
 
-def run_seed(args: GroupingArgs, seed: int) -> dict[str, GridRun]:
-    """Both thresholds for one seed; the baselines are learned once (with the t = 1 run)."""
+EXPERIMENT = "grid grouping"
+ARGS = GroupingArgs
+
+
+def units(args: GroupingArgs) -> list[Unit]:
+    """Per seed: the transfer loop with each threshold, and each baseline (learned once per seed)."""
+    return grid_units(args.seeds, list(THRESHOLDS), BASELINES)
+
+
+def run_unit(args: GroupingArgs, unit: Unit) -> GridRun | np.ndarray:
+    """One unit: a seed's transfer loop with one threshold (a :class:`GridRun`), or one baseline's curve."""
     config = SMDPConfig(args.gamma, args.alpha, args.epsilon, args.episodes, args.max_steps)
-    runs = {}
-    for i, (key, threshold) in enumerate(THRESHOLDS.items()):
-        runs[key] = run_grid_transfer(
-            seed=seed,
-            suite_seed=args.suite_seed,
-            n_train=args.train_domains,
-            n_test=args.test_domains,
-            view_size=args.view_size,
-            protocol="learned_once",
-            threshold=threshold,
-            config=config,
-            factorer=OptionFactorer(
-            random_state=seed, branch=args.branch, min_impurity_decrease=args.min_impurity_decrease
-        ),
-            experiment_code=EXPERIMENT_CODE,
-            tree_after=(1, args.train_domains) if seed == 0 and key == "half" else (),
-            baselines=("perfect", "none", "unfactored") if i == 0 else (),
-            policy_scope=args.policy_scope,
+    if unit.stage == "baseline":
+        return run_grid_baseline(
+            unit.seed,
+            args.suite_seed,
+            args.train_domains,
+            args.test_domains,
+            args.view_size,
+            unit.method,
+            config,
+            EXPERIMENT_CODE,
+            args.policy_scope,
         )
-    return runs
+    seed, key = unit.seed, unit.method
+    return run_grid_transfer(
+        seed=seed,
+        suite_seed=args.suite_seed,
+        n_train=args.train_domains,
+        n_test=args.test_domains,
+        view_size=args.view_size,
+        protocol="learned_once",
+        threshold=THRESHOLDS[key],
+        config=config,
+        factorer=OptionFactorer(random_state=seed, branch=args.branch, min_impurity_decrease=args.min_impurity_decrease),
+        experiment_code=EXPERIMENT_CODE,
+        tree_after=(1, args.train_domains) if seed == 0 and key == "half" else (),
+        baselines=(),
+        policy_scope=args.policy_scope,
+    )
 
 
 def main(argv: Sequence[str]) -> int:
-    args = parse_args(GroupingArgs, argv, "factored-skills grid grouping", PRESETS)
+    args, execution = parse_args(GroupingArgs, argv, "factored-skills grid grouping", PRESETS)
     sample_domains(args.suite_seed, 0, args.train_domains, args.test_domains, args.view_size)
-    out = prepare_out_dir(args.out)
-    started = time.perf_counter()
-    per_seed = run_seeds(run_seed, args, range(args.seeds), args.workers, "grid grouping")
-    elapsed = time.perf_counter() - started
+    with Sweep(EXPERIMENT, args, execution, units(args)) as sweep:
+        results = sweep.run(run_unit, args, units(args), EXPERIMENT)
+    return report(args, results, sweep.out)
+
+
+def report(args: GroupingArgs, results: dict[Unit, object], out: Path) -> int:
+    """Write the outputs of the module docstring from the units' results, and print the findings."""
+    per_seed = [
+        {key: with_baselines(results[Unit("transfer", seed, key)], results, BASELINES) for key in THRESHOLDS}
+        for seed in range(args.seeds)
+    ]
     n_max = args.train_domains
     shown = tasks_shown(n_max)
 
@@ -205,9 +226,8 @@ def main(argv: Sequence[str]) -> int:
     summary = {
         "experiment": "grid grouping",
         "dissertation": "section 4.4.1, Fig. 4.6-4.8",
-        "args": asdict(args),
+        "args": config_of(args),
         "seeds": list(range(args.seeds)),
-        "elapsed_s": round(elapsed, 2),
         "n_tasks": list(range(1, n_max + 1)),
         "methods": table,
         "factored_sets": {
@@ -282,7 +302,7 @@ def main(argv: Sequence[str]) -> int:
 
     print(
         f"grid grouping: {args.seeds} seeds x {args.train_domains} training x {args.test_domains} test domains, "
-        f"{args.view_size}x{args.view_size} view, {args.episodes} episodes; {elapsed:.1f} s"
+        f"{args.view_size}x{args.view_size} view, {args.episodes} episodes"
     )
     print("\ntotal reward (area under the curve), mean ± std over seeds:")
     print_table(table, shown)

@@ -21,9 +21,15 @@ without options fall.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from pathlib import Path
 
-from factored_skills.experiments.added_variables import main_for
+from factored_skills.experiments import added_variables
+from factored_skills.experiments.added_variables import AddedVariablesArgs, main_for, report_for
+from factoring.sweep import Unit
+
+EXPERIMENT = "grid noisy"
+ARGS = AddedVariablesArgs
 
 PRESETS = {
     "paper": {"out": "results/grid-noisy", "train_episodes": 25, "doormax_noisy_steps": 2000},
@@ -40,5 +46,13 @@ PRESETS = {
 }
 
 
+def units(args: AddedVariablesArgs) -> list[Unit]:
+    return added_variables.units("noisy", args)
+
+
 def main(argv: Sequence[str]) -> int:
     return main_for("noisy", argv, PRESETS)
+
+
+def report(args: AddedVariablesArgs, results: Mapping[Unit, object], out: Path) -> int:
+    return report_for("noisy", args, results, out)

@@ -17,9 +17,15 @@ Outputs: see :mod:`factored_skills.experiments.added_variables` (``summary.json`
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from pathlib import Path
 
-from factored_skills.experiments.added_variables import main_for
+from factored_skills.experiments import added_variables
+from factored_skills.experiments.added_variables import AddedVariablesArgs, main_for, report_for
+from factoring.sweep import Unit
+
+EXPERIMENT = "grid redundant"
+ARGS = AddedVariablesArgs
 
 PRESETS = {
     "paper": {"out": "results/grid-redundant"},
@@ -34,5 +40,13 @@ PRESETS = {
 }
 
 
+def units(args: AddedVariablesArgs) -> list[Unit]:
+    return added_variables.units("redundant", args)
+
+
 def main(argv: Sequence[str]) -> int:
     return main_for("redundant", argv, PRESETS)
+
+
+def report(args: AddedVariablesArgs, results: Mapping[Unit, object], out: Path) -> int:
+    return report_for("redundant", args, results, out)
