@@ -43,6 +43,7 @@ from factored_skills.experiments.kitchen_transfer import (
 )
 from factoring.options import apply_factoring
 from factoring.smdp import SMDPConfig, smdp_q_learning
+from factoring.sweep import Unit
 from kitchen_sim.domain import KitchenDomain, tabulate_kitchen
 from scenes.kitchen_dataset import SPLITS, load_kitchen_layout
 
@@ -90,13 +91,13 @@ def profile_one_seed(args: KitchenArgs, seed: int) -> dict[str, object]:
     profiler.enable()
     training = train_seed(args, seed)
     trained = time.perf_counter()
-    units = [
-        EvalUnit(seed, j, ref, training.design.test_starts[j], training.design.train_refs[0],
-                 training.factored_sets, keep_q=False)
+    units = {
+        Unit("eval", seed, part=j): EvalUnit(seed, j, ref, training.design.test_starts[j],
+                                             training.design.train_refs[0], training.factored_sets, keep_q=False)
         for j, ref in enumerate(training.design.test_refs)
-    ]  # fmt: skip
-    for i in range(len(units)):
-        evaluate_unit((args, units), i)
+    }  # fmt: skip
+    for key in units:
+        evaluate_unit((args, units), key)
     profiler.disable()
     finished = time.perf_counter()
     stats = pstats.Stats(profiler)
@@ -156,7 +157,7 @@ def main() -> None:
     parser.add_argument("--ablation-episodes", type=int, default=500)
     parser.add_argument("--ablation-starts", type=int, default=5)
     options = parser.parse_args()
-    args = replace(KitchenArgs(), **PRESETS[options.preset], workers=1)
+    args = replace(KitchenArgs(), **PRESETS[options.preset])
     refs = (
         [f"{split}/{i}" for split, n in SPLITS.items() for i in range(n)]
         if options.all_layouts

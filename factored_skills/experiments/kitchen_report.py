@@ -27,7 +27,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from factored_skills.experiments.common import format_phi, write_json, write_npz
+from factored_skills.experiments.common import config_of, format_phi, write_json, write_npz
 from factored_skills.experiments.reporting import (
     STYLES,
     baseline_labelled,
@@ -192,7 +192,6 @@ def write_outputs(
     units: Sequence[Any],
     results: Sequence[EvalResult],
     video: Mapping[str, Any],
-    timing: Mapping[str, float],
     out: Path,
 ) -> tuple[dict[str, Any], list[Path]]:
     """Write ``curves.npz``, ``summary.json``, ``factored_sets.json`` and the figures; return the summary."""
@@ -219,10 +218,8 @@ def write_outputs(
     summary = {
         "experiment": "kitchen run",
         "dissertation": "section 4.6, Fig. 4.12",
-        "args": dict(vars(args)),
+        "args": config_of(args),
         "seeds": seeds,
-        "elapsed_s": round(float(timing["total"]), 2),
-        "timing_s": {name: round(float(value), 2) for name, value in timing.items()},
         "n_tasks": list(range(1, n_max + 1)),
         "methods": table,
         "factored_sets": {str(n): phi_consensus(training, n) for n in range(1, n_max + 1)},
@@ -268,7 +265,7 @@ def print_report(args: KitchenArgs, summary: Mapping[str, Any], out: Path, figur
     shown = tasks_shown(n_max)
     print(
         f"\nkitchen run: {args.seeds} seeds x {args.train_layouts} training kitchens, {args.test_layouts} "
-        f"test kitchens x {args.test_starts} starts, {args.episodes} episodes; {summary['elapsed_s']:.0f} s"
+        f"test kitchens x {args.test_starts} starts, {args.episodes} episodes"
     )
     print("total reward (area under the curve), mean ± std over seeds:")
     print_table(summary["methods"], shown)

@@ -50,16 +50,18 @@ Choices this experiment makes, all flags
       empty set after the second kitchen (gap 0.80 → 0.00).
 
 Outputs in ``--out`` (default ``results/kitchen``)
-    ``summary.json`` (metrics per method and number of training kitchens, φ, stuck counts, findings,
-    timings), ``curves.npz``, ``factored_sets.json`` (φ per seed and number of kitchens),
+    ``summary.json`` (metrics per method and number of training kitchens, φ, stuck counts, findings),
+    ``curves.npz``, ``factored_sets.json`` (φ per seed and number of kitchens),
     ``learning_curves.png`` (Fig. 4.12), ``learning_curves_all.png``, ``tree_<variable>_after_<n>.png``
     (seed 0) and ``frames/``: ``agent_NNN.png``, ``topdown_NNN.png`` and ``rollout.mp4`` of the learned
     agent (greedy policy after learning, factored options after the last training kitchen) in seed 0's
-    first test kitchen.
+    first test kitchen. ``manifest.json``, ``units/`` and ``run_info.json`` (timings) are the result store
+    (:mod:`factored_skills.experiments.sweep`): ``--resume`` continues an interrupted run from them.
 """
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -69,12 +71,14 @@ from typing import TYPE_CHECKING
 import numpy as np
 from sklearn.tree import DecisionTreeClassifier
 
-from factored_skills.experiments.common import parse_args, prepare_out_dir, rng_factory, run_seeds
+from factored_skills.experiments.common import parse_args, rng_factory
 from factored_skills.experiments.kitchen_report import STOP_NAMES, print_report, write_outputs
+from factored_skills.experiments.sweep import Sweep
 from factoring.factorer import OptionFactorer
 from factoring.grouping import GroupThreshold
 from factoring.options import apply_factoring, missing_variables
 from factoring.smdp import LearningResult, SMDPConfig, smdp_q_learning
+from factoring.sweep import Unit
 from factoring.trajectories import join_trajectories
 from factoring.transfer import BASELINES, TransferSetting, baseline_curves, sequential_transfer
 
@@ -128,8 +132,6 @@ class KitchenArgs:
     """reward level of the time-to-threshold metric (rolling mean, window 10)"""
     frame_size: int = 256
     """pixels (square) of the agent-view and top-down frames of the learned agent"""
-    workers: int = 2
-    """worker processes (results do not depend on it)"""
     out: str = "results/kitchen"
     """output directory"""
 
@@ -363,10 +365,10 @@ class EvalResult:
     seconds: float
 
 
-def evaluate_unit(payload: tuple[KitchenArgs, list[EvalUnit]], index: int) -> EvalResult:
-    """Run every method in one test kitchen (module docstring); ``index`` picks the unit."""
+def evaluate_unit(payload: tuple[KitchenArgs, dict[Unit, EvalUnit]], key: Unit) -> EvalResult:
+    """Run every method in one test kitchen (module docstring); ``key`` picks the kitchen."""
     args, units = payload
-    unit = units[index]
+    unit = units[key]
     started = time.perf_counter()
     config = args.test_config()
     test = kitchen_domain(unit.test_ref, args)
@@ -437,40 +439,67 @@ def film_learned_agent(
 
 
 
+EXPERIMENT = "kitchen run"
+ARGS = KitchenArgs
+
+
+def units(args: KitchenArgs) -> list[Unit]:
+    """Every unit of the sweep: each seed's training kitchens, then each of its test kitchens."""
+    return train_units(args) + [
+        Unit("eval", seed, part=j) for seed in range(args.seeds) for j in range(args.test_layouts)
+    ]
+
+
+def train_units(args: KitchenArgs) -> list[Unit]:
+    return [Unit("train", seed) for seed in range(args.seeds)]
+
+
+def train_unit(args: KitchenArgs, unit: Unit) -> KitchenTraining:
+    """Stage 1: one seed's training kitchens (:func:`train_seed`)."""
+    return train_seed(args, unit.seed)
+
+
+def eval_units(args: KitchenArgs, training: dict[Unit, KitchenTraining]) -> dict[Unit, EvalUnit]:
+    """Stage 2's units, each a test kitchen of a seed with the φ its training kitchens produced."""
+    evals = {}
+    for seed in range(args.seeds):
+        t = training[Unit("train", seed)]
+        for j, ref in enumerate(t.design.test_refs):
+            evals[Unit("eval", seed, part=j)] = EvalUnit(
+                seed=seed,
+                slot=j,
+                test_ref=ref,
+                starts=t.design.test_starts[j],
+                source_ref=t.design.train_refs[0],
+                factored_sets=t.factored_sets,
+                keep_q=seed == 0 and j == 0,
+            )
+    return evals
+
+
 def main(argv: Sequence[str]) -> int:
-    args = parse_args(KitchenArgs, argv, "factored-skills kitchen run", PRESETS)
+    args, execution = parse_args(KitchenArgs, argv, "factored-skills kitchen run", PRESETS)
     for seed in range(args.seeds):
         seed_design(args, seed)  # bad sizes fail here, before any work
-    out = prepare_out_dir(args.out)
-    started = time.perf_counter()
-    training = run_seeds(train_seed, args, range(args.seeds), args.workers, "kitchen: training kitchens")
-    trained = time.perf_counter()
-    units = [
-        EvalUnit(
-            seed=t.design.seed,
-            slot=j,
-            test_ref=ref,
-            starts=t.design.test_starts[j],
-            source_ref=t.design.train_refs[0],
-            factored_sets=t.factored_sets,
-            keep_q=t.design.seed == 0 and j == 0,
-        )
-        for t in training
-        for j, ref in enumerate(t.design.test_refs)
-    ]
-    results = run_seeds(
-        evaluate_unit, (args, units), range(len(units)), args.workers, "kitchen: test kitchens"
-    )
-    evaluated = time.perf_counter()
-    video = film_learned_agent(args, training[0], results[0], out / "frames")
-    timing = {
-        "training_kitchens": trained - started,
-        "test_kitchens": evaluated - trained,
-        "video": time.perf_counter() - evaluated,
-        "per_seed_training_mean": float(np.mean([t.seconds for t in training])),
-        "per_test_kitchen_mean": float(np.mean([r.seconds for r in results])),
-    }
-    timing["total"] = time.perf_counter() - started
-    summary, figures = write_outputs(args, training, units, results, video, timing, out)
+    with Sweep(EXPERIMENT, args, execution, units(args)) as sweep:
+        training = sweep.run(train_unit, args, train_units(args), "kitchen: training kitchens")
+        evals = eval_units(args, training)
+        results = sweep.run(evaluate_unit, (args, evals), list(evals), "kitchen: test kitchens")
+    return report(args, {**training, **results}, sweep.out)
+
+
+def report(args: KitchenArgs, results: dict[Unit, object], out: Path) -> int:
+    """Film the learned agent, write the outputs of the module docstring and print the findings."""
+    training = [results[unit] for unit in train_units(args)]
+    evals = eval_units(args, dict(zip(train_units(args), training)))
+    outcomes = [results[unit] for unit in evals]
+    video = film_learned_agent(args, training[0], outcomes[0], out / "frames")
+    for key in ("agent_view", "top_down", "mp4"):  # paths relative to --out: the summary names no folder
+        value = video.get(key)
+        if isinstance(value, list):
+            video[key] = [os.path.relpath(v, out) for v in value]
+        elif isinstance(value, str):
+            video[key] = os.path.relpath(value, out)
+    summary, figures = write_outputs(args, training, list(evals.values()), outcomes, video, out)
     print_report(args, summary, out, figures)
     return 0
