@@ -28,6 +28,11 @@ COMMANDS: dict[tuple[str, str], tuple[str, str]] = {
     ("kitchen", "run"): ("factored_skills.experiments.kitchen_transfer:main", "section 4.6: pan skills transferred to held-out kitchens"),
 }
 
+#: Commands that belong to no suite: name -> "module:function" and a one-line help text.
+TOOLS: dict[str, tuple[str, str]] = {
+    "report": ("factored_skills.report:main", "rebuild a run's tables and plots from its --out folder"),
+}
+
 EXIT_BAD_INPUT = 2
 
 
@@ -49,9 +54,16 @@ def _usage() -> str:
     lines = ["usage: factored-skills SUITE COMMAND [options]", "", "commands:"]
     for (suite, command), (_, help_text) in sorted(COMMANDS.items()):
         lines.append(f"  {suite} {command:<10} {help_text}")
+    for name, (_, help_text) in sorted(TOOLS.items()):
+        lines.append(f"  {name + ' OUT':<15} {help_text}")
     lines.append("")
     lines.append("Run `factored-skills SUITE COMMAND --help` for a command's options.")
     return "\n".join(lines)
+
+
+def _load(target: str) -> Callable[[Sequence[str]], int]:
+    module_name, function_name = target.split(":")
+    return getattr(importlib.import_module(module_name), function_name)
 
 
 def resolve(suite: str, command: str) -> Callable[[Sequence[str]], int]:
@@ -61,8 +73,7 @@ def resolve(suite: str, command: str) -> Callable[[Sequence[str]], int]:
     except KeyError:
         known = ", ".join(f"'{s} {c}'" for s, c in sorted(COMMANDS))
         raise UsageError(f"unknown command '{suite} {command}' (known: {known})") from None
-    module_name, function_name = target.split(":")
-    return getattr(importlib.import_module(module_name), function_name)
+    return _load(target)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -76,6 +87,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(__version__)
         return 0
     try:
+        if argv[0] in TOOLS:
+            return int(_load(TOOLS[argv[0]][0])(argv[1:]) or 0)
         if len(argv) < 2:
             raise UsageError(f"'{argv[0]}' needs a command (see factored-skills --help)")
         command = resolve(argv[0], argv[1])

@@ -80,10 +80,22 @@ class LocalExecutor:
         )
         try:
             pending = {pool.submit(_run_in_worker, unit) for unit in units}
+            failure: BaseException | None = None
             while pending:
                 done, pending = wait(pending, return_when=FIRST_COMPLETED)
                 for future in done:
-                    yield future.result()
+                    if future.cancelled():
+                        continue
+                    error = future.exception()
+                    if error is None:
+                        yield future.result()
+                    elif failure is None:
+                        # Start nothing new, but let the running units finish: their results are kept.
+                        failure = error
+                        for waiting in pending:
+                            waiting.cancel()
+            if failure is not None:
+                raise failure
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
 
@@ -137,8 +149,7 @@ class RayExecutor:
         try:
             while pending:
                 done, pending = ray.wait(pending, num_returns=1)
-                for reference in done:
-                    yield ray.get(reference)
+                yield ray.get(done[0])
         finally:
             for reference in pending:
                 ray.cancel(reference)

@@ -145,6 +145,7 @@ class ResultStore:
                         f"--resume: {root} holds a sweep with another config ({_differences(old['config'], config)}); "
                         "use the same settings or another --out"
                     )
+                existing.remove_partial_writes()
                 return existing
             done = sum(existing.is_complete(unit) for unit in existing.units)
             if done < len(existing.units):
@@ -251,6 +252,12 @@ class ResultStore:
         if self.units_dir.is_dir():
             for path in self.units_dir.glob("*.unit"):
                 path.unlink()
+
+    def remove_partial_writes(self) -> None:
+        """Remove temporary files a killed writer left behind (``.<unit id>.*.unit``, never renamed)."""
+        if self.units_dir.is_dir():
+            for path in self.units_dir.glob(".*.unit"):
+                path.unlink(missing_ok=True)
 
 
 def _unit_fields(unit: Unit) -> dict[str, Any]:

@@ -1,0 +1,171 @@
+"""The result store: checksummed unit files, the manifest, and the rules for opening a store."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from factoring.sweep import CorruptResult, ResultStore, StoreError, Unit
+from factoring.sweep.store import config_hash
+
+CONFIG = {"seeds": 3, "episodes": 10, "alpha": 0.15}
+UNITS = [Unit("transfer", s, "factored") for s in range(3)]
+
+
+def open_store(root, config=CONFIG, resume=False, experiment="grid initial", units=UNITS):
+    return ResultStore.open(root, experiment, config, units, resume)
+
+
+def test_a_result_round_trips_and_the_manifest_records_config_and_provenance(tmp_path):
+    store = open_store(tmp_path)
+    result = {"curve": np.arange(5.0), "phi": ["hasKey"]}
+    store.save(UNITS[0], result)
+    loaded = store.load(UNITS[0])
+    np.testing.assert_array_equal(loaded["curve"], result["curve"])
+    assert loaded["phi"] == ["hasKey"]
+    manifest = json.loads((tmp_path / "manifest.json").read_text())
+    assert manifest["config"] == CONFIG
+    assert manifest["config_sha256"] == config_hash("grid initial", CONFIG)
+    assert manifest["units"][0] == {"stage": "transfer", "seed": 0, "method": "factored", "n_tasks": None, "part": None}
+    assert manifest["package_version"] and manifest["libraries"]["numpy"] == np.__version__
+    assert "git_commit" in manifest and "python" in manifest
+
+
+def _damage(path, how):
+    data = path.read_bytes()
+    if how == "truncated":
+        path.write_bytes(data[:-7])
+    elif how == "flipped":
+        i = len(data) - 3
+        path.write_bytes(data[:i] + bytes([data[i] ^ 0xFF]) + data[i + 1 :])
+    elif how == "empty":
+        path.write_bytes(b"")
+    elif how == "no header":
+        path.write_bytes(data.partition(b"\n")[2])
+    elif how == "garbage header":
+        path.write_bytes(b"{not json\n" + data.partition(b"\n")[2])
+
+
+@pytest.mark.parametrize(
+    "how,reason",
+    [
+        ("truncated", "truncated"),
+        ("flipped", "checksum mismatch"),
+        ("empty", "no unit-result header"),
+        ("no header", "no unit-result header"),
+        ("garbage header", "no unit-result header"),
+    ],
+)
+def test_damaged_unit_files_are_detected_before_unpickling(tmp_path, how, reason):
+    store = open_store(tmp_path)
+    store.save(UNITS[1], list(range(100)))
+    _damage(store.path(UNITS[1]), how)
+    with pytest.raises(CorruptResult, match=reason):
+        store.load(UNITS[1])
+    assert not store.is_complete(UNITS[1])
+
+
+def test_a_file_of_another_unit_or_config_is_refused(tmp_path):
+    store = open_store(tmp_path)
+    store.save(UNITS[0], "zero")
+    store.path(UNITS[0]).rename(store.path(UNITS[1]))
+    with pytest.raises(CorruptResult, match="holds unit 'transfer-seed000-factored'"):
+        store.load(UNITS[1])
+    other = open_store(tmp_path / "other", config={**CONFIG, "seeds": 4})
+    other.save(UNITS[2], "two")
+    store.path(UNITS[2]).write_bytes(other.path(UNITS[2]).read_bytes())
+    with pytest.raises(CorruptResult, match="another config"):
+        store.load(UNITS[2])
+
+
+def test_a_missing_unit_is_reported_as_missing(tmp_path):
+    with pytest.raises(CorruptResult, match="missing"):
+        open_store(tmp_path).load(UNITS[0])
+
+
+def test_resume_keeps_finished_units_and_refuses_another_config(tmp_path):
+    store = open_store(tmp_path)
+    store.save(UNITS[0], "zero")
+    again = open_store(tmp_path, resume=True)
+    assert again.load(UNITS[0]) == "zero"
+    with pytest.raises(StoreError, match=r"another config \(seeds: 3 there, 4 here\)"):
+        open_store(tmp_path, config={**CONFIG, "seeds": 4}, resume=True)
+    assert again.load(UNITS[0]) == "zero"  # the refusal wrote nothing
+
+
+def test_an_unfinished_sweep_is_not_discarded_without_resume(tmp_path):
+    store = open_store(tmp_path)
+    store.save(UNITS[0], "zero")
+    with pytest.raises(StoreError, match=r"unfinished sweep \(1 of 3 units done\); pass --resume"):
+        open_store(tmp_path)
+    assert store.load(UNITS[0]) == "zero"
+
+
+def test_a_finished_sweep_is_replaced_by_a_new_run(tmp_path):
+    store = open_store(tmp_path)
+    for unit in UNITS:
+        store.save(unit, unit.seed)
+    fresh = open_store(tmp_path, config={**CONFIG, "episodes": 20})
+    assert not any(fresh.is_complete(u) for u in UNITS)
+    assert fresh.config["episodes"] == 20
+
+
+def test_a_store_of_another_experiment_is_never_overwritten(tmp_path):
+    store = open_store(tmp_path)
+    for unit in UNITS:
+        store.save(unit, unit.seed)
+    with pytest.raises(StoreError, match="holds a sweep of 'grid initial', not 'kitchen run'"):
+        open_store(tmp_path, experiment="kitchen run")
+    assert store.load(UNITS[2]) == 2
+
+
+@pytest.mark.parametrize(
+    "text,message",
+    [
+        ("{", "not a readable sweep manifest"),
+        ("[1, 2]", "not a JSON object"),
+        ('{"format": "something else"}', "not a sweep manifest"),
+    ],
+)
+def test_a_damaged_manifest_is_one_clear_error(tmp_path, text, message):
+    (tmp_path / "manifest.json").write_text(text)
+    with pytest.raises(StoreError, match=message):
+        open_store(tmp_path, resume=True)
+    assert (tmp_path / "manifest.json").read_text() == text
+
+
+def test_a_hand_edited_manifest_config_fails_its_checksum(tmp_path):
+    open_store(tmp_path)
+    manifest = json.loads((tmp_path / "manifest.json").read_text())
+    manifest["config"]["seeds"] = 5
+    (tmp_path / "manifest.json").write_text(json.dumps(manifest))
+    with pytest.raises(StoreError, match="does not match its checksum"):
+        ResultStore.read(tmp_path)
+
+
+def test_load_all_names_the_first_problem(tmp_path):
+    store = open_store(tmp_path)
+    store.save(UNITS[0], 0)
+    store.save(UNITS[1], 1)
+    _damage(store.path(UNITS[1]), "truncated")
+    with pytest.raises(StoreError, match=r"2 of 3 unit results unusable \(first: .*transfer-seed001"):
+        store.load_all()
+
+
+def test_resume_removes_partial_writes_of_a_killed_writer(tmp_path):
+    store = open_store(tmp_path)
+    partial = store.units_dir / ".transfer-seed000-factored.abc123.unit"
+    partial.write_bytes(b"half")
+    open_store(tmp_path, resume=True)
+    assert not partial.exists()
+
+
+def test_unit_ids_are_unique_and_file_name_safe():
+    units = {Unit("eval", 3, part=1), Unit("eval", 3), Unit("eval", 3, "none", 2), Unit("train", 12)}
+    ids = {u.id for u in units}
+    assert len(ids) == len(units)
+    assert "eval-seed003-part01" in ids and "eval-seed003-none-n2" in ids
+    with pytest.raises(ValueError, match="lower-case"):
+        Unit("Eval/..", 0)
