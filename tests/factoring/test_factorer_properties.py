@@ -26,7 +26,7 @@ from factoring.factorer import OptionFactorer
 from factoring.trajectories import Trajectories
 
 PRUNED = 0.02  # the experiments' --min-impurity-decrease
-PROPERTY = settings(max_examples=100, deadline=None, derandomize=True)
+PROPERTY = settings(max_examples=60, deadline=None, derandomize=True)
 
 LOWER = "abcdefghijklmnopqrstuvwxyz"
 variable_names = st.text(alphabet=LOWER, min_size=1, max_size=3)

@@ -1,0 +1,82 @@
+"""Sweeps end to end: byte-identical summaries across executors, SIGKILL then --resume, report."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from factored_skills.cli import main
+
+# 3 seeds x (1 transfer + 3 baselines) = 12 units of a few hundred ms each.
+SWEEP = ["grid", "initial", "--seeds", "3", "--train-domains", "2", "--test-domains", "1", "--episodes", "60"]
+N_UNITS = 12
+
+
+def unit_files(out: Path) -> dict[str, tuple[int, int]]:
+    """Finished unit files (not temporaries) -> (inode, mtime in ns)."""
+    return {p.stem: (p.stat().st_ino, p.stat().st_mtime_ns) for p in (out / "units").glob("[!.]*.unit")}
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory) -> Path:
+    """The sweep run uninterrupted in this process, one worker."""
+    out = tmp_path_factory.mktemp("reference")
+    assert main([*SWEEP, "--workers", "1", "--out", str(out)]) == 0
+    return out
+
+
+def test_pool_and_in_process_runs_write_byte_identical_outputs(reference, tmp_path):
+    assert main([*SWEEP, "--workers", "2", "--out", str(tmp_path)]) == 0
+    for name in ("summary.json", "factored_sets.json"):
+        assert (tmp_path / name).read_bytes() == (reference / name).read_bytes()
+    info = json.loads((tmp_path / "run_info.json").read_text())
+    assert info["executor"] == "local, 2 workers" and len(info["stages"][0]["ran"]) == N_UNITS
+
+
+def test_sigkill_part_way_then_resume_recomputes_only_the_unfinished_units(reference, tmp_path):
+    command = [sys.executable, "-m", "factored_skills.cli", *SWEEP, "--workers", "2", "--out", str(tmp_path)]
+    process = subprocess.Popen(
+        command, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+    )
+    deadline = time.monotonic() + 300
+    while len(unit_files(tmp_path)) < 3 and process.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.005)
+    os.killpg(process.pid, signal.SIGKILL)  # the run and its pool workers, mid-sweep
+    process.wait()
+    finished = unit_files(tmp_path)
+    assert 3 <= len(finished) < N_UNITS, "the sweep was not interrupted part-way"
+    assert not (tmp_path / "summary.json").exists()
+
+    assert main([*SWEEP, "--workers", "1", "--resume", "--out", str(tmp_path)]) == 0
+    stage = json.loads((tmp_path / "run_info.json").read_text())["stages"][0]
+    assert set(stage["reused"]) == set(finished)
+    assert set(stage["ran"]) == set(unit_files(tmp_path)) - set(finished)
+    assert len(stage["reused"]) + len(stage["ran"]) == N_UNITS
+    after = unit_files(tmp_path)
+    assert all(after[name] == finished[name] for name in finished), "a finished unit was rewritten"
+    for name in ("summary.json", "factored_sets.json"):
+        assert (tmp_path / name).read_bytes() == (reference / name).read_bytes()
+
+
+def test_a_corrupt_unit_is_rerun_on_resume_and_report_rebuilds_the_outputs(reference, tmp_path):
+    out = tmp_path / "run"
+    assert main([*SWEEP, "--workers", "1", "--out", str(out)]) == 0
+    victim = out / "units" / "transfer-seed001-factored.unit"
+    victim.write_bytes(victim.read_bytes()[:-100])
+    assert main(["report", str(out)]) == 2  # report never reads a damaged result
+    assert main([*SWEEP, "--workers", "1", "--resume", "--out", str(out)]) == 0
+    stage = json.loads((out / "run_info.json").read_text())["stages"][0]
+    assert stage["ran"] == ["transfer-seed001-factored"]
+    assert "truncated" in stage["rerun"][0]["reason"]
+    for path in [out / "summary.json", out / "curves.npz", *out.glob("*.png")]:
+        path.unlink()
+    assert main(["report", str(out)]) == 0
+    assert (out / "summary.json").read_bytes() == (reference / "summary.json").read_bytes()
+    assert (out / "learning_curves.png").exists() and (out / "curves.npz").exists()
