@@ -12,6 +12,7 @@ object store.
 
 from __future__ import annotations
 
+import gc
 import os
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -73,6 +74,9 @@ class LocalExecutor:
             for unit in units:
                 yield unit, function(payload, unit)
             return
+        # Forked workers share this process's memory copy-on-write; a garbage collection in a worker
+        # would write to every object header and copy it all. Frozen objects are never collected.
+        gc.freeze()
         pool = ProcessPoolExecutor(
             max_workers=min(self.workers, len(units)),
             initializer=_initialise_worker,
@@ -98,6 +102,7 @@ class LocalExecutor:
                 raise failure
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
+            gc.unfreeze()
 
     def close(self) -> None:
         return None

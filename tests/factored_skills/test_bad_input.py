@@ -1,0 +1,127 @@
+"""Bad input to the experiment commands and the result store: one line, exit 2, nothing written over.
+
+Each row here is a row of the README's bad-input table.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+
+from factored_skills.cli import main
+
+TINY = ["grid", "initial", "--seeds", "2", "--train-domains", "1", "--test-domains", "1", "--episodes", "20"]
+
+
+def snapshot(folder: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("finished")
+    assert main([*TINY, "--workers", "1", "--out", str(out)]) == 0
+    return out
+
+
+def fails_cleanly(argv, message, capsys, folder: Path | None = None) -> None:
+    before = snapshot(folder) if folder else None
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error:") and "\n" not in err, err
+    assert message in err, err
+    if folder:
+        assert snapshot(folder) == before, "a refused command changed files"
+
+
+@pytest.mark.parametrize(
+    "extra,message",
+    [
+        (["--workers", "0"], "argument --workers: invalid positive integer value: '0'"),
+        (["--workers", "two"], "invalid positive integer value: 'two'"),
+        (["--seeds", "-3"], "--seeds must be >= 1, got -3"),
+    ],
+)
+def test_bad_execution_flags(tmp_path, capsys, extra, message):
+    fails_cleanly([*TINY, *extra, "--out", str(tmp_path)], message, capsys)
+
+
+def test_a_boolean_flag_names_its_accepted_values(tmp_path, capsys):
+    fails_cleanly(["kitchen", "run", "--bearing", "maybe", "--out", str(tmp_path)], "invalid true/false value: 'maybe'", capsys)
+
+
+@pytest.mark.parametrize(
+    "content,message",
+    [
+        (None, "no such file"),
+        ("{seeds: 2", "not valid JSON (Expecting property name enclosed in double quotes at line 1)"),
+        ("[2]", "must be a JSON object of settings, got list"),
+        ('{"sedes": 2}', "unknown setting 'sedes' (known: seeds, train_domains"),
+        ('{"seeds": "two"}', "'seeds' must be int, got \"two\""),
+        ('{"episodes": 1.5}', "'episodes' must be int, got 1.5"),
+        ('{"branch": true}', "'branch' must be str, got true"),
+        ('{"out": "elsewhere"}', "unknown setting 'out'"),
+    ],
+)
+def test_bad_config_files(tmp_path, capsys, content, message):
+    config = tmp_path / "config.json"
+    if content is not None:
+        config.write_text(content)
+    fails_cleanly([*TINY, "--config", str(config), "--out", str(tmp_path / "out")], message, capsys)
+    assert not (tmp_path / "out" / "manifest.json").exists()
+
+
+def test_a_config_file_sets_fields_and_flags_override_it(tmp_path):
+    config = tmp_path / "config.json"
+    config.write_text(json.dumps({"episodes": 15, "alpha": 1, "test-domains": 2}))
+    out = tmp_path / "out"
+    assert main([*TINY, "--config", str(config), "--test-domains", "1", "--workers", "1", "--out", str(out)]) == 0
+    args = json.loads((out / "summary.json").read_text())["args"]
+    assert (args["episodes"], args["alpha"], args["test_domains"]) == (20, 1.0, 1)  # TINY's --episodes wins
+
+
+def test_resume_with_another_config_is_refused(finished, capsys):
+    argv = [*TINY[:-1], "21", "--resume", "--out", str(finished)]
+    fails_cleanly(argv, "holds a sweep with another config (episodes: 20 there, 21 here)", capsys, finished)
+
+
+def test_an_unfinished_sweep_needs_resume(finished, tmp_path, capsys):
+    out = tmp_path / "out"
+    shutil.copytree(finished, out)
+    (out / "units" / "baseline-seed001-none.unit").unlink()
+    fails_cleanly([*TINY, "--out", str(out)], "holds an unfinished sweep (7 of 8 units done); pass --resume", capsys, out)
+
+
+def test_another_experiments_folder_is_never_overwritten(finished, capsys):
+    argv = ["grid", "grouping", *TINY[2:], "--out", str(finished)]
+    fails_cleanly(argv, "holds a sweep of 'grid initial', not 'grid grouping'; choose another --out", capsys, finished)
+
+
+@pytest.mark.parametrize(
+    "damage,message",
+    [
+        (lambda text: text[: len(text) // 2], "manifest.json: not a readable sweep manifest"),
+        (lambda text: text.replace('"episodes": 20', '"episodes": 30'), "does not match its checksum"),
+        (lambda text: text.replace('"version": 1', '"version": 7'), "manifest version 7, this program reads 1"),
+    ],
+)
+def test_a_damaged_manifest_is_reported_by_run_and_report(finished, tmp_path, capsys, damage, message):
+    out = tmp_path / "out"
+    shutil.copytree(finished, out)
+    manifest = out / "manifest.json"
+    manifest.write_text(damage(manifest.read_text()))
+    fails_cleanly([*TINY, "--resume", "--out", str(out)], message, capsys, out)
+    fails_cleanly(["report", str(out)], message, capsys, out)
+
+
+def test_report_refuses_a_folder_without_a_store_or_with_a_damaged_unit(finished, tmp_path, capsys):
+    fails_cleanly(["report", str(tmp_path)], "no sweep here (no manifest.json)", capsys, tmp_path)
+    out = tmp_path / "out"
+    shutil.copytree(finished, out)
+    unit = out / "units" / "transfer-seed001-factored.unit"
+    unit.write_bytes(unit.read_bytes()[:-1])
+    fails_cleanly(["report", str(out)], "1 of 8 unit results unusable (first: ", capsys, out)
+    fails_cleanly(["report", "--bogus", str(out)], "unrecognized arguments: --bogus", capsys, out)

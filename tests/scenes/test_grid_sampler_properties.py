@@ -1,0 +1,314 @@
+"""Property tests of the grid layouts: sampled ones are valid or a named error, broken JSON is a named error.
+
+- :class:`ThreeRoomSampler` with any settings either refuses them at construction (``ValueError`` naming
+  the setting) or, per draw, returns a layout that passes every check the project has (three-room
+  structure, JSON and ASCII round trips, breadth-first solvability), or raises :class:`SamplingError`.
+- A layout document broken in one of the documented ways (missing field, wrong type, position outside
+  the grid, two objects on one cell) is refused with :class:`InvalidLayoutError` and a one-line message
+  that names the problem; arbitrary edits never raise anything but a :class:`LayoutError`.
+
+Sizes are plain ``int`` as the sampler documents (a ``numpy`` integer width is reported on issue 7).
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import event, given, settings
+from hypothesis import strategies as st
+
+from scenes.errors import InvalidLayoutError, LayoutError, SamplingError
+from scenes.grid_layout import COLOURS, GridLayout
+from scenes.grid_rules import GOAL_REWARD, GridRules, check_solvable, shortest_plan
+from scenes.grid_sampler import ThreeRoomSampler
+
+PROPERTY = settings(max_examples=60, deadline=None, derandomize=True)
+
+# ------------------------------------------------------------------------------------ sampler
+
+sizes = st.integers(7, 12).flatmap(lambda w: st.tuples(st.just(w), st.integers(3 if w >= 8 else 4, 8)))
+valid_settings = st.builds(
+    lambda size, palette, attempts: {
+        "width": size[0], "height": size[1], "palette": palette, "max_attempts": attempts
+    },
+    sizes,
+    st.permutations(COLOURS).flatmap(lambda c: st.integers(2, 6).map(lambda k: tuple(c[:k]))),
+    st.integers(1, 6),
+)
+#: The smallest grid with two colours has only 16 distinct layouts, so drawing many of them, each
+#: excluding the ones before, runs the sampler out of attempts.
+tiny_settings = st.builds(
+    lambda palette, attempts: {"width": 8, "height": 3, "palette": palette, "max_attempts": attempts},
+    st.permutations(COLOURS).map(lambda c: tuple(c[:2])),
+    st.integers(1, 3),
+)
+bad_values = {
+    "width": st.integers(0, 6),
+    "height": st.integers(-1, 2),
+    "palette": st.lists(st.sampled_from([*COLOURS, "pink", "Red"]), max_size=4)
+    .map(tuple)
+    .filter(lambda p: len(p) < 2 or len(set(p)) < len(p) or not set(p) <= set(COLOURS)),
+    "max_attempts": st.integers(-2, 0),
+}
+broken_settings = st.tuples(valid_settings, st.sampled_from(sorted(bad_values))).flatmap(
+    lambda pair: bad_values[pair[1]].map(lambda bad: {**pair[0], pair[1]: bad})
+)
+#: Valid settings, the tiny grid, settings with one value out of range, and the 7x3 grid, whose first
+#: room could only have one cell.
+sampler_settings = (
+    valid_settings
+    | tiny_settings
+    | broken_settings
+    | st.just({"width": 7, "height": 3, "palette": ("red", "blue"), "max_attempts": 3})
+)
+
+
+def settings_are_valid(width: int, height: int, palette: tuple[str, ...], max_attempts: int) -> bool:
+    """The documented rules: >= 2 distinct known colours, >= 1 attempt, and room for three rooms with a
+    two-cell first room (7 columns need 2 interior rows, 8 or more columns need 1)."""
+    fits = (width >= 7 and height >= 4) or (width >= 8 and height == 3)
+    colours_ok = len(palette) >= 2 and len(set(palette)) == len(palette) and set(palette) <= set(COLOURS)
+    return fits and colours_ok and max_attempts >= 1
+
+
+def three_rooms(layout: GridLayout) -> None:
+    """The §4.1 structure: outer walls, two inner wall columns each open only at its door, rooms in a
+    row with key A and the agent in room 1, key B in room 2, the goal in room 3. (Unlike the helper in
+    test_grid_sampler.py this also holds for height 3, where an inner wall is just its door.)"""
+    w, h = layout.width, layout.height
+    door_a, door_b = layout.pairs[0].door, layout.pairs[1].door
+    c1, c2 = door_a[0], door_b[0]
+    border = {(x, y) for x in range(w) for y in (0, h - 1)} | {(x, y) for x in (0, w - 1) for y in range(h)}
+    inner = {(c, y) for c in (c1, c2) for y in range(1, h - 1)} - {door_a, door_b}
+    assert layout.walls == border | inner
+    assert 2 <= c1 and c1 + 2 <= c2 <= w - 3
+    assert 1 <= layout.agent_start[0] < c1 and 1 <= layout.pairs[0].key[0] < c1
+    assert c1 < layout.pairs[1].key[0] < c2 < layout.goal[0]
+
+
+def assert_valid_sampled(layout: GridLayout, sampler: ThreeRoomSampler) -> None:
+    """Every check the project has for a sampled grid layout."""
+    assert (layout.width, layout.height) == (sampler.width, sampler.height)
+    assert set(layout.colours) <= set(sampler.palette) and len(set(layout.colours)) == 2
+    three_rooms(layout)
+    assert GridLayout.from_json(layout.to_json()) == layout  # re-validates and re-checks solvability
+    assert GridLayout.from_ascii(layout.to_ascii(), layout.colours) == layout
+    # The breadth-first plan really reaches the goal under the rules the env uses.
+    rules, state = GridRules(layout), GridRules(layout).initial_state()
+    plan = shortest_plan(layout)
+    assert plan is not None and len(plan) == check_solvable(layout)
+    for action in plan:
+        state, reward, done = rules.step(state, action)
+    assert done and reward == GOAL_REWARD and state[:2] == layout.goal
+
+
+@PROPERTY
+@given(sampler_settings, st.integers(0, 2**32 - 1), st.integers(1, 40))
+def test_every_sampled_grid_layout_is_valid_or_a_named_error(params, seed, draws):
+    """Any sampler settings are refused with a ValueError naming them, or every draw (each excluding the
+    ones before) is a valid three-room layout until the sampler raises a one-line SamplingError."""
+    try:
+        sampler = ThreeRoomSampler(**params)
+    except ValueError as exc:
+        event("refused settings")
+        assert type(exc) is ValueError and not settings_are_valid(**params)
+        assert any(word in str(exc) for word in ("width", "height", "palette", "max_attempts", "grid"))
+        return
+    assert settings_are_valid(**params)
+    rng, taken = np.random.default_rng(seed), set()
+    for _ in range(draws):
+        try:
+            layout = sampler.sample(rng, exclude=taken)
+        except SamplingError as exc:
+            event("sampler ran out of attempts")
+            message = str(exc)
+            assert "\n" not in message and f"in {sampler.max_attempts} attempts" in message
+            assert "last problem: " in message
+            return
+        event("sampled a layout")
+        assert layout not in taken
+        assert_valid_sampled(layout, sampler)
+        taken.add(layout)
+
+
+# --------------------------------------------------------------------------- layout documents
+
+Path = tuple[Any, ...]
+OPTIONAL = {("format",), ("version",)}  # documented defaults: dropping them changes nothing
+EQUALITY_CHECKED = {("version",)}  # compared with ==, so true and 1.0 read as version 1 (issue 7)
+
+
+def nodes(doc: Any, path: Path = ()) -> list[Path]:
+    """Every path below the root of a JSON document (dict keys and list indices)."""
+    found = []
+    children = doc.items() if isinstance(doc, dict) else enumerate(doc) if isinstance(doc, list) else ()
+    for key, value in children:
+        found.append((*path, key))
+        found += nodes(value, (*path, key))
+    return found
+
+
+def get(doc: Any, path: Path) -> Any:
+    for key in path:
+        doc = doc[key]
+    return doc
+
+
+def put(doc: Any, path: Path, value: Any) -> Any:
+    """A deep copy of ``doc`` with the node at ``path`` replaced (``value=DROP`` removes it)."""
+    doc = copy.deepcopy(doc)
+    parent = get(doc, path[:-1])
+    if value is DROP:
+        del parent[path[-1]]
+    else:
+        parent[path[-1]] = value
+    return doc
+
+
+DROP = object()
+
+sampled_documents = st.integers(0, 2**32 - 1).map(
+    lambda seed: ThreeRoomSampler().sample(np.random.default_rng(seed)).to_dict()
+)
+
+json_scalars = st.none() | st.booleans() | st.integers(-3, 30) | st.floats(-3, 30) | st.text(max_size=5)
+json_values = st.recursive(
+    json_scalars, lambda inner: st.lists(inner, max_size=3) | st.dictionaries(st.text(max_size=3), inner, max_size=3),
+    max_leaves=6,
+)
+
+
+def wrong_type(value: Any) -> st.SearchStrategy:
+    """JSON values of another type than ``value`` (booleans and floats count as non-integers)."""
+    others = {
+        "int": st.none() | st.booleans() | st.floats(0.5, 9.5) | st.text(max_size=3) | st.just([]) | st.just({}),
+        "str": st.none() | st.booleans() | st.integers(-3, 9) | st.just(["red"]) | st.just({}),
+        "list": st.none() | st.integers(-3, 9) | st.text(max_size=3) | st.just({"x": 1}),
+        "dict": st.none() | st.integers(-3, 9) | st.text(max_size=3) | st.just([1, 2]),
+    }
+    kind = "int" if isinstance(value, int) else type(value).__name__
+    return others[kind]
+
+
+def assert_one_line_layout_error(exc: BaseException, kind: type[LayoutError] = InvalidLayoutError) -> str:
+    assert isinstance(exc, kind), f"{type(exc).__name__}: {exc}"
+    message = str(exc)
+    assert message and "\n" not in message
+    return message
+
+
+def parse(doc: Any) -> GridLayout:
+    return GridLayout.from_json(json.dumps(doc))
+
+
+@PROPERTY
+@given(sampled_documents, st.data())
+def test_a_dropped_field_is_named_or_has_its_documented_default(doc, data):
+    """Removing any field is an InvalidLayoutError naming it, except 'format' and 'version', which
+    default to the current ones."""
+    path = data.draw(st.sampled_from([p for p in nodes(doc) if isinstance(p[-1], str)]))
+    broken = put(doc, path, DROP)
+    if path in OPTIONAL:
+        assert parse(broken) == parse(doc)
+        return
+    with pytest.raises(LayoutError) as info:
+        parse(broken)
+    message = assert_one_line_layout_error(info.value)
+    assert "missing field" in message and str(path[-1]) in message
+
+
+@PROPERTY
+@given(sampled_documents, st.data())
+def test_a_field_of_the_wrong_type_is_named(doc, data):
+    """Replacing any field or entry by a value of another JSON type is an InvalidLayoutError that names
+    the top-level field it sits in."""
+    path = data.draw(st.sampled_from(nodes(doc)))
+    original = get(doc, path)
+    value = data.draw(wrong_type(original).filter(lambda v: path not in EQUALITY_CHECKED or v != original))
+    with pytest.raises(LayoutError) as info:
+        parse(put(doc, path, value))
+    assert str(path[0]) in assert_one_line_layout_error(info.value)
+
+
+def positions(doc: dict) -> dict[str, Path]:
+    """Paths of every positioned thing of a layout document, by a readable name."""
+    found = {"goal": ("goal",), "agent": ("agent", "position")}
+    for i in range(len(doc["pairs"])):
+        found[f"key{i}"] = ("pairs", i, "key")
+        found[f"door{i}"] = ("pairs", i, "door")
+    for i in range(len(doc["walls"])):
+        found[f"wall{i}"] = ("walls", i)
+    return found
+
+
+@PROPERTY
+@given(sampled_documents, st.data())
+def test_a_position_outside_the_grid_is_named(doc, data):
+    """Moving any key, door, goal, agent or wall outside the grid is an InvalidLayoutError saying so."""
+    path = data.draw(st.sampled_from(sorted(positions(doc).values())))
+    w, h = doc["width"], doc["height"]
+    inside = st.tuples(st.integers(0, w - 1), st.integers(0, h - 1))
+    x_out = st.integers(-5, -1) | st.integers(w, w + 5)
+    y_out = st.integers(-5, -1) | st.integers(h, h + 5)
+    cell = data.draw(st.tuples(x_out, inside.map(lambda c: c[1])) | st.tuples(inside.map(lambda c: c[0]), y_out))
+    with pytest.raises(LayoutError) as info:
+        parse(put(doc, path, list(cell)))
+    assert "outside the" in assert_one_line_layout_error(info.value)
+
+
+@PROPERTY
+@given(sampled_documents, st.data())
+def test_two_objects_on_one_cell_are_named(doc, data):
+    """Putting any positioned thing onto the cell of another is an InvalidLayoutError naming the overlap."""
+    things = positions(doc)
+    mover, target = data.draw(st.lists(st.sampled_from(sorted(things)), min_size=2, max_size=2, unique=True))
+    broken = put(doc, things[mover], copy.deepcopy(get(doc, things[target])))
+    with pytest.raises(LayoutError) as info:
+        parse(broken)
+    message = assert_one_line_layout_error(info.value)
+    assert "overlap" in message or "listed twice" in message
+
+
+@PROPERTY
+@given(
+    sampled_documents,
+    st.lists(st.tuples(st.integers(0, 10**6), st.booleans(), json_values), min_size=1, max_size=3),
+)
+def test_arbitrary_edits_give_a_layout_or_a_layout_error(doc, edits):
+    """After any edits (nodes replaced by arbitrary JSON or removed; integers bounded, see below), the
+    document parses to a layout or is refused with a one-line LayoutError, never another exception."""
+    for pick, remove, value in edits:
+        paths = nodes(doc)
+        if not paths:
+            break
+        doc = put(doc, paths[pick % len(paths)], DROP if remove else value)
+    try:
+        layout = parse(doc)
+    except LayoutError as exc:
+        assert_one_line_layout_error(exc, LayoutError)
+    else:
+        assert GridLayout.from_json(layout.to_json()) == layout
+
+
+@PROPERTY
+@given(sampled_documents, st.integers(0, 10**6))
+def test_truncated_json_text_is_named(doc, cut):
+    """Any proper prefix of a layout's JSON text is an InvalidLayoutError (not valid JSON), one line."""
+    text = json.dumps(doc)
+    with pytest.raises(LayoutError) as info:
+        GridLayout.from_json(text[: cut % len(text)])
+    assert_one_line_layout_error(info.value)
+
+
+@pytest.mark.xfail(strict=True, raises=(OverflowError, MemoryError), reason="issue 7: grid size has no bound")
+def test_an_oversized_grid_is_a_layout_error():
+    """A width too large to build the rules table should be refused as bad input (it is not yet: the
+    arbitrary-edit property above bounds its integers for this reason)."""
+    doc = ThreeRoomSampler().sample(np.random.default_rng(0)).to_dict()
+    doc["width"] = 10**20
+    with pytest.raises(LayoutError):
+        parse(doc)
