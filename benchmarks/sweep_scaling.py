@@ -43,8 +43,8 @@ def timed_sweep(args, workers: int, root: Path) -> tuple[float, dict]:
 
 
 def same_results(a: dict, b: dict) -> bool:
-    for unit in a:
-        x, y = a[unit], b[unit]
+    for unit, x in a.items():
+        y = b[unit]
         if isinstance(x, np.ndarray):
             if not np.array_equal(x, y):
                 return False

@@ -10,26 +10,13 @@ import sys
 import time
 from pathlib import Path
 
-import pytest
-
 from factored_skills.cli import main
-
-# 3 seeds x (1 transfer + 3 baselines) = 12 units of a few hundred ms each.
-SWEEP = ["grid", "initial", "--seeds", "3", "--train-domains", "2", "--test-domains", "1", "--episodes", "60"]
-N_UNITS = 12
+from tests.factored_skills.conftest import N_UNITS, SWEEP
 
 
 def unit_files(out: Path) -> dict[str, tuple[int, int]]:
     """Finished unit files (not temporaries) -> (inode, mtime in ns)."""
     return {p.stem: (p.stat().st_ino, p.stat().st_mtime_ns) for p in (out / "units").glob("[!.]*.unit")}
-
-
-@pytest.fixture(scope="module")
-def reference(tmp_path_factory) -> Path:
-    """The sweep run uninterrupted in this process, one worker."""
-    out = tmp_path_factory.mktemp("reference")
-    assert main([*SWEEP, "--workers", "1", "--out", str(out)]) == 0
-    return out
 
 
 def test_pool_and_in_process_runs_write_byte_identical_outputs(reference, tmp_path):

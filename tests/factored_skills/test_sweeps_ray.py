@@ -7,7 +7,7 @@ import json
 import pytest
 
 from factored_skills.cli import main
-from tests.factored_skills.test_sweeps import N_UNITS, SWEEP, reference  # noqa: F401 - the fixture
+from tests.factored_skills.conftest import N_UNITS, SWEEP
 
 ray = pytest.importorskip("ray")
 

@@ -1,0 +1,21 @@
+"""Shared by the sweep tests: a small grid sweep and its uninterrupted reference run."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from factored_skills.cli import main
+
+# 3 seeds x (1 transfer + 3 baselines) = 12 units of a few hundred ms each.
+SWEEP = ["grid", "initial", "--seeds", "3", "--train-domains", "2", "--test-domains", "1", "--episodes", "60"]
+N_UNITS = 12
+
+
+@pytest.fixture(scope="session")
+def reference(tmp_path_factory) -> Path:
+    """The sweep run uninterrupted in this process, one worker."""
+    out = tmp_path_factory.mktemp("reference")
+    assert main([*SWEEP, "--workers", "1", "--out", str(out)]) == 0
+    return out
