@@ -68,6 +68,9 @@ DIRECTION_NAMES: tuple[str, ...] = ("east", "south", "west", "north")
 
 FORMAT = "factored-skills/grid-layout"
 VERSION = 1
+MAX_SIDE = 256
+"""Largest width or height accepted: the rules and tables have a row per cell, so an absurd size in a
+layout file must be refused as bad input rather than exhaust memory (the suite's grids are 10x10)."""
 
 
 def _fmt(cell: Cell) -> str:
@@ -117,6 +120,10 @@ class GridLayout:
                 raise InvalidLayoutError(f"field '{name}' must be an integer, got {value!r}")
         if self.width < 1 or self.height < 1:
             raise InvalidLayoutError(f"grid {self.width}x{self.height} has no cells")
+        if self.width > MAX_SIDE or self.height > MAX_SIDE:
+            raise InvalidLayoutError(
+                f"grid {self.width}x{self.height} is larger than {MAX_SIDE}x{MAX_SIDE} (the rules tabulate every cell)"
+            )
         if not 0 <= self.agent_direction < 4:
             raise InvalidLayoutError(
                 f"agent direction {self.agent_direction} is not one of 0 east, 1 south, 2 west, 3 north"

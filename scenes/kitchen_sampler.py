@@ -108,6 +108,8 @@ class KitchenLayoutSampler:
         """Return the first candidate drawn from ``rng`` that passes every check."""
         if not isinstance(rng, np.random.Generator):
             raise TypeError(f"rng must be a numpy.random.Generator, not {type(rng).__name__}")
+        if self.max_attempts < 1:
+            raise ValueError(f"max_attempts must be >= 1, got {self.max_attempts}")
         if not 1 <= self.min_objects <= self.max_objects:
             raise ValueError(
                 f"need 1 <= min_objects <= max_objects, got {self.min_objects}, {self.max_objects}"

@@ -35,10 +35,10 @@ class Sweep:
     def __init__(self, experiment: str, args: Any, execution: Execution, units: Sequence[Unit]):
         self.experiment = experiment
         self.execution = execution
-        self.out: Path = prepare_out_dir(args.out)
-        ResultStore.read_manifest(self.out)  # a damaged manifest is reported before anything starts
-        self.executor = make_executor(execution.workers, execution.ray)
+        ResultStore.read_manifest(args.out)  # a damaged manifest is reported before anything starts
+        self.executor = make_executor(execution.workers, execution.ray)  # a bad --ray fails before --out is made
         try:
+            self.out: Path = prepare_out_dir(args.out)
             self.store = ResultStore.open(self.out, experiment, config_of(args), units, execution.resume)
         except BaseException:
             self.executor.close()

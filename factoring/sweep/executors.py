@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import gc
 import os
+import socket
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Any, Protocol
@@ -115,6 +116,18 @@ def _run_on_ray(function: UnitFunction, payload: Any, unit: Unit) -> tuple[Unit,
     return unit, function(payload, unit)
 
 
+def _check_reachable(address: str, timeout: float = 5.0) -> None:
+    """Fail fast, in one line, if nothing listens at a ``host:port`` or ``ray://host:port`` address
+    (``ray.init`` itself would keep retrying for a long time)."""
+    host, _, port = address.removeprefix("ray://").rpartition(":")
+    if not host or not port.isdigit():
+        raise ValueError(f"--ray {address}: expected 'auto', 'local', host:port or ray://host:port")
+    try:
+        socket.create_connection((host, int(port)), timeout=timeout).close()
+    except OSError as exc:
+        raise ValueError(f"--ray {address}: nothing answers at {host}:{port} ({exc.strerror or exc})") from None
+
+
 class RayExecutor:
     """Units as Ray tasks (one CPU each) on the cluster at ``address``.
 
@@ -136,6 +149,8 @@ class RayExecutor:
             if address == "local":
                 options["num_cpus"] = workers or default_workers()
             else:
+                if address != "auto":
+                    _check_reachable(address)
                 options["address"] = address
             try:
                 ray.init(**options)

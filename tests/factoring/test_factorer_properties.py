@@ -5,12 +5,15 @@ Two families of logs:
 - *arbitrary* logs (noisy changes, small samples, CART ties everywhere) for the properties that hold
   for every log: the order of variables, options and rows cannot matter, because logs are joined into
   canonical (sorted-by-name) column order and CART's counts do not depend on row order;
-- *clean* logs for the properties that only hold when CART's tie-breaking cannot decide φ. CART breaks
-  exact ties between equally good splits by its random feature order, and that order depends on the
-  number and position of the columns, so renaming variables (which moves columns) or adding a varying
-  variable (which adds one) may flip a tie and with it φ. The clean logs rule that out (see
-  :func:`clean_logs`); on arbitrary logs these properties fail, and every failure found was a tie
-  (φ of the same log also changed with ``random_state``).
+- *clean* logs for the properties that only hold when neither CART's tie-breaking nor chance can decide
+  φ. CART breaks exact ties between equally good splits by its random feature order, and that order
+  depends on the number and position of the columns, so renaming variables (which moves columns) or
+  adding a varying variable (which adds one) may flip a tie and with it φ; on a few dozen rows a random
+  added column can also be a genuinely better split by chance. The clean logs rule both out (see
+  :func:`clean_logs`). On arbitrary logs these properties do fail: of 300 logs, renaming changed φ of
+  116, all through ties (φ of the same log also changed with ``random_state``); a random never-changing
+  added variable changed φ of 332 of 600 fits, 299 through ties and the rest on logs of <= 57 rows.
+  These are CART's behaviour, not bugs of the factorer.
 
 ``tests/factoring/test_factorer.py`` already checks permuted variables plus constant extra variables on
 arbitrary logs; this file adds option order, row order, renaming, and varying unrelated variables.
@@ -26,7 +29,7 @@ from factoring.factorer import OptionFactorer
 from factoring.trajectories import Trajectories
 
 PRUNED = 0.02  # the experiments' --min-impurity-decrease
-PROPERTY = settings(max_examples=60, deadline=None, derandomize=True)
+PROPERTY = settings(max_examples=100, deadline=None, derandomize=True)
 
 LOWER = "abcdefghijklmnopqrstuvwxyz"
 variable_names = st.text(alphabet=LOWER, min_size=1, max_size=3)
@@ -113,9 +116,9 @@ def clean_logs(draw) -> tuple[Trajectories, dict[str, set[str]], set[str]]:
       [with 2 options the two one-hot columns are complements, equally good splits, and only the one
       CART picks is credited];
     - every variable is changed by exactly one option ("owned": always, "conditional": only while it is
-      0, then set to 1), by every option ("always"), or by none ("static", random but constant within
-      a row) [a variable changed by two of four options can be split off either by one of its options
-      or by one of the others, with different φ];
+      0, then set to 1), by every option ("always"), or by none ("static": random start values that
+      nothing changes) [a variable changed by two of four equally frequent options can be split off
+      either by one of its options or by one of the others, equally well, with different φ];
     - conditional variables are binary, and the log has >= 400 rows with every option run from both of
       their values [so the conditioning split and the option split stay far above the pruning threshold
       and no random state column separates the rows an option ran in].
@@ -123,7 +126,11 @@ def clean_logs(draw) -> tuple[Trajectories, dict[str, set[str]], set[str]]:
     rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
     n_options = draw(st.integers(3, 5))
     specs = draw(
-        st.lists(st.tuples(st.sampled_from(KINDS), st.integers(0, n_options - 1), st.integers(2, 3)), min_size=1, max_size=5)
+        st.lists(
+            st.tuples(st.sampled_from(KINDS), st.integers(0, n_options - 1), st.integers(2, 3)),
+            min_size=1,
+            max_size=5,
+        )
     )
     m = draw(st.integers(400, 600))
     names = draw(st.lists(variable_names, min_size=len(specs), max_size=len(specs), unique=True))
@@ -163,10 +170,14 @@ def test_renaming_variables_and_options_only_renames_the_factored_sets(case, par
     """On clean logs, renaming variables and options (which reorders the columns CART sees) gives the
     same φ up to the renaming, and that φ is the true one."""
     log, truth, always = case
-    new_variables = data.draw(st.lists(variable_names, min_size=len(log.variable_names),
-                                       max_size=len(log.variable_names), unique=True))
-    new_options = data.draw(st.lists(option_names, min_size=len(log.option_names),
-                                     max_size=len(log.option_names), unique=True))
+    new_variables = data.draw(
+        st.lists(
+            variable_names, min_size=len(log.variable_names), max_size=len(log.variable_names), unique=True
+        )
+    )
+    new_options = data.draw(
+        st.lists(option_names, min_size=len(log.option_names), max_size=len(log.option_names), unique=True)
+    )
     var_map = dict(zip(log.variable_names, new_variables, strict=True))
     opt_map = dict(zip(log.option_names, new_options, strict=True))
     renamed = Trajectories(tuple(new_variables), tuple(new_options), log.start, log.option, log.end)
@@ -179,11 +190,13 @@ def test_renaming_variables_and_options_only_renames_the_factored_sets(case, par
 
 @st.composite
 def unrelated_variables(draw, m: int):
-    """Columns (name, start, end) of variables unrelated to the options: constant, random but never
+    """Columns ``(kind, start, end)`` of variables unrelated to the options: constant, random but never
     changing, always changing, or changing with a fixed probability independently of everything."""
     rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
     columns = []
-    for kind in draw(st.lists(st.sampled_from(["constant", "static", "always", "random"]), min_size=1, max_size=3)):
+    for kind in draw(
+        st.lists(st.sampled_from(["constant", "static", "always", "random"]), min_size=1, max_size=3)
+    ):
         start = rng.integers(0, 6, m).astype(float) if kind != "constant" else np.full(m, 4.0)
         if kind == "always":
             end = start + 1
@@ -209,8 +222,12 @@ def draw_unrelated(data, log: Trajectories):
     columns = data.draw(unrelated_variables(len(log)))
     taken = set(log.variable_names)
     names = data.draw(
-        st.lists(variable_names.filter(lambda n: n not in taken), min_size=len(columns),
-                 max_size=len(columns), unique=True)
+        st.lists(
+            variable_names.filter(lambda n: n not in taken),
+            min_size=len(columns),
+            max_size=len(columns),
+            unique=True,
+        )
     )
     positions = data.draw(st.lists(st.integers(0, 8), min_size=len(columns), max_size=len(columns)))
     return columns, names, with_unrelated(log, columns, names, positions)
@@ -220,7 +237,11 @@ def draw_unrelated(data, log: Trajectories):
 @given(clean_logs(), st.integers(0, 50), st.sampled_from(["any", "executed"]), st.data())
 def test_unrelated_variables_leave_pruned_factored_sets_unchanged(case, seed, branch, data):
     """With the experiments' pruning (0.02) and >= 400 rows, adding variables unrelated to the options
-    leaves every φ exactly unchanged, and no added variable enters any φ."""
+    leaves every φ exactly unchanged, and no added variable enters any φ.
+
+    For a randomly changing added variable this is a statement about chance: at 400 rows its tree's
+    best chance split stays far below 0.02 (measured: 0 of 300 such variables entered a φ; at 100 rows
+    12 % did, at 200 rows 0.3 %)."""
     log, truth, _ = case
     _, _, extended = draw_unrelated(data, log)
     params = {"random_state": seed, "branch": branch, "min_impurity_decrease": PRUNED}

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from factoring.sweep import LocalExecutor, ResultStore, Unit, run_units
+from factoring.sweep.executors import _check_reachable
 
 UNITS = [Unit("work", seed) for seed in range(5)]
 CALLS: list[int] = []
@@ -71,3 +72,17 @@ def test_a_failing_unit_raises_and_the_finished_ones_stay_stored(tmp_path, worke
 def test_workers_below_one_are_bad_input():
     with pytest.raises(ValueError, match="--workers must be >= 1"):
         LocalExecutor(0)
+
+
+@pytest.mark.parametrize(
+    "address,message",
+    [
+        ("127.0.0.1:1", "nothing answers at 127.0.0.1:1"),
+        ("ray://127.0.0.1:1", "nothing answers at 127.0.0.1:1"),
+        ("headnode", "expected 'auto', 'local', host:port or ray://host:port"),
+        ("headnode:http", "expected 'auto', 'local', host:port"),
+    ],
+)
+def test_a_ray_address_that_cannot_work_fails_fast_in_one_line(address, message):
+    with pytest.raises(ValueError, match=message):
+        _check_reachable(address, timeout=2.0)

@@ -7,7 +7,8 @@
   the grid, two objects on one cell) is refused with :class:`InvalidLayoutError` and a one-line message
   that names the problem; arbitrary edits never raise anything but a :class:`LayoutError`.
 
-Sizes are plain ``int`` as the sampler documents (a ``numpy`` integer width is reported on issue 7).
+Sizes are plain ``int``, the type the sampler documents: a ``numpy`` integer width passes the sampler's
+checks but makes ``sample`` raise the layout's InvalidLayoutError, so it is left out here.
 """
 
 from __future__ import annotations
@@ -33,7 +34,10 @@ PROPERTY = settings(max_examples=60, deadline=None, derandomize=True)
 sizes = st.integers(7, 12).flatmap(lambda w: st.tuples(st.just(w), st.integers(3 if w >= 8 else 4, 8)))
 valid_settings = st.builds(
     lambda size, palette, attempts: {
-        "width": size[0], "height": size[1], "palette": palette, "max_attempts": attempts
+        "width": size[0],
+        "height": size[1],
+        "palette": palette,
+        "max_attempts": attempts,
     },
     sizes,
     st.permutations(COLOURS).flatmap(lambda c: st.integers(2, 6).map(lambda k: tuple(c[:k]))),
@@ -98,7 +102,8 @@ def assert_valid_sampled(layout: GridLayout, sampler: ThreeRoomSampler) -> None:
     assert GridLayout.from_json(layout.to_json()) == layout  # re-validates and re-checks solvability
     assert GridLayout.from_ascii(layout.to_ascii(), layout.colours) == layout
     # The breadth-first plan really reaches the goal under the rules the env uses.
-    rules, state = GridRules(layout), GridRules(layout).initial_state()
+    rules = GridRules(layout)
+    state = rules.initial_state()
     plan = shortest_plan(layout)
     assert plan is not None and len(plan) == check_solvable(layout)
     for action in plan:
@@ -139,7 +144,10 @@ def test_every_sampled_grid_layout_is_valid_or_a_named_error(params, seed, draws
 
 Path = tuple[Any, ...]
 OPTIONAL = {("format",), ("version",)}  # documented defaults: dropping them changes nothing
-EQUALITY_CHECKED = {("version",)}  # compared with ==, so true and 1.0 read as version 1 (issue 7)
+EQUALITY_CHECKED = {("version",)}  # compared with ==, so true and 1.0 are read as version 1
+
+
+DROP = object()
 
 
 def nodes(doc: Any, path: Path = ()) -> list[Path]:
@@ -169,15 +177,16 @@ def put(doc: Any, path: Path, value: Any) -> Any:
     return doc
 
 
-DROP = object()
-
 sampled_documents = st.integers(0, 2**32 - 1).map(
     lambda seed: ThreeRoomSampler().sample(np.random.default_rng(seed)).to_dict()
 )
 
-json_scalars = st.none() | st.booleans() | st.integers(-3, 30) | st.floats(-3, 30) | st.text(max_size=5)
+json_scalars = (
+    st.none() | st.booleans() | st.integers(-3, 30) | st.integers() | st.floats(-3, 30) | st.text(max_size=5)
+)
 json_values = st.recursive(
-    json_scalars, lambda inner: st.lists(inner, max_size=3) | st.dictionaries(st.text(max_size=3), inner, max_size=3),
+    json_scalars,
+    lambda inner: st.lists(inner, max_size=3) | st.dictionaries(st.text(max_size=3), inner, max_size=3),
     max_leaves=6,
 )
 
@@ -185,10 +194,10 @@ json_values = st.recursive(
 def wrong_type(value: Any) -> st.SearchStrategy:
     """JSON values of another type than ``value`` (booleans and floats count as non-integers)."""
     others = {
-        "int": st.none() | st.booleans() | st.floats(0.5, 9.5) | st.text(max_size=3) | st.just([]) | st.just({}),
-        "str": st.none() | st.booleans() | st.integers(-3, 9) | st.just(["red"]) | st.just({}),
-        "list": st.none() | st.integers(-3, 9) | st.text(max_size=3) | st.just({"x": 1}),
-        "dict": st.none() | st.integers(-3, 9) | st.text(max_size=3) | st.just([1, 2]),
+        "int": st.one_of(st.none(), st.booleans(), st.floats(0.5, 9.5), st.text(max_size=3), st.just([])),
+        "str": st.one_of(st.none(), st.booleans(), st.integers(-3, 9), st.just(["red"]), st.just({})),
+        "list": st.one_of(st.none(), st.integers(-3, 9), st.text(max_size=3), st.just({"x": 1})),
+        "dict": st.one_of(st.none(), st.integers(-3, 9), st.text(max_size=3), st.just([1, 2])),
     }
     kind = "int" if isinstance(value, int) else type(value).__name__
     return others[kind]
@@ -254,7 +263,9 @@ def test_a_position_outside_the_grid_is_named(doc, data):
     inside = st.tuples(st.integers(0, w - 1), st.integers(0, h - 1))
     x_out = st.integers(-5, -1) | st.integers(w, w + 5)
     y_out = st.integers(-5, -1) | st.integers(h, h + 5)
-    cell = data.draw(st.tuples(x_out, inside.map(lambda c: c[1])) | st.tuples(inside.map(lambda c: c[0]), y_out))
+    cell = data.draw(
+        st.tuples(x_out, inside.map(lambda c: c[1])) | st.tuples(inside.map(lambda c: c[0]), y_out)
+    )
     with pytest.raises(LayoutError) as info:
         parse(put(doc, path, list(cell)))
     assert "outside the" in assert_one_line_layout_error(info.value)
@@ -279,7 +290,7 @@ def test_two_objects_on_one_cell_are_named(doc, data):
     st.lists(st.tuples(st.integers(0, 10**6), st.booleans(), json_values), min_size=1, max_size=3),
 )
 def test_arbitrary_edits_give_a_layout_or_a_layout_error(doc, edits):
-    """After any edits (nodes replaced by arbitrary JSON or removed; integers bounded, see below), the
+    """After any edits (nodes replaced by arbitrary JSON, huge integers included, or removed), the
     document parses to a layout or is refused with a one-line LayoutError, never another exception."""
     for pick, remove, value in edits:
         paths = nodes(doc)
@@ -304,11 +315,10 @@ def test_truncated_json_text_is_named(doc, cut):
     assert_one_line_layout_error(info.value)
 
 
-@pytest.mark.xfail(strict=True, raises=(OverflowError, MemoryError), reason="issue 7: grid size has no bound")
-def test_an_oversized_grid_is_a_layout_error():
-    """A width too large to build the rules table should be refused as bad input (it is not yet: the
-    arbitrary-edit property above bounds its integers for this reason)."""
+@pytest.mark.parametrize("width", [257, 10**9, 10**20])
+def test_an_oversized_grid_is_a_layout_error(width):
+    """A width too large to tabulate is refused as bad input, never an OverflowError or MemoryError."""
     doc = ThreeRoomSampler().sample(np.random.default_rng(0)).to_dict()
-    doc["width"] = 10**20
-    with pytest.raises(LayoutError):
+    doc["width"] = width
+    with pytest.raises(LayoutError, match="larger than 256x256"):
         parse(doc)

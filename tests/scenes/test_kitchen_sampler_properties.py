@@ -44,15 +44,22 @@ def reject_everything(layout: KitchenLayout) -> None:
 
 VALIDATORS = {None: None, "no island": reject_islands, "nothing": reject_everything}
 
-sampler_settings = st.fixed_dictionaries(
-    {
-        "max_attempts": st.integers(-1, 6),
-        "min_objects": st.integers(-1, 10),
-        "max_objects": st.integers(0, 30),
-        "island_probability": st.floats(-0.5, 1.5),
-        "appliance_probability": st.floats(-0.5, 1.5),
-        "validator": st.sampled_from(sorted(VALIDATORS, key=str)).map(VALIDATORS.get),
-    }
+#: Object counts: mostly a valid range, sometimes any pair (up to more objects than counters can hold).
+object_counts = st.integers(1, 10).flatmap(lambda low: st.tuples(st.just(low), st.integers(low, 14)))
+object_counts |= st.tuples(st.integers(-1, 10), st.integers(0, 30))
+sampler_settings = st.builds(
+    lambda counts, rest: {"min_objects": counts[0], "max_objects": counts[1], **rest},
+    object_counts,
+    st.fixed_dictionaries(
+        {
+            "max_attempts": st.sampled_from([st.integers(1, 6)] * 3 + [st.integers(-1, 0)]).flatmap(
+                lambda s: s
+            ),
+            "island_probability": st.floats(-0.5, 1.5),
+            "appliance_probability": st.floats(-0.5, 1.5),
+            "validator": st.sampled_from([None, None, "no island", "nothing"]).map(VALIDATORS.get),
+        }
+    ),
 )
 
 
@@ -78,7 +85,7 @@ def assert_valid_sampled(layout: KitchenLayout, sampler: KitchenLayoutSampler, n
 @PROPERTY
 @given(sampler_settings, st.integers(0, 2**32 - 1), st.text(max_size=8))
 def test_every_sampled_kitchen_layout_is_valid_or_a_named_error(params, seed, name):
-    """Any sampler settings give a ValueError naming the object counts, a valid layout, or a one-line
+    """Any sampler settings give a ValueError naming the bad setting, a valid layout, or a one-line
     SamplingError that names the attempts and the last problem."""
     sampler = KitchenLayoutSampler(**params)
     try:
@@ -87,15 +94,17 @@ def test_every_sampled_kitchen_layout_is_valid_or_a_named_error(params, seed, na
         event("sampler ran out of attempts")
         message = str(exc)
         assert "\n" not in message and f"after {sampler.max_attempts} attempts" in message
-        if sampler.max_attempts < 1:
-            assert "no attempt made" in message
-        elif sampler.validator is reject_everything:
+        if sampler.validator is reject_everything:
             assert "nothing is wanted" in message
         return
     except ValueError as exc:
         event("refused settings")
-        assert type(exc) is ValueError and not 1 <= sampler.min_objects <= sampler.max_objects
-        assert "min_objects" in str(exc) and "max_objects" in str(exc)
+        assert type(exc) is ValueError
+        if sampler.max_attempts < 1:
+            assert "max_attempts must be >= 1" in str(exc)
+        else:
+            assert not 1 <= sampler.min_objects <= sampler.max_objects
+            assert "min_objects" in str(exc) and "max_objects" in str(exc)
         return
     event("sampled a layout")
     assert 1 <= sampler.min_objects <= sampler.max_objects and sampler.max_attempts >= 1
@@ -155,7 +164,7 @@ sampled_documents = st.integers(0, 2**32 - 1).map(
 
 #: Fields with documented defaults: dropping them gives a valid layout.
 OPTIONAL_KEYS = {"name", "counter_appliances", "island"}
-#: Fields compared with ``==``: ``true``, ``1.0`` and ``16.0`` read as 1 and 16 (issue 7).
+#: Fields compared with ``==``: ``true`` and ``1.0`` are read as version 1, ``16.0`` as grid size 16.
 EQUALITY_CHECKED = {("version",), ("grid_size",), ("cell_size",)}
 
 
@@ -192,12 +201,12 @@ def test_an_unknown_field_is_named(doc, data, key):
 def wrong_type(value: Any) -> st.SearchStrategy:
     """JSON values of another type than ``value`` (booleans and floats count as non-integers)."""
     others = {
-        "bool": st.none() | st.integers(0, 1) | st.text(max_size=3) | st.just([]),
-        "int": st.none() | st.booleans() | st.floats(0.5, 9.5) | st.text(max_size=3) | st.just([]) | st.just({}),
-        "float": st.none() | st.booleans() | st.text(max_size=3) | st.just([0.25]) | st.just({}),
-        "str": st.none() | st.booleans() | st.integers(-3, 9) | st.just(["Pan"]) | st.just({}),
-        "list": st.none() | st.integers(-3, 9) | st.text(max_size=3) | st.just({"x": 1}),
-        "dict": st.none() | st.integers(-3, 9) | st.text(max_size=3) | st.just([1, 2]),
+        "bool": st.one_of(st.none(), st.integers(0, 1), st.text(max_size=3), st.just([])),
+        "int": st.one_of(st.none(), st.booleans(), st.floats(0.5, 9.5), st.text(max_size=3), st.just([])),
+        "float": st.one_of(st.none(), st.booleans(), st.text(max_size=3), st.just([0.25]), st.just({})),
+        "str": st.one_of(st.none(), st.booleans(), st.integers(-3, 9), st.just(["Pan"]), st.just({})),
+        "list": st.one_of(st.none(), st.integers(-3, 9), st.text(max_size=3), st.just({"x": 1})),
+        "dict": st.one_of(st.none(), st.integers(-3, 9), st.text(max_size=3), st.just([1, 2])),
     }
     return others[type(value).__name__]
 
@@ -213,12 +222,14 @@ def test_a_field_of_the_wrong_type_is_named(doc, data):
     with pytest.raises(LayoutError) as info:
         parse(put(doc, path, value))
     message = assert_one_line_layout_error(info.value)
-    assert str(path[0]) in message or (path[0] in ("format", "version", "grid_size", "cell_size"))
+    assert str(path[0]) in message or (path[0] in ("grid_size", "cell_size") and "supported" in message)
 
 
 def rect_paths(doc: dict) -> list[Path]:
     return [
-        (kind, i, "rect") for kind in ("counters", "units", "counter_appliances") for i in range(len(doc[kind]))
+        (kind, i, "rect")
+        for kind in ("counters", "units", "counter_appliances")
+        for i in range(len(doc[kind]))
     ]
 
 
@@ -234,12 +245,16 @@ def test_something_outside_the_grid_is_named(doc, data):
         x, y, w, h = get(doc, path)
         # Push one corner out: a negative origin or a far edge beyond the last cell.
         axis = data.draw(st.sampled_from(["x", "y"]))
-        shift = data.draw(st.integers(-6, -1) | st.integers(GRID_SIZE - (w if axis == "x" else h) + 1, GRID_SIZE + 6))
+        shift = data.draw(
+            st.integers(-6, -1) | st.integers(GRID_SIZE - (w if axis == "x" else h) + 1, GRID_SIZE + 6)
+        )
         value = [shift, y, w, h] if axis == "x" else [x, shift, w, h]
         expected = ("outside the",)
     elif choice == "object":
         path = ("objects", data.draw(st.integers(0, len(doc["objects"]) - 1)), "cell")
-        value = data.draw(st.tuples(off, st.integers(0, GRID_SIZE - 1)) | st.tuples(st.integers(0, GRID_SIZE - 1), off))
+        value = data.draw(
+            st.tuples(off, st.integers(0, GRID_SIZE - 1)) | st.tuples(st.integers(0, GRID_SIZE - 1), off)
+        )
         value, expected = list(value), ("not on a counter",)
     else:
         path = ("agent", data.draw(st.sampled_from(["x", "y"])))
@@ -301,7 +316,7 @@ def test_arbitrary_edits_give_a_layout_or_a_layout_error(doc, edits):
             break
         doc = put(doc, paths[pick % len(paths)], DROP if remove else value)
     try:
-        layout = KitchenLayout.from_dict(json.loads(json.dumps(doc)))
+        layout = parse(doc)
     except LayoutError as exc:
         assert_one_line_layout_error(exc, LayoutError)
     else:
@@ -312,7 +327,7 @@ def test_arbitrary_edits_give_a_layout_or_a_layout_error(doc, edits):
 @given(sampled_documents, st.integers(0, 10**6))
 def test_truncated_json_text_is_named(doc, cut):
     """Any proper prefix of a layout's JSON text is an InvalidLayoutError naming line and column, one line."""
-    text = KitchenLayout.from_dict(doc).to_json()
+    text = KitchenLayout.from_dict(doc).to_json().rstrip()
     with pytest.raises(LayoutError) as info:
         KitchenLayout.from_json(text[: cut % len(text)])
     assert "not valid JSON" in assert_one_line_layout_error(info.value)
