@@ -55,7 +55,7 @@ def same_results(a: dict, b: dict) -> bool:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--repeats", type=int, default=9)
     parser.add_argument("--preset", choices=["quick", "paper"], default="quick")
     options = parser.parse_args()
 

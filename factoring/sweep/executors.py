@@ -78,6 +78,7 @@ class LocalExecutor:
         # Forked workers share this process's memory copy-on-write; a garbage collection in a worker
         # would write to every object header and copy it all. Frozen objects are never collected.
         gc.freeze()
+        finished = False
         pool = ProcessPoolExecutor(
             max_workers=min(self.workers, len(units)),
             initializer=_initialise_worker,
@@ -101,8 +102,10 @@ class LocalExecutor:
                             waiting.cancel()
             if failure is not None:
                 raise failure
+            finished = True
         finally:
-            pool.shutdown(wait=True, cancel_futures=True)
+            # After a clean finish the idle workers exit on their own; waiting for them only adds latency.
+            pool.shutdown(wait=not finished, cancel_futures=True)
             gc.unfreeze()
 
     def close(self) -> None:
