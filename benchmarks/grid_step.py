@@ -21,7 +21,7 @@ import gymnasium as gym
 import minigrid  # noqa: F401  (registers the MiniGrid-* ids)
 import numpy as np
 
-import minigrid_like
+import minigrid_like  # noqa: F401  (registers the FactoredSkills/* ids)
 
 OURS = "FactoredSkills/KeyDoor-v0"
 FARAMA = "MiniGrid-DoorKey-8x8-v0"

@@ -123,7 +123,7 @@ def _positive_int(text: str) -> int:
 _positive_int.__name__ = "positive integer"
 
 
-def _read_config(path: str, cls: type, defaults: Mapping[str, Any]) -> dict[str, Any]:
+def _read_config(path: str, defaults: Mapping[str, Any]) -> dict[str, Any]:
     """Settings from a JSON file ``{"field": value, ...}``, each checked against the field's type."""
     try:
         document = json.loads(Path(path).read_text(encoding="utf-8"))
@@ -207,7 +207,7 @@ def parse_args(
     preset = namespace.pop("preset")
     config_file = namespace.pop("config")
     run = Execution(namespace.pop("workers"), namespace.pop("ray"), namespace.pop("resume"))
-    from_file = _read_config(config_file, cls, defaults) if config_file else {}
+    from_file = _read_config(config_file, defaults) if config_file else {}
     values = {**defaults, **presets[preset], **from_file, **namespace}
     return cls(**values), run
 
