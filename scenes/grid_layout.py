@@ -271,7 +271,7 @@ class GridLayout:
         if fmt != FORMAT:
             raise InvalidLayoutError(f"field 'format' is {fmt!r}, expected {FORMAT!r}")
         version = document.get("version", VERSION)
-        if version != VERSION:
+        if type(version) is not int or version != VERSION:  # true and 1.0 equal 1 but are not versions
             raise InvalidLayoutError(
                 f"unsupported grid layout version {version!r} (this reader knows {VERSION})"
             )

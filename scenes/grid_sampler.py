@@ -50,6 +50,11 @@ class ThreeRoomSampler:
     max_attempts: int = 100
 
     def __post_init__(self) -> None:
+        for name in ("width", "height", "max_attempts"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, np.integer)) or isinstance(value, bool):
+                raise ValueError(f"{name} must be an integer, got {value!r}")
+            object.__setattr__(self, name, int(value))  # numpy integers become ints the layout accepts
         if self.width < 7:
             raise ValueError(
                 f"a three-room grid needs width >= 7 (3 rooms, 2 inner walls, 2 outer), got {self.width}"

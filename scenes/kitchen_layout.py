@@ -389,11 +389,11 @@ class KitchenLayout:
         )
         if doc["format"] != FORMAT:
             raise InvalidLayoutError(f"'format' is {doc['format']!r}, expected {FORMAT!r}")
-        if doc["version"] != FORMAT_VERSION:
+        if type(doc["version"]) is not int or doc["version"] != FORMAT_VERSION:  # not true, not 1.0
             raise InvalidLayoutError(
                 f"unsupported layout version {doc['version']!r} (this code reads {FORMAT_VERSION})"
             )
-        if doc["grid_size"] != GRID_SIZE or doc["cell_size"] != CELL_SIZE:
+        if type(doc["grid_size"]) is not int or doc["grid_size"] != GRID_SIZE or doc["cell_size"] != CELL_SIZE:
             raise InvalidLayoutError(
                 f"grid {doc['grid_size']!r} x {doc['cell_size']!r} m is not the supported "
                 f"{GRID_SIZE} x {CELL_SIZE} m"

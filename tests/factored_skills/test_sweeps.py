@@ -67,3 +67,26 @@ def test_a_corrupt_unit_is_rerun_on_resume_and_report_rebuilds_the_outputs(refer
     assert main(["report", str(out)]) == 0
     assert (out / "summary.json").read_bytes() == (reference / "summary.json").read_bytes()
     assert (out / "learning_curves.png").exists() and (out / "curves.npz").exists()
+
+
+KITCHEN = [
+    "kitchen", "run", "--seeds", "2", "--train-layouts", "2", "--test-layouts", "1", "--test-starts", "2",
+    "--train-starts", "2", "--episodes", "30", "--train-episodes", "15", "--max-steps", "120",
+    "--frame-size", "32",
+]  # fmt: skip
+
+
+def test_the_kitchen_run_is_executor_independent_and_report_rebuilds_it(tmp_path):
+    one, two = tmp_path / "one", tmp_path / "two"
+    assert main([*KITCHEN, "--workers", "1", "--out", str(one)]) == 0
+    assert main([*KITCHEN, "--workers", "2", "--out", str(two)]) == 0
+    for name in ("summary.json", "factored_sets.json"):
+        assert (one / name).read_bytes() == (two / name).read_bytes()
+    stages = json.loads((two / "run_info.json").read_text())["stages"]
+    assert [len(s["ran"]) for s in stages] == [2, 2]  # training kitchens per seed, then test kitchens
+    summary = (two / "summary.json").read_bytes()
+    for path in [two / "summary.json", *two.glob("*.png"), *(two / "frames").iterdir()]:
+        path.unlink()
+    assert main(["report", str(two)]) == 0
+    assert (two / "summary.json").read_bytes() == summary
+    assert (two / "frames" / "rollout.mp4").exists() and (two / "learning_curves.png").exists()

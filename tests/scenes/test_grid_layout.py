@@ -157,3 +157,11 @@ def test_ascii_errors() -> None:
         GridLayout.from_ascii("#>aAbB.#")
     with pytest.raises(InvalidLayoutError, match="unknown ASCII layout character 'x' at \\(1, 0\\)"):
         GridLayout.from_ascii("#x>aAbBG")
+
+
+@pytest.mark.parametrize("version", [True, 1.0, "1"])
+def test_a_version_that_only_equals_one_is_refused(version):
+    document = suite_layout(0, "train", 0).to_dict()
+    document["version"] = version
+    with pytest.raises(InvalidLayoutError, match="unsupported grid layout version"):
+        GridLayout.from_dict(document)

@@ -136,3 +136,14 @@ def test_suite_layout_lookup() -> None:
         suite_layout(0, "train", 50)
     with pytest.raises(ValueError, match="suite seed must be a non-negative integer"):
         sample_suite(-1)
+
+
+@pytest.mark.parametrize("settings", [{"width": 9.0}, {"max_attempts": 2.5}, {"height": True}])
+def test_sampler_settings_must_be_integers(settings):
+    with pytest.raises(ValueError, match="must be an integer"):
+        ThreeRoomSampler(**settings)
+
+
+def test_numpy_integer_settings_are_accepted():
+    layout = ThreeRoomSampler(width=np.int64(10)).sample(np.random.default_rng(0))
+    assert type(layout.width) is int and layout.width == 10
