@@ -22,6 +22,7 @@ from __future__ import annotations
 from collections import Counter
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
 from sklearn.tree import DecisionTreeClassifier
@@ -146,19 +147,16 @@ def run_grid_transfer(
     )
 
 
-def run_grid_baseline(
-    seed: int,
-    suite_seed: int,
-    n_train: int,
-    n_test: int,
-    view_size: int | None,
-    method: str,
-    config: SMDPConfig,
-    experiment_code: int,
-    policy_scope: str = "reachable",
-) -> np.ndarray:
-    """One baseline's learning curve for one seed, averaged over its test domains: ``(episodes,)``."""
-    _, _, train, test = sample_domains(suite_seed, seed, n_train, n_test, view_size, policy_scope)
+def run_grid_baseline(args: Any, seed: int, method: str, view_size: int | None, experiment_code: int) -> np.ndarray:
+    """One baseline's learning curve for one seed, averaged over its test domains: ``(episodes,)``.
+
+    ``args`` is a grid experiment's arguments (suite_seed, train/test domains, the SMDP settings and
+    policy_scope, which every grid experiment has).
+    """
+    _, _, train, test = sample_domains(
+        args.suite_seed, seed, args.train_domains, args.test_domains, view_size, args.policy_scope
+    )
+    config = SMDPConfig(args.gamma, args.alpha, args.epsilon, args.episodes, args.max_steps)
     rng_for = rng_factory(experiment_code, seed)
     curves = baseline_curves(train[0].options(), test, config, rng_for, methods=(method,))
     return curves[method].mean(axis=0)

@@ -128,20 +128,10 @@ def units(args: GridsizeArgs) -> list[Unit]:
 
 def run_unit(args: GridsizeArgs, unit: Unit) -> GridRun | np.ndarray:
     """One unit: a seed's transfer loop in one view size (a :class:`GridRun`), or one baseline's curve."""
-    config = SMDPConfig(args.gamma, args.alpha, args.epsilon, args.episodes, args.max_steps)
     if unit.stage == "baseline":
         method, size = unit.method.rsplit("_k", 1)
-        return run_grid_baseline(
-            unit.seed,
-            args.suite_seed,
-            args.train_domains,
-            args.test_domains,
-            int(size),
-            method,
-            config,
-            EXPERIMENT_CODE,
-            args.policy_scope,
-        )
+        return run_grid_baseline(args, unit.seed, method, int(size), EXPERIMENT_CODE)
+    config = SMDPConfig(args.gamma, args.alpha, args.epsilon, args.episodes, args.max_steps)
     seed, k = unit.seed, int(unit.method[1:])
     return run_grid_transfer(
         seed=seed,

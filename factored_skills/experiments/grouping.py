@@ -126,19 +126,9 @@ def units(args: GroupingArgs) -> list[Unit]:
 
 def run_unit(args: GroupingArgs, unit: Unit) -> GridRun | np.ndarray:
     """One unit: a seed's transfer loop with one threshold (a :class:`GridRun`), or one baseline's curve."""
-    config = SMDPConfig(args.gamma, args.alpha, args.epsilon, args.episodes, args.max_steps)
     if unit.stage == "baseline":
-        return run_grid_baseline(
-            unit.seed,
-            args.suite_seed,
-            args.train_domains,
-            args.test_domains,
-            args.view_size,
-            unit.method,
-            config,
-            EXPERIMENT_CODE,
-            args.policy_scope,
-        )
+        return run_grid_baseline(args, unit.seed, unit.method, args.view_size, EXPERIMENT_CODE)
+    config = SMDPConfig(args.gamma, args.alpha, args.epsilon, args.episodes, args.max_steps)
     seed, key = unit.seed, unit.method
     return run_grid_transfer(
         seed=seed,

@@ -130,19 +130,9 @@ def units(args: InitialArgs) -> list[Unit]:
 
 def run_unit(args: InitialArgs, unit: Unit) -> GridRun | np.ndarray:
     """One unit: a seed's transfer loop (a :class:`GridRun`) or one baseline's curve."""
-    config = SMDPConfig(args.gamma, args.alpha, args.epsilon, args.episodes, args.max_steps)
     if unit.stage == "baseline":
-        return run_grid_baseline(
-            unit.seed,
-            args.suite_seed,
-            args.train_domains,
-            args.test_domains,
-            None,
-            unit.method,
-            config,
-            EXPERIMENT_CODE,
-            args.policy_scope,
-        )
+        return run_grid_baseline(args, unit.seed, unit.method, None, EXPERIMENT_CODE)
+    config = SMDPConfig(args.gamma, args.alpha, args.epsilon, args.episodes, args.max_steps)
     seed = unit.seed
     return run_grid_transfer(
         seed=seed,

@@ -21,12 +21,11 @@ without options fall.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from pathlib import Path
+from collections.abc import Sequence
+from functools import partial
 
 from factored_skills.experiments import added_variables
 from factored_skills.experiments.added_variables import AddedVariablesArgs, main_for, report_for
-from factoring.sweep import Unit
 
 EXPERIMENT = "grid noisy"
 ARGS = AddedVariablesArgs
@@ -46,13 +45,10 @@ PRESETS = {
 }
 
 
-def units(args: AddedVariablesArgs) -> list[Unit]:
-    return added_variables.units("noisy", args)
+#: The sweep interface every experiment module has (see :mod:`factored_skills.report`).
+units = partial(added_variables.units, "noisy")
+report = partial(report_for, "noisy")
 
 
 def main(argv: Sequence[str]) -> int:
     return main_for("noisy", argv, PRESETS)
-
-
-def report(args: AddedVariablesArgs, results: Mapping[Unit, object], out: Path) -> int:
-    return report_for("noisy", args, results, out)

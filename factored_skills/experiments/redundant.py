@@ -17,12 +17,11 @@ Outputs: see :mod:`factored_skills.experiments.added_variables` (``summary.json`
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from pathlib import Path
+from collections.abc import Sequence
+from functools import partial
 
 from factored_skills.experiments import added_variables
 from factored_skills.experiments.added_variables import AddedVariablesArgs, main_for, report_for
-from factoring.sweep import Unit
 
 EXPERIMENT = "grid redundant"
 ARGS = AddedVariablesArgs
@@ -40,13 +39,10 @@ PRESETS = {
 }
 
 
-def units(args: AddedVariablesArgs) -> list[Unit]:
-    return added_variables.units("redundant", args)
+#: The sweep interface every experiment module has (see :mod:`factored_skills.report`).
+units = partial(added_variables.units, "redundant")
+report = partial(report_for, "redundant")
 
 
 def main(argv: Sequence[str]) -> int:
     return main_for("redundant", argv, PRESETS)
-
-
-def report(args: AddedVariablesArgs, results: Mapping[Unit, object], out: Path) -> int:
-    return report_for("redundant", args, results, out)
