@@ -31,6 +31,7 @@ learner then executes an option in O(1) unless the episode cap cuts it short.
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import IntEnum
@@ -41,7 +42,14 @@ from numba import njit
 from factoring.domain import TransitionTable
 from factoring.options import ExecutableOption, missing_variables
 
-__all__ = ["CompiledOptions", "OptionOutcomes", "StopReason", "compile_options", "option_outcomes"]
+__all__ = [
+    "CompiledOptions",
+    "OptionOutcomes",
+    "StopReason",
+    "compile_options",
+    "compiled_outcomes",
+    "option_outcomes",
+]
 
 
 class StopReason(IntEnum):
@@ -197,3 +205,58 @@ def option_outcomes(table: TransitionTable, compiled: CompiledOptions, gamma: fl
         float(gamma),
     )
     return OptionOutcomes(end, length, ret, disc, rsum, fin, reason)
+
+
+# -- remembering recent compilations -------------------------------------------------------------------
+#
+# An experiment runs many learners with the *same* option objects on the *same* tables: one run per start
+# pose of a kitchen, per test domain and method. Compiling the options and precomputing their outcomes is
+# a pure function of those objects, so the last few results are kept, keyed by object identity. Each
+# entry holds its key objects, so an id cannot be reused by another object while the entry lives.
+# Domains, tables and options are immutable by convention throughout the package.
+
+_RECENT = 32
+_compiled: OrderedDict[tuple, tuple[tuple, CompiledOptions]] = OrderedDict()
+_outcomes: OrderedDict[tuple, tuple[tuple, OptionOutcomes]] = OrderedDict()
+
+
+def _remember(cache: OrderedDict, key_objects: tuple, extra: tuple, make):
+    key = (*map(id, key_objects), *extra)
+    hit = cache.get(key)
+    if hit is not None and all(a is b for a, b in zip(hit[0], key_objects, strict=True)):
+        cache.move_to_end(key)
+        return hit[1]
+    value = make()
+    cache[key] = (key_objects, value)
+    while len(cache) > _RECENT:
+        cache.popitem(last=False)
+    return value
+
+
+def compiled_outcomes(
+    options: Sequence[ExecutableOption],
+    variable_names: Sequence[str],
+    observations: np.ndarray,
+    table: TransitionTable,
+    gamma: float,
+) -> tuple[CompiledOptions, OptionOutcomes]:
+    """:func:`compile_options`, a check that every action is one of the table's, then
+    :func:`option_outcomes`, each reusing a recent identical computation.
+
+    Identical means the same option objects in the same order, the same observation array, the same
+    dynamics arrays (``next_state``, ``reward``, ``done``; the start state does not matter) and ``gamma``.
+    """
+    names = tuple(variable_names)
+    compiled = _remember(
+        _compiled, (*options, observations), (names,), lambda: compile_options(options, names, observations)
+    )
+    if compiled.action.size and compiled.action.max() >= table.n_actions:
+        bad = compiled.names[int(np.argmax(compiled.action.max(axis=1)))]
+        raise ValueError(f"option {bad!r} chooses an action outside 0..{table.n_actions - 1}")
+    outcomes = _remember(
+        _outcomes,
+        (compiled, table.next_state, table.reward, table.done),
+        (float(gamma),),
+        lambda: option_outcomes(table, compiled, gamma),
+    )
+    return compiled, outcomes

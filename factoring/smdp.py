@@ -36,7 +36,7 @@ import numpy as np
 from numba import njit
 
 from factoring.domain import Domain, observation_matrix
-from factoring.execution import StopReason, compile_options, option_outcomes
+from factoring.execution import StopReason, compiled_outcomes
 from factoring.options import ExecutableOption, missing_variables
 from factoring.trajectories import Trajectories
 
@@ -266,11 +266,7 @@ def smdp_q_learning(
     table = domain.transition_table()
     observations = observation_matrix(domain)
     names = tuple(domain.variable_names)
-    compiled = compile_options(options, names, observations)
-    if compiled.action.size and compiled.action.max() >= table.n_actions:
-        bad = compiled.names[int(np.argmax(compiled.action.max(axis=1)))]
-        raise ValueError(f"option {bad!r} chooses an action outside 0..{table.n_actions - 1}")
-    outcomes = option_outcomes(table, compiled, config.gamma)
+    compiled, outcomes = compiled_outcomes(options, names, observations, table, config.gamma)
     unique_obs, obs_index = np.unique(observations, axis=0, return_inverse=True)
     obs_index = np.ascontiguousarray(obs_index.reshape(-1), dtype=np.int64)
     q = np.zeros((unique_obs.shape[0], table.n_actions + compiled.n_options), dtype=np.float64)

@@ -65,6 +65,7 @@ import os
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -226,11 +227,22 @@ def seed_design(args: KitchenArgs, seed: int) -> SeedDesign:
 
 
 def kitchen_domain(ref: str, args: KitchenArgs) -> KitchenDomain:
-    """The tabulated :class:`kitchen_sim.domain.KitchenDomain` of a stored layout."""
+    """The tabulated :class:`kitchen_sim.domain.KitchenDomain` of a stored layout.
+
+    Tabulating a kitchen steps PyBullet through every reachable state (about half a second), and a
+    worker meets the same 30 stored kitchens again and again — each seed's training kitchens, each test
+    kitchen with its source kitchen — so each is tabulated once per process. Domains are immutable and
+    tabulation is deterministic, so sharing one changes no number.
+    """
+    return _tabulated(ref, args.bearing)
+
+
+@lru_cache(maxsize=40)  # the 30 stored kitchens, with room to spare
+def _tabulated(ref: str, bearing: bool) -> KitchenDomain:
     from kitchen_sim.domain import KitchenDomain
     from scenes.kitchen_dataset import load_kitchen_layout
 
-    return KitchenDomain.from_layout(load_kitchen_layout(ref), name=ref, bearing=args.bearing)
+    return KitchenDomain.from_layout(load_kitchen_layout(ref), name=ref, bearing=bearing)
 
 
 # -- phase 1: the training kitchens of one seed (sequential) ----------------------------------------------
