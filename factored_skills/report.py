@@ -16,6 +16,7 @@ from pathlib import Path
 
 from factored_skills.cli import COMMANDS, Parser
 from factoring.sweep import ResultStore, StoreError
+from factoring.sweep.store import lock_store
 
 
 def experiment_module(experiment: str):
@@ -41,5 +42,6 @@ def main(argv: Sequence[str]) -> int:
     args = module.ARGS(**{**store.config, "out": options.out})
     if set(module.units(args)) != set(store.units):
         raise StoreError(f"{store.manifest_path}: its unit list does not match its config")
-    results = store.load_all()
-    return module.report(args, results, Path(options.out))
+    with lock_store(options.out):  # not while a run is rewriting the store
+        results = store.load_all()
+        return module.report(args, results, Path(options.out))

@@ -16,6 +16,7 @@ were reused, rerun or computed, and how long each stage took. Timings live there
 
 from __future__ import annotations
 
+import contextlib
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -23,6 +24,7 @@ from typing import Any, Self, TypeVar
 
 from factored_skills.experiments.common import Execution, config_of, prepare_out_dir, write_json
 from factoring.sweep import ResultStore, Unit, make_executor, run_units
+from factoring.sweep.store import lock_store
 
 __all__ = ["Sweep"]
 
@@ -37,10 +39,13 @@ class Sweep:
         self.execution = execution
         ResultStore.read_manifest(args.out)  # a damaged manifest is reported before anything starts
         self.executor = make_executor(execution.workers, execution.ray)  # a bad --ray fails before --out is made
+        self._lock = contextlib.ExitStack()
         try:
             self.out: Path = prepare_out_dir(args.out)
+            self._lock.enter_context(lock_store(self.out))  # one run per folder
             self.store = ResultStore.open(self.out, experiment, config_of(args), units, execution.resume)
         except BaseException:
+            self._lock.close()
             self.executor.close()
             raise
         self.stages: list[dict[str, Any]] = []
@@ -85,4 +90,5 @@ class Sweep:
                 },
             )
         finally:
+            self._lock.close()
             self.executor.close()

@@ -20,17 +20,23 @@ The rules for opening a store (:meth:`ResultStore.open`) keep finished work from
   config); an unfinished one is refused, pointing at ``--resume``, so hours of work are not discarded by
   a forgotten flag.
 
+One run at a time: :func:`lock_store` takes a POSIX lock on ``OUT/.lock`` for the life of a run (the
+kernel drops it when the process dies, even by SIGKILL, and forked pool workers do not inherit it), so a
+second run on the same folder is refused instead of clearing or mixing the first one's units.
+
 Pickle is used for payloads because results hold numpy arrays and fitted scikit-learn trees; the
 checksum guards against damage, not against a malicious file: only open stores you or your cluster wrote.
 """
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import hashlib
 import json
 import os
 import pickle
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -38,7 +44,7 @@ from factoring.sweep.atomic import write_bytes
 from factoring.sweep.provenance import provenance
 from factoring.sweep.units import Unit
 
-__all__ = ["CorruptResult", "ResultStore", "StoreError", "config_hash"]
+__all__ = ["CorruptResult", "ResultStore", "StoreError", "config_hash", "lock_store"]
 
 MANIFEST_FORMAT = "factored-skills/sweep-manifest"
 UNIT_FORMAT = "factored-skills/unit-result"
@@ -57,6 +63,24 @@ def config_hash(experiment: str, config: Mapping[str, Any]) -> str:
     """SHA-256 of the experiment name and its config as canonical JSON."""
     text = json.dumps({"experiment": experiment, "config": config}, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()
+
+
+@contextlib.contextmanager
+def lock_store(root: str | os.PathLike[str]) -> Iterator[None]:
+    """Hold ``root``'s run lock; :class:`StoreError` at once if another live process holds it."""
+    path = Path(root) / ".lock"
+    descriptor = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+    try:
+        try:
+            fcntl.lockf(descriptor, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            holder = os.pread(descriptor, 32, 0).decode(errors="replace").strip() or "?"
+            raise StoreError(f"{root} is in use by another run (pid {holder}); wait for it or choose another --out") from None
+        os.ftruncate(descriptor, 0)
+        os.pwrite(descriptor, f"{os.getpid()}\n".encode(), 0)
+        yield
+    finally:
+        os.close(descriptor)  # closing releases the lock
 
 
 def _json_bytes(document: Any) -> bytes:

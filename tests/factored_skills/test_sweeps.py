@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 import os
 import signal
 import subprocess
@@ -90,3 +91,30 @@ def test_the_kitchen_run_is_executor_independent_and_report_rebuilds_it(tmp_path
     assert main(["report", str(two)]) == 0
     assert (two / "summary.json").read_bytes() == summary
     assert (two / "frames" / "rollout.mp4").exists() and (two / "learning_curves.png").exists()
+
+
+def test_a_second_run_on_a_folder_in_use_is_refused(reference, tmp_path, capsys):
+    out = tmp_path / "busy"
+    shutil.copytree(reference, out)
+    holder = subprocess.Popen(
+        [sys.executable, "-c", HOLD_LOCK, str(out)], stdout=subprocess.PIPE, stdin=subprocess.PIPE, text=True
+    )
+    try:
+        assert holder.stdout.readline().strip() == "locked"
+        before = (out / "manifest.json").read_bytes()
+        assert main([*SWEEP, "--workers", "1", "--out", str(out)]) == 2
+        assert f"is in use by another run (pid {holder.pid})" in capsys.readouterr().err
+        assert main(["report", str(out)]) == 2
+        assert (out / "manifest.json").read_bytes() == before
+    finally:
+        holder.communicate("")  # the holder exits, and the kernel drops its lock
+    assert main(["report", str(out)]) == 0
+
+
+HOLD_LOCK = """
+import sys
+from factoring.sweep.store import lock_store
+with lock_store(sys.argv[1]):
+    print("locked", flush=True)
+    sys.stdin.read()
+"""
