@@ -155,7 +155,7 @@ def _figures(args: KitchenArgs, factored, baselines, training: KitchenTraining, 
     figures = [
         plot_learning_curves(
             {
-                **task_curves("factored", factored, tasks_shown(n_max)),
+                **task_curves("factored", factored, tasks_shown(n_max), "training kitchen"),
                 **baseline_labelled(baselines, ["perfect", "unfactored", "none"]),
             },
             out / "learning_curves.png",
@@ -164,7 +164,7 @@ def _figures(args: KitchenArgs, factored, baselines, training: KitchenTraining, 
         ),
         plot_learning_curves(
             {
-                **task_curves("factored", factored, range(1, n_max + 1)),
+                **task_curves("factored", factored, range(1, n_max + 1), "training kitchen"),
                 **baseline_labelled(baselines, ["perfect", "none"]),
             },
             out / "learning_curves_all.png",

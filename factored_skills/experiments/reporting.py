@@ -133,9 +133,14 @@ def tasks_shown(n_max: int) -> list[int]:
     return sorted({n for n in (1, 3, 6, n_max) if n <= n_max})
 
 
-def task_curves(label: str, factored: np.ndarray, tasks: Sequence[int]) -> dict[str, np.ndarray]:
-    """``{'<label>, n tasks': (seeds, episodes)}`` for the given task counts of ``(seeds, tasks, episodes)``."""
-    return {f"{label}, {n} task{'s' * (n > 1)}": factored[:, n - 1] for n in tasks}
+def task_curves(
+    label: str, factored: np.ndarray, tasks: Sequence[int], task: str = "task"
+) -> dict[str, np.ndarray]:
+    """``{'<label>, n tasks': (seeds, episodes)}`` for the given task counts of ``(seeds, tasks, episodes)``.
+
+    ``task`` names what a task is in the legend ("training kitchen" for the kitchen run).
+    """
+    return {f"{label}, {n} {task}{'s' * (n > 1)}": factored[:, n - 1] for n in tasks}
 
 
 def baseline_labelled(
