@@ -17,6 +17,7 @@ were reused, rerun or computed, and how long each stage took. Timings live there
 from __future__ import annotations
 
 import contextlib
+import sys
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -24,6 +25,7 @@ from typing import Any, Self, TypeVar
 
 from factored_skills.experiments.common import Execution, config_of, prepare_out_dir, write_json
 from factoring.sweep import ResultStore, Unit, make_executor, run_units
+from factoring.sweep.provenance import provenance
 from factoring.sweep.store import lock_store
 
 __all__ = ["Sweep"]
@@ -48,6 +50,8 @@ class Sweep:
             self._lock.close()
             self.executor.close()
             raise
+        if execution.resume:
+            _note_software_changes(self.store.manifest)
         self.stages: list[dict[str, Any]] = []
         self.started = time.perf_counter()
 
@@ -92,3 +96,25 @@ class Sweep:
         finally:
             self._lock.close()
             self.executor.close()
+
+
+def _note_software_changes(manifest: dict[str, Any]) -> None:
+    """On resume, say so if the finished units were computed by other software than this run's.
+
+    Results would then mix two versions; that is allowed (a fix elsewhere in the tree may not matter
+    to them), but never silently.
+    """
+    now = provenance()
+    changed = [
+        f"{key} {manifest.get(key)} -> {now[key]}"
+        for key in ("package_version", "git_commit")
+        if manifest.get(key) != now[key]
+    ]
+    libraries = manifest.get("libraries", {})
+    changed += [
+        f"{name} {libraries.get(name)} -> {version}"
+        for name, version in now["libraries"].items()
+        if libraries.get(name) != version
+    ]
+    if changed:
+        print(f"note: resuming units computed by other software ({'; '.join(changed)})", file=sys.stderr)

@@ -118,3 +118,16 @@ with lock_store(sys.argv[1]):
     print("locked", flush=True)
     sys.stdin.read()
 """
+
+
+def test_resuming_units_of_other_software_says_so(reference, tmp_path, capsys):
+    out = tmp_path / "older"
+    shutil.copytree(reference, out)
+    manifest = json.loads((out / "manifest.json").read_text())
+    manifest["git_commit"], manifest["libraries"]["numpy"] = "0" * 40, "1.0.0"
+    (out / "manifest.json").write_text(json.dumps(manifest))  # provenance is outside the config checksum
+    assert main([*SWEEP, "--workers", "1", "--resume", "--out", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert "note: resuming units computed by other software" in err
+    assert f"git_commit {'0' * 40} -> " in err and "numpy 1.0.0 -> " in err
+    assert (out / "summary.json").read_bytes() == (reference / "summary.json").read_bytes()
