@@ -7,7 +7,8 @@ An experiment's ``main`` does::
         results = sweep.run(run_unit, args, units(args), "grid initial")
     report(args, results, sweep.out)
 
-:class:`Sweep` opens (or resumes) the result store in ``args.out``, builds the executor the flags ask for,
+:class:`Sweep` takes the folder's run lock, opens (or resumes) the result store in ``args.out``, builds
+the executor the flags ask for,
 runs stages of units (a later stage may depend on an earlier one's results, as the kitchen's test kitchens
 depend on its training kitchens) and, on exit, writes ``run_info.json``: which executor ran, how many units
 were reused, rerun or computed, and how long each stage took. Timings live there, not in
