@@ -450,7 +450,6 @@ def film_learned_agent(
     }
 
 
-
 EXPERIMENT = "kitchen run"
 ARGS = KitchenArgs
 
