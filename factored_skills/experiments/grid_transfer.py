@@ -32,7 +32,7 @@ from factoring.factorer import OptionFactorer
 from factoring.grouping import GroupThreshold
 from factoring.smdp import SMDPConfig
 from factoring.sweep import Unit
-from factoring.transfer import BASELINES, Protocol, TransferSetting, baseline_curves, sequential_transfer
+from factoring.transfer import Protocol, TransferSetting, baseline_curves, sequential_transfer
 from minigrid_like.domain import GridDomain
 from scenes.grid_sampler import sample_suite
 
@@ -92,36 +92,39 @@ def figure_variable(train_colours: list[tuple[str, str]]) -> str:
     return f"has{train_colours[0][1].capitalize()}Key"
 
 
+def _config(args: Any) -> SMDPConfig:
+    return SMDPConfig(args.gamma, args.alpha, args.epsilon, args.episodes, args.max_steps)
+
+
 def run_grid_transfer(
+    args: Any,
     seed: int,
-    suite_seed: int,
-    n_train: int,
-    n_test: int,
     view_size: int | None,
     protocol: Protocol,
     threshold: GroupThreshold | None,
-    config: SMDPConfig,
-    factorer: OptionFactorer,
     experiment_code: int,
     tree_after: tuple[int, ...] = (),
-    baselines: tuple[str, ...] = BASELINES,
-    policy_scope: str = "reachable",
     explore_with: str = "factored",
 ) -> GridRun:
-    """Run the transfer loop and the baselines for one seed (see the module docstring)."""
+    """One seed's transfer loop (module docstring); its baselines are units of their own.
+
+    ``args`` is a grid experiment's arguments: the suite and domain counts, the SMDP settings, the tree
+    settings (``branch``, ``min_impurity_decrease``) and ``policy_scope``, which every grid experiment has.
+    """
     train_idx, test_idx, train, test = sample_domains(
-        suite_seed, seed, n_train, n_test, view_size, policy_scope
+        args.suite_seed, seed, args.train_domains, args.test_domains, view_size, args.policy_scope
     )
     rng_for = rng_factory(experiment_code, seed)
     setting = TransferSetting(
         protocol=protocol,
-        config=config,
-        factorer=factorer,
+        config=_config(args),
+        factorer=OptionFactorer(
+            random_state=seed, branch=args.branch, min_impurity_decrease=args.min_impurity_decrease
+        ),
         threshold=threshold,
         explore_with=explore_with,  # type: ignore[arg-type]
     )
     steps = sequential_transfer(train, test, setting, rng_for)
-    base = baseline_curves(train[0].options(), test, config, rng_for, methods=baselines) if baselines else {}
     variable = figure_variable([d.colours for d in train])
     trees = {}
     for n in tree_after:
@@ -130,7 +133,7 @@ def run_grid_transfer(
     return GridRun(
         seed=seed,
         factored=np.vstack([s.test_rewards.mean(axis=0) for s in steps]),
-        baselines={k: v.mean(axis=0) for k, v in base.items()},
+        baselines={},
         factored_sets=[{k: sorted(v) for k, v in s.factored_sets.items()} for s in steps],
         raw_factored_sets=[{k: sorted(v) for k, v in s.raw_factored_sets.items()} for s in steps],
         train_colours=[d.colours for d in train],
@@ -156,9 +159,8 @@ def run_grid_baseline(args: Any, seed: int, method: str, view_size: int | None, 
     _, _, train, test = sample_domains(
         args.suite_seed, seed, args.train_domains, args.test_domains, view_size, args.policy_scope
     )
-    config = SMDPConfig(args.gamma, args.alpha, args.epsilon, args.episodes, args.max_steps)
     rng_for = rng_factory(experiment_code, seed)
-    curves = baseline_curves(train[0].options(), test, config, rng_for, methods=(method,))
+    curves = baseline_curves(train[0].options(), test, _config(args), rng_for, methods=(method,))
     return curves[method].mean(axis=0)
 
 

@@ -44,7 +44,6 @@ from factored_skills.experiments.reporting import (
     tasks_shown,
 )
 from factored_skills.experiments.sweep import Sweep
-from factoring.factorer import OptionFactorer
 from factoring.grouping import GroupThreshold
 from factoring.plots import plot_decision_tree, plot_learning_curves, plot_metric_versus
 from factoring.smdp import SMDPConfig
@@ -131,22 +130,14 @@ def run_unit(args: GridsizeArgs, unit: Unit) -> GridRun | np.ndarray:
     if unit.stage == "baseline":
         method, size = unit.method.rsplit("_k", 1)
         return run_grid_baseline(args, unit.seed, method, int(size), EXPERIMENT_CODE)
-    config = SMDPConfig(args.gamma, args.alpha, args.epsilon, args.episodes, args.max_steps)
-    seed, k = unit.seed, int(unit.method[1:])
     return run_grid_transfer(
-        seed=seed,
-        suite_seed=args.suite_seed,
-        n_train=args.train_domains,
-        n_test=args.test_domains,
-        view_size=k,
+        args,
+        unit.seed,
+        view_size=int(unit.method[1:]),
         protocol="learned_once",
         threshold=GroupThreshold.parse(args.grouping),
-        config=config,
-        factorer=OptionFactorer(random_state=seed, branch=args.branch, min_impurity_decrease=args.min_impurity_decrease),
         experiment_code=EXPERIMENT_CODE,
-        tree_after=(1, args.train_domains) if seed == 0 else (),
-        baselines=(),
-        policy_scope=args.policy_scope,
+        tree_after=(1, args.train_domains) if unit.seed == 0 else (),
     )
 
 

@@ -48,7 +48,6 @@ from factored_skills.experiments.reporting import (
     tasks_shown,
 )
 from factored_skills.experiments.sweep import Sweep
-from factoring.factorer import OptionFactorer
 from factoring.grouping import HALF_GROUP, ONE_VARIABLE, GroupThreshold
 from factoring.plots import plot_decision_tree, plot_learning_curves
 from factoring.smdp import SMDPConfig
@@ -128,22 +127,14 @@ def run_unit(args: GroupingArgs, unit: Unit) -> GridRun | np.ndarray:
     """One unit: a seed's transfer loop with one threshold (a :class:`GridRun`), or one baseline's curve."""
     if unit.stage == "baseline":
         return run_grid_baseline(args, unit.seed, unit.method, args.view_size, EXPERIMENT_CODE)
-    config = SMDPConfig(args.gamma, args.alpha, args.epsilon, args.episodes, args.max_steps)
-    seed, key = unit.seed, unit.method
     return run_grid_transfer(
-        seed=seed,
-        suite_seed=args.suite_seed,
-        n_train=args.train_domains,
-        n_test=args.test_domains,
+        args,
+        unit.seed,
         view_size=args.view_size,
         protocol="learned_once",
-        threshold=THRESHOLDS[key],
-        config=config,
-        factorer=OptionFactorer(random_state=seed, branch=args.branch, min_impurity_decrease=args.min_impurity_decrease),
+        threshold=THRESHOLDS[unit.method],
         experiment_code=EXPERIMENT_CODE,
-        tree_after=(1, args.train_domains) if seed == 0 and key == "half" else (),
-        baselines=(),
-        policy_scope=args.policy_scope,
+        tree_after=(1, args.train_domains) if unit.seed == 0 and unit.method == "half" else (),
     )
 
 

@@ -52,7 +52,6 @@ from factored_skills.experiments.reporting import (
     tasks_shown,
 )
 from factored_skills.experiments.sweep import Sweep
-from factoring.factorer import OptionFactorer
 from factoring.plots import plot_decision_tree, plot_learning_curves
 from factoring.smdp import SMDPConfig
 from factoring.sweep import Unit
@@ -132,25 +131,15 @@ def run_unit(args: InitialArgs, unit: Unit) -> GridRun | np.ndarray:
     """One unit: a seed's transfer loop (a :class:`GridRun`) or one baseline's curve."""
     if unit.stage == "baseline":
         return run_grid_baseline(args, unit.seed, unit.method, None, EXPERIMENT_CODE)
-    config = SMDPConfig(args.gamma, args.alpha, args.epsilon, args.episodes, args.max_steps)
-    seed = unit.seed
     return run_grid_transfer(
-        seed=seed,
-        suite_seed=args.suite_seed,
-        n_train=args.train_domains,
-        n_test=args.test_domains,
+        args,
+        unit.seed,
         view_size=None,
         protocol="per_domain",
         threshold=None,
-        config=config,
-        factorer=OptionFactorer(
-            random_state=seed, branch=args.branch, min_impurity_decrease=args.min_impurity_decrease
-        ),
         experiment_code=EXPERIMENT_CODE,
-        tree_after=(1, args.train_domains) if seed == 0 else (),
-        policy_scope=args.policy_scope,
+        tree_after=(1, args.train_domains) if unit.seed == 0 else (),
         explore_with=args.explore_with,
-        baselines=(),
     )
 
 

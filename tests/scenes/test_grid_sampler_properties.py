@@ -26,6 +26,7 @@ from scenes.errors import InvalidLayoutError, LayoutError, SamplingError
 from scenes.grid_layout import COLOURS, GridLayout
 from scenes.grid_rules import GOAL_REWARD, GridRules, check_solvable, shortest_plan
 from scenes.grid_sampler import ThreeRoomSampler
+from tests.scenes.json_edits import DROP, Path, get, nodes, put
 
 PROPERTY = settings(max_examples=60, deadline=None, derandomize=True)
 
@@ -142,39 +143,10 @@ def test_every_sampled_grid_layout_is_valid_or_a_named_error(params, seed, draws
 
 # --------------------------------------------------------------------------- layout documents
 
-Path = tuple[Any, ...]
 OPTIONAL = {("format",), ("version",)}  # documented defaults: dropping them changes nothing
-EQUALITY_CHECKED = {("version",)}  # compared with ==, so true and 1.0 are read as version 1
+EQUALITY_CHECKED = {("version",)}  # values equal to 1 (true, 1.0) are not drawn as wrong types here
 
 
-DROP = object()
-
-
-def nodes(doc: Any, path: Path = ()) -> list[Path]:
-    """Every path below the root of a JSON document (dict keys and list indices)."""
-    found = []
-    children = doc.items() if isinstance(doc, dict) else enumerate(doc) if isinstance(doc, list) else ()
-    for key, value in children:
-        found.append((*path, key))
-        found += nodes(value, (*path, key))
-    return found
-
-
-def get(doc: Any, path: Path) -> Any:
-    for key in path:
-        doc = doc[key]
-    return doc
-
-
-def put(doc: Any, path: Path, value: Any) -> Any:
-    """A deep copy of ``doc`` with the node at ``path`` replaced (``value=DROP`` removes it)."""
-    doc = copy.deepcopy(doc)
-    parent = get(doc, path[:-1])
-    if value is DROP:
-        del parent[path[-1]]
-    else:
-        parent[path[-1]] = value
-    return doc
 
 
 sampled_documents = st.integers(0, 2**32 - 1).map(

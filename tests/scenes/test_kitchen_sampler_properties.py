@@ -15,7 +15,6 @@ must stay importable without PyBullet.
 
 from __future__ import annotations
 
-import copy
 import json
 from typing import Any
 
@@ -27,6 +26,7 @@ from hypothesis import strategies as st
 from scenes.errors import InvalidLayoutError, LayoutError, SamplingError, UnsolvableLayoutError
 from scenes.kitchen_layout import DIRECTIONS, GRID_SIZE, KitchenLayout, check_reachable
 from scenes.kitchen_sampler import KitchenLayoutSampler
+from tests.scenes.json_edits import DROP, Path, get, nodes, put
 
 PROPERTY = settings(max_examples=50, deadline=None, derandomize=True)
 
@@ -114,35 +114,6 @@ def test_every_sampled_kitchen_layout_is_valid_or_a_named_error(params, seed, na
 
 # --------------------------------------------------------------------------- layout documents
 
-Path = tuple[Any, ...]
-DROP = object()
-
-
-def nodes(doc: Any, path: Path = ()) -> list[Path]:
-    """Every path below the root of a JSON document (dict keys and list indices)."""
-    found = []
-    children = doc.items() if isinstance(doc, dict) else enumerate(doc) if isinstance(doc, list) else ()
-    for key, value in children:
-        found.append((*path, key))
-        found += nodes(value, (*path, key))
-    return found
-
-
-def get(doc: Any, path: Path) -> Any:
-    for key in path:
-        doc = doc[key]
-    return doc
-
-
-def put(doc: Any, path: Path, value: Any) -> Any:
-    """A deep copy of ``doc`` with the node at ``path`` replaced (``value=DROP`` removes it)."""
-    doc = copy.deepcopy(doc)
-    parent = get(doc, path[:-1])
-    if value is DROP:
-        del parent[path[-1]]
-    else:
-        parent[path[-1]] = value
-    return doc
 
 
 def parse(doc: Any) -> KitchenLayout:
