@@ -35,3 +35,14 @@ def put(doc: Any, path: Path, value: Any) -> Any:
     else:
         parent[path[-1]] = value
     return doc
+
+
+def apply_edits(doc: Any, edits: list[tuple[int, bool, Any]]) -> Any:
+    """Apply ``(pick, remove, value)`` edits in turn: the node ``pick`` (modulo the node count) of the
+    document so far is removed or replaced by ``value``."""
+    for pick, remove, value in edits:
+        paths = nodes(doc)
+        if not paths:
+            break
+        doc = put(doc, paths[pick % len(paths)], DROP if remove else value)
+    return doc

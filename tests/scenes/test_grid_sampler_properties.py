@@ -26,7 +26,7 @@ from scenes.errors import InvalidLayoutError, LayoutError, SamplingError
 from scenes.grid_layout import COLOURS, GridLayout
 from scenes.grid_rules import GOAL_REWARD, GridRules, check_solvable, shortest_plan
 from scenes.grid_sampler import ThreeRoomSampler
-from tests.scenes.json_edits import DROP, Path, get, nodes, put
+from tests.scenes.json_edits import DROP, Path, apply_edits, get, nodes, put
 
 PROPERTY = settings(max_examples=60, deadline=None, derandomize=True)
 
@@ -264,11 +264,7 @@ def test_two_objects_on_one_cell_are_named(doc, data):
 def test_arbitrary_edits_give_a_layout_or_a_layout_error(doc, edits):
     """After any edits (nodes replaced by arbitrary JSON, huge integers included, or removed), the
     document parses to a layout or is refused with a one-line LayoutError, never another exception."""
-    for pick, remove, value in edits:
-        paths = nodes(doc)
-        if not paths:
-            break
-        doc = put(doc, paths[pick % len(paths)], DROP if remove else value)
+    doc = apply_edits(doc, edits)
     try:
         layout = parse(doc)
     except LayoutError as exc:

@@ -26,7 +26,7 @@ from hypothesis import strategies as st
 from scenes.errors import InvalidLayoutError, LayoutError, SamplingError, UnsolvableLayoutError
 from scenes.kitchen_layout import DIRECTIONS, GRID_SIZE, KitchenLayout, check_reachable
 from scenes.kitchen_sampler import KitchenLayoutSampler
-from tests.scenes.json_edits import DROP, Path, get, nodes, put
+from tests.scenes.json_edits import DROP, Path, apply_edits, get, nodes, put
 
 PROPERTY = settings(max_examples=50, deadline=None, derandomize=True)
 
@@ -281,11 +281,7 @@ json_values = st.recursive(
 def test_arbitrary_edits_give_a_layout_or_a_layout_error(doc, edits):
     """After any edits (nodes replaced by arbitrary JSON, huge integers and NaN included, or removed), the
     document parses to a layout or is refused with a one-line LayoutError, never another exception."""
-    for pick, remove, value in edits:
-        paths = nodes(doc)
-        if not paths:
-            break
-        doc = put(doc, paths[pick % len(paths)], DROP if remove else value)
+    doc = apply_edits(doc, edits)
     try:
         layout = parse(doc)
     except LayoutError as exc:
