@@ -1,8 +1,9 @@
 """`factored-skills SUITE COMMAND [options]`: one entry point for every experiment and tool.
 
-Commands are registered by name as ``"module:function"`` strings and imported only when chosen, so
-`factored-skills grid demo` never imports PyBullet and start-up stays fast. Each command function takes
-its own ``argv`` list and returns an exit code.
+Commands are registered by name as ``"module:name"`` strings and imported only when chosen, so
+`factored-skills grid demo` never imports PyBullet and start-up stays fast. ``name`` is either a function
+taking its own ``argv`` list and returning an exit code, or an experiment spec
+(:class:`factored_skills.experiments.spec.Experiment`), which the generic run path executes.
 
 Bad input (an unknown command, a bad option value, a missing or malformed file) is answered with one
 line on stderr, ``error: ...``, and exit code 2. Set ``FACTORED_SKILLS_DEBUG=1`` to see the traceback.
@@ -10,22 +11,23 @@ line on stderr, ``error: ...``, and exit code 2. Set ``FACTORED_SKILLS_DEBUG=1``
 
 from __future__ import annotations
 
-import argparse
 import importlib
 import os
 import sys
 from collections.abc import Callable, Sequence
 
+from factored_skills.parsing import EXIT_BAD_INPUT, Parser, UsageError
+
 #: (suite, command) -> "module:function" and a one-line help text.
 COMMANDS: dict[tuple[str, str], tuple[str, str]] = {
     ("grid", "demo"): ("factored_skills.grid_demo:main", "picture of sampled grid domains and a rollout"),
-    ("grid", "initial"): ("factored_skills.experiments.initial:main", "section 4.3: learn phi, transfer to test domains"),
-    ("grid", "grouping"): ("factored_skills.experiments.grouping:main", "section 4.4.1: local view, t=1 vs t=50%"),
-    ("grid", "gridsize"): ("factored_skills.experiments.gridsize:main", "appendix B: local view 3x3 vs 5x5 vs 7x7"),
-    ("grid", "redundant"): ("factored_skills.experiments.redundant:main", "section 4.5: N redundant variables, all methods"),
-    ("grid", "noisy"): ("factored_skills.experiments.noisy:main", "section 4.5: N noisy variables, all methods"),
+    ("grid", "initial"): ("factored_skills.experiments.initial:EXPERIMENT", "section 4.3: learn phi, transfer to test domains"),
+    ("grid", "grouping"): ("factored_skills.experiments.grouping:EXPERIMENT", "section 4.4.1: local view, t=1 vs t=50%"),
+    ("grid", "gridsize"): ("factored_skills.experiments.gridsize:EXPERIMENT", "appendix B: local view 3x3 vs 5x5 vs 7x7"),
+    ("grid", "redundant"): ("factored_skills.experiments.redundant:EXPERIMENT", "section 4.5: N redundant variables, all methods"),
+    ("grid", "noisy"): ("factored_skills.experiments.noisy:EXPERIMENT", "section 4.5: N noisy variables, all methods"),
     ("kitchen", "render"): ("factored_skills.kitchen_render:main", "PNG + MP4 of a pan-to-stove rollout"),
-    ("kitchen", "run"): ("factored_skills.experiments.kitchen_transfer:main", "section 4.6: pan skills transferred to held-out kitchens"),
+    ("kitchen", "run"): ("factored_skills.experiments.kitchen_transfer:EXPERIMENT", "section 4.6: pan skills transferred to held-out kitchens"),
 }
 
 #: Commands that belong to no suite: name -> "module:function" and a one-line help text.
@@ -33,27 +35,18 @@ TOOLS: dict[str, tuple[str, str]] = {
     "report": ("factored_skills.report:main", "rebuild a run's tables and plots from its --out folder"),
 }
 
-EXIT_BAD_INPUT = 2
+__all__ = ["COMMANDS", "EXIT_BAD_INPUT", "TOOLS", "Parser", "UsageError", "main", "resolve"]
 
 
-class UsageError(ValueError):
-    """A command line that names no known command or has malformed options."""
-
-
-class Parser(argparse.ArgumentParser):
-    """An argparse parser whose errors are one line and exit code 2, like every other bad input.
-
-    Command modules build their options with this class instead of ``argparse.ArgumentParser``.
-    """
-
-    def error(self, message: str):  # type: ignore[override]
-        raise UsageError(f"{self.prog}: {message}")
-
-
-def _usage() -> str:
-    lines = ["usage: factored-skills SUITE COMMAND [options]", "", "commands:"]
-    for (suite, command), (_, help_text) in sorted(COMMANDS.items()):
-        lines.append(f"  {suite} {command:<10} {help_text}")
+def _usage(suite: str | None = None) -> str:
+    lines = [f"usage: factored-skills {suite or 'SUITE'} COMMAND [options]", "", "commands:"]
+    for (name, command), (_, help_text) in sorted(COMMANDS.items()):
+        if suite in (None, name):
+            lines.append(f"  {name} {command:<10} {help_text}")
+    if suite is not None:
+        lines.append("")
+        lines.append(f"Run `factored-skills {suite} COMMAND --help` for a command's options.")
+        return "\n".join(lines)
     for name, (_, help_text) in sorted(TOOLS.items()):
         lines.append(f"  {name + ' OUT':<15} {help_text}")
     lines.append("")
@@ -62,8 +55,13 @@ def _usage() -> str:
 
 
 def _load(target: str) -> Callable[[Sequence[str]], int]:
-    module_name, function_name = target.split(":")
-    return getattr(importlib.import_module(module_name), function_name)
+    module_name, name = target.split(":")
+    found = getattr(importlib.import_module(module_name), name)
+    if callable(found):
+        return found
+    from factored_skills.experiments.spec import run  # an experiment spec: the generic run path
+
+    return lambda argv: run(found, argv)
 
 
 def resolve(suite: str, command: str) -> Callable[[Sequence[str]], int]:
@@ -89,6 +87,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if argv[0] in TOOLS:
             return int(_load(TOOLS[argv[0]][0])(argv[1:]) or 0)
+        suites = {suite for suite, _ in COMMANDS}
+        if argv[0] in suites and (len(argv) < 2 or argv[1] in ("-h", "--help")):
+            print(_usage(argv[0]))
+            return 0 if len(argv) > 1 else EXIT_BAD_INPUT
         if len(argv) < 2:
             raise UsageError(f"'{argv[0]}' needs a command (see factored-skills --help)")
         command = resolve(argv[0], argv[1])

@@ -21,7 +21,7 @@ import cv2
 import gymnasium as gym
 import numpy as np
 
-from factored_skills.cli import Parser
+from factored_skills.parsing import Parser
 
 ENV_ID = "FactoredSkills/KeyDoorLocal5x5-v0"
 STRIP_COLUMNS = 8

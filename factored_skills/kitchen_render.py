@@ -17,7 +17,7 @@ import argparse
 from collections.abc import Sequence
 from pathlib import Path
 
-from factored_skills.cli import Parser
+from factored_skills.parsing import Parser
 
 __all__ = ["main"]
 

@@ -2,8 +2,9 @@
 
 The store (``OUT/manifest.json`` and ``OUT/units/``, see :mod:`factoring.sweep.store`) names the experiment
 and its full config; this command rebuilds the experiment's arguments from the config, reads every unit's
-result (each checked against its checksum) and calls the experiment's own ``report``, which writes
-``summary.json``, the curves and the figures exactly as the run did. A store that is unfinished or has a
+result (each checked against its checksum) and writes the experiment's outputs through the same path a
+run takes (:func:`factored_skills.experiments.spec.rebuild`): ``summary.json``, the curves and the figures
+exactly as the run did. A store that is unfinished or has a
 damaged unit file is refused with one line naming the problem (``--resume`` on the run recomputes it).
 """
 
@@ -14,19 +15,22 @@ import importlib
 from collections.abc import Sequence
 from pathlib import Path
 
-from factored_skills.cli import COMMANDS, Parser
+from factored_skills.cli import COMMANDS
+from factored_skills.experiments.spec import Experiment, rebuild
+from factored_skills.parsing import Parser
 from factoring.sweep import ResultStore, StoreError
 from factoring.sweep.store import lock_store
 
 
-def experiment_module(experiment: str):
-    """The module of an experiment named as in a manifest (``"grid initial"``, ``"kitchen run"``)."""
-    key = tuple(experiment.split(" ", 1))
-    target = COMMANDS.get(key)  # type: ignore[arg-type]
-    module = importlib.import_module(target[0].split(":")[0]) if target else None
-    if module is None or not hasattr(module, "report"):
-        raise StoreError(f"the manifest names experiment {experiment!r}, which has no report")
-    return module
+def experiment_spec(experiment: str) -> Experiment:
+    """The spec of an experiment named as in a manifest (``"grid initial"``, ``"kitchen run"``)."""
+    target = COMMANDS.get(tuple(experiment.split(" ", 1)))  # type: ignore[arg-type]
+    if target is not None:
+        module_name, name = target[0].split(":")
+        spec = getattr(importlib.import_module(module_name), name)
+        if isinstance(spec, Experiment):
+            return spec
+    raise StoreError(f"the manifest names experiment {experiment!r}, which has no report")
 
 
 def main(argv: Sequence[str]) -> int:
@@ -34,14 +38,14 @@ def main(argv: Sequence[str]) -> int:
     parser.add_argument("out", help="the --out folder of a run (holds manifest.json and units/)")
     options = parser.parse_args(list(argv))
     store = ResultStore.read(options.out)
-    module = experiment_module(store.experiment)
-    fields = {f.name for f in dataclasses.fields(module.ARGS)}
+    spec = experiment_spec(store.experiment)
+    fields = {f.name for f in dataclasses.fields(spec.args)}
     unknown = sorted(set(store.config) - fields)
     if unknown:
         raise StoreError(f"{store.manifest_path}: config has settings '{store.experiment}' does not know: {unknown}")
-    args = module.ARGS(**{**store.config, "out": options.out})
-    if set(module.units(args)) != set(store.units):
+    args = spec.args(**{**store.config, "out": options.out})
+    if set(spec.units(args)) != set(store.units):
         raise StoreError(f"{store.manifest_path}: its unit list does not match its config")
     with lock_store(options.out):  # not while a run is rewriting the store
         results = store.load_all()
-        return module.report(args, results, Path(options.out))
+        return rebuild(spec, args, results, Path(options.out))

@@ -1,7 +1,7 @@
 """One seed of a grid transfer experiment: sample domains, run the transfer loop and the baselines.
 
 The three grid experiments (initial, grouping, gridsize) differ only in the observation (global state or
-a ``k x k`` local view), the protocol (``per_domain`` or ``learned_once``, see
+a ``k x k`` local view), how training domains are explored and which options are tested (see
 :mod:`factoring.transfer`) and the grouping threshold. :func:`run_grid_transfer` does the common work for
 one seed and returns plain arrays and dicts (cheap to send back from a worker process):
 
@@ -28,15 +28,15 @@ import numpy as np
 from sklearn.tree import DecisionTreeClassifier
 
 from factored_skills.experiments.common import rng_factory
-from factoring.factorer import OptionFactorer
+from factoring.evaluation import TestOptions, baseline_curves
 from factoring.grouping import GroupThreshold
-from factoring.smdp import SMDPConfig
+from factoring.learning import Exploration
 from factoring.sweep import Unit
-from factoring.transfer import Protocol, TransferSetting, baseline_curves, sequential_transfer
+from factoring.transfer import TransferSetting, sequential_transfer
 from minigrid_like.domain import GridDomain
 from scenes.grid_sampler import sample_suite
 
-__all__ = ["GridRun", "figure_variable", "run_grid_baseline", "run_grid_transfer", "sample_domains"]
+__all__ = ["GridRun", "check_domain_counts", "figure_variable", "run_grid_baseline", "run_grid_transfer", "sample_domains"]
 
 
 @dataclass
@@ -87,43 +87,37 @@ def sample_domains(
     return train_idx, test_idx, train, test
 
 
+def check_domain_counts(args: Any, view_size: int | None) -> None:
+    """Fail before any work if the domain counts do not fit the suite (draws seed 0's domains)."""
+    sample_domains(args.suite_seed, 0, args.train_domains, args.test_domains, view_size, args.policy_scope)
+
+
 def figure_variable(train_colours: list[tuple[str, str]]) -> str:
     """The variable whose trees are drawn (Fig. 4.4 shows hasBlueKey): the first domain's key-B flag."""
     return f"has{train_colours[0][1].capitalize()}Key"
-
-
-def _config(args: Any) -> SMDPConfig:
-    return SMDPConfig(args.gamma, args.alpha, args.epsilon, args.episodes, args.max_steps)
 
 
 def run_grid_transfer(
     args: Any,
     seed: int,
     view_size: int | None,
-    protocol: Protocol,
+    explore: Exploration,
+    test_options: TestOptions,
     threshold: GroupThreshold | None,
     experiment_code: int,
     tree_after: tuple[int, ...] = (),
-    explore_with: str = "factored",
 ) -> GridRun:
     """One seed's transfer loop (module docstring); its baselines are units of their own.
 
-    ``args`` is a grid experiment's arguments: the suite and domain counts, the SMDP settings, the tree
-    settings (``branch``, ``min_impurity_decrease``) and ``policy_scope``, which every grid experiment has.
+    ``args`` holds the :class:`~factored_skills.experiments.args.GridSuiteArgs`,
+    :class:`~factored_skills.experiments.args.LearnerArgs` and
+    :class:`~factored_skills.experiments.args.GridTreeArgs` blocks, as every grid experiment's do.
     """
     train_idx, test_idx, train, test = sample_domains(
         args.suite_seed, seed, args.train_domains, args.test_domains, view_size, args.policy_scope
     )
     rng_for = rng_factory(experiment_code, seed)
-    setting = TransferSetting(
-        protocol=protocol,
-        config=_config(args),
-        factorer=OptionFactorer(
-            random_state=seed, branch=args.branch, min_impurity_decrease=args.min_impurity_decrease
-        ),
-        threshold=threshold,
-        explore_with=explore_with,  # type: ignore[arg-type]
-    )
+    setting = TransferSetting(explore, test_options, args.config(), args.factorer(seed), threshold)
     steps = sequential_transfer(train, test, setting, rng_for)
     variable = figure_variable([d.colours for d in train])
     trees = {}
@@ -153,14 +147,13 @@ def run_grid_transfer(
 def run_grid_baseline(args: Any, seed: int, method: str, view_size: int | None, experiment_code: int) -> np.ndarray:
     """One baseline's learning curve for one seed, averaged over its test domains: ``(episodes,)``.
 
-    ``args`` is a grid experiment's arguments (suite_seed, train/test domains, the SMDP settings and
-    policy_scope, which every grid experiment has).
+    ``args`` holds the grid suite and learner blocks (:func:`run_grid_transfer`).
     """
     _, _, train, test = sample_domains(
         args.suite_seed, seed, args.train_domains, args.test_domains, view_size, args.policy_scope
     )
     rng_for = rng_factory(experiment_code, seed)
-    curves = baseline_curves(train[0].options(), test, _config(args), rng_for, methods=(method,))
+    curves = baseline_curves(train[0].options(), test, args.config(), rng_for, methods=(method,))
     return curves[method].mean(axis=0)
 
 

@@ -18,16 +18,21 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from factored_skills.experiments.common import curve_summary, format_phi
-from factored_skills.experiments.grid_transfer import GridRun
+from factored_skills.experiments.common import curve_summary
+from factored_skills.experiments.grid_transfer import GridRun, figure_variable
+from factoring.plots import plot_decision_tree, plot_learning_curves
 
 __all__ = [
     "AGENT_VARIABLES",
     "colour_phi_findings",
+    "gap_closed",
+    "grid_figures",
     "method_table",
+    "per_seed_sets",
+    "phi_by_task",
     "phi_consensus",
-    "print_phi",
-    "print_table",
+    "skipped_per_task",
+    "stuck_per_task",
 ]
 
 AGENT_VARIABLES = frozenset({"x", "y", "direction"})
@@ -99,27 +104,6 @@ def colour_phi_findings(runs: Sequence[GridRun], n: int) -> dict[str, dict[str, 
     }
 
 
-def print_phi(title: str, sets: Mapping[str, Sequence[str]]) -> None:
-    """Print φ of every option, one per line."""
-    print(title)
-    for option in sorted(sets):
-        print(f"  phi({option}) = {format_phi(sets[option])}")
-
-
-def print_table(
-    table: Mapping[str, Mapping[str, Mapping[str, Mapping[str, float]]]], n_values: Sequence[int]
-) -> None:
-    """Print total reward (AUC) and asymptotic performance per method and number of tasks."""
-    header = f"{'method':<24}" + "".join(f"{'n=' + str(n):>22}" for n in n_values)
-    print(header)
-    for method, per_n in table.items():
-        cells = []
-        for n in n_values:
-            metrics = per_n[str(n)]
-            cells.append(f"{metrics['total_reward']['mean']:>12.0f} ±{metrics['total_reward']['std']:<8.0f}")
-        print(f"{method:<24}" + "".join(cells))
-
-
 BASELINE_LABELS = {"perfect": "perfect options", "none": "no options", "unfactored": "unfactored options"}
 STYLES = {
     "perfect options": {"color": "goldenrod", "linestyle": "--"},
@@ -174,3 +158,62 @@ def per_seed_sets(runs: Sequence[GridRun]) -> dict[str, object]:
         }
         for run in runs
     }
+
+
+def phi_by_task(runs: Sequence[GridRun], n_max: int) -> dict[str, dict[str, dict[str, object]]]:
+    """``{n: phi_consensus(runs, n)}`` for every number of tasks."""
+    return {str(n): phi_consensus(runs, n) for n in range(1, n_max + 1)}
+
+
+def stuck_per_task(runs: Sequence[GridRun], n_max: int) -> list[float]:
+    """Per task count, the mean over seeds of option executions ended by a stuck rule."""
+    return [float(np.mean([r.stuck[n] for r in runs])) for n in range(n_max)]
+
+
+def gap_closed(table: Mapping, method: str, n: int) -> float:
+    """(AUC_method - AUC_none) / (AUC_perfect - AUC_none) on the means after ``n`` tasks."""
+    none = table["none"]["1"]["total_reward"]["mean"]
+    perfect = table["perfect"]["1"]["total_reward"]["mean"]
+    return (table[method][str(n)]["total_reward"]["mean"] - none) / (perfect - none)
+
+
+def grid_figures(
+    out,
+    title: str,
+    label: str,
+    factored: np.ndarray,
+    baselines: Mapping[str, np.ndarray],
+    run: GridRun,
+    curves_name: str = "learning_curves",
+    every_task: bool = True,
+    tree_suffix: str = "",
+    tree_note: str = "",
+) -> list:
+    """The figures of one grid setting, drawn when written: learning curves after 1, 3, 6 tasks with the
+    baselines (Fig. 4.2a); with ``every_task`` the curves after every task count (Fig. 4.2b); the trees of
+    :func:`figure_variable` kept in ``run`` (Fig. 4.4)."""
+    n_max = factored.shape[1]
+    figures = [
+        lambda: plot_learning_curves(
+            {**task_curves(label, factored, tasks_shown(n_max)), **baseline_labelled(baselines)},
+            out / f"{curves_name}.png",
+            title,
+            styles=STYLES,
+        )
+    ]
+    if every_task:
+        figures.append(
+            lambda: plot_learning_curves(
+                {**task_curves(label, factored, range(1, n_max + 1)), **baseline_labelled(baselines, ["perfect"])},
+                out / f"{curves_name}_all.png",
+                title + ": every number of tasks",
+                shade=False,
+                styles=STYLES,
+            )
+        )
+    variable = figure_variable(run.train_colours)
+    for n, (tree, features) in sorted(run.trees.items()):
+        caption = f"{variable} after {n} training domain{'s' * (n > 1)}{tree_note} (seed {run.seed})"
+        path = out / f"tree_{variable}_after_{n}{tree_suffix}.png"
+        figures.append(lambda tree=tree, features=features, path=path, caption=caption: plot_decision_tree(tree, features, path, caption))
+    return figures

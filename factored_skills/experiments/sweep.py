@@ -24,7 +24,8 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, Self, TypeVar
 
-from factored_skills.experiments.common import Execution, config_of, prepare_out_dir, write_json
+from factored_skills.experiments.args import Execution, config_of
+from factored_skills.experiments.common import prepare_out_dir, write_json
 from factoring.sweep import ResultStore, Unit, make_executor, run_units
 from factoring.sweep.provenance import provenance
 from factoring.sweep.store import lock_store

@@ -28,7 +28,7 @@ def domains():
 
 def test_per_domain_protocol_applies_phi_to_the_test_domains_own_options():
     train, test = domains()
-    steps = sequential_transfer(train, test, TransferSetting("per_domain", CONFIG), rng_for)
+    steps = sequential_transfer(train, test, TransferSetting("factored", "own", CONFIG), rng_for)
     assert [s.n_domains for s in steps] == [1, 2]
     assert steps[0].test_rewards.shape == (2, 60)
     assert set(steps[1].factored_sets) == {"getRedKey", "openRedDoor", "getBlueKey", "openBlueDoor"}
@@ -44,7 +44,7 @@ def test_per_domain_protocol_applies_phi_to_the_test_domains_own_options():
 
 def test_learned_once_protocol_carries_the_first_domains_options():
     train, test = domains()
-    setting = TransferSetting("learned_once", CONFIG, threshold=ONE_VARIABLE)
+    setting = TransferSetting("transferred", "transferred", CONFIG, threshold=ONE_VARIABLE)
     steps = sequential_transfer(train, test, setting, rng_for)
     # Only red options exist (learned once in the red domain). In the blue domain an option is executable
     # only if its phi names no red variable (e.g. phi = {x}); it is then used and logged.
@@ -62,8 +62,8 @@ def test_learned_once_protocol_carries_the_first_domains_options():
 
 def test_results_are_deterministic_and_baselines_share_random_numbers():
     train, test = domains()
-    one = sequential_transfer(train, test, TransferSetting("per_domain", CONFIG), rng_for)
-    two = sequential_transfer(train, test, TransferSetting("per_domain", CONFIG), rng_for)
+    one = sequential_transfer(train, test, TransferSetting("factored", "own", CONFIG), rng_for)
+    two = sequential_transfer(train, test, TransferSetting("factored", "own", CONFIG), rng_for)
     for a, b in zip(one, two):
         np.testing.assert_array_equal(a.test_rewards, b.test_rewards)
         assert a.factored_sets == b.factored_sets

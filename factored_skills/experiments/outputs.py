@@ -1,0 +1,120 @@
+"""The files and the printed summary of an experiment, gathered first and then written in one place.
+
+An experiment's ``report`` returns :class:`Outputs`; :func:`write_outputs` writes them into ``--out`` —
+``curves.npz`` (with its ``curves_readme`` entry), ``summary.json``, ``factored_sets.json``, then every
+figure — each file atomically, and prints the summary lines and the list of files written. The line
+builders here (:func:`table_lines`, :func:`phi_lines`, :func:`findings_lines`) are shared by every
+experiment so their tables read alike.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from factored_skills.experiments.common import format_phi, write_json, write_npz
+
+__all__ = ["Outputs", "consensus_lines", "findings_lines", "phi_lines", "table_lines", "write_outputs"]
+
+Figure = Callable[[], "Path | Sequence[Path]"]
+
+
+@dataclass
+class Outputs:
+    """What one experiment writes: documents, arrays, figures (drawn when written) and printed lines."""
+
+    summary: dict[str, Any]
+    factored_sets: dict[str, Any]
+    curves: dict[str, np.ndarray]
+    curves_readme: str
+    figures: list[Figure] = field(default_factory=list)
+    lines: list[str] = field(default_factory=list)
+
+
+def write_outputs(outputs: Outputs, out: Path) -> list[Path]:
+    """Write ``outputs`` into ``out`` and print the summary; return the paths written."""
+    paths = [
+        write_npz(out / "curves.npz", {**outputs.curves, "curves_readme": np.array(outputs.curves_readme)}),
+        write_json(out / "summary.json", outputs.summary),
+        write_json(out / "factored_sets.json", outputs.factored_sets),
+    ]
+    for figure in outputs.figures:
+        drawn = figure()
+        paths.extend([drawn] if isinstance(drawn, Path) else drawn)
+    print("\n".join(outputs.lines))
+    print("\nwrote:")
+    for path in paths:
+        print(f"  {path}")
+    return paths
+
+
+def table_lines(
+    table: Mapping[str, Mapping[str, Mapping[str, Mapping[str, float]]]],
+    columns: Sequence[int],
+    column: str = "n",
+    metric: str = "total_reward",
+    methods: Iterable[str] | None = None,
+) -> list[str]:
+    """``metric`` (mean ± std) per method and column (number of tasks, or N added variables)."""
+    lines = [f"{'method':<24}" + "".join(f"{column + '=' + str(c):>22}" for c in columns)]
+    for method in methods if methods is not None else table:
+        cells = []
+        for c in columns:
+            value = table[method][str(c)][metric]
+            cells.append(f"{value['mean']:>12.0f} ±{value['std']:<8.0f}")
+        lines.append(f"{method:<24}" + "".join(cells))
+    return lines
+
+
+def phi_lines(
+    title: str,
+    sets: Mapping[str, Sequence[str]],
+    before: Mapping[str, Sequence[str]] | None = None,
+    compact: Sequence[str] = ("v",),
+) -> list[str]:
+    """φ of every option, one per line (``before -> after`` grouping when ``before`` is given)."""
+    lines = [title]
+    for option in sorted(sets):
+        phi = format_phi(sets[option], compact)
+        if before is not None:
+            phi = f"{format_phi(before[option], compact)} -> {phi}"
+        lines.append(f"  phi({option}) = {phi}")
+    return lines
+
+
+def consensus_lines(title: str, consensus: Mapping[str, Mapping[str, Any]], compact: Sequence[str] = ("v",)) -> list[str]:
+    """The most common φ per option over seeds, with how many seeds agree."""
+    lines = [title]
+    for option, entry in consensus.items():
+        phi = format_phi(entry["most_common"], compact)
+        lines.append(f"  phi({option}) = {phi}  [{entry['seeds']}/{entry['of']} seeds]")
+    return lines
+
+
+def _rounded(value: Any) -> Any:
+    if isinstance(value, float):
+        return float(f"{value:.4g}")
+    if isinstance(value, Mapping):
+        return {k: _rounded(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_rounded(v) for v in value]
+    return value
+
+
+def findings_lines(findings: Mapping[str, Any], skip: Sequence[str] = ()) -> list[str]:
+    """Each finding on a line: ``name: reproduced? yes/no`` and its numbers, rounded to 4 digits."""
+    lines = ["", "findings:"]
+    for name, value in findings.items():
+        if name in skip:
+            continue
+        if isinstance(value, Mapping) and "reproduced" in value:
+            rest = {k: v for k, v in value.items() if k != "reproduced"}
+            verdict = "yes" if value["reproduced"] else "no"
+            lines.append(f"  {name}: reproduced? {verdict}; {_rounded(rest)}")
+        else:
+            lines.append(f"  {name}: {_rounded(value)}")
+    return lines

@@ -1,0 +1,84 @@
+"""One experiment spec, one run path, one report path.
+
+An experiment is an :class:`Experiment`: its name (``"grid initial"``), its arguments dataclass
+(:mod:`.args`), presets, the stages of units it is cut into, and ``report``, which turns the units'
+results into an :class:`~factored_skills.experiments.outputs.Outputs` (the files and the printed
+summary). :func:`run` is the whole life of a command — parse, check, run every stage through
+:class:`~factored_skills.experiments.sweep.Sweep`, write the outputs — and :func:`rebuild` is
+`factored-skills report`: the same outputs from a finished result store, running nothing.
+
+Adding an experiment is one module that defines the arguments, ``units``/``run_unit`` and the findings,
+and ends with an ``EXPERIMENT = Experiment(...)``; the CLI's registry names it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from factored_skills.experiments.args import parse_args
+from factored_skills.experiments.outputs import Outputs, write_outputs
+from factored_skills.experiments.sweep import Sweep
+from factoring.sweep import Unit
+
+__all__ = ["Experiment", "Stage", "rebuild", "run"]
+
+
+def _args_payload(args: Any, earlier: Mapping[Unit, Any]) -> Any:
+    return args
+
+
+@dataclass(frozen=True)
+class Stage:
+    """Units that can run in parallel; a later stage may depend on an earlier one's results."""
+
+    description: str
+    units: Callable[[Any], list[Unit]]
+    """The stage's units, from the arguments alone (the manifest lists every stage's units up front)."""
+    run_unit: Callable[[Any, Unit], Any]
+    """``run_unit(payload, unit)`` -> the unit's result (plain data; sent back from a worker)."""
+    payload: Callable[[Any, Mapping[Unit, Any]], Any] = _args_payload
+    """What every unit of the stage receives, from the arguments and the earlier stages' results."""
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """Everything the generic run and report paths need to know about one experiment."""
+
+    name: str
+    args: type
+    presets: Mapping[str, Mapping[str, Any]]
+    stages: Sequence[Stage]
+    report: Callable[[Any, Mapping[Unit, Any], Path], Outputs]
+    """Results of every unit -> the outputs (pure: writes nothing itself, except through Outputs)."""
+    check: Callable[[Any], None] = field(default=lambda args: None)
+    """Checks that need more than the arguments' own (e.g. domain counts against the suite)."""
+
+    def units(self, args: Any) -> list[Unit]:
+        """Every unit of every stage, in order."""
+        return [unit for stage in self.stages for unit in stage.units(args)]
+
+    def run_stages(self, args: Any, sweep: Sweep) -> dict[Unit, Any]:
+        results: dict[Unit, Any] = {}
+        for stage in self.stages:
+            payload = stage.payload(args, results)
+            results.update(sweep.run(stage.run_unit, payload, stage.units(args), stage.description))
+        return results
+
+
+def run(experiment: Experiment, argv: Sequence[str]) -> int:
+    """`factored-skills SUITE COMMAND [options]` for one experiment."""
+    args, execution = parse_args(experiment.args, argv, f"factored-skills {experiment.name}", experiment.presets)
+    experiment.check(args)
+    with Sweep(experiment.name, args, execution, experiment.units(args)) as sweep:
+        results = experiment.run_stages(args, sweep)
+    write_outputs(experiment.report(args, results, sweep.out), sweep.out)
+    return 0
+
+
+def rebuild(experiment: Experiment, args: Any, results: Mapping[Unit, Any], out: Path) -> int:
+    """Write a finished sweep's outputs again from its units' results (`factored-skills report`)."""
+    write_outputs(experiment.report(args, results, out), out)
+    return 0

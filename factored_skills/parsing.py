@@ -1,0 +1,23 @@
+"""Command-line parsing whose errors are one line and exit code 2, like every other bad input."""
+
+from __future__ import annotations
+
+import argparse
+
+__all__ = ["EXIT_BAD_INPUT", "Parser", "UsageError"]
+
+EXIT_BAD_INPUT = 2
+
+
+class UsageError(ValueError):
+    """A command line that names no known command or has malformed options."""
+
+
+class Parser(argparse.ArgumentParser):
+    """An argparse parser that raises :class:`UsageError` instead of printing usage and exiting.
+
+    Command modules build their options with this class instead of ``argparse.ArgumentParser``.
+    """
+
+    def error(self, message: str):  # type: ignore[override]
+        raise UsageError(f"{self.prog}: {message}")
