@@ -36,7 +36,7 @@ from factoring.transfer import TransferSetting, sequential_transfer
 from minigrid_like.domain import GridDomain
 from scenes.grid_sampler import sample_suite
 
-__all__ = ["GridRun", "check_domain_counts", "figure_variable", "run_grid_baseline", "run_grid_transfer", "sample_domains"]
+__all__ = ["GridRun", "check_domain_counts", "draw_layouts", "figure_variable", "run_grid_baseline", "run_grid_transfer", "sample_domains"]
 
 
 @dataclass
@@ -65,6 +65,19 @@ class GridRun:
     """Tree of :func:`figure_variable` after the given numbers of training domains (for pictures)."""
 
 
+def draw_layouts(suite_seed: int, seed: int, n_train: int, n_test: int) -> tuple[list[int], list[int]]:
+    """The seed's training and test layouts: indices into the suite's lists, drawn without replacement."""
+    suite = sample_suite(suite_seed)
+    if not 1 <= n_train <= len(suite.train):
+        raise ValueError(f"--train-domains must be in 1..{len(suite.train)}, got {n_train}")
+    if not 1 <= n_test <= len(suite.test):
+        raise ValueError(f"--test-domains must be in 1..{len(suite.test)}, got {n_test}")
+    rng = np.random.default_rng([suite_seed, seed])
+    train_idx = [int(i) for i in rng.choice(len(suite.train), n_train, replace=False)]
+    test_idx = [int(i) for i in rng.choice(len(suite.test), n_test, replace=False)]
+    return train_idx, test_idx
+
+
 def sample_domains(
     suite_seed: int,
     seed: int,
@@ -75,13 +88,7 @@ def sample_domains(
 ) -> tuple[list[int], list[int], list[GridDomain], list[GridDomain]]:
     """The seed's training and test layouts (indices into the suite) and their domains."""
     suite = sample_suite(suite_seed)
-    if not 1 <= n_train <= len(suite.train):
-        raise ValueError(f"train_domains must be in 1..{len(suite.train)}, got {n_train}")
-    if not 1 <= n_test <= len(suite.test):
-        raise ValueError(f"test_domains must be in 1..{len(suite.test)}, got {n_test}")
-    rng = np.random.default_rng([suite_seed, seed])
-    train_idx = [int(i) for i in rng.choice(len(suite.train), n_train, replace=False)]
-    test_idx = [int(i) for i in rng.choice(len(suite.test), n_test, replace=False)]
+    train_idx, test_idx = draw_layouts(suite_seed, seed, n_train, n_test)
     train = [GridDomain(suite.train[i], view_size=view_size, policy_scope=policy_scope) for i in train_idx]
     test = [GridDomain(suite.test[i], view_size=view_size, policy_scope=policy_scope) for i in test_idx]
     return train_idx, test_idx, train, test

@@ -21,14 +21,7 @@ without options fall.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from functools import partial
-
-from factored_skills.experiments import added_variables
-from factored_skills.experiments.added_variables import AddedVariablesArgs, main_for, report_for
-
-EXPERIMENT = "grid noisy"
-ARGS = AddedVariablesArgs
+from factored_skills.experiments.added_report import experiment
 
 PRESETS = {
     "paper": {"out": "results/grid-noisy", "train_episodes": 25, "doormax_noisy_steps": 2000},
@@ -45,10 +38,4 @@ PRESETS = {
 }
 
 
-#: The sweep interface every experiment module has (see :mod:`factored_skills.report`).
-units = partial(added_variables.units, "noisy")
-report = partial(report_for, "noisy")
-
-
-def main(argv: Sequence[str]) -> int:
-    return main_for("noisy", argv, PRESETS)
+EXPERIMENT = experiment("noisy", PRESETS)

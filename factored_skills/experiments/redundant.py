@@ -11,20 +11,13 @@ variables.
 Expected (§4.5): DOORMAX is best; the factored options stay flat as N grows; unfactored options and
 Q-learning without options fall.
 
-Outputs: see :mod:`factored_skills.experiments.added_variables` (``summary.json``, ``curves.npz``,
+Outputs: see :mod:`factored_skills.experiments.added_report` (``summary.json``, ``curves.npz``,
 ``factored_sets.json``, ``total_reward_vs_n.png``, ``learning_curves_n<N>.png``).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from functools import partial
-
-from factored_skills.experiments import added_variables
-from factored_skills.experiments.added_variables import AddedVariablesArgs, main_for, report_for
-
-EXPERIMENT = "grid redundant"
-ARGS = AddedVariablesArgs
+from factored_skills.experiments.added_report import experiment
 
 PRESETS = {
     "paper": {"out": "results/grid-redundant"},
@@ -39,10 +32,4 @@ PRESETS = {
 }
 
 
-#: The sweep interface every experiment module has (see :mod:`factored_skills.report`).
-units = partial(added_variables.units, "redundant")
-report = partial(report_for, "redundant")
-
-
-def main(argv: Sequence[str]) -> int:
-    return main_for("redundant", argv, PRESETS)
+EXPERIMENT = experiment("redundant", PRESETS)

@@ -25,6 +25,7 @@ from factoring.plots import plot_decision_tree, plot_learning_curves
 __all__ = [
     "AGENT_VARIABLES",
     "colour_phi_findings",
+    "consensus_of",
     "gap_closed",
     "grid_figures",
     "method_table",
@@ -62,11 +63,10 @@ def method_table(
     return table
 
 
-def phi_consensus(runs: Sequence[GridRun], n: int, raw: bool = False) -> dict[str, dict[str, object]]:
-    """Most common φ per option after ``n`` training tasks, and how many seeds agree."""
+def consensus_of(per_seed: Sequence[Mapping[str, Sequence[str]]]) -> dict[str, dict[str, object]]:
+    """Most common φ per option over the seeds' sets, and how many seeds agree."""
     counts: dict[str, Counter[tuple[str, ...]]] = {}
-    for run in runs:
-        sets = (run.raw_factored_sets if raw else run.factored_sets)[n - 1]
+    for sets in per_seed:
         for option, phi in sets.items():
             counts.setdefault(option, Counter())[tuple(phi)] += 1
     result = {}
@@ -74,6 +74,11 @@ def phi_consensus(runs: Sequence[GridRun], n: int, raw: bool = False) -> dict[st
         phi, agree = counts[option].most_common(1)[0]
         result[option] = {"most_common": list(phi), "seeds": agree, "of": sum(counts[option].values())}
     return result
+
+
+def phi_consensus(runs: Sequence[GridRun], n: int, raw: bool = False) -> dict[str, dict[str, object]]:
+    """Most common φ per option after ``n`` training tasks, and how many seeds agree."""
+    return consensus_of([(run.raw_factored_sets if raw else run.factored_sets)[n - 1] for run in runs])
 
 
 def colour_phi_findings(runs: Sequence[GridRun], n: int) -> dict[str, dict[str, float]]:

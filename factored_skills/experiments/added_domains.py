@@ -1,0 +1,132 @@
+"""The domains of `grid redundant` and `grid noisy` (§4.5), and the learner that runs in them.
+
+A domain is a grid layout observed with the local view plus ``N`` added variables: *redundant* ones
+(``wallDist1..N``, Manhattan distances from the agent to ``N`` wall cells drawn once per domain — every
+domain draws its own cells, so the same name means a different wall in each) or *noisy* ones
+(``noise1..N``, Normal(10, 10) to 2 dp, redrawn at every step). SMDP Q-learning's Q-table is keyed by the
+full observed state (SPEC step 1), noise included; noisy domains run on
+:func:`factoring.smdp_observed.smdp_q_learning_observed`, the fast learner that gives the reference
+learner's results exactly.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any, Literal
+
+import numpy as np
+
+from factored_skills.experiments.grid_transfer import draw_layouts
+from factoring.options import Option
+from factoring.smdp import LearningResult, SMDPConfig, smdp_q_learning
+from factoring.smdp_observed import smdp_q_learning_observed
+from minigrid_like.domain import GridDomain
+from scenes.grid_layout import GridLayout
+from scenes.grid_sampler import sample_suite
+
+__all__ = ["EXPERIMENT_CODE", "Kind", "NoisyGridDomain", "build_domain", "redundant_seed", "seed_layouts", "smdp_learner"]
+
+Kind = Literal["redundant", "noisy"]
+EXPERIMENT_CODE = 45  # dissertation section 4.5; shared by both, so N = 0 is the same run in each
+
+
+class NoisyGridDomain:
+    """A noisy :class:`GridDomain` as a :class:`factoring.smdp_observed.NoisyDomain`.
+
+    Adds :meth:`noise_block`: ``rows`` draws of the noisy variables in one call, the same values as
+    ``rows`` successive :meth:`GridDomain.observe` calls (a block of normals from a numpy Generator is the
+    same stream as its draws one row at a time; clipping and rounding are element-wise).
+    """
+
+    def __init__(self, domain: GridDomain):
+        if not domain.noise.n:
+            raise ValueError("NoisyGridDomain needs a GridDomain with noisy variables")
+        self.domain = domain
+
+    @property
+    def variable_names(self) -> tuple[str, ...]:
+        return self.domain.variable_names
+
+    @property
+    def variable_groups(self) -> Mapping[str, str]:
+        return self.domain.variable_groups
+
+    @property
+    def n_actions(self) -> int:
+        return self.domain.n_actions
+
+    @property
+    def deterministic_names(self) -> tuple[str, ...]:
+        return self.domain.deterministic_names
+
+    @property
+    def deterministic_table(self) -> np.ndarray:
+        return self.domain.deterministic_table
+
+    @property
+    def colours(self) -> tuple[str, str]:
+        return self.domain.colours
+
+    def transition_table(self):
+        return self.domain.transition_table()
+
+    def observation_table(self) -> None:
+        return None
+
+    def observe(self, state: int, rng: np.random.Generator) -> np.ndarray:
+        return self.domain.observe(state, rng)
+
+    def noise_block(self, rng: np.random.Generator, rows: int) -> np.ndarray:
+        noise = self.domain.noise
+        draws = rng.normal(noise.mean, noise.std, (rows, noise.n))
+        return np.round(np.clip(draws, noise.low, noise.high), noise.decimals)
+
+    def options(self) -> Sequence[Option]:
+        return self.domain.options()
+
+    def optimal_options(self) -> Sequence[Option]:
+        return self.domain.optimal_options()
+
+
+def seed_layouts(args: Any, seed: int) -> tuple[list[int], list[int], list[GridLayout], list[GridLayout]]:
+    """The seed's training and test layout indices and layouts (the draw of every grid experiment)."""
+    suite = sample_suite(args.suite_seed)
+    train_idx, test_idx = draw_layouts(args.suite_seed, seed, args.train_domains, args.test_domains)
+    return train_idx, test_idx, [suite.train[i] for i in train_idx], [suite.test[i] for i in test_idx]
+
+
+def redundant_seed(seed: int, split: str, index: int) -> int:
+    """Seed of the wall cells of one domain's redundant variables (the same for every N)."""
+    code = {"train": 1, "test": 2}[split]
+    return int(np.random.SeedSequence([EXPERIMENT_CODE, seed, code, index, 17]).generate_state(1)[0])
+
+
+def build_domain(
+    kind: Kind, layout: GridLayout, n: int, view_size: int, policy_scope: str, wall_seed: int
+) -> GridDomain | NoisyGridDomain:
+    """One domain with ``n`` added variables of ``kind`` (plain local view for ``n = 0``)."""
+    if kind == "redundant":
+        rng = np.random.default_rng(wall_seed)
+        return GridDomain(
+            layout, view_size=view_size, n_redundant=n, redundant_rng=rng, policy_scope=policy_scope
+        )
+    if kind == "noisy":
+        domain = GridDomain(layout, view_size=view_size, n_noise=n, policy_scope=policy_scope)
+        return NoisyGridDomain(domain) if n else domain
+    raise ValueError(f"unknown kind {kind!r}")
+
+
+def smdp_learner(
+    domain, options, rng: np.random.Generator, config: SMDPConfig
+) -> LearningResult:
+    """The learner of both experiments: the fast latent-state learner where observations are
+    deterministic, the fast observation-keyed one where they carry noise.
+
+    The noise of a run is drawn from a child of the run's generator (``rng.spawn``, which leaves the
+    generator's own stream, and so the action-selection uniforms, untouched): every method learning in
+    one test domain sees the same action and noise random numbers.
+    """
+    if domain.observation_table() is not None:
+        return smdp_q_learning(domain, options, rng, config)
+    (observation_rng,) = rng.spawn(1)
+    return smdp_q_learning_observed(domain, options, rng, config, observation_rng=observation_rng)

@@ -1,0 +1,319 @@
+"""The outputs of `grid redundant` and `grid noisy` (§4.5), and the two experiments' spec.
+
+Outputs in ``--out``: ``summary.json`` (total reward per method per N with mean and std, all metrics, the
+training domains' total reward per task, φ consensus, the share of φ holding added variables, DOORMAX's
+budget and unlearnable attributes, findings), ``curves.npz`` (every curve behind every point, described by
+its ``curves_readme``; the training-domain curves too), ``factored_sets.json`` (per seed, N and task count),
+``total_reward_vs_n.png`` (Fig. 4.9 / 4.10, std bars) and ``learning_curves_n<N>.png`` (Appendix C: every
+method at one N).
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Mapping, Sequence
+from functools import partial
+from pathlib import Path
+
+import numpy as np
+
+from factored_skills.experiments.added_domains import Kind, seed_layouts
+from factored_skills.experiments.added_variables import AddedRun, AddedVariablesArgs, assemble, run_unit, units
+from factored_skills.experiments.args import config_of
+from factored_skills.experiments.common import curve_summary
+from factored_skills.experiments.doormax_runs import DOORMAX_FILL_WINDOW
+from factored_skills.experiments.outputs import Outputs, findings_lines, phi_lines, table_lines
+from factored_skills.experiments.reporting import STYLES, consensus_of
+from factored_skills.experiments.spec import Experiment, Stage
+from factoring.plots import plot_learning_curves, plot_metric_versus
+from factoring.sweep import Unit
+
+__all__ = ["experiment", "findings", "report", "summarise_runs"]
+
+METHODS = ("factored", "perfect", "none", "unfactored", "doormax")
+LABELS = {
+    "factored": "factored options",
+    "perfect": "perfect options",
+    "none": "no options",
+    "unfactored": "unfactored options",
+    "doormax": "DOORMAX (OO-MDP)",
+}
+PLOT_STYLES = {**STYLES, "factored options": {"color": "tab:blue"}, "DOORMAX (OO-MDP)": {"color": "tab:red"}}
+
+
+def _curves(runs: Sequence[AddedRun]) -> dict[str, np.ndarray]:
+    """Method -> ``(seeds, N values, episodes)``; factored after the last training task."""
+    curves = {"factored": np.stack([r.factored for r in runs])}
+    for name in ("perfect", "none", "unfactored", "doormax"):
+        curves[name] = np.stack([r.baselines[name] for r in runs])
+    return curves
+
+
+def _falls(series: Mapping[str, Mapping[str, float]], n_first: int, n_last: int) -> dict[str, object]:
+    """Whether a method's total reward at the largest N is lower than at the smallest N by more than one
+    standard deviation over seeds (the larger of the two), with the numbers behind it."""
+    first, last = series[str(n_first)], series[str(n_last)]
+    change = last["mean"] - first["mean"]
+    spread = max(first["std"], last["std"])
+    return {
+        "falls": bool(change < -spread),
+        f"total_reward_n{n_first}": first["mean"],
+        f"total_reward_n{n_last}": last["mean"],
+        "change": change,
+        "relative_change": change / abs(first["mean"]) if first["mean"] else float("nan"),
+        "one_std": spread,
+    }
+
+
+def findings(kind: Kind, total: Mapping[str, Mapping[str, Mapping[str, float]]], ns: Sequence[int]) -> dict:
+    """The dissertation's findings for ``kind``, checked against the total rewards (see ``_falls``)."""
+    first, last = ns[0], ns[-1]
+    trend = {method: _falls(total[method], first, last) for method in METHODS}
+    if first == 0 and len(ns) > 2:  # the same test among domains that all have added variables
+        for method in METHODS:
+            trend[method]["among_n_above_0"] = _falls(total[method], ns[1], last)
+    if kind == "redundant":
+        best = {
+            str(n): max(METHODS, key=lambda m: total[m][str(n)]["mean"]) for n in ns
+        }
+        result = {
+            "doormax_best": {
+                "reproduced": all(b == "doormax" for b in best.values()),
+                "best_method_per_n": best,
+            },
+            "factored_flat_as_n_grows": {"reproduced": not trend["factored"]["falls"], **trend["factored"]},
+            "unfactored_and_q_learning_fall": {
+                "reproduced": trend["unfactored"]["falls"] and trend["none"]["falls"],
+                "unfactored": trend["unfactored"],
+                "none": trend["none"],
+            },
+        }
+    else:
+        result = {
+            "factored_holds": {"reproduced": not trend["factored"]["falls"], **trend["factored"]},
+            "doormax_unfactored_and_q_learning_fall": {
+                "reproduced": all(trend[m]["falls"] for m in ("doormax", "unfactored", "none")),
+                **{m: trend[m] for m in ("doormax", "unfactored", "none")},
+            },
+        }
+    result["criterion"] = (
+        f"'falls': mean total reward at N={last} below N={first} by more than one std over seeds "
+        "(the larger of the two); 'flat' / 'holds': does not fall; 'among_n_above_0' applies the same test "
+        "from the smallest N > 0"
+    )
+    result["trend_per_method"] = trend
+    return result
+
+
+def _added_share(runs: Sequence[AddedRun], i: int, prefix: str, raw: bool) -> dict[str, float]:
+    """Over (seed, option) after the last task: how often φ holds an added variable, and how many."""
+    holds, counts = [], []
+    for run in runs:
+        sets = (run.raw_factored_sets if raw else run.factored_sets)[i][-1]
+        for phi in sets.values():
+            added = [v for v in phi if v.startswith(prefix) and v[len(prefix) :].isdigit()]
+            holds.append(bool(added))
+            counts.append(len(added))
+    return {
+        "fraction_of_phi_with_added": float(np.mean(holds)) if holds else float("nan"),
+        "mean_added_in_phi": float(np.mean(counts)) if counts else float("nan"),
+        "cases": len(holds),
+    }
+
+
+def summarise_runs(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun]) -> dict:
+    """The ``summary.json`` document (see the module docstring)."""
+    ns = args.ns
+    n_max = args.train_domains
+    curves = _curves(runs)
+    none = curves["none"]
+    methods: dict[str, dict[str, dict[str, dict[str, float]]]] = {}
+    for method in METHODS:
+        methods[method] = {
+            str(n): curve_summary(curves[method][:, i], none[:, i], args.threshold) for i, n in enumerate(ns)
+        }
+    total = {m: {n: per_n[n]["total_reward"] for n in per_n} for m, per_n in methods.items()}
+    training = np.stack([r.training for r in runs])  # (seeds, N, tasks, training episodes)
+    per_task = {
+        str(n): {
+            str(t + 1): {"mean": float(training[:, i, t].sum(axis=-1).mean()), "std": float(training[:, i, t].sum(axis=-1).std())}
+            for t in range(n_max)
+        }
+        for i, n in enumerate(ns)
+    }
+    prefix = "wallDist" if kind == "redundant" else "noise"
+    measured = np.stack([r.doormax_measured for r in runs])  # (seeds, N, test domains)
+    doormax_steps = np.stack([r.doormax_steps for r in runs])
+    unlearnable: dict[str, dict[str, int]] = {}
+    for i, n in enumerate(ns):
+        merged: Counter[str] = Counter()
+        for run in runs:
+            merged.update(run.doormax_unlearnable[i])
+        unlearnable[str(n)] = dict(sorted(merged.items()))
+    reused = kind == "redundant" and not args.doormax_include_redundant
+    return {
+        "experiment": f"grid {kind}",
+        "dissertation": "section 4.5, " + ("Fig. 4.9" if kind == "redundant" else "Fig. 4.10") + ", Appendix C",
+        "args": config_of(args),
+        "seeds": [r.seed for r in runs],
+        "n_values": list(ns),
+        "n_tasks": n_max,
+        "added_variables": f"{prefix}1..N",
+        "total_reward": total,
+        "total_reward_readme": (
+            "area under the learning curve (sum of episode rewards over all episodes), mean and std over "
+            f"seeds; each seed's curve is the mean over its {args.test_domains} test domains; factored = "
+            f"after {n_max} training tasks"
+        ),
+        "methods": methods,
+        "training_domain_total_reward_per_task": per_task,
+        "factored_sets": {str(n): consensus_of([r.factored_sets[i][-1] for r in runs]) for i, n in enumerate(ns)},
+        "added_variables_in_phi": {
+            str(n): {
+                "algorithm_1": _added_share(runs, i, prefix, raw=True),
+                "after_grouping": _added_share(runs, i, prefix, raw=False),
+            }
+            for i, n in enumerate(ns)
+        },
+        "skipped_test_options": {
+            str(n): dict(sum((Counter(r.skipped[i]) for r in runs), Counter())) for i, n in enumerate(ns)
+        },
+        "stuck_executions_per_seed": {str(n): float(np.mean([r.stuck[i] for r in runs])) for i, n in enumerate(ns)},
+        "doormax": {
+            "max_steps_per_noisy_test_domain": args.doormax_noisy_steps or None,
+            "measured_episodes": {
+                str(n): {
+                    "mean": float(measured[:, i].mean()),
+                    "min": int(measured[:, i].min()),
+                    "max": int(measured[:, i].max()),
+                }
+                for i, n in enumerate(ns)
+            },
+            "curve_filled": bool((measured < args.episodes).any()),
+            "fill_rule": f"mean return of the last {DOORMAX_FILL_WINDOW} measured episodes",
+            "mean_steps_per_test_domain": {str(n): float(doormax_steps[:, i].mean()) for i, n in enumerate(ns)},
+            "run_once_for_every_n": reused,
+            "unlearnable_test_domains": unlearnable,
+        },
+        "findings": findings(kind, total, ns),
+    }
+
+
+def _plots(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun], summary: dict, out) -> list:
+    """Fig. 4.9 / 4.10 (total reward against N) and every method's learning curves at each N, drawn later."""
+    ns = args.ns
+    what = "redundant" if kind == "redundant" else "noisy"
+    figure_no = "4.9" if kind == "redundant" else "4.10"
+    total = summary["total_reward"]
+    series = {
+        LABELS[m]: ([total[m][str(n)]["mean"] for n in ns], [total[m][str(n)]["std"] for n in ns])
+        for m in METHODS
+    }
+    figures = [
+        lambda: plot_metric_versus(
+            list(ns),
+            series,
+            out / "total_reward_vs_n.png",
+            f"total reward vs {what} variables (Fig. {figure_no}; {len(runs)} seeds, ±1 std)",
+            f"number of {what} variables N",
+            "total reward (area under the curve)",
+        )
+    ]
+    curves = _curves(runs)
+    measured = np.stack([r.doormax_measured for r in runs])
+    for i, n in enumerate(ns):
+        shown = int(measured[:, i].min())
+        doormax_label = LABELS["doormax"]
+        if shown < args.episodes:
+            doormax_label += f": {shown}+ episode{'s' * (shown > 1)} run, rest filled (dashed)"
+        labelled = {
+            f"{LABELS['factored']} ({args.train_domains} tasks)": curves["factored"][:, i],
+            LABELS["perfect"]: curves["perfect"][:, i],
+            LABELS["none"]: curves["none"][:, i],
+            LABELS["unfactored"]: curves["unfactored"][:, i],
+            doormax_label: curves["doormax"][:, i],
+        }
+        styles = {
+            **PLOT_STYLES,
+            f"{LABELS['factored']} ({args.train_domains} tasks)": PLOT_STYLES["factored options"],
+            doormax_label: {
+                **PLOT_STYLES["DOORMAX (OO-MDP)"],
+                **({"linestyle": "--"} if shown < args.episodes else {}),
+            },
+        }
+        title = f"grid {kind}, N = {n} {what} variables ({len(runs)} seeds)"
+        path = out / f"learning_curves_n{n}.png"
+        figures.append(lambda c=labelled, p=path, t=title, s=styles: plot_learning_curves(c, p, t, styles=s))
+    return figures
+
+
+def report(kind: Kind, args: AddedVariablesArgs, results: Mapping[Unit, object], out: Path) -> Outputs:
+    """The outputs (module docstring) from the units' results."""
+    runs = [assemble(kind, args, results, seed) for seed in range(args.seeds)]
+    ns = args.ns
+    summary = summarise_runs(kind, args, runs)
+    factored_sets = {
+        str(run.seed): {
+            "train_layouts": run.train_layouts,
+            "test_layouts": run.test_layouts,
+            "train_colours": run.train_colours,
+            **{
+                f"N={n}": {
+                    "after_tasks": {str(t + 1): s for t, s in enumerate(run.factored_sets[i])},
+                    "algorithm_1_before_grouping": {str(t + 1): s for t, s in enumerate(run.raw_factored_sets[i])},
+                }
+                for i, n in enumerate(ns)
+            },
+        }
+        for run in runs
+    }
+    lines = [
+        f"grid {kind}: {args.seeds} seeds x N in {list(ns)}, {args.train_domains} training x "
+        f"{args.test_domains} test domains, {args.view_size}x{args.view_size} view, {args.episodes} episodes "
+        f"of at most {args.max_steps} steps",
+        "\ntotal reward (area under the curve), mean ± std over seeds; N = number of added variables:",
+        *table_lines(summary["methods"], ns, column="N", methods=METHODS),
+    ]
+    compact = ("v", "wallDist", "noise")
+    for i, n in enumerate(ns):
+        title = f"\nN = {n}: phi after {args.train_domains} task(s), seed 0 (Algorithm 1 -> after grouping):"
+        lines += phi_lines(title, runs[0].factored_sets[i][-1], before=runs[0].raw_factored_sets[i][-1], compact=compact)
+    measured = summary["doormax"]["measured_episodes"]
+    lines.append(
+        "\nDOORMAX episodes run per test domain (rest of the curve filled): "
+        + ", ".join(f"N={n}: {measured[str(n)]['min']}..{measured[str(n)]['max']}" for n in ns)
+    )
+    return Outputs(
+        summary=summary,
+        factored_sets=factored_sets,
+        curves={
+            **_curves(runs),
+            "training": np.stack([r.training for r in runs]),
+            "doormax_measured_episodes": np.stack([r.doormax_measured for r in runs]),
+            "n_values": np.array(ns),
+            "seeds": np.array([r.seed for r in runs]),
+        },
+        curves_readme="factored (after the last training task), perfect, none, unfactored, doormax: (seeds, N "
+        "values, episodes), each averaged over the seed's test domains; training: (seeds, N values, training "
+        "tasks, training episodes), the curves in the training domains; doormax_measured_episodes: (seeds, N "
+        "values, test domains), the DOORMAX episodes actually run (later episodes of its curve are filled, see "
+        "summary.json)",
+        figures=_plots(kind, args, runs, summary, out),
+        lines=lines + findings_lines(summary["findings"], skip=("trend_per_method",)),
+    )
+
+
+def _payload(kind: Kind, args: AddedVariablesArgs, earlier: Mapping[Unit, object]) -> tuple[Kind, AddedVariablesArgs]:
+    return kind, args
+
+
+def experiment(kind: Kind, presets: Mapping[str, Mapping[str, object]]) -> Experiment:
+    """The spec of `grid redundant` or `grid noisy`."""
+    return Experiment(
+        name=f"grid {kind}",
+        args=AddedVariablesArgs,
+        presets=presets,
+        stages=[Stage(f"grid {kind}", partial(units, kind), run_unit, partial(_payload, kind))],
+        report=partial(report, kind),
+        check=partial(seed_layouts, seed=0),
+    )
