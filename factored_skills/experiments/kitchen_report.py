@@ -1,9 +1,8 @@
 """The outputs of `factored-skills kitchen run`: summary, φ, stuck counts, figures and the one-screen table.
 
-:mod:`factored_skills.experiments.kitchen_transfer` runs the protocol and hands the per-seed training
-results and the per-test-kitchen evaluation results to :func:`write_outputs`, which writes everything
-into the output folder (atomically, file by file) and returns the ``summary.json`` document;
-:func:`print_report` prints the one-screen summary.
+:func:`kitchen_outputs` turns the per-seed training results and the per-test-kitchen evaluation results
+(:mod:`factored_skills.experiments.kitchen_units`) into the run's
+:class:`~factored_skills.experiments.outputs.Outputs`: documents, arrays, figures and the one-screen summary.
 
 ``summary.json`` follows the conventions of the grid experiments (:mod:`factored_skills.experiments.
 reporting`): ``methods[method][n]`` holds ``total_reward``, ``jumpstart``, ``asymptotic``,
@@ -23,30 +22,25 @@ from __future__ import annotations
 from collections import Counter
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
-from factored_skills.experiments.common import config_of, format_phi, write_json, write_npz
+from factored_skills.experiments.args import config_of
+from factored_skills.experiments.kitchen_units import STOP_NAMES, EvalResult, EvalUnit, KitchenArgs, KitchenTraining
+from factored_skills.experiments.outputs import Outputs, consensus_lines, table_lines
 from factored_skills.experiments.reporting import (
     STYLES,
     baseline_labelled,
     method_table,
     phi_consensus,
-    print_table,
     task_curves,
     tasks_shown,
 )
-from factoring.execution import StopReason
-from factoring.transfer import BASELINES
+from factoring.evaluation import BASELINES
+from factoring.plots import plot_decision_tree, plot_learning_curves
 
-if TYPE_CHECKING:  # pragma: no cover
-    from factored_skills.experiments.kitchen_transfer import EvalResult, KitchenArgs, KitchenTraining
-
-__all__ = ["STOP_NAMES", "findings", "print_report", "skipped_table", "stuck_table", "write_outputs"]
-
-STOP_NAMES = tuple(reason.name.lower() for reason in StopReason)
-"""Stop reasons as they appear in ``summary.json``."""
+__all__ = ["findings", "kitchen_outputs", "skipped_table", "stuck_table"]
 
 MetricTable = Mapping[str, Mapping[str, Mapping[str, Mapping[str, float]]]]
 
@@ -147,13 +141,12 @@ def _per_seed(units, results: Sequence[EvalResult], seeds: Sequence[int]):
     return factored, baselines
 
 
-def _figures(args: KitchenArgs, factored, baselines, training: KitchenTraining, out: Path) -> list[Path]:
-    from factoring.plots import plot_decision_tree, plot_learning_curves
-
+def _figures(args: KitchenArgs, factored, baselines, training: KitchenTraining, out: Path) -> list:
+    """Fig. 4.12 and the curves after every number of kitchens; the trees of seed 0 (drawn later)."""
     n_max = args.train_layouts
     title = f"kitchen ({args.seeds} seeds, {args.test_layouts} test kitchens x {args.test_starts} starts)"
     figures = [
-        plot_learning_curves(
+        lambda: plot_learning_curves(
             {
                 **task_curves("factored", factored, tasks_shown(n_max), "training kitchen"),
                 **baseline_labelled(baselines, ["perfect", "unfactored", "none"]),
@@ -162,7 +155,7 @@ def _figures(args: KitchenArgs, factored, baselines, training: KitchenTraining, 
             title,
             styles=STYLES,
         ),
-        plot_learning_curves(
+        lambda: plot_learning_curves(
             {
                 **task_curves("factored", factored, range(1, n_max + 1), "training kitchen"),
                 **baseline_labelled(baselines, ["perfect", "none"]),
@@ -175,46 +168,26 @@ def _figures(args: KitchenArgs, factored, baselines, training: KitchenTraining, 
     ]
     for n, trees in sorted(training.trees.items()):
         for variable, (tree, features) in trees.items():
-            figures.append(
-                plot_decision_tree(
-                    tree,
-                    features,
-                    out / f"tree_{variable}_after_{n}.png",
-                    f"{variable} after {n} training kitchen{'s' * (n > 1)} (seed {training.design.seed})",
-                )
-            )
+            path = out / f"tree_{variable}_after_{n}.png"
+            caption = f"{variable} after {n} training kitchen{'s' * (n > 1)} (seed {training.design.seed})"
+            figures.append(lambda t=tree, f=features, p=path, c=caption: plot_decision_tree(t, f, p, c))
     return figures
 
 
-def write_outputs(
+def kitchen_outputs(
     args: KitchenArgs,
     training: Sequence[KitchenTraining],
-    units: Sequence[Any],
+    units: Sequence[EvalUnit],
     results: Sequence[EvalResult],
     video: Mapping[str, Any],
     out: Path,
-) -> tuple[dict[str, Any], list[Path]]:
-    """Write ``curves.npz``, ``summary.json``, ``factored_sets.json`` and the figures; return the summary."""
+) -> Outputs:
+    """The run's outputs: ``curves.npz``, ``summary.json``, ``factored_sets.json``, figures, summary lines."""
     seeds = [t.design.seed for t in training]
     n_max = args.train_layouts
     factored, baselines = _per_seed(units, results, seeds)
-    write_npz(
-        out / "curves.npz",
-        {
-            "factored": factored,
-            **baselines,
-            "train": np.stack([t.train_rewards for t in training]),
-            "seeds": np.array(seeds),
-            "curves_readme": np.array(
-                "factored: (seeds, training kitchens, episodes); perfect/none/unfactored: (seeds, episodes);"
-                " episode rewards averaged over each seed's test kitchens and start poses; train: (seeds, "
-                "training kitchens, train episodes), exploration curves averaged over the starts"
-            ),
-        },
-    )
     table = method_table({"factored": factored}, baselines, args.threshold)
     stuck = stuck_table(results, n_max)
-    figures = _figures(args, factored, baselines, training[0], out)
     summary = {
         "experiment": "kitchen run",
         "dissertation": "section 4.6, Fig. 4.12",
@@ -227,8 +200,7 @@ def write_outputs(
         "findings": findings(table, factored, baselines["none"]),
         "stuck": stuck,
         "stuck_rate": {
-            n: {option: round(v["stuck_rate"], 4) for option, v in per_option.items()}
-            for n, per_option in stuck.items()
+            n: {option: round(v["stuck_rate"], 4) for option, v in per_option.items()} for n, per_option in stuck.items()
         },
         "skipped_test_options": skipped_table(results, n_max),
         "training_stops": {str(t.design.seed): t.train_stops for t in training},
@@ -238,64 +210,66 @@ def write_outputs(
         },
         "video": dict(video),
     }
-    write_json(out / "summary.json", summary)
-    write_json(
-        out / "factored_sets.json",
-        {
-            str(t.design.seed): {
-                "train_layouts": t.design.train_refs,
-                "test_layouts": t.design.test_refs,
-                "test_starts": t.design.test_starts,
-                "after_layouts": {str(n + 1): sets for n, sets in enumerate(t.factored_sets)},
-                "algorithm_1_before_grouping": {
-                    str(n + 1): sets for n, sets in enumerate(t.raw_factored_sets)
-                },
-                "train_log_sizes": t.train_log_sizes,
-                "tree_node_counts": t.tree_sizes,
-            }
-            for t in training
+    factored_sets = {
+        str(t.design.seed): {
+            "train_layouts": t.design.train_refs,
+            "test_layouts": t.design.test_refs,
+            "test_starts": t.design.test_starts,
+            "after_layouts": {str(n + 1): sets for n, sets in enumerate(t.factored_sets)},
+            "algorithm_1_before_grouping": {str(n + 1): sets for n, sets in enumerate(t.raw_factored_sets)},
+            "train_log_sizes": t.train_log_sizes,
+            "tree_node_counts": t.tree_sizes,
+        }
+        for t in training
+    }
+    return Outputs(
+        summary=summary,
+        factored_sets=factored_sets,
+        curves={
+            "factored": factored,
+            **baselines,
+            "train": np.stack([t.train_rewards for t in training]),
+            "seeds": np.array(seeds),
         },
+        curves_readme="factored: (seeds, training kitchens, episodes); perfect/none/unfactored: (seeds, episodes); "
+        "episode rewards averaged over each seed's test kitchens and start poses; train: (seeds, training "
+        "kitchens, train episodes), exploration curves averaged over the starts",
+        figures=_figures(args, factored, baselines, training[0], out),
+        lines=summary_lines(args, summary),
     )
-    return summary, figures
 
 
-def print_report(args: KitchenArgs, summary: Mapping[str, Any], out: Path, figures: Sequence[Path]) -> None:
+def summary_lines(args: KitchenArgs, summary: Mapping[str, Any]) -> list[str]:
     """The one-screen summary at the end of a run."""
     n_max = args.train_layouts
     shown = tasks_shown(n_max)
-    print(
-        f"\nkitchen run: {args.seeds} seeds x {args.train_layouts} training kitchens, {args.test_layouts} "
-        f"test kitchens x {args.test_starts} starts, {args.episodes} episodes"
-    )
-    print("total reward (area under the curve), mean ± std over seeds:")
-    print_table(summary["methods"], shown)
     rises = summary["findings"]["factored_rises_toward_perfect"]
-    gaps = ", ".join(f"n={n}: {rises['gap_closed'][n - 1]:.2f}" for n in shown)
-    print(f"gap closed, (factored - none) / (perfect - none): {gaps}")
+    beats = summary["findings"]["factored_beats_none"]
+    lines = [
+        f"\nkitchen run: {args.seeds} seeds x {args.train_layouts} training kitchens, {args.test_layouts} "
+        f"test kitchens x {args.test_starts} starts, {args.episodes} episodes",
+        "total reward (area under the curve), mean ± std over seeds; n = number of training kitchens:",
+        *table_lines(summary["methods"], shown),
+        "gap closed, (factored - none) / (perfect - none): "
+        + ", ".join(f"n={n}: {rises['gap_closed'][n - 1]:.2f}" for n in shown),
+    ]
     for n in shown:
         rates = summary["stuck_rate"][str(n)]
         text = ", ".join(f"{o} {100 * r:.0f}%" for o, r in rates.items()) or "no transferred option runs"
-        print(f"stuck executions of transferred options after {n} kitchen{'s' * (n > 1)}: {text}")
-    print(f"phi after {n_max} kitchens, most common over seeds:")
-    for option, entry in summary["factored_sets"][str(n_max)].items():
-        phi = format_phi(entry["most_common"])
-        print(f"  phi({option}) = {phi}  [{entry['seeds']}/{entry['of']} seeds]")
-    beats = summary["findings"]["factored_beats_none"]
+        lines.append(f"stuck executions of transferred options after {n} kitchen{'s' * (n > 1)}: {text}")
+    lines += consensus_lines(f"phi after {n_max} kitchens, most common over seeds:", summary["factored_sets"][str(n_max)])
     gain = ", ".join(
         f"n={n}: {beats['auc_gain_over_none'][n - 1]:+.0f} ± {beats['auc_gain_standard_error'][n - 1]:.0f}"
         for n in shown
     )
-    verdict = "yes" if beats["reproduced"] else "no"
-    print(f"factored beats no options (AUC gain ± s.e. over seeds): {verdict}; {gain}")
-    print(
+    video = summary["video"]
+    lines += [
+        f"factored beats no options (AUC gain ± s.e. over seeds): {'yes' if beats['reproduced'] else 'no'}; {gain}",
         "factored rises with training kitchens (AUC last - first): "
         f"{'yes' if rises['reproduced'] else 'no'}; "
-        f"{rises['auc_rise_last_minus_first']:+.0f} ± {rises['auc_rise_standard_error']:.0f}"
-    )
-    video = summary["video"]
-    print(
-        f"learned agent in {video['layout']} from {tuple(video['start'])}: {video['steps']} steps "
+        f"{rises['auc_rise_last_minus_first']:+.0f} ± {rises['auc_rise_standard_error']:.0f}",
+        f"learned agent in {video['layout']} from (x, y, rotation) = {tuple(video['start'])}: {video['steps']} steps "
         f"(shortest {video['shortest_steps']}), reward {video['reward']:+.0f}, "
-        f"goal {'reached' if video['reached_goal'] else 'not reached'}"
-    )
-    print(f"wrote summary.json, curves.npz, factored_sets.json, {len(figures)} figures and frames/ to {out}")
+        f"goal {'reached' if video['reached_goal'] else 'not reached'}",
+    ]
+    return lines

@@ -1,0 +1,363 @@
+"""The units of `factored-skills kitchen run`: pan skills learned in training kitchens, tested on held-out ones.
+
+The kitchen experiment of dissertation §4.6 (Fig. 4.12), on the PyBullet kitchen (:mod:`kitchen_sim`).
+
+Protocol (per seed)
+    The seed draws ``train_layouts`` training kitchens from the 20 stored ones and ``test_layouts`` test
+    kitchens from the 10 held out, and ``test_starts`` random start poses in each test kitchen. The agent
+    starts with ``pickupPan`` and ``placePan`` of the first training kitchen (NetworkX shortest paths,
+    :mod:`kitchen_sim.options`). Training kitchens are explored one after another (SMDP Q-learning from
+    ``train_starts`` random starts each, ``train_episodes`` episodes per start); every option execution
+    ``(s, o, s')`` is logged, the per-variable trees are refitted on all logs so far, Algorithm 1 gives φ
+    and Algorithm 2 groups it by object (:func:`factoring.learning.learn_factored_sets`). After each
+    training kitchen the *first* kitchen's options are factored with φ — initiation and termination sets
+    projected onto φ, policies acting on the projected state — and SMDP Q-learning (γ = 0.9, α = 0.1,
+    ε = 0.1, ``episodes`` episodes of at most 500 steps) runs from every test start with them. Baselines
+    from the same starts, with the same random numbers: the test kitchen's own shortest-path options
+    (``perfect``), no options (``none``) and the first kitchen's options unfactored (``unfactored``).
+    Curves are averaged over the test kitchens and starts of a seed; metrics are mean and std over seeds.
+
+Stuck options
+    A transferred option acts on its projected state in a kitchen it was not learned in. It stops early
+    (:mod:`factoring.execution`) when its projected state is one its policy never saw (``unknown_state``)
+    or when it revisits a state (``loop``: no progress, typically walking into a counter or turning on
+    the spot). ``summary.json`` counts every option execution in the test kitchens by how it ended.
+
+Choices this experiment makes, all flags
+    The dissertation leaves each of these open or does not say; the README gives what each measured.
+
+    - ``--bearing true``: the kitchen state has ``<Name>.bearing``, each object's location seen from the
+      agent (:mod:`kitchen_sim.domain`); without it a projected policy cannot tell which way to turn.
+    - ``--max-depth 1``, ``--single-leaf all``, ``--branch executed``: the trees. Every object's
+      ``distance``, ``visible`` and ``bearing`` changes whenever the agent walks, so fully grown trees
+      credit the options with such incidental variables, of objects most kitchens lack; the factored
+      options then cannot run in the test kitchens. Both options change the pan's ``isPickedUp``,
+      ``parentReceptacle`` and ``distance``, so those trees are single "changed" leaves, which
+      ``single_leaf="none"`` (the dissertation's reading) drops. With two complementary option columns,
+      ``branch="any"`` credits the option that was *not* executed.
+    - ``--grouping half`` (Algorithm 2, t = 50 % of an object's variables): the pan's variables that the
+      trees find bring in the rest of its group (``visible``, ``bearing``), which the projected policy
+      steers by.
+    - ``--explore own``: training kitchens after the first are explored with their own options;
+      ``transferred`` explores them with the factored options instead (as §4.4 does in the grid), whose
+      stuck executions then teach the trees that the options change nothing.
+
+Outputs in ``--out`` (default ``results/kitchen``)
+    ``summary.json`` (metrics per method and number of training kitchens, φ, stuck counts, findings),
+    ``curves.npz``, ``factored_sets.json`` (φ per seed and number of kitchens),
+    ``learning_curves.png`` (Fig. 4.12), ``learning_curves_all.png``, ``tree_<variable>_after_<n>.png``
+    (seed 0) and ``frames/``: ``agent_NNN.png``, ``topdown_NNN.png`` and ``rollout.mp4`` of the learned
+    agent (greedy policy after learning, factored options after the last training kitchen) in seed 0's
+    first test kitchen. ``manifest.json``, ``units/`` and ``run_info.json`` (timings) are the result store
+    (:mod:`factored_skills.experiments.sweep`): ``--resume`` continues an interrupted run from them.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import ClassVar
+
+import numpy as np
+from sklearn.tree import DecisionTreeClassifier
+
+from factored_skills.experiments.args import GroupArgs, KitchenTreeArgs, LearnerArgs, RunArgs
+from factored_skills.experiments.common import rng_factory
+from factoring.evaluation import BASELINES, baseline_curves, evaluate, factored_test_options
+from factoring.execution import StopReason
+from factoring.learning import LearnSetting, learn_factored_sets
+from factoring.multistart import MultiStartLearner
+from factoring.options import missing_variables
+from factoring.sweep import Unit
+from kitchen_sim.domain import KitchenDomain
+from scenes.kitchen_dataset import SPLITS, load_kitchen_layout
+
+EXPERIMENT_CODE = 46  # dissertation section 4.6: keeps this experiment's random streams apart
+TREE_VARIABLES = ("Pan.isPickedUp", "Pan.visible", "Pan.bearing", "StoveBurner_1.visible")
+"""Variables whose trees are drawn (seed 0, after the first and the last training kitchen)."""
+
+
+STOP_NAMES = tuple(reason.name.lower() for reason in StopReason)
+"""Stop reasons as they appear in ``summary.json``."""
+
+
+@dataclass(frozen=True)
+class KitchenArgs(RunArgs, LearnerArgs, KitchenTreeArgs, GroupArgs):
+    """Kitchen transfer (§4.6, Fig. 4.12): pan options of one kitchen, factored, on held-out kitchens."""
+
+    BOUNDS: ClassVar = {
+        "train_layouts": (1, 20),
+        "test_layouts": (1, 10),
+        "test_starts": (1, 100),
+        "train_starts": (1, 100),
+        "train_episodes": (1, 100_000),
+        "frame_size": (16, 2048),
+    }
+    CHOICES: ClassVar = {"explore": ("own", "transferred")}
+
+    seeds: int = 20
+    """number of seeds (runs); seed i draws its own training and test kitchens and start poses"""
+    train_layouts: int = 6
+    """training kitchens explored one after another (of the 20 stored)"""
+    test_layouts: int = 3
+    """held-out test kitchens evaluated after each training kitchen (of the 10 stored)"""
+    test_starts: int = 10
+    """random start poses per test kitchen (one learning run each)"""
+    train_starts: int = 10
+    """random start poses per training kitchen (one exploration run each)"""
+    episodes: int = 2000
+    """SMDP Q-learning episodes per test run"""
+    train_episodes: int = 200
+    """SMDP Q-learning episodes per exploration run in a training kitchen"""
+    alpha: float = 0.1
+    epsilon: float = 0.1
+    grouping: str = "half"
+    """Algorithm 2 threshold: 'half' (t = 50 % of an object's variables), 'one' (t = 1) or 'none'"""
+    explore: str = "own"
+    """training kitchens after the first are explored with their 'own' options or the 'transferred' ones"""
+    bearing: bool = True
+    """give the kitchen state each object's bearing from the agent (<Name>.bearing)"""
+    frame_size: int = 256
+    """pixels (square) of the agent-view and top-down frames of the learned agent"""
+    out: str = "results/kitchen"
+
+    def check(self) -> None:
+        self.config(self.train_episodes)
+
+
+PRESETS: dict[str, dict[str, object]] = {
+    "quick": {
+        "seeds": 10,
+        "train_layouts": 4,
+        "test_layouts": 2,
+        "test_starts": 5,
+        "train_starts": 5,
+        "episodes": 1000,
+        "train_episodes": 150,
+    },
+    "paper": {},
+}
+
+
+# -- the design of one seed ------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class SeedDesign:
+    """Which kitchens and start poses a seed uses (a function of the seed alone)."""
+
+    seed: int
+    train_refs: list[str]
+    test_refs: list[str]
+    test_starts: list[list[int]]
+    """Per test kitchen: positions in its list of start states (:attr:`KitchenTables.start_indices`)."""
+
+
+def seed_design(args: KitchenArgs, seed: int) -> SeedDesign:
+    """Draw the seed's kitchens and start poses from ``default_rng([46, seed])``, without PyBullet."""
+    rng = np.random.default_rng([EXPERIMENT_CODE, seed])
+    train = [int(i) for i in rng.choice(SPLITS["train"], args.train_layouts, replace=False)]
+    test = [int(i) for i in rng.choice(SPLITS["test"], args.test_layouts, replace=False)]
+    starts = []
+    for i in test:
+        n_starts = 4 * len(load_kitchen_layout(f"test/{i}").reachable_cells())
+        if args.test_starts > n_starts:
+            raise ValueError(f"--test-starts {args.test_starts}: test/{i} has only {n_starts} start poses")
+        starts.append([int(k) for k in rng.choice(n_starts, args.test_starts, replace=False)])
+    return SeedDesign(seed, [f"train/{i}" for i in train], [f"test/{i}" for i in test], starts)
+
+
+def kitchen_domain(ref: str, args: KitchenArgs) -> KitchenDomain:
+    """The tabulated :class:`kitchen_sim.domain.KitchenDomain` of a stored layout.
+
+    Tabulating a kitchen steps PyBullet through every reachable state (about half a second), and a
+    worker meets the same 30 stored kitchens again and again — each seed's training kitchens, each test
+    kitchen with its source kitchen — so each is tabulated once per process. Domains are immutable and
+    tabulation is deterministic, so sharing one changes no number.
+    """
+    return _tabulated(ref, args.bearing)
+
+
+@lru_cache(maxsize=40)  # the 30 stored kitchens, with room to spare
+def _tabulated(ref: str, bearing: bool) -> KitchenDomain:
+    return KitchenDomain.from_layout(load_kitchen_layout(ref), name=ref, bearing=bearing)
+
+
+# -- phase 1: the training kitchens of one seed (sequential) ----------------------------------------------
+
+
+@dataclass
+class KitchenTraining:
+    """What the training loop of one seed produced (plain data: cheap to send between processes)."""
+
+    design: SeedDesign
+    raw_factored_sets: list[dict[str, list[str]]]
+    """Algorithm 1's φ per option after each training kitchen."""
+    factored_sets: list[dict[str, list[str]]]
+    """φ after grouping (what the transferred options use)."""
+    train_rewards: np.ndarray
+    """``(kitchens, train_episodes)``: exploration curves, averaged over the starts."""
+    train_log_sizes: list[int]
+    train_stops: list[dict[str, dict[str, int]]]
+    """Per kitchen, per option: how its executions ended."""
+    tree_sizes: list[dict[str, int]]
+    """Per kitchen: node count of the trees of :data:`TREE_VARIABLES` (those the logs have)."""
+    tables: dict[str, dict[str, float]]
+    """Per training kitchen: latent states and tabulation seconds."""
+    trees: dict[int, dict[str, tuple[DecisionTreeClassifier, tuple[str, ...]]]] = field(default_factory=dict)
+    seconds: float = 0.0
+
+
+def _stops(counts: np.ndarray, names: Sequence[str]) -> dict[str, dict[str, int]]:
+    return {name: dict(zip(STOP_NAMES, map(int, row))) for name, row in zip(names, counts)}
+
+
+def train_seed(args: KitchenArgs, seed: int) -> KitchenTraining:
+    """The training loop of one seed (module docstring), via :func:`factoring.learning.learn_factored_sets`."""
+    started = time.perf_counter()
+    design = seed_design(args, seed)
+    domains = [kitchen_domain(ref, args) for ref in design.train_refs]
+    explorer = MultiStartLearner(args.train_starts)
+    setting = LearnSetting(
+        "own" if args.explore == "own" else "transferred",
+        args.config(args.train_episodes),
+        args.factorer(seed),
+        args.group_threshold(),
+    )
+    steps = learn_factored_sets(domains, setting, rng_factory(EXPERIMENT_CODE, seed), explorer)
+    draw = (1, len(steps)) if seed == 0 else ()
+    trees = {
+        n: {
+            v: (steps[n - 1].factorer.trees_[v], steps[n - 1].factorer.feature_names_)
+            for v in TREE_VARIABLES
+            if v in steps[n - 1].factorer.trees_
+        }
+        for n in draw
+    }
+    return KitchenTraining(
+        design=design,
+        raw_factored_sets=[{k: sorted(v) for k, v in s.raw_factored_sets.items()} for s in steps],
+        factored_sets=[{k: sorted(v) for k, v in s.factored_sets.items()} for s in steps],
+        train_rewards=np.vstack([s.train_rewards for s in steps]),
+        train_log_sizes=[s.train_log_size for s in steps],
+        train_stops=[_stops(counts, names) for names, counts in explorer.stop_counts],
+        tree_sizes=[
+            {v: int(s.factorer.trees_[v].tree_.node_count) for v in TREE_VARIABLES if v in s.factorer.trees_}
+            for s in steps
+        ],
+        tables={
+            d.name: {"states": d.transition_table().n_states, "seconds": round(d.tables.seconds, 3)}
+            for d in domains
+        },
+        trees=trees,
+        seconds=time.perf_counter() - started,
+    )
+
+
+# -- phase 2: evaluation in one test kitchen of one seed (parallel over kitchens) --------------------------
+
+
+@dataclass(frozen=True)
+class EvalUnit:
+    """One test kitchen of one seed: every method, every number of training kitchens, every start."""
+
+    seed: int
+    slot: int
+    """Position of the kitchen in the seed's test list; start ``k`` learns with ``("test", slot * S + k)``."""
+    test_ref: str
+    starts: list[int]
+    source_ref: str
+    factored_sets: list[dict[str, list[str]]]
+    keep_q: bool
+    """Keep the Q-values of every start after the last training kitchen (for the video)."""
+
+
+@dataclass
+class EvalResult:
+    """Curves of one test kitchen, averaged over its starts, and the transferred options' stop counts."""
+
+    factored: np.ndarray
+    """``(training kitchens, episodes)``."""
+    baselines: dict[str, np.ndarray]
+    stops: list[dict[str, dict[str, int]]]
+    """Per number of training kitchens, per option: how its executions ended (summed over starts)."""
+    skipped: list[dict[str, str]]
+    """Per number of training kitchens: options left out here and why."""
+    q_values: list[dict[tuple, np.ndarray]]
+    """With ``keep_q``: per start, the Q-values learned with the factored options after the last kitchen."""
+    states: int
+    seconds: float
+
+
+def evaluate_unit(payload: tuple[KitchenArgs, dict[Unit, EvalUnit]], key: Unit) -> EvalResult:
+    """Run every method in one test kitchen (module docstring); ``key`` picks the kitchen."""
+    args, units = payload
+    unit = units[key]
+    started = time.perf_counter()
+    config = args.config()
+    test = kitchen_domain(unit.test_ref, args)
+    source = kitchen_domain(unit.source_ref, args).options()
+    views = [test.with_start(int(test.tables.start_indices[k])) for k in unit.starts]
+    seed_rng = rng_factory(EXPERIMENT_CODE, unit.seed)
+    offset = unit.slot * len(views)
+
+    def rng_for(key: tuple) -> np.random.Generator:  # common random numbers across methods
+        return seed_rng(("test", offset + int(key[1])))
+
+    curves, stops, skipped, q_values = [], [], [], []
+    for n, sets in enumerate(unit.factored_sets):
+        options, skips = factored_test_options("transferred", test, source, sets)
+        keep_q = unit.keep_q and n == len(unit.factored_sets) - 1
+        result = evaluate(views, [options] * len(views), config, rng_for, keep_q=keep_q)
+        curves.append(result.rewards.mean(axis=0))
+        names = [o.name for o in options]
+        stops.append(_stops(np.sum(result.stop_counts, axis=0), names) if names else {})
+        reasons = {skip.option: skip.reason for skip in skips}
+        for option in options:  # φ is checked against the source kitchen; the test kitchen may lack some
+            absent = missing_variables(option, test.variable_names)
+            if absent:
+                reasons[option.name] = f"test kitchen lacks variables of phi: {list(absent)}"
+        skipped.append(reasons)
+        if keep_q:
+            q_values = result.q_values
+    baselines = baseline_curves(source, views, config, rng_for, methods=BASELINES)
+    return EvalResult(
+        factored=np.vstack(curves),
+        baselines={name: values.mean(axis=0) for name, values in baselines.items()},
+        stops=stops,
+        skipped=skipped,
+        q_values=q_values,
+        states=test.transition_table().n_states,
+        seconds=time.perf_counter() - started,
+    )
+
+
+def train_units(args: KitchenArgs) -> list[Unit]:
+    return [Unit("train", seed) for seed in range(args.seeds)]
+
+
+def train_unit(args: KitchenArgs, unit: Unit) -> KitchenTraining:
+    """Stage 1: one seed's training kitchens (:func:`train_seed`)."""
+    return train_seed(args, unit.seed)
+
+
+def eval_units(args: KitchenArgs, training: Mapping[Unit, KitchenTraining]) -> dict[Unit, EvalUnit]:
+    """Stage 2's units, each a test kitchen of a seed with the φ its training kitchens produced."""
+    evals = {}
+    for seed in range(args.seeds):
+        t = training[Unit("train", seed)]
+        for j, ref in enumerate(t.design.test_refs):
+            evals[Unit("eval", seed, part=j)] = EvalUnit(
+                seed=seed,
+                slot=j,
+                test_ref=ref,
+                starts=t.design.test_starts[j],
+                source_ref=t.design.train_refs[0],
+                factored_sets=t.factored_sets,
+                keep_q=seed == 0 and j == 0,
+            )
+    return evals
+
+
