@@ -32,7 +32,7 @@ from dataclasses import replace
 import numpy as np
 
 from factored_skills.experiments.common import rng_factory
-from factored_skills.experiments.kitchen_transfer import (
+from factored_skills.experiments.kitchen_units import (
     EXPERIMENT_CODE,
     PRESETS,
     EvalUnit,

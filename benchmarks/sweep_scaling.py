@@ -32,11 +32,11 @@ import numpy as np
 
 def timed_sweep(args, workers: int, root: Path) -> tuple[float, dict]:
     from factored_skills.experiments import initial
-    from factored_skills.experiments.common import config_of
+    from factored_skills.experiments.args import config_of
     from factoring.sweep import LocalExecutor, ResultStore, run_units
 
     units = initial.units(args)
-    store = ResultStore.open(root, initial.EXPERIMENT, config_of(args), units, resume=False)
+    store = ResultStore.open(root, initial.EXPERIMENT.name, config_of(args), units, resume=False)
     started = time.perf_counter()
     outcome = run_units(initial.run_unit, args, units, store, LocalExecutor(workers), f"{workers} worker(s)")
     return time.perf_counter() - started, outcome.results

@@ -59,7 +59,7 @@ MAX_N_VALUES = 16
 
 
 @dataclass(frozen=True)
-class AddedVariablesArgs(RunArgs, LearnerArgs, GridSuiteArgs, ViewArgs, GridTreeArgs, GroupArgs):
+class AddedVariablesArgs(GroupArgs, GridTreeArgs, ViewArgs, GridSuiteArgs, LearnerArgs, RunArgs):
     """Redundant / noisy variables (§4.5): 5x5 view plus N added variables, all five methods, cap 1000."""
 
     BOUNDS: ClassVar = {"train_episodes": (0, 100_000), "doormax_gamma": (0.0, 0.999999), "doormax_k": (1, 100)}

@@ -53,7 +53,7 @@ VIEW_SIZES = (3, 5, 7)
 
 
 @dataclass(frozen=True)
-class GridsizeArgs(RunArgs, LearnerArgs, GridSuiteArgs, GroupArgs, GridTreeArgs):
+class GridsizeArgs(GridTreeArgs, GroupArgs, GridSuiteArgs, LearnerArgs, RunArgs):
     """Local view size (App. B): the grouping loop with 3x3, 5x5 and 7x7 egocentric views."""
 
     out: str = "results/grid-gridsize"

@@ -58,7 +58,7 @@ LABELS = {"t1": "factored t=1", "half": "factored t=50%"}
 
 
 @dataclass(frozen=True)
-class GroupingArgs(RunArgs, LearnerArgs, GridSuiteArgs, ViewArgs, GridTreeArgs):
+class GroupingArgs(GridTreeArgs, ViewArgs, GridSuiteArgs, LearnerArgs, RunArgs):
     """Variable grouping (§4.4.1): local-view options learned once, grouping threshold t = 1 vs t = 50 %."""
 
     out: str = "results/grid-grouping"

@@ -58,7 +58,7 @@ EXPERIMENT_CODE = 43  # dissertation section 4.3: keeps each experiment's random
 
 
 @dataclass(frozen=True)
-class InitialArgs(RunArgs, LearnerArgs, GridSuiteArgs, GridTreeArgs):
+class InitialArgs(GridTreeArgs, GridSuiteArgs, LearnerArgs, RunArgs):
     """Initial experiments (§4.3): learn φ on training domains, apply it to test domains' optimal options."""
 
     CHOICES: ClassVar = {"explore_with": ("factored", "own")}

@@ -84,7 +84,7 @@ STOP_NAMES = tuple(reason.name.lower() for reason in StopReason)
 
 
 @dataclass(frozen=True)
-class KitchenArgs(RunArgs, LearnerArgs, KitchenTreeArgs, GroupArgs):
+class KitchenArgs(GroupArgs, KitchenTreeArgs, LearnerArgs, RunArgs):
     """Kitchen transfer (§4.6, Fig. 4.12): pan options of one kitchen, factored, on held-out kitchens."""
 
     BOUNDS: ClassVar = {

@@ -8,17 +8,11 @@ import numpy as np
 import pytest
 
 from factored_skills.cli import main
-from factored_skills.experiments.added_variables import (
-    METHODS,
-    AddedVariablesArgs,
-    NoisyGridDomain,
-    build_domain,
-    doormax_curve,
-    layout_indices,
-    parse_n_values,
-    redundant_seed,
-)
-from factored_skills.experiments.grid_transfer import sample_domains
+from factored_skills.experiments.added_domains import NoisyGridDomain, build_domain, redundant_seed
+from factored_skills.experiments.added_report import METHODS
+from factored_skills.experiments.added_variables import AddedVariablesArgs, parse_n_values
+from factored_skills.experiments.doormax_runs import doormax_curve
+from factored_skills.experiments.grid_transfer import draw_layouts, sample_domains
 from scenes.grid_sampler import sample_suite
 
 TINY = [
@@ -118,7 +112,7 @@ def test_redundant_doormax_is_run_once_and_that_is_exact():
 def test_the_seed_draws_the_layouts_of_every_grid_experiment():
     for seed in range(3):
         train, test, *_ = sample_domains(0, seed, 6, 5, None)
-        assert layout_indices(0, seed, 6, 5) == (train, test)
+        assert draw_layouts(0, seed, 6, 5) == (train, test)
 
 
 def test_noise_blocks_are_the_draws_of_successive_observations():

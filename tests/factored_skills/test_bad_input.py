@@ -40,9 +40,9 @@ def fails_cleanly(argv, message, capsys, folder: Path | None = None) -> None:
 @pytest.mark.parametrize(
     "extra,message",
     [
-        (["--workers", "0"], "argument --workers: invalid positive integer value: '0'"),
-        (["--workers", "two"], "invalid positive integer value: 'two'"),
-        (["--seeds", "-3"], "--seeds must be >= 1, got -3"),
+        (["--workers", "0"], "argument --workers: invalid worker count (1..256) value: '0'"),
+        (["--workers", "two"], "invalid worker count (1..256) value: 'two'"),
+        (["--seeds", "-3"], "--seeds must be in 1..1000, got -3"),
     ],
 )
 def test_bad_execution_flags(tmp_path, capsys, extra, message):
@@ -59,7 +59,7 @@ def test_a_boolean_flag_names_its_accepted_values(tmp_path, capsys):
         (None, "no such file"),
         ("{seeds: 2", "not valid JSON (Expecting property name enclosed in double quotes at line 1)"),
         ("[2]", "must be a JSON object of settings, got list"),
-        ('{"sedes": 2}', "unknown setting 'sedes' (known: seeds, train_domains"),
+        ('{"sedes": 2}', "unknown setting 'sedes' (known: seeds, threshold"),
         ('{"seeds": "two"}', "'seeds' must be int, got \"two\""),
         ('{"episodes": 1.5}', "'episodes' must be int, got 1.5"),
         ('{"branch": true}', "'branch' must be str, got true"),

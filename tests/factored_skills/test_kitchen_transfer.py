@@ -11,7 +11,7 @@ import pytest
 from factored_skills.cli import main
 from factored_skills.experiments.kitchen_report import findings, stuck_table
 from factored_skills.experiments.kitchen_rollout import greedy_rollout, shortest_steps
-from factored_skills.experiments.kitchen_transfer import (
+from factored_skills.experiments.kitchen_units import (
     PRESETS,
     EvalResult,
     KitchenArgs,
@@ -170,7 +170,7 @@ def test_end_to_end_tiny_run_writes_every_output(tmp_path, capsys):
     [
         (["--train-layouts", "0"], "--train-layouts must be in 1..20"),
         (["--test-layouts", "11"], "--test-layouts must be in 1..10"),
-        (["--grouping", "most"], "--grouping must be one of"),
+        (["--grouping", "most"], "--grouping 'most': unknown grouping threshold"),
         (["--explore", "random"], "--explore must be one of"),
         (["--epsilon", "2"], "epsilon must be in [0, 1]"),
         (["--preset", "huge"], "invalid choice"),
