@@ -60,6 +60,22 @@ def _run_in_worker(unit: Unit) -> tuple[Unit, Any]:
     return unit, function(payload, unit)
 
 
+def _in_process(function: UnitFunction, payload: Any, units: Sequence[Unit]) -> Iterator[tuple[Unit, Any]]:
+    """Run the units here, with the garbage collector seeing what a pool worker's sees.
+
+    A pool worker starts from a frozen heap and sends each result away; in this process the heap holds
+    everything loaded so far plus every result the runner keeps, and each full collection would scan it
+    all again, unit after unit. Freezing before each unit keeps collections to the unit's own objects.
+    """
+    try:
+        for unit in units:
+            gc.freeze()
+            result = function(payload, unit)
+            yield unit, result
+    finally:
+        gc.unfreeze()
+
+
 class LocalExecutor:
     """``workers`` processes on this machine (1: in this process, no pool, easiest to debug)."""
 
@@ -72,8 +88,7 @@ class LocalExecutor:
     def map(self, function: UnitFunction, payload: Any, units: Sequence[Unit]) -> Iterator[tuple[Unit, Any]]:
         units = list(units)
         if self.workers == 1 or len(units) <= 1:
-            for unit in units:
-                yield unit, function(payload, unit)
+            yield from _in_process(function, payload, units)
             return
         # Forked workers share this process's memory copy-on-write; a garbage collection in a worker
         # would write to every object header and copy it all. Frozen objects are never collected.
