@@ -43,7 +43,7 @@ from factored_skills.experiments.reporting import (
     stuck_per_task,
     tasks_shown,
 )
-from factored_skills.experiments.spec import Experiment, Stage
+from factored_skills.experiments.spec import Experiment
 from factoring.evaluation import BASELINES
 from factoring.plots import plot_learning_curves, plot_metric_versus
 from factoring.sweep import Unit
@@ -204,11 +204,8 @@ def report(args: GridsizeArgs, results: Mapping[Unit, object], out: Path) -> Out
     )
 
 
-EXPERIMENT = Experiment(
-    name="grid gridsize",
-    args=GridsizeArgs,
-    presets=PRESETS,
-    stages=[Stage("grid gridsize", units, run_unit)],
-    report=report,
-    check=lambda args: check_domain_counts(args, 3),
-)
+def check(args: GridsizeArgs) -> None:
+    check_domain_counts(args, 3)
+
+
+EXPERIMENT = Experiment.of_units("grid gridsize", GridsizeArgs, PRESETS, units, run_unit, report, check)

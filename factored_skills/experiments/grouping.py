@@ -46,7 +46,7 @@ from factored_skills.experiments.reporting import (
     stuck_per_task,
     tasks_shown,
 )
-from factored_skills.experiments.spec import Experiment, Stage
+from factored_skills.experiments.spec import Experiment
 from factoring.evaluation import BASELINES
 from factoring.grouping import HALF_GROUP, ONE_VARIABLE, GroupThreshold
 from factoring.plots import plot_learning_curves
@@ -193,11 +193,8 @@ def report(args: GroupingArgs, results: Mapping[Unit, object], out: Path) -> Out
     )
 
 
-EXPERIMENT = Experiment(
-    name="grid grouping",
-    args=GroupingArgs,
-    presets=PRESETS,
-    stages=[Stage("grid grouping", units, run_unit)],
-    report=report,
-    check=lambda args: check_domain_counts(args, args.view_size),
-)
+def check(args: GroupingArgs) -> None:
+    check_domain_counts(args, args.view_size)
+
+
+EXPERIMENT = Experiment.of_units("grid grouping", GroupingArgs, PRESETS, units, run_unit, report, check)

@@ -50,7 +50,7 @@ from factored_skills.experiments.reporting import (
     stuck_per_task,
     tasks_shown,
 )
-from factored_skills.experiments.spec import Experiment, Stage
+from factored_skills.experiments.spec import Experiment
 from factoring.evaluation import BASELINES
 from factoring.sweep import Unit
 
@@ -159,11 +159,8 @@ def report(args: InitialArgs, results: Mapping[Unit, object], out: Path) -> Outp
     )
 
 
-EXPERIMENT = Experiment(
-    name="grid initial",
-    args=InitialArgs,
-    presets=PRESETS,
-    stages=[Stage("grid initial", units, run_unit)],
-    report=report,
-    check=lambda args: check_domain_counts(args, None),
-)
+def check(args: InitialArgs) -> None:
+    check_domain_counts(args, None)
+
+
+EXPERIMENT = Experiment.of_units("grid initial", InitialArgs, PRESETS, units, run_unit, report, check)

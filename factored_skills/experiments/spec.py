@@ -56,6 +56,20 @@ class Experiment:
     check: Callable[[Any], None] = field(default=lambda args: None)
     """Checks that need more than the arguments' own (e.g. domain counts against the suite)."""
 
+    @classmethod
+    def of_units(
+        cls,
+        name: str,
+        args: type,
+        presets: Mapping[str, Mapping[str, Any]],
+        units: Callable[[Any], list[Unit]],
+        run_unit: Callable[[Any, Unit], Any],
+        report: Callable[[Any, Mapping[Unit, Any], Path], Outputs],
+        check: Callable[[Any], None] = lambda args: None,
+    ) -> Experiment:
+        """An experiment of one stage whose units all receive the arguments."""
+        return cls(name, args, presets, [Stage(name, units, run_unit)], report, check)
+
     def units(self, args: Any) -> list[Unit]:
         """Every unit of every stage, in order."""
         return [unit for stage in self.stages for unit in stage.units(args)]
