@@ -125,3 +125,33 @@ def test_report_refuses_a_folder_without_a_store_or_with_a_damaged_unit(finished
     unit.write_bytes(unit.read_bytes()[:-1])
     fails_cleanly(["report", str(out)], "1 of 8 unit results unusable (first: ", capsys, out)
     fails_cleanly(["report", "--bogus", str(out)], "unrecognized arguments: --bogus", capsys, out)
+
+
+@pytest.mark.parametrize(
+    "argv,message",
+    [
+        ([*TINY, "--min-impurity-decrease", "inf"], "--min-impurity-decrease must be a finite number, got inf"),
+        ([*TINY, "--threshold", "nan"], "--threshold must be a finite number, got nan"),
+        ([*TINY, "--seeds", "1000000000"], "--seeds must be in 1..1000"),
+        ([*TINY, "--episodes", "1e20"], "invalid int value: '1e20'"),
+        ([*TINY, "--episodes", "100000", "--max-steps", "1000"], "steps per learning run needs 1.6 GB"),
+        (["grid", "redundant", "--n-values", "100000"], "--n-values: at most 16 numbers, each in 0..256"),
+        (["grid", "noisy", "--n-values", "100000000"], "--n-values: at most 16 numbers, each in 0..256"),
+        (["kitchen", "run", "--grouping", "0"], "--grouping '0'"),
+    ],
+)
+def test_a_late_failing_setting_leaves_a_finished_store_untouched(finished, capsys, argv, message):
+    """Every setting is checked when the arguments are built, before the store in --out is opened."""
+    fails_cleanly([*argv, "--workers", "1", "--out", str(finished)], message, capsys, finished)
+
+
+def test_equivalent_n_values_spellings_resume_each_other(tmp_path):
+    from factored_skills.experiments.added_variables import AddedVariablesArgs
+
+    assert AddedVariablesArgs(n_values="4,,8").n_values == AddedVariablesArgs(n_values=" 4, 8").n_values == "4,8"
+
+
+def test_suite_help_lists_the_suites_commands(capsys):
+    assert main(["kitchen", "--help"]) == 0
+    out = capsys.readouterr().out
+    assert "kitchen run" in out and "grid initial" not in out
