@@ -6,8 +6,11 @@ order of the method (dissertation §3, SPEC "The method"):
 - :mod:`~factoring.domain` — the :class:`~factoring.domain.Domain` protocol, integer transition tables;
 - :mod:`~factoring.options` — options, factored options ``(I*, π*, β*, φ)``, projection and mapping by name;
 - :mod:`~factoring.shortest_paths` — optimal options from NetworkX shortest paths;
-- :mod:`~factoring.execution` — where options are available, their outcomes, the stuck rules;
-- :mod:`~factoring.smdp` — SMDP Q-learning (numba kernel + plain-Python reference), logging ``(s, o, s')``;
+- :mod:`~factoring.stops` — why an option execution stops: the rule and its enum, shared with the kernels;
+- :mod:`~factoring.execution` — where options are available and their precomputed outcomes;
+- :mod:`~factoring.smdp` — SMDP Q-learning (fast learner + plain-Python reference), logging ``(s, o, s')``;
+  :mod:`~factoring.smdp_observed` — the same keyed by noisy observations; both run the compiled loop of
+  :mod:`~factoring.episode_loop`;
 - :mod:`~factoring.trajectories` — logs joined by variable name, change indicators, model inputs;
 - :mod:`~factoring.models`, :mod:`~factoring.factorer` — per-variable trees, Algorithm 1, ``OptionFactorer``;
 - :mod:`~factoring.grouping` — Algorithm 2; :mod:`~factoring.refinement` — §3.2;

@@ -11,22 +11,15 @@ option on every latent state's observation — by variable *name* — giving thr
 An option not executable in the domain (its φ or its policy names a variable the domain lacks) is kept as
 a column that is never available, so option indices stay stable across domains.
 
-An execution from ``s`` applies ``action`` step by step. After each step, in this order, it stops when:
-
-1. the episode ended (the goal was reached)                                  → ``EPISODE_END``
-2. the new state is in the termination set                                   → ``TERMINATED``
-3. the episode's step cap is used up (handled by the learner, not cached)    → ``TRUNCATED``
-4. the policy has no action for the new (projected) state — the option is stuck → ``UNKNOWN_STATE``
-5. the new latent state was already visited during this execution           → ``LOOP``
-
-Rule 5 is ours (the dissertation is silent): dynamics and policy are deterministic, so a revisit means the
-option would cycle for ever, e.g. a projected policy that walks into a wall. Ending it at the revisit gives
-the same state the cycle would be stuck in, without burning the episode's step budget; the learner counts
-both stuck rules per option.
+An execution from ``s`` applies ``action`` step by step and stops at the first rule of
+:mod:`factoring.stops` that holds (episode end, termination set, step cap, no action for the projected
+state, revisited latent state); the step cap belongs to the learner's episode, so the outcomes cached here
+never stop for it.
 
 Because all of this is deterministic, :func:`option_outcomes` precomputes, per ``(option, state)``, the end
 state, length ``k``, discounted return ``Σ γ^i r_i``, ``γ^k``, undiscounted reward and stop reason — the
-learner then executes an option in O(1) unless the episode cap cuts it short.
+learner then executes an option in O(1) unless the episode cap cuts it short. :class:`Dynamics` and
+:class:`OptionTables` hand these arrays to the compiled learners as two named groups.
 """
 
 from __future__ import annotations
@@ -34,32 +27,28 @@ from __future__ import annotations
 from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass
-from enum import IntEnum
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
 from factoring.domain import TransitionTable
 from factoring.options import ExecutableOption, missing_variables
+from factoring.stops import CONTINUE, StopReason, first_stop
 
 __all__ = [
     "CompiledOptions",
+    "Dynamics",
     "OptionOutcomes",
+    "OptionTables",
     "StopReason",
     "compile_options",
     "compiled_outcomes",
+    "dynamics",
     "option_outcomes",
+    "option_tables",
 ]
-
-
-class StopReason(IntEnum):
-    """Why an option execution ended (column index of the learner's stop counts)."""
-
-    TERMINATED = 0
-    EPISODE_END = 1
-    TRUNCATED = 2
-    UNKNOWN_STATE = 3
-    LOOP = 4
+# StopReason lives in factoring.stops; it is re-exported here for callers that import it with the tables.
 
 
 @dataclass(frozen=True, eq=False)
@@ -132,8 +121,53 @@ class OptionOutcomes:
     reason: np.ndarray  # int64 StopReason (TRUNCATED never appears: no cap here)
 
 
+class Dynamics(NamedTuple):
+    """A :class:`TransitionTable`'s arrays as the compiled kernels take them (numba reads named tuples)."""
+
+    next_state: np.ndarray  # (S, A) int64
+    reward: np.ndarray  # (S, A) float64
+    done: np.ndarray  # (S, A) bool
+    initial_state: int
+
+
+def dynamics(table: TransitionTable) -> Dynamics:
+    """The kernels' view of ``table`` (the same arrays, not copies)."""
+    return Dynamics(table.next_state, table.reward, table.done, table.initial_state)
+
+
+class OptionTables(NamedTuple):
+    """What the compiled learners read about a domain's options: the :class:`CompiledOptions` tables the
+    choice needs and every :class:`OptionOutcomes` array, all ``(O, S)``."""
+
+    available: np.ndarray
+    action: np.ndarray
+    end: np.ndarray
+    length: np.ndarray
+    discounted_return: np.ndarray
+    discount: np.ndarray
+    reward_sum: np.ndarray
+    done: np.ndarray
+    reason: np.ndarray
+
+
+def option_tables(compiled: CompiledOptions, outcomes: OptionOutcomes) -> OptionTables:
+    """The learners' view of compiled options and their outcomes (the same arrays, not copies)."""
+    return OptionTables(
+        compiled.available,
+        compiled.action,
+        outcomes.end,
+        outcomes.length,
+        outcomes.discounted_return,
+        outcomes.discount,
+        outcomes.reward_sum,
+        outcomes.done,
+        outcomes.reason,
+    )
+
+
 @njit(cache=True)
-def _outcomes_kernel(next_state, reward, done, available, action, terminates, gamma):  # pragma: no cover
+def _outcomes_kernel(dynamics, available, action, terminates, gamma):  # pragma: no cover
+    next_state, reward, done = dynamics.next_state, dynamics.reward, dynamics.done
     n_options, n_states = available.shape
     end = np.zeros((n_options, n_states), dtype=np.int64)
     length = np.zeros((n_options, n_states), dtype=np.int64)
@@ -164,17 +198,8 @@ def _outcomes_kernel(next_state, reward, done, available, action, terminates, ga
                 ended = done[x, a]
                 x = next_state[x, a]
                 k += 1
-                if ended:
-                    why = 1  # EPISODE_END
-                    break
-                if terminates[o, x]:
-                    why = 0  # TERMINATED
-                    break
-                if action[o, x] < 0:
-                    why = 3  # UNKNOWN_STATE
-                    break
-                if stamp[x] == run:
-                    why = 4  # LOOP
+                why = first_stop(ended, terminates[o, x], False, action[o, x] >= 0, stamp[x] == run)
+                if why != CONTINUE:
                     break
                 stamp[x] = run
             end[o, s] = x
@@ -196,13 +221,7 @@ def option_outcomes(table: TransitionTable, compiled: CompiledOptions, gamma: fl
             empty_i, empty_i, empty_f, empty_f, empty_f, np.zeros((0, table.n_states), np.bool_), empty_i
         )
     end, length, ret, disc, rsum, fin, reason = _outcomes_kernel(
-        table.next_state,
-        table.reward,
-        table.done,
-        compiled.available,
-        compiled.action,
-        compiled.terminates,
-        float(gamma),
+        dynamics(table), compiled.available, compiled.action, compiled.terminates, float(gamma)
     )
     return OptionOutcomes(end, length, ret, disc, rsum, fin, reason)
 

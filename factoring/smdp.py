@@ -18,7 +18,7 @@ Choices are ordered primitives first, then options in the given order. The conve
 two implementations below give bit-identical results:
 
 - :func:`smdp_q_learning` — the fast learner: integer latent states, precomputed option outcomes
-  (:mod:`factoring.execution`), and a numba kernel for the episode loop.
+  (:mod:`factoring.execution`), and the compiled episode loop of :mod:`factoring.episode_loop`.
 - :func:`smdp_q_learning_reference` — plain Python, written directly from the equations: it keys Q by the
   observed state tuple, evaluates options on observations as it goes, and accepts observations that are
   not a function of the latent state (noisy variables; ``observation_rng`` feeds the noise).
@@ -33,11 +33,12 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from factoring.domain import Domain, observation_matrix
-from factoring.execution import StopReason, compiled_outcomes
+from factoring.episode_loop import LatentKeys, LoopSettings, episode_totals, execution_log, run_episodes
+from factoring.execution import compiled_outcomes, dynamics, option_tables
 from factoring.options import ExecutableOption, missing_variables
+from factoring.stops import CONTINUE, N_STOP_REASONS, StopReason, first_stop
 from factoring.trajectories import Trajectories
 
 __all__ = ["LearningResult", "SMDPConfig", "smdp_q_learning", "smdp_q_learning_reference"]
@@ -70,6 +71,10 @@ class SMDPConfig:
                 f"n_episodes and max_steps must be >= 1, got {self.n_episodes}, {self.max_steps}"
             )
 
+    def loop_settings(self) -> LoopSettings:
+        """The settings the compiled episode loop reads."""
+        return LoopSettings(float(self.gamma), float(self.alpha), float(self.epsilon), int(self.max_steps))
+
 
 @dataclass(frozen=True, eq=False)
 class LearningResult:
@@ -94,162 +99,12 @@ class LearningResult:
     def stuck_counts(self) -> dict[str, int]:
         """Per option name, executions ended by a stuck rule (unknown projected state or loop)."""
         names = self.trajectories.option_names
-        stuck = self.stop_counts[:, StopReason.UNKNOWN_STATE] + self.stop_counts[:, StopReason.LOOP]
+        stuck = self.stop_counts[:, [reason for reason in StopReason if reason.stuck]].sum(axis=1)
         return {name: int(n) for name, n in zip(names, stuck)}
 
 
-@njit(cache=True)
-def _choose(q, row, available, s, n_actions, choices, ties, u0, u1, epsilon):  # pragma: no cover
-    """ε-greedy over the primitives and the options initiable in ``s``; ties broken by ``u1``."""
-    n = 0
-    for a in range(n_actions):
-        choices[n] = a
-        n += 1
-    for o in range(available.shape[0]):
-        if available[o, s]:
-            choices[n] = n_actions + o
-            n += 1
-    if u0 < epsilon:
-        return choices[min(int(u1 * n), n - 1)]
-    best = -np.inf
-    n_ties = 0
-    for i in range(n):
-        value = q[row, choices[i]]
-        if value > best:
-            best = value
-            ties[0] = choices[i]
-            n_ties = 1
-        elif value == best:
-            ties[n_ties] = choices[i]
-            n_ties += 1
-    return ties[min(int(u1 * n_ties), n_ties - 1)]
-
-
-@njit(cache=True)
-def _execute(  # pragma: no cover
-    c, s, remaining, next_state, reward, done, action, out_end, out_length, out_return, out_discount,
-    out_reward_sum, out_done, out_reason, gamma,
-):
-    """Run choice ``c`` from ``s`` with ``remaining`` steps left in the episode.
-
-    Returns ``(end state, discounted return, γ^k, plain reward sum, k, episode ended, stop reason)``;
-    the stop reason is -1 for a primitive action. Options use their precomputed outcome unless the
-    episode cap cuts them, in which case their first ``remaining`` steps are replayed.
-    """
-    n_actions = next_state.shape[1]
-    if c < n_actions:
-        return next_state[s, c], reward[s, c], 1.0 * gamma, reward[s, c], 1, done[s, c], -1
-    o = c - n_actions
-    k = out_length[o, s]
-    if k <= remaining:
-        why = out_reason[o, s]
-        if k == remaining and why >= 3:  # stuck exactly at the cap: the cap came first
-            why = 2
-        return (
-            out_end[o, s], out_return[o, s], out_discount[o, s], out_reward_sum[o, s], k, out_done[o, s], why
-        )
-    s2 = s
-    ret = 0.0
-    g = 1.0
-    plain = 0.0
-    for _ in range(remaining):
-        a = action[o, s2]
-        r = reward[s2, a]
-        ret += g * r
-        plain += r
-        g *= gamma
-        s2 = next_state[s2, a]
-    return s2, ret, g, plain, remaining, False, 2
-
-
-@njit(cache=True)
-def _best_value(q, row, available, s, n_actions):  # pragma: no cover
-    """max over the primitives and the options initiable in ``s`` of ``q[row, ·]``."""
-    best = -np.inf
-    for a in range(n_actions):
-        best = max(best, q[row, a])
-    for o in range(available.shape[0]):
-        if available[o, s] and q[row, n_actions + o] > best:
-            best = q[row, n_actions + o]
-    return best
-
-
-
-@njit(cache=True)
-def _smdp_kernel(  # pragma: no cover - compiled; checked against the reference in tests
-    next_state,
-    reward,
-    done,
-    initial_state,
-    obs_index,
-    q,
-    available,
-    action,
-    out_end,
-    out_length,
-    out_return,
-    out_discount,
-    out_reward_sum,
-    out_done,
-    out_reason,
-    uniforms,
-    gamma,
-    alpha,
-    epsilon,
-    max_steps,
-):
-    n_episodes = uniforms.shape[0]
-    n_actions = next_state.shape[1]
-    n_options = available.shape[0]
-    episode_rewards = np.zeros(n_episodes, dtype=np.float64)
-    episode_lengths = np.zeros(n_episodes, dtype=np.int64)
-    cap = n_episodes * max_steps
-    log_start = np.empty(cap, dtype=np.int64)
-    log_option = np.empty(cap, dtype=np.int64)
-    log_end = np.empty(cap, dtype=np.int64)
-    stops = np.zeros((n_options, 5), dtype=np.int64)
-    choices = np.empty(n_actions + n_options, dtype=np.int64)
-    ties = np.empty(n_actions + n_options, dtype=np.int64)
-    n_log = 0
-    for episode in range(n_episodes):
-        s = initial_state
-        t = 0
-        decision = 0
-        total = 0.0
-        while t < max_steps:
-            row = obs_index[s]
-            u0 = uniforms[episode, decision, 0]
-            u1 = uniforms[episode, decision, 1]
-            decision += 1
-            c = _choose(q, row, available, s, n_actions, choices, ties, u0, u1, epsilon)
-            s2, ret, g, plain, k, ended, why = _execute(
-                c, s, max_steps - t, next_state, reward, done, action, out_end, out_length, out_return,
-                out_discount, out_reward_sum, out_done, out_reason, gamma,
-            )
-            if c >= n_actions:
-                o = c - n_actions
-                stops[o, why] += 1
-                log_start[n_log] = s
-                log_option[n_log] = o
-                log_end[n_log] = s2
-                n_log += 1
-            if ended:
-                target = ret
-            else:
-                row2 = obs_index[s2]
-                target = ret + g * _best_value(q, row2, available, s2, n_actions)
-            q[row, c] += alpha * (target - q[row, c])
-            total += plain
-            t += k
-            s = s2
-            if ended:
-                break
-        episode_rewards[episode] = total
-        episode_lengths[episode] = t
-    return episode_rewards, episode_lengths, log_start[:n_log], log_option[:n_log], log_end[:n_log], stops
-
-
-def _draw_uniforms(rng: np.random.Generator, config: SMDPConfig) -> np.ndarray:
+def draw_uniforms(rng: np.random.Generator, config: SMDPConfig) -> np.ndarray:
+    """The two uniforms of every possible decision, drawn up front (see the module docstring)."""
     return rng.random((config.n_episodes, config.max_steps, 2))
 
 
@@ -270,32 +125,24 @@ def smdp_q_learning(
     unique_obs, obs_index = np.unique(observations, axis=0, return_inverse=True)
     obs_index = np.ascontiguousarray(obs_index.reshape(-1), dtype=np.int64)
     q = np.zeros((unique_obs.shape[0], table.n_actions + compiled.n_options), dtype=np.float64)
-    rewards, lengths, log_s, log_o, log_e, stops = _smdp_kernel(
-        table.next_state,
-        table.reward,
-        table.done,
-        table.initial_state,
-        obs_index,
+    totals = episode_totals(config.n_episodes, compiled.n_options)
+    log = execution_log(config.n_episodes * config.max_steps)
+    _, n_log = run_episodes(
+        dynamics(table),
+        option_tables(compiled, outcomes),
+        config.loop_settings(),
+        draw_uniforms(rng, config),
+        LatentKeys(obs_index),
         q,
-        compiled.available,
-        compiled.action,
-        outcomes.end,
-        outcomes.length,
-        outcomes.discounted_return,
-        outcomes.discount,
-        outcomes.reward_sum,
-        outcomes.done,
-        outcomes.reason,
-        _draw_uniforms(rng, config),
-        float(config.gamma),
-        float(config.alpha),
-        float(config.epsilon),
-        int(config.max_steps),
+        totals,
+        log,
     )
     observed = observations.astype(np.float64)
-    trajectories = Trajectories(names, compiled.names, observed[log_s], log_o, observed[log_e])
+    trajectories = Trajectories(
+        names, compiled.names, observed[log.start[:n_log]], log.option[:n_log], observed[log.end[:n_log]]
+    )
     q_values = {tuple(unique_obs[i].tolist()): q[i].copy() for i in np.unique(obs_index)}
-    return LearningResult(rewards, lengths, trajectories, stops, q_values)
+    return LearningResult(totals.rewards, totals.lengths, trajectories, totals.stops, q_values)
 
 
 def smdp_q_learning_reference(
@@ -358,10 +205,10 @@ def smdp_q_learning_reference(
             q[obs] = np.zeros(n_actions + n_options)
         return q[obs]
 
-    uniforms = _draw_uniforms(rng, config)
+    uniforms = draw_uniforms(rng, config)
     rewards = np.zeros(config.n_episodes)
     lengths = np.zeros(config.n_episodes, dtype=np.int64)
-    stops = np.zeros((n_options, len(StopReason)), dtype=np.int64)
+    stops = np.zeros((n_options, N_STOP_REASONS), dtype=np.int64)
     log_start: list[tuple] = []
     log_option: list[int] = []
     log_end: list[tuple] = []
@@ -401,20 +248,16 @@ def smdp_q_learning_reference(
                     plain += r
                     g *= config.gamma
                     k += 1
-                    if ended:
-                        why = StopReason.EPISODE_END
-                    elif in_set(o, obs2, options[o].termination_set):
-                        why = StopReason.TERMINATED
-                    elif k == remaining:
-                        why = StopReason.TRUNCATED
-                    elif policy_action(o, obs2) is None:
-                        why = StopReason.UNKNOWN_STATE
-                    elif s2 in visited:
-                        why = StopReason.LOOP
-                    else:
-                        visited.add(s2)
-                        continue
-                    break
+                    why = first_stop(
+                        ended,
+                        in_set(o, obs2, options[o].termination_set),
+                        k == remaining,
+                        policy_action(o, obs2) is not None,
+                        s2 in visited,
+                    )
+                    if why != CONTINUE:
+                        break
+                    visited.add(s2)
                 stops[o, why] += 1
                 log_start.append(obs)
                 log_option.append(o)
