@@ -2,7 +2,7 @@
 
 What is measured ("steps to the optimal policy"), precisely:
 
-* The agent is DOORMAX (``factoring.doormax``) with the Taxi OO-MDP of ``factoring.doormax.taxi``,
+* The agent is DOORMAX (``factoring.doormax``) with the Taxi OO-MDP of ``factored_skills.adapters.taxi``,
   gamma = 0.95, k = 3, R_max = 20. It learns transitions *and* rewards/termination from scratch (Diuk's
   dissertation gives its DOORMAX the reward function; we do not).
 * It runs for ``--steps`` environment steps (default 3000) of episodes from the env's random starts:
@@ -20,7 +20,7 @@ What is measured ("steps to the optimal policy"), precisely:
   reported); the script also reports whether the policy ever stopped being optimal after first being so.
 
 This is stricter than Diuk's protocol (optimal from six probe start states, not all 400 states) and uses
-gymnasium's Taxi, where a drop-off at any depot releases the passenger (see ``factoring.doormax.taxi``).
+gymnasium's Taxi, where a drop-off at any depot releases the passenger (see ``factored_skills.adapters.taxi``).
 For reference: Diuk's dissertation reports 529 steps; the issue quotes 498 for a public reimplementation
 (Borea 2020, whose code changes the env so drop-offs work only at the destination, and which learns
 rewards too). Target: <= 800.
@@ -35,7 +35,7 @@ import json
 import statistics
 import time
 
-from factoring.doormax.taxi import TaxiOODomain, learn_taxi, taxi_env_id
+from factored_skills.adapters.taxi import TaxiOODomain, learn_taxi, taxi_env_id
 
 GAMMA = 0.95
 

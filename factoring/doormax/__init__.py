@@ -9,10 +9,10 @@ the target domain from scratch; it is not a transfer method.
 * :mod:`.effects`, :mod:`.conjunction` — effect types and the conjunction hypotheses;
 * :mod:`.learner` — DOORMAX itself (conditions, effects, failure conditions, unlearnable attributes);
 * :mod:`.planner` — R-max style value iteration over the model-reachable states;
-* :mod:`.agent` — the agent and its loop over an :class:`OODomain`;
-* :mod:`.taxi` — gymnasium's Taxi as an OO-MDP (imported on demand, it needs gymnasium).
+* :mod:`.agent` — the agent and its loop over an :class:`OODomain`.
 
-This package imports no environment package of this project; adapters translate to it.
+This package imports no environment package; adapters translate to it (gymnasium's Taxi:
+:mod:`factored_skills.adapters.taxi`; the grid suite: :mod:`minigrid_like.oomdp`).
 """
 
 from __future__ import annotations

@@ -9,7 +9,7 @@ conjunctions of those bits.
 
 This module holds only the description types and the state representation; it knows nothing about any
 particular environment. Environments reach DOORMAX through an adapter that implements :class:`OODomain`
-(see :mod:`.taxi` for gymnasium's Taxi).
+(see :mod:`factored_skills.adapters.taxi` for gymnasium's Taxi).
 
 Design choices, and why:
 

@@ -3,17 +3,15 @@
 This holds whatever the representation: when the conditions suffice, failure conditions are exact and
 learned conjunctions keep covering their examples; when they do not, the contradiction moves the
 (action, attribute) to the exact tabular model. Checked as a property over random corridors, random
-subsets of the condition terms and random action sequences, and on gymnasium's Taxi.
+subsets of the condition terms and random action sequences (gymnasium's Taxi: in the adapter's tests).
 """
 
 from __future__ import annotations
 
-import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from factoring.doormax import DoormaxLearner
-from factoring.doormax.taxi import TaxiOODomain
 from tests.factoring.test_doormax_corridor import ALL_TERMS, Corridor
 
 
@@ -53,18 +51,3 @@ def test_predictions_on_seen_transitions_are_exact(length, interior, with_goal, 
         state = corridor.reset() if terminated else next_state
     assert_exact_on_seen(learner, seen)
 
-
-def test_taxi_predictions_on_seen_transitions_are_exact_along_a_random_walk():
-    domain = TaxiOODomain()
-    learner = DoormaxLearner(domain.description)
-    rng = np.random.default_rng(7)
-    state = domain.reset(seed=7)
-    seen = []
-    for _ in range(600):
-        a = int(rng.integers(6))
-        next_state, reward, terminated, truncated = domain.step(a)
-        learner.observe(state, a, next_state, reward, terminated)
-        seen.append((state, a, next_state, reward, terminated))
-        state = domain.reset() if terminated or truncated else next_state
-    assert_exact_on_seen(learner, seen)
-    assert learner.unlearnable == {}  # Taxi's dynamics are conjunctions of its conditions

@@ -6,8 +6,9 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from factoring.doormax import DoormaxAgent, run_agent
-from factoring.doormax.taxi import TAXI_ACTIONS, TaxiOODomain, learn_taxi, taxi_env_id
+from factored_skills.adapters.taxi import TAXI_ACTIONS, TaxiOODomain, learn_taxi, taxi_env_id
+from factoring.doormax import DoormaxAgent, DoormaxLearner, run_agent
+from tests.factoring.test_doormax_exactness import assert_exact_on_seen
 
 GAMMA = 0.95
 SOUTH, NORTH, EAST, WEST, PICKUP, DROPOFF = range(6)
@@ -125,3 +126,19 @@ def test_rainy_taxi_moves_are_unlearnable_and_the_agent_keeps_going():
     assert all("change" in reason or "effect" in reason for reason in unlearnable.values())
     # pickup and dropoff stay deterministic in rainy Taxi and stay learnable
     assert not any(key[0] in ("pickup", "dropoff") for key in unlearnable)
+
+
+def test_taxi_predictions_on_seen_transitions_are_exact_along_a_random_walk():
+    domain = TaxiOODomain()
+    learner = DoormaxLearner(domain.description)
+    rng = np.random.default_rng(7)
+    state = domain.reset(seed=7)
+    seen = []
+    for _ in range(600):
+        a = int(rng.integers(6))
+        next_state, reward, terminated, truncated = domain.step(a)
+        learner.observe(state, a, next_state, reward, terminated)
+        seen.append((state, a, next_state, reward, terminated))
+        state = domain.reset() if terminated or truncated else next_state
+    assert_exact_on_seen(learner, seen)
+    assert learner.unlearnable == {}  # Taxi's dynamics are conjunctions of its conditions
