@@ -18,7 +18,8 @@ from minigrid_like.observations import (
     wall_distances,
 )
 from minigrid_like.rendering import TileRenderer
-from scenes.grid_layout import GridLayout, load_layout
+from scenes.grid_files import load_layout
+from scenes.grid_layout import GridLayout
 from scenes.grid_rules import ACTION_NAMES, N_ACTIONS, LatentState
 from scenes.grid_sampler import ThreeRoomSampler, suite_layout
 

@@ -1,8 +1,9 @@
 """A grid domain of the key-door suite as data: walls, two key-door pairs, goal, agent start.
 
 A :class:`GridLayout` is a frozen, hashable value. It says *where things are*; what the agent can do
-with them (moving, picking up, using) lives in :mod:`scenes.grid_rules`, and the gymnasium environment
-built on both lives in :mod:`minigrid_like`.
+with them (moving, picking up, using), and so whether the goal can be reached, lives in
+:mod:`scenes.grid_rules`, layout files checked by both in :mod:`scenes.grid_files`, and the gymnasium
+environment built on them in :mod:`minigrid_like`.
 
 Coordinates follow Farama Minigrid: ``(x, y)`` with ``x`` the column (growing to the east) and ``y``
 the row (growing to the *south*); directions are ``0`` east, ``1`` south, ``2`` west, ``3`` north.
@@ -11,7 +12,7 @@ Pair A (``pairs[0]``) is the first key-door pair the task needs, pair B (``pairs
 dissertation's three-room structure (§4.1) is a property of the sampler, not of this class: any layout
 whose goal can be reached is a valid domain.
 
-JSON format (``to_json`` / ``from_json``), one object with these fields::
+JSON format (``to_json`` / ``from_json``; files: :mod:`scenes.grid_files`), one object with these fields::
 
     {
       "format": "factored-skills/grid-layout", "version": 1,
@@ -30,12 +31,11 @@ e.g. ``missing field 'goal'`` or ``key 'red' at (12, 3) outside the 10x10 grid``
 from __future__ import annotations
 
 import json
-import os
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from scenes.errors import InvalidLayoutError, LayoutError
+from scenes.errors import InvalidLayoutError
 
 __all__ = [
     "COLOURS",
@@ -47,8 +47,6 @@ __all__ = [
     "Cell",
     "GridLayout",
     "KeyDoorPair",
-    "load_layout",
-    "save_layout",
 ]
 
 Cell = tuple[int, int]
@@ -93,7 +91,8 @@ class GridLayout:
     Construction validates everything that can be checked without searching the dynamics (field
     types, colours, positions inside the grid, no two objects on one cell) and raises
     :class:`~scenes.errors.InvalidLayoutError` naming the first problem. Solvability is checked by
-    :func:`scenes.grid_rules.check_solvable`, which :func:`from_json` calls unless told not to.
+    :func:`scenes.grid_rules.check_solvable`, which :func:`scenes.grid_files.load_layout` calls unless
+    told not to.
     """
 
     width: int
@@ -258,12 +257,11 @@ class GridLayout:
         return json.dumps(self.to_dict(), indent=indent)
 
     @classmethod
-    def from_dict(cls, document: Any, *, check_solvable: bool = True) -> GridLayout:
-        """Build and validate a layout from a parsed JSON document.
+    def from_dict(cls, document: Any) -> GridLayout:
+        """Build and validate a layout from a parsed JSON document (solvability is not checked here).
 
         Raises :class:`~scenes.errors.InvalidLayoutError` naming the first problem (missing field, wrong
-        type, position outside the grid, overlap) and, when ``check_solvable`` is true,
-        :class:`~scenes.errors.UnsolvableLayoutError` if the goal cannot be reached.
+        type, position outside the grid, overlap).
         """
         if not isinstance(document, Mapping):
             raise InvalidLayoutError(f"a grid layout must be a JSON object, got {type(document).__name__}")
@@ -310,7 +308,7 @@ class GridLayout:
             if cell in walls:
                 raise InvalidLayoutError(f"wall {_fmt(cell)} listed twice")
             walls.add(cell)
-        layout = cls(
+        return cls(
             width=_int(document["width"], "width"),
             height=_int(document["height"], "height"),
             walls=frozenset(walls),
@@ -319,20 +317,15 @@ class GridLayout:
             agent_start=_cell(agent["position"], "agent.position"),
             agent_direction=_int(agent["direction"], "agent.direction"),
         )
-        if check_solvable:
-            from scenes.grid_rules import check_solvable as _check
-
-            _check(layout)
-        return layout
 
     @classmethod
-    def from_json(cls, text: str, *, check_solvable: bool = True) -> GridLayout:
-        """Parse JSON text (see the module docstring) into a validated layout."""
+    def from_json(cls, text: str) -> GridLayout:
+        """Parse JSON text (see the module docstring) into a well-formed layout (see :meth:`from_dict`)."""
         try:
             document = json.loads(text)
         except json.JSONDecodeError as exc:
             raise InvalidLayoutError(f"grid layout is not valid JSON: {exc}") from None
-        return cls.from_dict(document, check_solvable=check_solvable)
+        return cls.from_dict(document)
 
 
 def _mapping(value: Any, name: str) -> Mapping[str, Any]:
@@ -355,23 +348,3 @@ def _cell(value: Any, name: str) -> Cell:
     ):
         raise InvalidLayoutError(f"field '{name}' must be a position [x, y] of two integers, got {value!r}")
     return (value[0], value[1])
-
-
-def load_layout(path: str | os.PathLike[str], *, check_solvable: bool = True) -> GridLayout:
-    """Read and validate a grid layout JSON file; errors name the file and the problem."""
-    with open(path, encoding="utf-8") as handle:
-        text = handle.read()
-    try:
-        return GridLayout.from_json(text, check_solvable=check_solvable)
-    except LayoutError as exc:  # keep the error's type, prefix the file name
-        raise type(exc)(f"{os.fspath(path)}: {exc}") from None
-
-
-def save_layout(layout: GridLayout, path: str | os.PathLike[str]) -> None:
-    """Write a layout as JSON atomically: the file is either the old one or the complete new one."""
-    path = os.fspath(path)
-    tmp = f"{path}.tmp-{os.getpid()}"
-    with open(tmp, "w", encoding="utf-8") as handle:
-        handle.write(layout.to_json(indent=1))
-        handle.write("\n")
-    os.replace(tmp, path)

@@ -91,11 +91,6 @@ class GridRules:
         (x, y), d = self.layout.agent_start, self.layout.agent_direction
         return (x, y, d, 0, 0, 0, 0)
 
-    def front_kind(self, state: LatentState) -> int:
-        """The static kind of the cell in front of the agent (internal helper, also for tests)."""
-        dx, dy = DIRECTIONS[state[2]]
-        return self._kinds[(state[1] + dy + 1) * (self.width + 2) + state[0] + dx + 1]
-
     def step(self, state: LatentState, action: int) -> tuple[LatentState, float, bool]:
         """Apply one action; return ``(next_state, reward, terminated)``.
 

@@ -16,7 +16,8 @@ import minigrid_like
 import minigrid_like.key_door_env
 from minigrid_like.core import KeyDoorWorld
 from minigrid_like.observations import MAX_CELL_CODE, local_view
-from scenes.grid_layout import GridLayout, save_layout
+from scenes.grid_files import save_layout
+from scenes.grid_layout import GridLayout
 from scenes.grid_sampler import suite_layout
 
 IDS = list(minigrid_like.ENV_IDS)

@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 import pytest
 
 from scenes.errors import InvalidLayoutError, LayoutError, UnsolvableLayoutError
-from scenes.grid_layout import GridLayout, KeyDoorPair, load_layout, save_layout
+from scenes.grid_layout import GridLayout, KeyDoorPair
 from scenes.grid_sampler import ThreeRoomSampler, suite_layout
 
 CORRIDOR = """
@@ -30,14 +28,6 @@ def test_json_round_trip_gives_an_equal_layout() -> None:
         again = GridLayout.from_json(layout.to_json())
         assert again == layout and hash(again) == hash(layout)
         assert again.to_json() == layout.to_json()
-
-
-def test_file_round_trip(tmp_path) -> None:
-    layout = suite_layout(0, "test", 3)
-    path = tmp_path / "domain.json"
-    save_layout(layout, path)
-    assert load_layout(path) == layout
-    assert not [p for p in tmp_path.iterdir() if p.name != "domain.json"]  # no temporary left behind
 
 
 def test_ascii_round_trip() -> None:
@@ -91,18 +81,6 @@ def test_overlapping_objects_are_named() -> None:
         GridLayout.from_dict(document)
 
 
-def test_unsolvable_layout_is_named() -> None:
-    document = sampled_document()
-    gx, gy = document["goal"]
-    walls = {tuple(w) for w in document["walls"]}
-    walls |= {(gx + dx, gy + dy) for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1))}
-    document["walls"] = [list(w) for w in walls]
-    with pytest.raises(UnsolvableLayoutError, match=r"^layout unsolvable: goal not reachable"):
-        GridLayout.from_dict(document)
-    # Without the check the layout itself is well formed.
-    assert GridLayout.from_dict(document, check_solvable=False).goal == (gx, gy)
-
-
 @pytest.mark.parametrize(
     ("edit", "message"),
     [
@@ -132,18 +110,6 @@ def test_not_json_and_not_an_object() -> None:
         GridLayout.from_json("{walls: ")
     with pytest.raises(InvalidLayoutError, match="must be a JSON object, got list"):
         GridLayout.from_json("[1, 2]")
-
-
-def test_load_layout_names_the_file(tmp_path) -> None:
-    path = tmp_path / "bad.json"
-    document = sampled_document()
-    del document["goal"]
-    path.write_text(json.dumps(document))
-    with pytest.raises(InvalidLayoutError) as info:
-        load_layout(path)
-    assert str(info.value) == f"{path}: missing field 'goal'"
-    with pytest.raises(OSError):
-        load_layout(tmp_path / "missing.json")
 
 
 def test_errors_are_value_errors() -> None:

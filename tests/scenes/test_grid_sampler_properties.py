@@ -100,7 +100,7 @@ def assert_valid_sampled(layout: GridLayout, sampler: ThreeRoomSampler) -> None:
     assert (layout.width, layout.height) == (sampler.width, sampler.height)
     assert set(layout.colours) <= set(sampler.palette) and len(set(layout.colours)) == 2
     three_rooms(layout)
-    assert GridLayout.from_json(layout.to_json()) == layout  # re-validates and re-checks solvability
+    assert GridLayout.from_json(layout.to_json()) == layout  # re-validates
     assert GridLayout.from_ascii(layout.to_ascii(), layout.colours) == layout
     # The breadth-first plan really reaches the goal under the rules the env uses.
     rules = GridRules(layout)
@@ -183,7 +183,10 @@ def assert_one_line_layout_error(exc: BaseException, kind: type[LayoutError] = I
 
 
 def parse(doc: Any) -> GridLayout:
-    return GridLayout.from_json(json.dumps(doc))
+    """What reading a layout file does: validate the document, then search for the goal."""
+    layout = GridLayout.from_json(json.dumps(doc))
+    check_solvable(layout)
+    return layout
 
 
 @PROPERTY
