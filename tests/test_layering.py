@@ -27,7 +27,6 @@ PACKAGES = ("scenes", "factoring", "minigrid_like", "kitchen_sim", "factored_ski
 # and experiment-spec branches merge.
 KNOWN_CYCLES: frozenset[tuple[str, ...]] = frozenset(
     {
-        ("factored_skills.experiments.kitchen_report", "factored_skills.experiments.kitchen_transfer"),
         ("kitchen_sim.domain", "kitchen_sim.options"),
     }
 )
