@@ -15,6 +15,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from factored_skills.cli import COMMANDS, Parser
+from factored_skills.result_types import RESULT_CODEC
 from factoring.sweep import ResultStore, StoreError
 from factoring.sweep.store import lock_store
 
@@ -33,7 +34,7 @@ def main(argv: Sequence[str]) -> int:
     parser = Parser(prog="factored-skills report", description=(__doc__ or "").splitlines()[0])
     parser.add_argument("out", help="the --out folder of a run (holds manifest.json and units/)")
     options = parser.parse_args(list(argv))
-    store = ResultStore.read(options.out)
+    store = ResultStore.read(options.out, RESULT_CODEC)
     module = experiment_module(store.experiment)
     fields = {f.name for f in dataclasses.fields(module.ARGS)}
     unknown = sorted(set(store.config) - fields)

@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Any, Self, TypeVar
 
 from factored_skills.experiments.common import Execution, config_of, prepare_out_dir, write_json
+from factored_skills.result_types import RESULT_CODEC
 from factoring.sweep import ResultStore, Unit, make_executor, run_units
 from factoring.sweep.provenance import provenance
 from factoring.sweep.store import lock_store
@@ -40,13 +41,13 @@ class Sweep:
     def __init__(self, experiment: str, args: Any, execution: Execution, units: Sequence[Unit]):
         self.experiment = experiment
         self.execution = execution
-        ResultStore.read_manifest(args.out)  # a damaged manifest is reported before anything starts
+        ResultStore.read_manifest(args.out, old_ok=not execution.resume)  # a damaged one fails before anything starts
         self.executor = make_executor(execution.workers, execution.ray)  # a bad --ray fails before --out is made
         self._lock = contextlib.ExitStack()
         try:
             self.out: Path = prepare_out_dir(args.out)
             self._lock.enter_context(lock_store(self.out))  # one run per folder
-            self.store = ResultStore.open(self.out, experiment, config_of(args), units, execution.resume)
+            self.store = ResultStore.open(self.out, experiment, config_of(args), units, execution.resume, RESULT_CODEC)
         except BaseException:
             self._lock.close()
             self.executor.close()

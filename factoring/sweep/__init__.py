@@ -7,9 +7,10 @@ property lets the rest be simple:
 
 - :mod:`.executors` runs units in-process, in a local process pool or on a Ray cluster, all behind one
   ``map`` that yields ``(unit, result)`` as units finish;
-- :mod:`.store` keeps one file per finished unit (header with checksums, then the pickled result, written
-  to a temporary file and renamed into place) beside a manifest of the config and the software that ran
-  it, so an interrupted sweep resumes where it stopped and a corrupt file is found and recomputed;
+- :mod:`.store` keeps one file per finished unit (header with checksums, then the result encoded by
+  :mod:`.codec` as JSON and ``.npy`` arrays, never pickle; written to a temporary file and renamed into
+  place) beside a manifest of the config and the software that ran it, so an interrupted sweep resumes
+  where it stopped and a corrupt file is found and recomputed;
 - :mod:`.runner` ties them together: take what the store holds, run the rest, save each as it arrives.
 
 This package knows nothing about grids or kitchens; :mod:`factored_skills.experiments` cuts each

@@ -3,12 +3,17 @@
 Layout::
 
     OUT/manifest.json          experiment, full config and its hash, the unit list, provenance
-    OUT/units/<unit id>.unit   one JSON header line, then the pickled result
+    OUT/units/<unit id>.unit   one JSON header line, then the encoded result
 
 A unit file's header records the format version, the unit, the config hash, and the size and SHA-256 of
 the payload that follows, so a file that was truncated, altered or written for another config is
-detected (:class:`CorruptResult`) before a byte of it is unpickled. Files are written atomically
-(:func:`factoring.sweep.atomic.write_bytes`), so a crash leaves either the whole file or none.
+detected (:class:`CorruptResult`) from its header and bytes alone: deciding whether a unit is finished
+(a plain rerun, ``--resume``) never decodes it. The payload is written by
+:class:`factoring.sweep.codec.ResultCodec`: JSON and ``.npy`` arrays, never pickle, so opening a store
+runs no code from it whoever wrote it; the store is opened with the codec of the program that wrote it,
+which lists the only dataclasses a result may be rebuilt as. Files are written atomically
+(:func:`factoring.sweep.atomic.write_bytes`), so a crash leaves either the whole file or none. Files in
+the store are read without following symbolic links, and never past their own size.
 
 The rules for opening a store (:meth:`ResultStore.open`) keep finished work from being lost or mixed:
 
@@ -20,27 +25,30 @@ The rules for opening a store (:meth:`ResultStore.open`) keep finished work from
   config); an unfinished one is refused, pointing at ``--resume``, so hours of work are not discarded by
   a forgotten flag.
 
-One run at a time: :func:`lock_store` takes a POSIX lock on ``OUT/.lock`` for the life of a run (the
-kernel drops it when the process dies, even by SIGKILL, and forked pool workers do not inherit it), so a
-second run on the same folder is refused instead of clearing or mixing the first one's units.
+One run at a time: :func:`factoring.sweep.lock.lock_store` takes a POSIX lock on ``OUT/.lock`` for the
+life of a run, so a second run on the same folder is refused instead of clearing or mixing the first
+one's units.
 
-Pickle is used for payloads because results hold numpy arrays and fitted scikit-learn trees; the
-checksum guards against damage, not against a malicious file: only open stores you or your cluster wrote.
+Stores of format 1 held pickles; they are refused with one line (rerun without ``--resume`` to replace
+them), never unpickled. The checksums guard against damage, not against someone who rewrites a file:
+such a file can make ``report`` print wrong numbers, but it cannot run code.
 """
 
 from __future__ import annotations
 
-import contextlib
-import fcntl
 import hashlib
 import json
+import math
 import os
-import pickle
-from collections.abc import Iterable, Iterator, Mapping, Sequence
+import stat
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, BinaryIO
 
 from factoring.sweep.atomic import write_bytes
+from factoring.sweep.codec import CodecError, ResultCodec
+from factoring.sweep.errors import CorruptResult, StoreError
+from factoring.sweep.lock import lock_store
 from factoring.sweep.provenance import provenance
 from factoring.sweep.units import Unit
 
@@ -48,15 +56,12 @@ __all__ = ["CorruptResult", "ResultStore", "StoreError", "config_hash", "lock_st
 
 MANIFEST_FORMAT = "factored-skills/sweep-manifest"
 UNIT_FORMAT = "factored-skills/unit-result"
-VERSION = 1
-
-
-class StoreError(ValueError):
-    """The store cannot be used as asked (bad manifest, other config, unfinished sweep without resume)."""
-
-
-class CorruptResult(ValueError):
-    """A unit file that is truncated, altered, unreadable or written for another config."""
+VERSION = 2
+OLD_VERSIONS = {1: "pickled results"}
+"""Store formats this program recognises but will not read (it only replaces them)."""
+MANIFEST_LIMIT = 16 * 2**20
+HEADER_LIMIT = 64 * 2**10
+_READ = os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK | os.O_CLOEXEC
 
 
 def config_hash(experiment: str, config: Mapping[str, Any]) -> str:
@@ -65,26 +70,40 @@ def config_hash(experiment: str, config: Mapping[str, Any]) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-@contextlib.contextmanager
-def lock_store(root: str | os.PathLike[str]) -> Iterator[None]:
-    """Hold ``root``'s run lock; :class:`StoreError` at once if another live process holds it."""
-    path = Path(root) / ".lock"
-    descriptor = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
-    try:
-        try:
-            fcntl.lockf(descriptor, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            holder = os.pread(descriptor, 32, 0).decode(errors="replace").strip() or "?"
-            raise StoreError(f"{root} is in use by another run (pid {holder}); wait for it or choose another --out") from None
-        os.ftruncate(descriptor, 0)
-        os.pwrite(descriptor, f"{os.getpid()}\n".encode(), 0)
-        yield
-    finally:
-        os.close(descriptor)  # closing releases the lock
-
-
 def _json_bytes(document: Any) -> bytes:
-    return (json.dumps(document, indent=2, sort_keys=True) + "\n").encode()
+    return (json.dumps(document, indent=2, sort_keys=True, allow_nan=False) + "\n").encode()
+
+
+def _root(root: str | os.PathLike[str]) -> Path:
+    """``root`` as a path; an empty one is refused (``Path("")`` would silently mean the current folder)."""
+    if not os.fspath(root):
+        raise StoreError("--out is empty; name a folder (--out . for the current one)")
+    return Path(root)
+
+
+def _open_regular(path: Path) -> BinaryIO:
+    """``path`` opened for reading without following a symbolic link; it must be a regular file."""
+    descriptor = os.open(path, _READ)
+    if not stat.S_ISREG(os.fstat(descriptor).st_mode):
+        os.close(descriptor)
+        raise OSError(0, "not a regular file", str(path))
+    os.set_blocking(descriptor, True)
+    return os.fdopen(descriptor, "rb")
+
+
+def _refuse_constant(name: str) -> Any:
+    raise ValueError(f"non-standard JSON constant {name}")
+
+
+def _finite_config(config: Mapping[str, Any]) -> dict[str, Any]:
+    """``config`` as the manifest will hold it (a JSON round trip); a non-finite number is refused."""
+    for key, value in config.items():
+        if isinstance(value, float) and not math.isfinite(value):
+            raise StoreError(f"--{key.replace('_', '-')} {value}: settings must be finite numbers")
+    try:
+        return json.loads(json.dumps(dict(config), allow_nan=False))
+    except (TypeError, ValueError) as exc:
+        raise StoreError(f"the config cannot be stored as JSON ({exc})") from None
 
 
 def _differences(old: Mapping[str, Any], new: Mapping[str, Any], limit: int = 3) -> str:
@@ -98,10 +117,13 @@ def _differences(old: Mapping[str, Any], new: Mapping[str, Any], limit: int = 3)
 class ResultStore:
     """One sweep's manifest and unit files under ``root`` (see the module docstring)."""
 
-    def __init__(self, root: Path, manifest: Mapping[str, Any]):
+    def __init__(self, root: Path, manifest: Mapping[str, Any], codec: ResultCodec | None = None):
         self.root = Path(root)
         self.manifest = dict(manifest)
         self.units = [Unit(**u) for u in manifest["units"]]
+        self.codec = codec or ResultCodec()
+        if self.units_dir.is_symlink():
+            raise StoreError(f"{self.units_dir} is a symbolic link; a store's units must be its own folder")
 
     # -- opening ------------------------------------------------------------------------------------
 
@@ -122,27 +144,39 @@ class ResultStore:
         return str(self.manifest["config_sha256"])
 
     @staticmethod
-    def read_manifest(root: str | os.PathLike[str]) -> dict[str, Any] | None:
-        """The manifest under ``root``, validated; None if there is none. Raises :class:`StoreError`."""
-        path = Path(root) / "manifest.json"
-        if not path.exists():
+    def read_manifest(root: str | os.PathLike[str], *, old_ok: bool = False) -> dict[str, Any] | None:
+        """The manifest under ``root``, validated; None if there is none. Raises :class:`StoreError`.
+
+        A manifest of an old format (:data:`OLD_VERSIONS`) is refused unless ``old_ok`` (a run that will
+        replace it), in which case it is returned as it is.
+        """
+        path = _root(root) / "manifest.json"
+        if not os.path.lexists(path):
             return None
         try:
-            document = json.loads(path.read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+            with _open_regular(path) as handle:
+                data = handle.read(MANIFEST_LIMIT + 1)
+            if len(data) > MANIFEST_LIMIT:
+                raise ValueError(f"larger than {MANIFEST_LIMIT // 2**20} MB")
+            document = json.loads(data.decode("utf-8"), parse_constant=_refuse_constant)
+        except OSError as exc:
+            raise StoreError(f"{path}: not a readable sweep manifest ({exc.strerror or exc})") from None
+        except RecursionError:
+            raise StoreError(f"{path}: not a readable sweep manifest (nested too deeply)") from None
+        except ValueError as exc:  # UnicodeDecodeError, JSONDecodeError, size, constants
             raise StoreError(f"{path}: not a readable sweep manifest ({exc})") from None
-        problem = _manifest_problem(document)
+        problem = _manifest_problem(document, old_ok)
         if problem:
             raise StoreError(f"{path}: {problem}")
         return document
 
     @classmethod
-    def read(cls, root: str | os.PathLike[str]) -> ResultStore:
+    def read(cls, root: str | os.PathLike[str], codec: ResultCodec | None = None) -> ResultStore:
         """Open an existing store for reading (``report``); :class:`StoreError` if there is none."""
         manifest = cls.read_manifest(root)
         if manifest is None:
             raise StoreError(f"{root}: no sweep here (no manifest.json)")
-        return cls(Path(root), manifest)
+        return cls(Path(root), manifest, codec)
 
     @classmethod
     def open(
@@ -152,13 +186,14 @@ class ResultStore:
         config: Mapping[str, Any],
         units: Sequence[Unit],
         resume: bool,
+        codec: ResultCodec | None = None,
     ) -> ResultStore:
         """Open the store for a run of ``experiment`` with ``config`` over ``units`` (module docstring rules)."""
+        config = _finite_config(config)  # exactly what the manifest will hold
+        old = cls.read_manifest(root, old_ok=not resume)
         root = Path(root)
-        config = json.loads(json.dumps(dict(config)))  # exactly what the manifest will hold
-        old = cls.read_manifest(root)
         if old is not None:
-            existing = cls(root, old)
+            existing = cls(root, old, codec)
             if old["experiment"] != experiment:
                 raise StoreError(
                     f"{root} holds a sweep of '{old['experiment']}', not '{experiment}'; choose another --out"
@@ -171,13 +206,14 @@ class ResultStore:
                     )
                 existing.remove_partial_writes()
                 return existing
-            done = sum(existing.is_complete(unit) for unit in existing.units)
-            if done < len(existing.units):
-                raise StoreError(
-                    f"{root} holds an unfinished sweep ({done} of {len(existing.units)} units done); "
-                    "pass --resume to finish it, or choose another --out"
-                )
-            existing.clear()
+            if old["version"] == VERSION:
+                done = sum(existing.is_complete(unit) for unit in existing.units)
+                if done < len(existing.units):
+                    raise StoreError(
+                        f"{root} holds an unfinished sweep ({done} of {len(existing.units)} units done); "
+                        "pass --resume to finish it, or choose another --out"
+                    )
+            existing.clear()  # finished, or of an old format this program cannot resume
         manifest = {
             "format": MANIFEST_FORMAT,
             "version": VERSION,
@@ -187,7 +223,7 @@ class ResultStore:
             "units": [_unit_fields(u) for u in units],
             **provenance(),
         }
-        store = cls(root, manifest)
+        store = cls(root, manifest, codec)
         store.units_dir.mkdir(parents=True, exist_ok=True)
         write_bytes(store.manifest_path, _json_bytes(manifest))
         return store
@@ -202,8 +238,8 @@ class ResultStore:
         return self.units_dir / f"{unit.id}.unit"
 
     def save(self, unit: Unit, result: Any) -> Path:
-        """Write ``unit``'s result atomically (header line with checksums, then the pickle)."""
-        payload = pickle.dumps(result, protocol=pickle.HIGHEST_PROTOCOL)
+        """Write ``unit``'s result atomically (header line with checksums, then the encoded result)."""
+        payload = self.codec.encode(result)
         header = {
             "format": UNIT_FORMAT,
             "version": VERSION,
@@ -215,19 +251,31 @@ class ResultStore:
         line = json.dumps(header, sort_keys=True, separators=(",", ":")).encode() + b"\n"
         return write_bytes(self.path(unit), line + payload)
 
-    def load(self, unit: Unit) -> Any:
-        """``unit``'s result; :class:`CorruptResult` if its file is missing or fails any check."""
+    def _verified(self, unit: Unit, keep: bool) -> bytes:
+        """``unit``'s payload after every header and checksum check (empty unless ``keep``)."""
         path = self.path(unit)
         try:
-            data = path.read_bytes()
+            with _open_regular(path) as handle:
+                size = os.fstat(handle.fileno()).st_size
+                line = handle.readline(HEADER_LIMIT)
+                header = self._header(path, unit, line, size)
+                digest, kept = hashlib.sha256(), []
+                while chunk := handle.read(2**20):
+                    digest.update(chunk)
+                    if keep:
+                        kept.append(chunk)
         except FileNotFoundError:
             raise CorruptResult(f"{path}: missing") from None
         except OSError as exc:
-            raise CorruptResult(f"{path}: unreadable ({exc.strerror})") from None
-        line, newline, payload = data.partition(b"\n")
+            raise CorruptResult(f"{path}: unreadable ({exc.strerror or exc})") from None
+        if digest.hexdigest() != header.get("payload_sha256"):
+            raise CorruptResult(f"{path}: checksum mismatch")
+        return b"".join(kept)
+
+    def _header(self, path: Path, unit: Unit, line: bytes, size: int) -> dict[str, Any]:
         try:
-            header = json.loads(line.decode()) if newline else None
-        except (UnicodeDecodeError, json.JSONDecodeError):
+            header = json.loads(line.decode(), parse_constant=_refuse_constant) if line.endswith(b"\n") else None
+        except (ValueError, RecursionError):
             header = None
         if not isinstance(header, dict) or header.get("format") != UNIT_FORMAT:
             raise CorruptResult(f"{path}: no unit-result header")
@@ -238,19 +286,22 @@ class ResultStore:
         if header.get("config_sha256") != self.config_sha256:
             raise CorruptResult(f"{path}: written for another config")
         expected = header.get("payload_bytes")
-        if len(payload) != expected:
-            raise CorruptResult(f"{path}: truncated or padded ({len(payload)} of {expected} payload bytes)")
-        if hashlib.sha256(payload).hexdigest() != header.get("payload_sha256"):
-            raise CorruptResult(f"{path}: checksum mismatch")
+        if type(expected) is not int or size - len(line) != expected:
+            raise CorruptResult(f"{path}: truncated or padded ({size - len(line)} of {expected} payload bytes)")
+        return header
+
+    def load(self, unit: Unit) -> Any:
+        """``unit``'s result; :class:`CorruptResult` if its file is missing or fails any check."""
+        payload = self._verified(unit, keep=True)
         try:
-            return pickle.loads(payload)
-        except Exception as exc:  # noqa: BLE001 - any unpickling failure means the file is unusable
-            raise CorruptResult(f"{path}: cannot be unpickled ({type(exc).__name__}: {exc})") from None
+            return self.codec.decode(payload)
+        except CodecError as exc:
+            raise CorruptResult(f"{self.path(unit)}: cannot be decoded ({exc})") from None
 
     def is_complete(self, unit: Unit) -> bool:
-        """Whether ``unit``'s file exists and passes every check."""
+        """Whether ``unit``'s file exists and passes every header and checksum check (nothing is decoded)."""
         try:
-            self.load(unit)
+            self._verified(unit, keep=False)
         except CorruptResult:
             return False
         return True
@@ -288,19 +339,27 @@ def _unit_fields(unit: Unit) -> dict[str, Any]:
     return {"stage": unit.stage, "seed": unit.seed, "method": unit.method, "n_tasks": unit.n_tasks, "part": unit.part}
 
 
-def _manifest_problem(document: Any) -> str | None:
-    """What is wrong with a parsed manifest, or None."""
+def _manifest_problem(document: Any, old_ok: bool = False) -> str | None:
+    """What is wrong with a parsed manifest, or None (an old format counts as wrong unless ``old_ok``)."""
     if not isinstance(document, dict):
         return "not a sweep manifest (not a JSON object)"
     if document.get("format") != MANIFEST_FORMAT:
         return f"not a sweep manifest (format {document.get('format')!r})"
-    if document.get("version") != VERSION:
-        return f"manifest version {document.get('version')!r}, this program reads {VERSION}"
+    version = document.get("version")
+    if type(version) is int and version in OLD_VERSIONS and not old_ok:
+        return (
+            f"a store of format {version} ({OLD_VERSIONS[version]}), which this program does not open; "
+            "rerun without --resume to replace it, or choose another --out"
+        )
+    if version != VERSION and not (old_ok and type(version) is int and version in OLD_VERSIONS):
+        return f"manifest version {version!r}, this program reads {VERSION}"
     for key, kind in (("experiment", str), ("config", dict), ("config_sha256", str), ("units", list)):
         if not isinstance(document.get(key), kind):
             return f"manifest field {key!r} missing or not a {kind.__name__}"
     if document["config_sha256"] != config_hash(document["experiment"], document["config"]):
         return "manifest config does not match its checksum (edited by hand?)"
+    if not all(isinstance(u, dict) for u in document["units"]):
+        return "manifest unit list is malformed (an entry is not an object)"
     try:
         [Unit(**u) for u in document["units"]]
     except (TypeError, ValueError) as exc:

@@ -105,7 +105,7 @@ def test_another_experiments_folder_is_never_overwritten(finished, capsys):
     [
         (lambda text: text[: len(text) // 2], "manifest.json: not a readable sweep manifest"),
         (lambda text: text.replace('"episodes": 20', '"episodes": 30'), "does not match its checksum"),
-        (lambda text: text.replace('"version": 1', '"version": 7'), "manifest version 7, this program reads 1"),
+        (lambda text: text.replace('"version": 2', '"version": 7'), "manifest version 7, this program reads 2"),
     ],
 )
 def test_a_damaged_manifest_is_reported_by_run_and_report(finished, tmp_path, capsys, damage, message):

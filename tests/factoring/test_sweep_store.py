@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
+import os
+import pickle
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from factoring.sweep import CorruptResult, ResultStore, StoreError, Unit
+from factoring.sweep.codec import ResultCodec
 from factoring.sweep.store import config_hash
 
 CONFIG = {"seeds": 3, "episodes": 10, "alpha": 0.15}
@@ -58,7 +63,7 @@ def _damage(path, how):
         ("garbage header", "no unit-result header"),
     ],
 )
-def test_damaged_unit_files_are_detected_before_unpickling(tmp_path, how, reason):
+def test_damaged_unit_files_are_detected_before_decoding(tmp_path, how, reason):
     store = open_store(tmp_path)
     store.save(UNITS[1], list(range(100)))
     _damage(store.path(UNITS[1]), how)
@@ -169,3 +174,98 @@ def test_unit_ids_are_unique_and_file_name_safe():
     assert "eval-seed003-part01" in ids and "eval-seed003-none-n2" in ids
     with pytest.raises(ValueError, match="lower-case"):
         Unit("Eval/..", 0)
+
+
+class _Touch:
+    """A pickle that creates a file when it is loaded: what a rewritten unit file could carry."""
+
+    def __init__(self, path: Path):
+        self.path = path
+
+    def __reduce__(self):
+        return (Path.touch, (self.path,))
+
+
+def plant_pickle(store: ResultStore, unit: Unit, marker: Path) -> None:
+    """Rewrite ``unit``'s file as its writer would have, but with a code-running pickle as the payload."""
+    payload = pickle.dumps(_Touch(marker))
+    header = {
+        "format": "factored-skills/unit-result",
+        "version": 2,
+        "unit": unit.id,
+        "config_sha256": store.config_sha256,
+        "payload_bytes": len(payload),
+        "payload_sha256": hashlib.sha256(payload).hexdigest(),
+    }
+    store.path(unit).write_bytes(json.dumps(header).encode() + b"\n" + payload)
+
+
+def test_a_unit_file_rewritten_with_a_pickle_runs_no_code(tmp_path):
+    store = open_store(tmp_path / "out")
+    store.save(UNITS[0], {"curve": np.arange(3.0)})
+    marker = tmp_path / "pwned"
+    pickle.loads(pickle.dumps(_Touch(marker)))  # the payload does run code when unpickled
+    assert marker.exists()
+    marker.unlink()
+    plant_pickle(store, UNITS[0], marker)
+    assert store.is_complete(UNITS[0])  # its header and checksum are right: completeness reads no payload
+    with pytest.raises(CorruptResult, match="cannot be decoded .*no zip signature"):
+        store.load(UNITS[0])
+    assert not marker.exists()
+
+
+def test_completeness_is_decided_from_the_header_and_checksum_alone(tmp_path):
+    class Refusing(ResultCodec):
+        def decode(self, data):
+            raise AssertionError("is_complete decoded a payload")
+
+    store = open_store(tmp_path)
+    store.save(UNITS[0], [1, 2])
+    assert ResultStore(tmp_path, store.manifest, Refusing()).is_complete(UNITS[0])
+
+
+def test_an_old_pickle_store_is_refused_for_reading_and_replaced_by_a_new_run(tmp_path):
+    store = open_store(tmp_path)
+    store.save(UNITS[0], 0)
+    manifest = json.loads(store.manifest_path.read_text())
+    manifest["version"] = 1
+    store.manifest_path.write_text(json.dumps(manifest))
+    message = r"a store of format 1 \(pickled results\), which this program does not open; rerun without --resume"
+    with pytest.raises(StoreError, match=message):
+        ResultStore.read(tmp_path)
+    with pytest.raises(StoreError, match=message):
+        open_store(tmp_path, resume=True)
+    with pytest.raises(StoreError, match="holds a sweep of 'grid initial'"):
+        open_store(tmp_path, experiment="kitchen run")
+    fresh = open_store(tmp_path)
+    assert fresh.manifest["version"] == 2 and not store.path(UNITS[0]).exists()
+
+
+def test_links_in_a_store_are_never_followed(tmp_path):
+    store = open_store(tmp_path / "out")
+    store.path(UNITS[0]).symlink_to("/dev/zero")  # would be read forever if followed
+    with pytest.raises(CorruptResult, match="unreadable"):
+        store.load(UNITS[0])
+    assert not store.is_complete(UNITS[0])
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    (elsewhere / "precious.unit").write_text("keep me")
+    other = tmp_path / "other"
+    open_store(other)
+    os.rmdir(other / "units")
+    (other / "units").symlink_to(elsewhere)
+    with pytest.raises(StoreError, match="units is a symbolic link"):
+        open_store(other)
+    assert (elsewhere / "precious.unit").read_text() == "keep me"
+
+
+@pytest.mark.parametrize("value", [float("nan"), float("inf")])
+def test_a_non_finite_setting_is_refused_before_the_store_is_touched(tmp_path, value):
+    with pytest.raises(StoreError, match="--threshold .*: settings must be finite numbers"):
+        open_store(tmp_path, config={**CONFIG, "threshold": value})
+    assert not any(tmp_path.iterdir())
+
+
+def test_an_empty_root_is_refused_rather_than_read_as_the_current_folder():
+    with pytest.raises(StoreError, match="--out is empty"):
+        ResultStore.read("")
