@@ -6,6 +6,8 @@ its own ``argv`` list and returns an exit code.
 
 Bad input (an unknown command, a bad option value, a missing or malformed file) is answered with one
 line on stderr, ``error: ...``, and exit code 2. Set ``FACTORED_SKILLS_DEBUG=1`` to see the traceback.
+Ctrl-C and SIGTERM end a command the same way: one line ``interrupted: ...`` (for a sweep, what was kept
+and that ``--resume`` finishes it) and exit code 130 (SIGINT) or 143 (SIGTERM), as a shell reports them.
 """
 
 from __future__ import annotations
@@ -13,7 +15,9 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
+import signal
 import sys
+import threading
 from collections.abc import Callable, Sequence
 
 #: (suite, command) -> "module:function" and a one-line help text.
@@ -34,6 +38,16 @@ TOOLS: dict[str, tuple[str, str]] = {
 }
 
 EXIT_BAD_INPUT = 2
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread so that it ends a command the way Ctrl-C does."""
+
+    signum = signal.SIGTERM
+
+
+def _raise_terminated(signum: int, frame: object) -> None:
+    raise Terminated("SIGTERM")
 
 
 class UsageError(ValueError):
@@ -77,6 +91,21 @@ def resolve(suite: str, command: str) -> Callable[[Sequence[str]], int]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    in_main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _raise_terminated) if in_main_thread else None
+    try:
+        return _main(argv)
+    except KeyboardInterrupt as exc:
+        if os.environ.get("FACTORED_SKILLS_DEBUG"):
+            raise
+        print(f"interrupted: {str(exc) or 'Ctrl-C'}", file=sys.stderr)
+        return 128 + int(getattr(exc, "signum", signal.SIGINT))
+    finally:
+        if in_main_thread:
+            signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
+
+
+def _main(argv: Sequence[str] | None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or argv[0] in ("-h", "--help"):
         print(_usage())

@@ -8,6 +8,12 @@ the runner stores them by unit, so the order they arrive in does not matter eith
 ``payload`` (the experiment's config, and for a later stage what an earlier one produced) is sent once
 per worker, not once per unit: the pool passes it to each worker's initializer, Ray puts it in its
 object store.
+
+Pool workers never outlive the run (:mod:`factoring.sweep.workers`): they die with their parent however
+it ends (SIGKILL included), ignore Ctrl-C (the parent decides), and are killed at once when the parent is
+interrupted, after the units that had already finished are handed over to be saved. A worker that dies
+mid-unit (killed, out of memory) ends the map with :class:`WorkerLost`, one line, instead of a
+``BrokenProcessPool`` traceback.
 """
 
 from __future__ import annotations
@@ -16,12 +22,15 @@ import gc
 import os
 import socket
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Protocol
 
+from factoring.sweep.errors import WorkerLost
 from factoring.sweep.units import Unit
+from factoring.sweep.workers import bind_to_parent, kill_workers
 
-__all__ = ["Executor", "LocalExecutor", "RayExecutor", "default_workers", "make_executor"]
+__all__ = ["Executor", "LocalExecutor", "RayExecutor", "WorkerLost", "default_workers", "make_executor"]
 
 UnitFunction = Callable[[Any, Unit], Any]
 
@@ -49,8 +58,9 @@ def default_workers() -> int:
 _worker_state: tuple[UnitFunction, Any] | None = None
 
 
-def _initialise_worker(function: UnitFunction, payload: Any) -> None:
+def _initialise_worker(function: UnitFunction, payload: Any, parent: int) -> None:
     global _worker_state
+    bind_to_parent(parent)
     _worker_state = (function, payload)
 
 
@@ -82,14 +92,17 @@ class LocalExecutor:
         pool = ProcessPoolExecutor(
             max_workers=min(self.workers, len(units)),
             initializer=_initialise_worker,
-            initargs=(function, payload),
+            initargs=(function, payload, os.getpid()),
         )
+        unreported: set[Future] = set()
         try:
             pending = {pool.submit(_run_in_worker, unit) for unit in units}
+            unreported = set(pending)
             failure: BaseException | None = None
             while pending:
                 done, pending = wait(pending, return_when=FIRST_COMPLETED)
                 for future in done:
+                    unreported.discard(future)
                     if future.cancelled():
                         continue
                     error = future.exception()
@@ -100,9 +113,19 @@ class LocalExecutor:
                         failure = error
                         for waiting in pending:
                             waiting.cancel()
+            if isinstance(failure, BrokenProcessPool):
+                raise WorkerLost("a pool worker died mid-unit (killed by a signal, or out of memory)") from None
             if failure is not None:
                 raise failure
             finished = True
+        except GeneratorExit:  # the consumer stopped (it was interrupted itself): nothing more to hand over
+            kill_workers(pool)
+            raise
+        except BaseException:
+            # Ctrl-C, SIGTERM or a failure above: hand over what already finished, then stop the workers.
+            yield from _finished_results(unreported)
+            kill_workers(pool)
+            raise
         finally:
             # After a clean finish the idle workers exit on their own; waiting for them only adds latency.
             pool.shutdown(wait=not finished, cancel_futures=True)
@@ -110,6 +133,13 @@ class LocalExecutor:
 
     def close(self) -> None:
         return None
+
+
+def _finished_results(futures: set[Future]) -> Iterator[tuple[Unit, Any]]:
+    """The results of ``futures`` that have already finished successfully (never waits)."""
+    for future in list(futures):
+        if future.done() and not future.cancelled() and future.exception() is None:
+            yield future.result()
 
 
 # -- Ray ------------------------------------------------------------------------------------------------------

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import signal
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -9,7 +10,9 @@ from typing import Any
 
 from tqdm import tqdm
 
+from factoring.sweep.errors import WorkerLost
 from factoring.sweep.executors import Executor
+from factoring.sweep.interrupts import Interrupted, deferred_signals
 from factoring.sweep.store import CorruptResult, ResultStore
 from factoring.sweep.units import Unit
 
@@ -42,7 +45,9 @@ def run_units(
     """Results of ``function(payload, unit)`` for every unit: from the store if there, else computed.
 
     With ``resume``, valid stored results are reused and corrupt ones recomputed (never read); each new
-    result is saved the moment it arrives, so a crash loses at most the units still running.
+    result is saved the moment it arrives, so a crash loses at most the units still running. Ctrl-C or
+    SIGTERM raises :class:`Interrupted` and a dead pool worker :class:`WorkerLost`, each after every unit
+    that had finished is saved, with a message that names ``--resume``.
     """
     started = time.perf_counter()
     outcome = SweepOutcome(results={})
@@ -59,12 +64,27 @@ def run_units(
     bar = tqdm(total=len(units), initial=len(outcome.reused), desc=description, unit="unit", dynamic_ncols=True)
     try:
         for unit, result in executor.map(function, payload, todo):
-            store.save(unit, result)
+            with deferred_signals():  # an interrupt now would lose a finished unit
+                store.save(unit, result)
             outcome.results[unit] = result
             outcome.ran.append(unit)
             bar.update()
+    except KeyboardInterrupt as exc:
+        signum = int(getattr(exc, "signum", signal.SIGINT))
+        kept = _kept(description, len(outcome.reused) + len(outcome.ran), len(units), store)
+        raise Interrupted(f"{'SIGTERM' if signum == signal.SIGTERM else 'Ctrl-C'}; {kept}", signum) from None
+    except WorkerLost as exc:
+        kept = _kept(description, len(outcome.reused) + len(outcome.ran), len(units), store)
+        raise WorkerLost(f"{exc}; {kept}") from None
     finally:
         bar.close()
     outcome.results = {unit: outcome.results[unit] for unit in units}
     outcome.seconds = time.perf_counter() - started
     return outcome
+
+
+def _kept(description: str, done: int, total: int, store: ResultStore) -> str:
+    return (
+        f"{description}: {done} of {total} units finished and kept in {store.units_dir}; "
+        "rerun the same command with --resume to finish"
+    )
