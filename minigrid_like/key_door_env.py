@@ -22,7 +22,10 @@ from scenes.grid_layout import GridLayout, load_layout
 from scenes.grid_rules import ACTION_NAMES, N_ACTIONS, LatentState
 from scenes.grid_sampler import ThreeRoomSampler, suite_layout
 
-__all__ = ["KeyDoorEnv"]
+__all__ = ["MAX_NOISE", "KeyDoorEnv"]
+
+MAX_NOISE = 10_000
+"""Most noisy variables an env accepts (§4.5 uses up to a few dozen; each is a float per step)."""
 
 
 class KeyDoorEnv(gym.Env):
@@ -128,6 +131,8 @@ class KeyDoorEnv(gym.Env):
         for name, value in (("n_redundant", n_redundant), ("n_noise", n_noise)):
             if not isinstance(value, int) or isinstance(value, bool) or value < 0:
                 raise ValueError(f"{name} must be a non-negative integer, got {value!r}")
+        if n_noise > MAX_NOISE:
+            raise ValueError(f"n_noise must be at most {MAX_NOISE}, got {n_noise}")
         self.render_mode = render_mode
         self.max_steps = max_steps
         self.view_size = view_size
@@ -142,6 +147,7 @@ class KeyDoorEnv(gym.Env):
             if layout is not None:
                 raise ValueError("give either a layout or resample=True, not both")
             width, height = self._sampler.width, self._sampler.height
+            _check_redundant(n_redundant, width, height)
             # Names depend on the colours of the domain, known only once reset() has drawn it.
             self.world: KeyDoorWorld | None = None
             self.variable_names: tuple[str, ...] | None = None  # type: ignore[no-redef]
@@ -246,11 +252,7 @@ class KeyDoorEnv(gym.Env):
         return self._rows[index].copy()
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        a = int(action)
-        if not 0 <= a < N_ACTIONS:
-            raise ValueError(
-                f"action {action!r} is not one of 0..{N_ACTIONS - 1} ({', '.join(ACTION_NAMES)})"
-            )
+        a = _action_index(action)
         s = self._state_index
         nxt = self._next[s][a]
         terminated = self._done[s][a]
@@ -289,3 +291,27 @@ class KeyDoorEnv(gym.Env):
         if self.world is None:
             raise RuntimeError("call reset() before reading the layout (resample=True)")
         return self.world.layout
+
+
+def _check_redundant(n: int, width: int, height: int) -> None:
+    """Redundant variables are distances to distinct wall cells: at most one per cell of the grid.
+
+    (A fixed layout checks against its own walls; a resampled one can only be bounded by its size
+    before the first reset draws it.)
+    """
+    if n > width * height:
+        raise ValueError(f"n_redundant must be at most {width * height} (the cells of a {width}x{height} grid), got {n}")
+
+
+def _action_index(action: Any) -> int:
+    """``action`` as an index 0..4; a float, string, bool or out-of-range value is a ``ValueError``.
+
+    Python and numpy integers (also 0-d integer arrays, what ``action_space.sample()`` gives) are
+    accepted; ``int(2.7)`` would silently act as 2, and ``True`` as 1.
+    """
+    integer = isinstance(action, (int, np.integer)) or (
+        isinstance(action, np.ndarray) and action.shape == () and np.issubdtype(action.dtype, np.integer)
+    )
+    if integer and not isinstance(action, (bool, np.bool_)) and 0 <= int(action) < N_ACTIONS:
+        return int(action)
+    raise ValueError(f"action {action!r} is not one of 0..{N_ACTIONS - 1} ({', '.join(ACTION_NAMES)})")

@@ -258,6 +258,9 @@ def test_resample_draws_a_new_domain_every_reset() -> None:
         ({"split": "val"}, "unknown split 'val'"),
         ({"index": 20, "split": "test"}, "domain index 20 out of range"),
         ({"n_redundant": 500}, "only"),
+        ({"n_redundant": 10**9}, "asked for but the layout has only 50 wall cells"),
+        ({"n_noise": 10**9}, "n_noise must be at most 10000, got 1000000000"),
+        ({"n_redundant": 10**9, "resample": True}, r"n_redundant must be at most 100 \(the cells of a 10x10 grid\)"),
     ],
 )
 @pytest.mark.filterwarnings("ignore:.*render_mode='ansi'")
@@ -278,9 +281,20 @@ def test_bad_layout_arguments() -> None:
 def test_bad_actions_raise() -> None:
     env = gym.make("FactoredSkills/KeyDoor-v0").unwrapped
     env.reset(seed=0)
-    for action in (5, -1):
+    state = env.latent_state
+    for action in (5, -1, 2.7, 2.0, "2", True, np.bool_(False), None, [2], np.array([2]), np.float64(1)):
         with pytest.raises(ValueError, match="is not one of 0..4"):
             env.step(action)
+    assert env.latent_state == state, "a refused action moved the agent"
+
+
+def test_python_and_numpy_integer_actions_are_accepted() -> None:
+    env = gym.make("FactoredSkills/KeyDoor-v0").unwrapped
+    env.reset(seed=0)
+    expected = env.step(2)[0]
+    for action in (np.int64(2), np.uint8(2), np.array(2)):
+        env.reset(seed=0)
+        np.testing.assert_array_equal(env.step(action)[0], expected)
 
 
 def test_render() -> None:
