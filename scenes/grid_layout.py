@@ -36,6 +36,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from scenes.errors import InvalidLayoutError, LayoutError
+from scenes.json_input import JSONInputError, parse, read_capped
 
 __all__ = [
     "COLOURS",
@@ -329,9 +330,11 @@ class GridLayout:
     def from_json(cls, text: str, *, check_solvable: bool = True) -> GridLayout:
         """Parse JSON text (see the module docstring) into a validated layout."""
         try:
-            document = json.loads(text)
+            document = parse(text)
         except json.JSONDecodeError as exc:
             raise InvalidLayoutError(f"grid layout is not valid JSON: {exc}") from None
+        except JSONInputError as exc:
+            raise InvalidLayoutError(f"grid layout: {exc}") from None
         return cls.from_dict(document, check_solvable=check_solvable)
 
 
@@ -358,9 +361,15 @@ def _cell(value: Any, name: str) -> Cell:
 
 
 def load_layout(path: str | os.PathLike[str], *, check_solvable: bool = True) -> GridLayout:
-    """Read and validate a grid layout JSON file; errors name the file and the problem."""
-    with open(path, encoding="utf-8") as handle:
-        text = handle.read()
+    """Read and validate a grid layout JSON file; errors name the file and the problem.
+
+    A missing or unreadable file is an ``OSError``; one larger than the JSON input cap, not UTF-8 or not
+    a valid layout an :class:`InvalidLayoutError`.
+    """
+    try:
+        text = read_capped(path)
+    except (UnicodeDecodeError, JSONInputError) as exc:
+        raise InvalidLayoutError(f"{os.fspath(path)}: cannot read grid layout ({exc})") from None
     try:
         return GridLayout.from_json(text, check_solvable=check_solvable)
     except LayoutError as exc:  # keep the error's type, prefix the file name

@@ -40,6 +40,7 @@ from pathlib import Path
 from typing import Any
 
 from scenes.errors import InvalidLayoutError, UnsolvableLayoutError
+from scenes.json_input import JSONInputError, parse, read_capped
 
 __all__ = [
     "CELL_SIZE",
@@ -441,11 +442,13 @@ class KitchenLayout:
     def from_json(cls, text: str) -> KitchenLayout:
         """Parse JSON text; malformed JSON is an :class:`InvalidLayoutError` with line and column."""
         try:
-            doc = json.loads(text)
+            doc = parse(text)
         except json.JSONDecodeError as exc:
             raise InvalidLayoutError(
                 f"not valid JSON: {exc.msg} at line {exc.lineno} column {exc.colno}"
             ) from None
+        except JSONInputError as exc:
+            raise InvalidLayoutError(f"not a usable layout document: {exc}") from None
         return cls.from_dict(doc)
 
 
@@ -453,10 +456,12 @@ def load_layout_file(path: str | Path) -> KitchenLayout:
     """Read a layout file; every problem becomes one :class:`InvalidLayoutError` line naming the file."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = read_capped(path)
     except FileNotFoundError:
         raise InvalidLayoutError(f"{path}: no such layout file") from None
-    except (OSError, UnicodeDecodeError) as exc:
+    except OSError as exc:
+        raise InvalidLayoutError(f"{path}: cannot read layout file ({exc.strerror or exc})") from None
+    except (UnicodeDecodeError, JSONInputError) as exc:
         raise InvalidLayoutError(f"{path}: cannot read layout file ({exc})") from None
     try:
         return KitchenLayout.from_json(text)

@@ -32,9 +32,12 @@ from typing import Any, TypeVar
 import numpy as np
 
 from factored_skills.cli import Parser
+from factored_skills.safe_io import finite_json, make_out_folder
 from factoring.metrics import summarise
 from factoring.sweep.atomic import atomic_write
 from factoring.sweep.executors import default_workers
+from scenes.json_input import JSONInputError, read_capped
+from scenes.json_input import parse as parse_json
 
 __all__ = [
     "Execution",
@@ -126,13 +129,17 @@ _positive_int.__name__ = "positive integer"
 def _read_config(path: str, defaults: Mapping[str, Any]) -> dict[str, Any]:
     """Settings from a JSON file ``{"field": value, ...}``, each checked against the field's type."""
     try:
-        document = json.loads(Path(path).read_text(encoding="utf-8"))
+        document = parse_json(read_capped(path))
     except FileNotFoundError:
         raise ValueError(f"--config {path}: no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
+    except OSError as exc:
+        raise ValueError(f"--config {path}: cannot read it ({exc.strerror or exc})") from None
+    except UnicodeDecodeError as exc:
         raise ValueError(f"--config {path}: cannot read it ({exc})") from None
     except json.JSONDecodeError as exc:
         raise ValueError(f"--config {path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+    except JSONInputError as exc:
+        raise ValueError(f"--config {path}: {exc}") from None
     if not isinstance(document, dict):
         raise ValueError(f"--config {path}: must be a JSON object of settings, got {type(document).__name__}")  # noqa: TRY004
     values: dict[str, Any] = {}
@@ -230,11 +237,11 @@ def curve_summary(
 
 
 def write_json(path: str | os.PathLike[str], document: Any) -> Path:
-    """Write JSON atomically (sorted keys, indented)."""
+    """Write standard JSON atomically (sorted keys, indented; non-finite numbers as ``null``)."""
 
     def write(temporary: str) -> None:
         with open(temporary, "w", encoding="utf-8") as handle:
-            json.dump(document, handle, indent=2, sort_keys=True)
+            json.dump(finite_json(document), handle, indent=2, sort_keys=True, allow_nan=False)
             handle.write("\n")
 
     return atomic_write(Path(path), write, ".json")
@@ -251,18 +258,9 @@ def write_npz(path: str | os.PathLike[str], arrays: Mapping[str, np.ndarray]) ->
 
 
 def prepare_out_dir(out: str) -> Path:
-    """Create the output directory; a path that exists and is not a directory is bad input."""
-    path = Path(out)
-    if path.exists() and not path.is_dir():
-        raise ValueError(f"--out {out!r} exists and is not a directory")
-    path.mkdir(parents=True, exist_ok=True)
-    probe = path / ".write-test"
-    try:
-        probe.write_text("")
-        probe.unlink()
-    except OSError as exc:
-        raise OSError(f"cannot write to --out {out!r}: {exc.strerror}") from None
-    return path
+    """Create the output directory (:func:`factored_skills.safe_io.make_out_folder`: empty paths,
+    dangling or looping links and non-directories are bad input; the write probe has a unique name)."""
+    return make_out_folder(out)
 
 
 def format_phi(phi: Iterable[str], compact_prefixes: Sequence[str] = ("v",)) -> str:

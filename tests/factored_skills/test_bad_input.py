@@ -64,6 +64,10 @@ def test_a_boolean_flag_names_its_accepted_values(tmp_path, capsys):
         ('{"episodes": 1.5}', "'episodes' must be int, got 1.5"),
         ('{"branch": true}', "'branch' must be str, got true"),
         ('{"out": "elsewhere"}', "unknown setting 'out'"),
+        ('{"seeds": 2, "seeds": 3}', "duplicate key 'seeds'"),
+        ('{"alpha": NaN}', "NaN is not a JSON number (numbers must be finite)"),
+        ('{"alpha": 1e999}', "1e999 is too large for a number"),
+        ("[" * 100_000 + "]" * 100_000, "nested deeper than 64 levels"),
     ],
 )
 def test_bad_config_files(tmp_path, capsys, content, message):
@@ -72,6 +76,11 @@ def test_bad_config_files(tmp_path, capsys, content, message):
         config.write_text(content)
     fails_cleanly([*TINY, "--config", str(config), "--out", str(tmp_path / "out")], message, capsys)
     assert not (tmp_path / "out" / "manifest.json").exists()
+
+
+def test_an_endless_config_file_is_refused_after_the_size_cap(tmp_path, capsys):
+    fails_cleanly([*TINY, "--config", "/dev/zero", "--out", str(tmp_path / "out")], "larger than 4 MB", capsys)
+    assert not (tmp_path / "out").exists()
 
 
 def test_a_config_file_sets_fields_and_flags_override_it(tmp_path):

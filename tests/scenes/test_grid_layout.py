@@ -165,3 +165,25 @@ def test_a_version_that_only_equals_one_is_refused(version):
     document["version"] = version
     with pytest.raises(InvalidLayoutError, match="unsupported grid layout version"):
         GridLayout.from_dict(document)
+
+
+@pytest.mark.parametrize(
+    "text,message",
+    [
+        ("[" * 100_000 + "]" * 100_000, "nested deeper than 64 levels"),
+        ('{"goal": [1, 1], "goal": [2, 2]}', "duplicate key 'goal'"),
+        ('{"width": Infinity}', "Infinity is not a JSON number"),
+    ],
+)
+def test_json_the_standard_parser_would_mishandle_is_one_layout_error(tmp_path, text, message) -> None:
+    with pytest.raises(InvalidLayoutError, match=message):
+        GridLayout.from_json(text)
+    path = tmp_path / "odd.json"
+    path.write_text(text)
+    with pytest.raises(InvalidLayoutError, match=rf"odd\.json: .*{message}"):
+        load_layout(path)
+
+
+def test_an_endless_grid_layout_file_is_refused_after_the_size_cap() -> None:
+    with pytest.raises(InvalidLayoutError, match="/dev/zero: cannot read grid layout .*larger than 4 MB"):
+        load_layout("/dev/zero")

@@ -158,3 +158,31 @@ def test_layouts_are_immutable_values():
     assert hash(layout) == hash(copy.deepcopy(layout))
     with pytest.raises(AttributeError):
         layout.agent = AgentStart(0, 0, 0)  # type: ignore[misc]
+
+
+@pytest.mark.parametrize(
+    "text,message",
+    [
+        ("[" * 100_000 + "]" * 100_000, "nested deeper than 64 levels"),
+        ('{"format": 1, "format": 2}', "duplicate key 'format'"),
+        ('{"agent": {"x": NaN}}', "NaN is not a JSON number"),
+    ],
+)
+def test_files_json_loads_would_mishandle_are_one_layout_error(tmp_path, text, message):
+    path = tmp_path / "odd.json"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(InvalidLayoutError, match=rf"odd\.json: .*{message}"):
+        load_layout_file(path)
+
+
+def test_a_duplicate_key_in_a_real_layout_is_refused(tmp_path):
+    text = small_layout().to_json().replace('{\n', '{\n  "name": "first",\n', 1)
+    path = tmp_path / "twice.json"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(InvalidLayoutError, match="duplicate key 'name'"):
+        load_layout_file(path)
+
+
+def test_an_endless_layout_file_is_refused_after_the_size_cap():
+    with pytest.raises(InvalidLayoutError, match="/dev/zero: cannot read layout file .*larger than 4 MB"):
+        load_layout_file("/dev/zero")

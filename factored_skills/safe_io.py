@@ -1,0 +1,62 @@
+"""Output folders and result JSON that cannot surprise: checked paths, unique probes, standard JSON.
+
+- :func:`check_out_folder` refuses an ``--out`` that is empty (``Path("")`` would silently mean the
+  current folder), a symbolic link that leads nowhere (a loop, a missing target: ``mkdir`` would say
+  ``[Errno 17] File exists``) or something that is not a folder, all before anything is written;
+  :func:`make_out_folder` then creates the folder and proves it writable with a probe file of a unique
+  name (``mkstemp``: created exclusively, never through a link, so two runs started at the same moment
+  do not race and a planted ``.write-test`` link is never followed).
+- :func:`finite_json` is what every results JSON file goes through: JSON has no NaN or Infinity, so a
+  non-finite number (a standard error over one seed is infinite) is written as ``null``, and the file is
+  standard JSON that any reader parses.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+__all__ = ["check_out_folder", "finite_json", "make_out_folder"]
+
+
+def check_out_folder(out: str | os.PathLike[str], flag: str = "--out") -> Path:
+    """``out`` as a path, if it is usable as an output folder (existing or not); ``ValueError`` if not."""
+    text = os.fspath(out)
+    if not text:
+        raise ValueError(f"{flag} is empty; name a folder ({flag} . for the current one)")
+    path = Path(text)
+    if path.is_symlink() and not path.exists():
+        raise ValueError(f"{flag} {text!r} is a symbolic link that leads nowhere (a loop, or its target is missing)")
+    if path.exists() and not path.is_dir():
+        raise ValueError(f"{flag} {text!r} exists and is not a directory")
+    return path
+
+
+def make_out_folder(out: str | os.PathLike[str], flag: str = "--out") -> Path:
+    """Check ``out`` (:func:`check_out_folder`), create it and prove it writable; one-line errors."""
+    path = check_out_folder(out, flag)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OSError(f"cannot create {flag} {os.fspath(out)!r}: {exc.strerror or exc}") from None
+    try:
+        handle, probe = tempfile.mkstemp(dir=path, prefix=".write-test-")
+        os.close(handle)
+        os.unlink(probe)
+    except OSError as exc:
+        raise OSError(f"cannot write to {flag} {os.fspath(out)!r}: {exc.strerror or exc}") from None
+    return path
+
+
+def finite_json(document: Any) -> Any:
+    """``document`` with every non-finite float replaced by None (JSON ``null``); the rest unchanged."""
+    if isinstance(document, float):
+        return document if math.isfinite(document) else None
+    if isinstance(document, dict):
+        return {key: finite_json(value) for key, value in document.items()}
+    if isinstance(document, (list, tuple)):
+        return [finite_json(value) for value in document]
+    return document
