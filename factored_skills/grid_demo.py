@@ -22,6 +22,7 @@ import gymnasium as gym
 import numpy as np
 
 from factored_skills.cli import Parser
+from factored_skills.safe_io import check_out_folder, make_out_folder
 
 ENV_ID = "FactoredSkills/KeyDoorLocal5x5-v0"
 STRIP_COLUMNS = 8
@@ -66,14 +67,13 @@ def main(argv: Sequence[str]) -> int:
         raise ValueError(f"--seed must be >= 0, got {args.seed}")
     if not 1 <= args.domains <= 50:
         raise ValueError(f"--domains must be between 1 and 50, got {args.domains}")
-    if os.path.exists(args.out) and not os.path.isdir(args.out):
-        raise ValueError(f"--out {args.out} exists and is not a directory")
+    check_out_folder(args.out)
 
     import minigrid_like  # noqa: F401  (registers the gymnasium ids)
     from minigrid_like.rendering import TileRenderer
     from scenes.grid_sampler import sample_suite
 
-    frames_dir = os.path.join(args.out, "rollout")
+    frames_dir = os.path.join(make_out_folder(args.out), "rollout")
     os.makedirs(frames_dir, exist_ok=True)
     suite = sample_suite(args.seed)
     renderer = TileRenderer(tile_size=24)

@@ -14,10 +14,11 @@ Example::
 from __future__ import annotations
 
 import argparse
+import math
 from collections.abc import Sequence
-from pathlib import Path
 
 from factored_skills.cli import Parser
+from factored_skills.safe_io import check_out_folder, make_out_folder
 
 __all__ = ["main"]
 
@@ -33,6 +34,28 @@ def _size(text: str) -> int:
     return value
 
 
+def _fps(text: str) -> float:
+    """argparse type for --fps: a finite number in 1..240 (OpenCV spins forever on an infinite rate)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not (math.isfinite(value) and 1 <= value <= 240):
+        raise argparse.ArgumentTypeError(f"must be between 1 and 240 frames per second, not {text}")
+    return value
+
+
+def _seed(text: str) -> int:
+    """argparse type for --seed: a non-negative integer (what ``reset(seed=...)`` accepts)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be a non-negative integer, not {value}")
+    return value
+
+
 def main(argv: Sequence[str]) -> int:
     parser = Parser(prog="factored-skills kitchen render", description=__doc__.split("\n\n")[0])
     parser.add_argument(
@@ -40,15 +63,15 @@ def main(argv: Sequence[str]) -> int:
         default="test/0",
         help="stored layout as split/index (train/0-19, test/0-9) or a layout JSON file",
     )
-    parser.add_argument("--out", required=True, type=Path, help="folder for the PNG frames and rollout.mp4")
+    parser.add_argument("--out", required=True, help="folder for the PNG frames and rollout.mp4")
     parser.add_argument("--size", default=256, type=_size, help="frame width and height in pixels (256)")
     parser.add_argument(
         "--seed",
         default=None,
-        type=int,
+        type=_seed,
         help="draw a random start pose with this seed (default: the layout's own start)",
     )
-    parser.add_argument("--fps", default=4.0, type=float, help="frames per second of the MP4 (4)")
+    parser.add_argument("--fps", default=4.0, type=_fps, help="frames per second of the MP4, 1..240 (4)")
     parser.add_argument(
         "--renderer",
         default="tiny",
@@ -56,10 +79,7 @@ def main(argv: Sequence[str]) -> int:
         help="tiny: CPU TinyRenderer (default); egl: hardware via EGL; auto: EGL if it loads",
     )
     args = parser.parse_args(list(argv))
-    if not args.fps > 0:
-        raise ValueError(f"--fps must be positive, not {args.fps}")
-    if args.out.exists() and not args.out.is_dir():
-        raise ValueError(f"--out {args.out} exists and is not a folder")
+    check_out_folder(args.out)  # before anything is loaded or written
 
     # Imported here so `factored-skills --help` never loads PyBullet.
     from kitchen_sim.env import PanToStoveEnv
@@ -75,7 +95,7 @@ def main(argv: Sequence[str]) -> int:
         plan = plan_pan_to_stove(env.dynamics, start)
         if plan is None:
             raise ValueError(f"layout {args.layout}: no plan puts the pan on a burner from {start[:3]}")
-        args.out.mkdir(parents=True, exist_ok=True)
+        args.out = make_out_folder(args.out)
         frames = []
         total = 0.0
         terminated = env.dynamics.is_goal(start)

@@ -8,6 +8,7 @@ interrupted render leaves the previous files intact. MP4s use the ``mp4v`` codec
 
 from __future__ import annotations
 
+import math
 import os
 import tempfile
 from collections.abc import Sequence
@@ -16,7 +17,10 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-__all__ = ["count_video_frames", "side_by_side", "write_mp4", "write_png"]
+__all__ = ["FPS_RANGE", "count_video_frames", "side_by_side", "write_mp4", "write_png"]
+
+FPS_RANGE = (1.0, 240.0)
+"""Frame rates :func:`write_mp4` accepts (OpenCV's writer spins forever on an infinite one)."""
 
 
 def _temporary(path: Path, suffix: str) -> Path:
@@ -43,10 +47,17 @@ def write_png(path: str | Path, frame: np.ndarray) -> Path:
 
 
 def write_mp4(path: str | Path, frames: Sequence[np.ndarray], fps: float = 4.0) -> Path:
-    """Write RGB frames (all the same size) as an ``mp4v`` MP4, atomically; check it reads back."""
+    """Write RGB frames (all the same size) as an ``mp4v`` MP4, atomically; check it reads back.
+
+    Bad arguments (no frames, a frame rate outside :data:`FPS_RANGE`) are a ``ValueError`` before any
+    file is created; on any failure the temporary file is removed and ``path`` is left as it was.
+    """
     path = Path(path)
     if not frames:
         raise ValueError("an MP4 needs at least one frame")
+    low, high = FPS_RANGE
+    if not (isinstance(fps, (int, float)) and math.isfinite(fps) and low <= fps <= high):
+        raise ValueError(f"fps must be a number from {low:g} to {high:g}, not {fps!r}")
     first = _check_frame(frames[0])
     height, width = first.shape[:2]
     tmp = _temporary(path, ".mp4")

@@ -22,8 +22,11 @@ def atomic_write(path: str | os.PathLike[str], write: Callable[[str], None], suf
     ``write`` raises, the temporary file is removed and ``path`` is left as it was.
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=suffix or path.suffix)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=suffix or path.suffix)
+    except OSError as exc:
+        raise _naming(exc, path) from None
     os.close(handle)
     umask = os.umask(0)
     os.umask(umask)
@@ -31,10 +34,17 @@ def atomic_write(path: str | os.PathLike[str], write: Callable[[str], None], suf
     try:
         write(temporary)
         os.replace(temporary, path)
+    except OSError as exc:
+        raise _naming(exc, path) from None
     finally:
         if os.path.exists(temporary):
             os.remove(temporary)
     return path
+
+
+def _naming(error: OSError, path: Path) -> OSError:
+    """``error`` as an ``OSError`` of the same kind that names ``path`` (the file being written)."""
+    return type(error)(error.errno, f"{error.strerror or error} (writing {path})") if error.errno else error
 
 
 def write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:

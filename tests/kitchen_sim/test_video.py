@@ -39,6 +39,9 @@ def test_bad_frames_leave_existing_files_intact(tmp_path):
         write_mp4(target, _frames(2) + _frames(1, size=16))
     with pytest.raises(ValueError, match="at least one frame"):
         write_mp4(target, [])
+    for fps in (float("inf"), float("nan"), 0, 1000):
+        with pytest.raises(ValueError, match="fps must be a number from 1 to 240"):
+            write_mp4(target, _frames(2), fps=fps)
     with pytest.raises(ValueError, match=r"\(h, w, 3\) uint8"):
         write_png(tmp_path / "x.png", np.zeros((4, 4)))
     assert target.read_bytes() == before and not list(tmp_path.glob(".*"))
@@ -48,3 +51,23 @@ def test_bad_frames_leave_existing_files_intact(tmp_path):
 def test_side_by_side():
     joined = side_by_side(*_frames(2, size=10))
     assert joined.shape == (10, 24, 3) and (joined[:, 10:14] == 255).all()
+
+
+def test_a_writer_that_fails_part_way_leaves_no_temporary_file(tmp_path, monkeypatch):
+    class Failing:
+        def __init__(self, *args):
+            pass
+
+        def isOpened(self):
+            return True
+
+        def write(self, frame):
+            raise OSError("disk gone")
+
+        def release(self):
+            pass
+
+    monkeypatch.setattr(cv2, "VideoWriter", Failing)
+    with pytest.raises(OSError, match="disk gone"):
+        write_mp4(tmp_path / "rollout.mp4", _frames(2))
+    assert not list(tmp_path.iterdir())
