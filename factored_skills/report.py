@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
+import json
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -30,6 +31,24 @@ def experiment_module(experiment: str):
     return module
 
 
+def _check_types(store: ResultStore, args_class: type) -> None:
+    """Every config setting has its field's type (a manifest edited by hand, checksum and all, may not)."""
+    defaults = {f.name: f.default for f in dataclasses.fields(args_class)}
+    for key, value in store.config.items():
+        default = defaults[key]
+        if default is dataclasses.MISSING or default is None:
+            continue
+        expected = type(default)
+        plain_int = isinstance(value, int) and not isinstance(value, bool)
+        if isinstance(value, bool) != (expected is bool) or not (
+            isinstance(value, expected) or (expected is float and plain_int)
+        ):
+            raise StoreError(
+                f"{store.manifest_path}: config setting {key!r} must be {expected.__name__}, "
+                f"got {json.dumps(value)} (edited by hand?)"
+            )
+
+
 def main(argv: Sequence[str]) -> int:
     parser = Parser(prog="factored-skills report", description=(__doc__ or "").splitlines()[0])
     parser.add_argument("out", help="the --out folder of a run (holds manifest.json and units/)")
@@ -40,8 +59,13 @@ def main(argv: Sequence[str]) -> int:
     unknown = sorted(set(store.config) - fields)
     if unknown:
         raise StoreError(f"{store.manifest_path}: config has settings '{store.experiment}' does not know: {unknown}")
-    args = module.ARGS(**{**store.config, "out": options.out})
-    if set(module.units(args)) != set(store.units):
+    _check_types(store, module.ARGS)
+    try:
+        args = module.ARGS(**{**store.config, "out": options.out})
+        same_units = set(module.units(args)) == set(store.units)
+    except (TypeError, AttributeError, KeyError, IndexError) as exc:
+        raise StoreError(f"{store.manifest_path}: its config does not make valid settings ({exc})") from None
+    if not same_units:
         raise StoreError(f"{store.manifest_path}: its unit list does not match its config")
     with lock_store(options.out):  # not while a run is rewriting the store
         results = store.load_all()

@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 from factored_skills.cli import main
+from factoring.sweep.store import config_hash
 
 TINY = ["grid", "initial", "--seeds", "2", "--train-domains", "1", "--test-domains", "1", "--episodes", "20"]
 
@@ -134,3 +135,21 @@ def test_report_refuses_a_folder_without_a_store_or_with_a_damaged_unit(finished
     unit.write_bytes(unit.read_bytes()[:-1])
     fails_cleanly(["report", str(out)], "1 of 8 unit results unusable (first: ", capsys, out)
     fails_cleanly(["report", "--bogus", str(out)], "unrecognized arguments: --bogus", capsys, out)
+
+
+@pytest.mark.parametrize(
+    "key,value,message",
+    [
+        ("seeds", "2", "config setting 'seeds' must be int, got \"2\" (edited by hand?)"),
+        ("alpha", None, "config setting 'alpha' must be float, got null"),
+        ("seeds", True, "config setting 'seeds' must be int, got true"),
+    ],
+)
+def test_report_on_a_manifest_whose_config_types_were_edited_is_one_line(finished, tmp_path, capsys, key, value, message):
+    out = tmp_path / "out"
+    shutil.copytree(finished, out)
+    manifest = json.loads((out / "manifest.json").read_text())
+    manifest["config"][key] = value
+    manifest["config_sha256"] = config_hash(manifest["experiment"], manifest["config"])  # checksum and all
+    (out / "manifest.json").write_text(json.dumps(manifest))
+    fails_cleanly(["report", str(out)], message, capsys, out)
