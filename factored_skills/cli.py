@@ -7,13 +7,17 @@ taking its own ``argv`` list and returning an exit code, or an experiment spec
 
 Bad input (an unknown command, a bad option value, a missing or malformed file) is answered with one
 line on stderr, ``error: ...``, and exit code 2. Set ``FACTORED_SKILLS_DEBUG=1`` to see the traceback.
+Ctrl-C and SIGTERM end a command the same way: one line ``interrupted: ...`` (for a sweep, what was kept
+and that ``--resume`` finishes it) and exit code 130 (SIGINT) or 143 (SIGTERM), as a shell reports them.
 """
 
 from __future__ import annotations
 
 import importlib
 import os
+import signal
 import sys
+import threading
 from collections.abc import Callable, Sequence
 
 from factored_skills.parsing import EXIT_BAD_INPUT, Parser, UsageError
@@ -36,6 +40,16 @@ TOOLS: dict[str, tuple[str, str]] = {
 }
 
 __all__ = ["COMMANDS", "EXIT_BAD_INPUT", "TOOLS", "Parser", "UsageError", "main", "resolve"]
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread so that it ends a command the way Ctrl-C does."""
+
+    signum = signal.SIGTERM
+
+
+def _raise_terminated(signum: int, frame: object) -> None:
+    raise Terminated("SIGTERM")
 
 
 def _usage(suite: str | None = None) -> str:
@@ -75,6 +89,21 @@ def resolve(suite: str, command: str) -> Callable[[Sequence[str]], int]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    in_main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _raise_terminated) if in_main_thread else None
+    try:
+        return _main(argv)
+    except KeyboardInterrupt as exc:
+        if os.environ.get("FACTORED_SKILLS_DEBUG"):
+            raise
+        print(f"interrupted: {str(exc) or 'Ctrl-C'}", file=sys.stderr)
+        return 128 + int(getattr(exc, "signum", signal.SIGINT))
+    finally:
+        if in_main_thread:
+            signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
+
+
+def _main(argv: Sequence[str] | None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or argv[0] in ("-h", "--help"):
         print(_usage())

@@ -12,12 +12,14 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
+import json
 from collections.abc import Sequence
 from pathlib import Path
 
 from factored_skills.cli import COMMANDS
 from factored_skills.experiments.spec import Experiment, rebuild
 from factored_skills.parsing import Parser
+from factored_skills.result_types import RESULT_CODEC
 from factoring.sweep import ResultStore, StoreError
 from factoring.sweep.store import lock_store
 
@@ -33,18 +35,41 @@ def experiment_spec(experiment: str) -> Experiment:
     raise StoreError(f"the manifest names experiment {experiment!r}, which has no report")
 
 
+def _check_types(store: ResultStore, args_class: type) -> None:
+    """Every config setting has its field's type (a manifest edited by hand, checksum and all, may not)."""
+    defaults = {f.name: f.default for f in dataclasses.fields(args_class)}
+    for key, value in store.config.items():
+        default = defaults[key]
+        if default is dataclasses.MISSING or default is None:
+            continue
+        expected = type(default)
+        plain_int = isinstance(value, int) and not isinstance(value, bool)
+        if isinstance(value, bool) != (expected is bool) or not (
+            isinstance(value, expected) or (expected is float and plain_int)
+        ):
+            raise StoreError(
+                f"{store.manifest_path}: config setting {key!r} must be {expected.__name__}, "
+                f"got {json.dumps(value)} (edited by hand?)"
+            )
+
+
 def main(argv: Sequence[str]) -> int:
     parser = Parser(prog="factored-skills report", description=(__doc__ or "").splitlines()[0])
     parser.add_argument("out", help="the --out folder of a run (holds manifest.json and units/)")
     options = parser.parse_args(list(argv))
-    store = ResultStore.read(options.out)
+    store = ResultStore.read(options.out, RESULT_CODEC)
     spec = experiment_spec(store.experiment)
     fields = {f.name for f in dataclasses.fields(spec.args)}
     unknown = sorted(set(store.config) - fields)
     if unknown:
         raise StoreError(f"{store.manifest_path}: config has settings '{store.experiment}' does not know: {unknown}")
-    args = spec.args(**{**store.config, "out": options.out})
-    if set(spec.units(args)) != set(store.units):
+    _check_types(store, spec.args)
+    try:
+        args = spec.args(**{**store.config, "out": options.out})
+        same_units = set(spec.units(args)) == set(store.units)
+    except (TypeError, AttributeError, KeyError, IndexError) as exc:
+        raise StoreError(f"{store.manifest_path}: its config does not make valid settings ({exc})") from None
+    if not same_units:
         raise StoreError(f"{store.manifest_path}: its unit list does not match its config")
     with lock_store(options.out):  # not while a run is rewriting the store
         results = store.load_all()

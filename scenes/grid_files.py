@@ -10,9 +10,10 @@ from __future__ import annotations
 
 import os
 
-from scenes.errors import LayoutError
+from scenes.errors import InvalidLayoutError, LayoutError
 from scenes.grid_layout import GridLayout
 from scenes.grid_rules import check_solvable as check_layout_solvable
+from scenes.json_input import JSONInputError, read_capped
 
 __all__ = ["load_layout", "save_layout"]
 
@@ -24,8 +25,10 @@ def load_layout(path: str | os.PathLike[str], *, check_solvable: bool = True) ->
     ``check_solvable`` is true, :class:`~scenes.errors.UnsolvableLayoutError` if its goal cannot be
     reached.
     """
-    with open(path, encoding="utf-8") as handle:
-        text = handle.read()
+    try:
+        text = read_capped(path)
+    except (UnicodeDecodeError, JSONInputError) as exc:
+        raise InvalidLayoutError(f"{os.fspath(path)}: cannot read grid layout ({exc})") from None
     try:
         layout = GridLayout.from_json(text)
         if check_solvable:

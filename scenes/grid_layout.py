@@ -36,6 +36,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from scenes.errors import InvalidLayoutError
+from scenes.json_input import JSONInputError, parse
 
 __all__ = [
     "COLOURS",
@@ -322,9 +323,11 @@ class GridLayout:
     def from_json(cls, text: str) -> GridLayout:
         """Parse JSON text (see the module docstring) into a well-formed layout (see :meth:`from_dict`)."""
         try:
-            document = json.loads(text)
+            document = parse(text)
         except json.JSONDecodeError as exc:
             raise InvalidLayoutError(f"grid layout is not valid JSON: {exc}") from None
+        except JSONInputError as exc:
+            raise InvalidLayoutError(f"grid layout: {exc}") from None
         return cls.from_dict(document)
 
 

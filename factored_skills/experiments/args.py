@@ -36,6 +36,8 @@ from factoring.factorer import OptionFactorer
 from factoring.grouping import GroupThreshold
 from factoring.smdp import SMDPConfig
 from factoring.sweep.executors import default_workers
+from scenes.json_input import JSONInputError, read_capped
+from scenes.json_input import parse as parse_json
 
 __all__ = [
     "Arguments",
@@ -303,13 +305,17 @@ _positive_int.__name__ = "worker count (1..256)"
 def _read_config(path: str, defaults: Mapping[str, Any]) -> dict[str, Any]:
     """Settings from a JSON file ``{"field": value, ...}``, each checked against the field's type."""
     try:
-        document = json.loads(Path(path).read_text(encoding="utf-8"))
+        document = parse_json(read_capped(path))
     except FileNotFoundError:
         raise ValueError(f"--config {path}: no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
+    except OSError as exc:
+        raise ValueError(f"--config {path}: cannot read it ({exc.strerror or exc})") from None
+    except UnicodeDecodeError as exc:
         raise ValueError(f"--config {path}: cannot read it ({exc})") from None
     except json.JSONDecodeError as exc:
         raise ValueError(f"--config {path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+    except JSONInputError as exc:
+        raise ValueError(f"--config {path}: {exc}") from None
     if not isinstance(document, dict):
         raise ValueError(f"--config {path}: must be a JSON object of settings, got {type(document).__name__}")  # noqa: TRY004
     values: dict[str, Any] = {}
@@ -323,7 +329,9 @@ def _read_config(path: str, defaults: Mapping[str, Any]) -> dict[str, Any]:
         if expected is float and isinstance(value, int) and not isinstance(value, bool):
             value, ok = float(value), True
         if not ok:
-            raise ValueError(f"--config {path}: {key!r} must be {expected.__name__}, got {json.dumps(value)}")
+            raise ValueError(
+                f"--config {path}: {key!r} must be {expected.__name__}, got {json.dumps(value)}"
+            )
         values[name] = value
     return values
 

@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from factored_skills.safe_io import finite_json, make_out_folder
 from factoring.metrics import summarise
 from factoring.sweep.atomic import atomic_write
 
@@ -44,11 +45,11 @@ def curve_summary(
 
 
 def write_json(path: str | os.PathLike[str], document: Any) -> Path:
-    """Write JSON atomically (sorted keys, indented)."""
+    """Write standard JSON atomically (sorted keys, indented; non-finite numbers as ``null``)."""
 
     def write(temporary: str) -> None:
         with open(temporary, "w", encoding="utf-8") as handle:
-            json.dump(document, handle, indent=2, sort_keys=True)
+            json.dump(finite_json(document), handle, indent=2, sort_keys=True, allow_nan=False)
             handle.write("\n")
 
     return atomic_write(Path(path), write, ".json")
@@ -65,18 +66,9 @@ def write_npz(path: str | os.PathLike[str], arrays: Mapping[str, np.ndarray]) ->
 
 
 def prepare_out_dir(out: str) -> Path:
-    """Create the output directory; a path that exists and is not a directory is bad input."""
-    path = Path(out)
-    if path.exists() and not path.is_dir():
-        raise ValueError(f"--out {out!r} exists and is not a directory")
-    path.mkdir(parents=True, exist_ok=True)
-    probe = path / ".write-test"
-    try:
-        probe.write_text("")
-        probe.unlink()
-    except OSError as exc:
-        raise OSError(f"cannot write to --out {out!r}: {exc.strerror}") from None
-    return path
+    """Create the output directory (:func:`factored_skills.safe_io.make_out_folder`: empty paths,
+    dangling or looping links and non-directories are bad input; the write probe has a unique name)."""
+    return make_out_folder(out)
 
 
 def format_phi(phi: Iterable[str], compact_prefixes: Sequence[str] = ("v",)) -> str:

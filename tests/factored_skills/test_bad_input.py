@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 from factored_skills.cli import main
+from factoring.sweep.store import config_hash
 
 TINY = ["grid", "initial", "--seeds", "2", "--train-domains", "1", "--test-domains", "1", "--episodes", "20"]
 
@@ -64,6 +65,10 @@ def test_a_boolean_flag_names_its_accepted_values(tmp_path, capsys):
         ('{"episodes": 1.5}', "'episodes' must be int, got 1.5"),
         ('{"branch": true}', "'branch' must be str, got true"),
         ('{"out": "elsewhere"}', "unknown setting 'out'"),
+        ('{"seeds": 2, "seeds": 3}', "duplicate key 'seeds'"),
+        ('{"alpha": NaN}', "NaN is not a JSON number (numbers must be finite)"),
+        ('{"alpha": 1e999}', "1e999 is too large for a number"),
+        ("[" * 100_000 + "]" * 100_000, "nested deeper than 64 levels"),
     ],
 )
 def test_bad_config_files(tmp_path, capsys, content, message):
@@ -72,6 +77,11 @@ def test_bad_config_files(tmp_path, capsys, content, message):
         config.write_text(content)
     fails_cleanly([*TINY, "--config", str(config), "--out", str(tmp_path / "out")], message, capsys)
     assert not (tmp_path / "out" / "manifest.json").exists()
+
+
+def test_an_endless_config_file_is_refused_after_the_size_cap(tmp_path, capsys):
+    fails_cleanly([*TINY, "--config", "/dev/zero", "--out", str(tmp_path / "out")], "larger than 4 MB", capsys)
+    assert not (tmp_path / "out").exists()
 
 
 def test_a_config_file_sets_fields_and_flags_override_it(tmp_path):
@@ -105,7 +115,7 @@ def test_another_experiments_folder_is_never_overwritten(finished, capsys):
     [
         (lambda text: text[: len(text) // 2], "manifest.json: not a readable sweep manifest"),
         (lambda text: text.replace('"episodes": 20', '"episodes": 30'), "does not match its checksum"),
-        (lambda text: text.replace('"version": 1', '"version": 7'), "manifest version 7, this program reads 1"),
+        (lambda text: text.replace('"version": 2', '"version": 7'), "manifest version 7, this program reads 2"),
     ],
 )
 def test_a_damaged_manifest_is_reported_by_run_and_report(finished, tmp_path, capsys, damage, message):
@@ -155,3 +165,21 @@ def test_suite_help_lists_the_suites_commands(capsys):
     assert main(["kitchen", "--help"]) == 0
     out = capsys.readouterr().out
     assert "kitchen run" in out and "grid initial" not in out
+
+
+@pytest.mark.parametrize(
+    "key,value,message",
+    [
+        ("seeds", "2", "config setting 'seeds' must be int, got \"2\" (edited by hand?)"),
+        ("alpha", None, "config setting 'alpha' must be float, got null"),
+        ("seeds", True, "config setting 'seeds' must be int, got true"),
+    ],
+)
+def test_report_on_a_manifest_whose_config_types_were_edited_is_one_line(finished, tmp_path, capsys, key, value, message):
+    out = tmp_path / "out"
+    shutil.copytree(finished, out)
+    manifest = json.loads((out / "manifest.json").read_text())
+    manifest["config"][key] = value
+    manifest["config_sha256"] = config_hash(manifest["experiment"], manifest["config"])  # checksum and all
+    (out / "manifest.json").write_text(json.dumps(manifest))
+    fails_cleanly(["report", str(out)], message, capsys, out)
