@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from scenes.errors import InvalidLayoutError, LayoutError, UnsolvableLayoutError
+from scenes.grid_files import load_layout
 from scenes.grid_layout import GridLayout, KeyDoorPair
 from scenes.grid_sampler import ThreeRoomSampler, suite_layout
 
