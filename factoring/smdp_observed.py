@@ -39,7 +39,13 @@ import numpy as np
 
 from factoring.domain import Domain, TransitionTable
 from factoring.episode_loop import ObservedKeys, episode_totals, execution_log, rehash, run_episodes
-from factoring.execution import CompiledOptions, compile_options, dynamics, option_outcomes, option_tables
+from factoring.execution import (
+    CompiledOptions,
+    OptionOutcomes,
+    compiled_outcomes,
+    dynamics,
+    option_tables,
+)
 from factoring.options import ExecutableOption
 from factoring.smdp import LearningResult, SMDPConfig, draw_uniforms
 from factoring.trajectories import Trajectories
@@ -143,9 +149,9 @@ def _grown(keys: ObservedKeys, q: np.ndarray, capacity: int) -> tuple[ObservedKe
     return grown, q_grown
 
 
-def _checked_options(
-    domain: NoisyDomain, options: Sequence[ExecutableOption], table: TransitionTable
-) -> CompiledOptions:
+def _compiled(
+    domain: NoisyDomain, options: Sequence[ExecutableOption], table: TransitionTable, gamma: float
+) -> tuple[CompiledOptions, OptionOutcomes]:
     """The options compiled on the deterministic table, refused if one reads a noisy variable."""
     names = tuple(domain.variable_names)
     det_names = tuple(domain.deterministic_names)
@@ -163,11 +169,7 @@ def _checked_options(
             raise NoisyOptionError(
                 f"option {option.name!r} reads noisy variables {noisy}; use smdp_q_learning_reference"
             )
-    compiled = compile_options(options, det_names, det_table)
-    if compiled.action.size and compiled.action.max() >= table.n_actions:
-        bad = compiled.names[int(np.argmax(compiled.action.max(axis=1)))]
-        raise ValueError(f"option {bad!r} chooses an action outside 0..{table.n_actions - 1}")
-    return compiled
+    return compiled_outcomes(options, det_names, det_table, table, gamma)
 
 
 def smdp_q_learning_observed(
@@ -189,8 +191,8 @@ def smdp_q_learning_observed(
     if episodes_per_block < 1:
         raise ValueError(f"episodes_per_block must be >= 1, got {episodes_per_block}")
     table = domain.transition_table()
-    compiled = _checked_options(domain, options, table)
-    tables = option_tables(compiled, option_outcomes(table, compiled, config.gamma))
+    compiled, outcomes = _compiled(domain, options, table, config.gamma)
+    tables = option_tables(compiled, outcomes)
     names = tuple(domain.variable_names)
     n_noise = len(names) - len(domain.deterministic_names)
     det_table = np.asarray(domain.deterministic_table)

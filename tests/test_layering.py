@@ -27,7 +27,9 @@ PACKAGES = ("scenes", "factoring", "minigrid_like", "kitchen_sim", "factored_ski
 # and experiment-spec branches merge.
 KNOWN_CYCLES: frozenset[tuple[str, ...]] = frozenset(
     {
+        # the experiment-spec branch
         ("factored_skills.experiments.kitchen_report", "factored_skills.experiments.kitchen_transfer"),
+        # the kitchen task branch
         ("kitchen_sim.domain", "kitchen_sim.options"),
     }
 )
