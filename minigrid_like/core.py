@@ -55,7 +55,7 @@ class KeyDoorWorld:
     """One grid domain as a finite deterministic MDP over reachable latent states.
 
     Building enumerates the states reachable from the start by breadth-first search (index 0 is
-    the initial state) and fills the transition table; it takes a few milliseconds per layout.
+    the initial state) and fills the transition table, once per layout, so that a step is a look-up.
     """
 
     n_actions: int = N_ACTIONS

@@ -192,7 +192,8 @@ class KeyDoorEnv(gym.Env):
         self._build_step_lists()
 
     def _build_step_lists(self) -> None:
-        """Plain Python lists of the table (list look-ups are several times faster than numpy's)."""
+        """Plain Python lists of the table: a step reads single elements, which a list returns as Python
+        values without numpy's per-index overhead."""
         assert self.world is not None
         self._rows = list(self._table)  # one read-only row view per latent state index
         self._next = self.world.next_index.tolist()
