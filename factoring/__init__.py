@@ -10,7 +10,8 @@ order of the method (dissertation §3, SPEC "The method"):
 - :mod:`~factoring.execution` — where options are available and their precomputed outcomes;
 - :mod:`~factoring.smdp` — SMDP Q-learning (fast learner + plain-Python reference), logging ``(s, o, s')``;
   :mod:`~factoring.smdp_observed` — the same keyed by noisy observations; both run the compiled loop of
-  :mod:`~factoring.episode_loop`; :mod:`~factoring.rollout` — a learned agent's greedy policy, step by step;
+  :mod:`~factoring.episode_loop`;
+- :mod:`~factoring.rollout` — a learned agent's greedy policy, replayed step by step;
 - :mod:`~factoring.trajectories` — logs joined by variable name, change indicators, model inputs;
 - :mod:`~factoring.models`, :mod:`~factoring.factorer` — per-variable trees, Algorithm 1, ``OptionFactorer``;
 - :mod:`~factoring.grouping` — Algorithm 2; :mod:`~factoring.refinement` — §3.2;
