@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from factoring.execution import StopReason, compile_options, option_outcomes
+from factoring.execution import compile_options, option_outcomes
 from factoring.options import (
     Option,
     apply_factoring,
@@ -18,6 +18,7 @@ from factoring.options import (
     unfactored,
 )
 from factoring.smdp import SMDPConfig, smdp_q_learning
+from factoring.stops import StopReason
 from tests.factoring.toy_domains import corridor
 
 VARIABLES = ("x", "y", "hasBlueKey", "blueDoorOpen", "hasYellowKey")

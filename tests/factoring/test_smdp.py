@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from factoring.domain import TabularDomain, TransitionTable
-from factoring.execution import StopReason
 from factoring.options import FactoredOption, Option, factor_option
 from factoring.smdp import SMDPConfig, smdp_q_learning, smdp_q_learning_reference
+from factoring.stops import StopReason
 from tests.factoring.toy_domains import corridor
 
 

@@ -7,7 +7,8 @@ from collections import deque
 import numpy as np
 import pytest
 
-from factoring.execution import StopReason, compile_options, option_outcomes
+from factoring.execution import compile_options, option_outcomes
+from factoring.stops import StopReason
 from minigrid_like.domain import GridDomain
 from minigrid_like.options import task_names, task_stage
 from scenes.grid_sampler import suite_layout
