@@ -17,7 +17,8 @@ it) with a numba kernel:
 - The Q-table is a hash table keyed by ``(deterministic row, noise values)``: the deterministic part by
   its index among the distinct rows of the table, the noise part by the exact bit patterns of its float64
   values (with ``-0.0`` folded onto ``0.0``, since Python's tuples treat them as equal). Keys are compared
-  in full, so a hash collision never merges two observations.
+  in full, so a hash collision never merges two observations (:class:`~factoring.episode_loop.ObservedKeys`;
+  this module grows it between blocks of episodes).
 - The noise is drawn in blocks from ``observation_rng`` with ``domain.noise_block(rng, rows)``, which must
   give the same values as ``rows`` successive draws of ``domain.observe`` (numpy Generators do: a block of
   normals is the same stream as the draws one row at a time). The reference learner draws one observation
@@ -27,7 +28,7 @@ it) with a numba kernel:
 
 The random-number convention for action selection is the one of :mod:`factoring.smdp`: two uniforms per
 decision drawn up front as ``rng.random((n_episodes, max_steps, 2))``, and the episode loop is the one
-the latent-state learner runs (:mod:`factoring.episode_loop`), keyed by :class:`ObservedKeys`.
+the latent-state learner runs (:mod:`factoring.episode_loop`), keyed by that hash table.
 """
 
 from __future__ import annotations
