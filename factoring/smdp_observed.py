@@ -17,7 +17,8 @@ it) with a numba kernel:
 - The Q-table is a hash table keyed by ``(deterministic row, noise values)``: the deterministic part by
   its index among the distinct rows of the table, the noise part by the exact bit patterns of its float64
   values (with ``-0.0`` folded onto ``0.0``, since Python's tuples treat them as equal). Keys are compared
-  in full, so a hash collision never merges two observations.
+  in full, so a hash collision never merges two observations (:class:`~factoring.episode_loop.ObservedKeys`;
+  this module grows it between blocks of episodes).
 - The noise is drawn in blocks from ``observation_rng`` with ``domain.noise_block(rng, rows)``, which must
   give the same values as ``rows`` successive draws of ``domain.observe`` (numpy Generators do: a block of
   normals is the same stream as the draws one row at a time). The reference learner draws one observation
@@ -27,7 +28,7 @@ it) with a numba kernel:
 
 The random-number convention for action selection is the one of :mod:`factoring.smdp`: two uniforms per
 decision drawn up front as ``rng.random((n_episodes, max_steps, 2))``, and the episode loop is the one
-the latent-state learner runs (:mod:`factoring.episode_loop`), keyed by :class:`ObservedKeys`.
+the latent-state learner runs (:mod:`factoring.episode_loop`), keyed by that hash table.
 """
 
 from __future__ import annotations
@@ -39,7 +40,13 @@ import numpy as np
 
 from factoring.domain import Domain, TransitionTable
 from factoring.episode_loop import ObservedKeys, episode_totals, execution_log, rehash, run_episodes
-from factoring.execution import CompiledOptions, compile_options, dynamics, option_outcomes, option_tables
+from factoring.execution import (
+    CompiledOptions,
+    OptionOutcomes,
+    compiled_outcomes,
+    dynamics,
+    option_tables,
+)
 from factoring.options import ExecutableOption
 from factoring.smdp import LearningResult, SMDPConfig, draw_uniforms
 from factoring.trajectories import Trajectories
@@ -143,9 +150,9 @@ def _grown(keys: ObservedKeys, q: np.ndarray, capacity: int) -> tuple[ObservedKe
     return grown, q_grown
 
 
-def _checked_options(
-    domain: NoisyDomain, options: Sequence[ExecutableOption], table: TransitionTable
-) -> CompiledOptions:
+def _compiled(
+    domain: NoisyDomain, options: Sequence[ExecutableOption], table: TransitionTable, gamma: float
+) -> tuple[CompiledOptions, OptionOutcomes]:
     """The options compiled on the deterministic table, refused if one reads a noisy variable."""
     names = tuple(domain.variable_names)
     det_names = tuple(domain.deterministic_names)
@@ -163,11 +170,7 @@ def _checked_options(
             raise NoisyOptionError(
                 f"option {option.name!r} reads noisy variables {noisy}; use smdp_q_learning_reference"
             )
-    compiled = compile_options(options, det_names, det_table)
-    if compiled.action.size and compiled.action.max() >= table.n_actions:
-        bad = compiled.names[int(np.argmax(compiled.action.max(axis=1)))]
-        raise ValueError(f"option {bad!r} chooses an action outside 0..{table.n_actions - 1}")
-    return compiled
+    return compiled_outcomes(options, det_names, det_table, table, gamma)
 
 
 def smdp_q_learning_observed(
@@ -189,8 +192,8 @@ def smdp_q_learning_observed(
     if episodes_per_block < 1:
         raise ValueError(f"episodes_per_block must be >= 1, got {episodes_per_block}")
     table = domain.transition_table()
-    compiled = _checked_options(domain, options, table)
-    tables = option_tables(compiled, option_outcomes(table, compiled, config.gamma))
+    compiled, outcomes = _compiled(domain, options, table, config.gamma)
+    tables = option_tables(compiled, outcomes)
     names = tuple(domain.variable_names)
     n_noise = len(names) - len(domain.deterministic_names)
     det_table = np.asarray(domain.deterministic_table)
