@@ -178,6 +178,7 @@ def report(args: InitialArgs, results: dict[Unit, object], out: Path) -> int:
     after_one, after_all = table["factored"]["1"], table["factored"][str(n_max)]
     none_auc = table["none"]["1"]["total_reward"]["mean"]
     perfect_auc = table["perfect"]["1"]["total_reward"]["mean"]
+    gap = perfect_auc - none_auc or float("nan")  # no gap to close (tiny budgets): NaN, written as null
     findings = {
         "factored_beats_none_after_1_task": {
             "reproduced": bool(after_one["total_reward"]["mean"] > none_auc),
@@ -185,9 +186,8 @@ def report(args: InitialArgs, results: dict[Unit, object], out: Path) -> int:
             "none_auc": none_auc,
         },
         f"factored_approaches_perfect_by_{n_max}_tasks": {
-            "gap_closed": (after_all["total_reward"]["mean"] - none_auc) / (perfect_auc - none_auc),
-            "gap_closed_after_1_task": (after_one["total_reward"]["mean"] - none_auc)
-            / (perfect_auc - none_auc),
+            "gap_closed": (after_all["total_reward"]["mean"] - none_auc) / gap,
+            "gap_closed_after_1_task": (after_one["total_reward"]["mean"] - none_auc) / gap,
             "factored_auc": after_all["total_reward"]["mean"],
             "perfect_auc": perfect_auc,
             "note": "gap_closed = (AUC_factored - AUC_none) / (AUC_perfect - AUC_none); 1 = as good as perfect",
