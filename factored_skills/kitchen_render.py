@@ -81,13 +81,15 @@ def main(argv: Sequence[str]) -> int:
     args = parser.parse_args(list(argv))
     check_out_folder(args.out)  # before anything is loaded or written
 
+    from scenes.kitchen_dataset import load_kitchen_layout
+
+    layout = load_kitchen_layout(args.layout)  # a bad layout is refused before PyBullet even loads
+
     # Imported here so `factored-skills --help` never loads PyBullet.
     from kitchen_sim.env import PanToStoveEnv
     from kitchen_sim.planning import plan_pan_to_stove
     from kitchen_sim.video import side_by_side, write_mp4, write_png
-    from scenes.kitchen_dataset import load_kitchen_layout
 
-    layout = load_kitchen_layout(args.layout)
     env = PanToStoveEnv(layout=layout, random_start=args.seed is not None, renderer=args.renderer)
     try:
         env.reset(seed=args.seed)
