@@ -179,7 +179,8 @@ def gap_closed(table: Mapping, method: str, n: int) -> float:
     """(AUC_method - AUC_none) / (AUC_perfect - AUC_none) on the means after ``n`` tasks."""
     none = table["none"]["1"]["total_reward"]["mean"]
     perfect = table["perfect"]["1"]["total_reward"]["mean"]
-    return (table[method][str(n)]["total_reward"]["mean"] - none) / (perfect - none)
+    gap = perfect - none or float("nan")  # no gap to close (tiny budgets): NaN, written as null
+    return (table[method][str(n)]["total_reward"]["mean"] - none) / gap
 
 
 def grid_figures(
