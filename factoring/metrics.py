@@ -23,6 +23,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from factoring.statistics import mean_ci
+
 __all__ = [
     "asymptotic_performance",
     "jumpstart",
@@ -95,11 +97,12 @@ def reaches_threshold(curve: Sequence[float], threshold: float, window: int = 10
 def summarise(
     curves: np.ndarray, baselines: np.ndarray, threshold: float, window: int = 10
 ) -> dict[str, dict[str, float]]:
-    """Every metric per seed, then mean and std over seeds.
+    """Every metric per seed, then mean, std and the 95 % bootstrap CI of the mean over seeds.
 
     ``curves`` and ``baselines`` are ``(seeds, episodes)``: one curve per seed for the method and for the
-    no-transfer baseline of the same seed. Returns ``{metric: {"mean": ..., "std": ...}}`` plus the
-    fraction of seeds that reached the threshold.
+    no-transfer baseline of the same seed. Returns ``{metric: {"mean", "std", "ci95": [low, high]}}``
+    (:func:`factoring.statistics.mean_ci`; NaN bounds with one seed) plus the fraction of seeds that
+    reached the threshold.
     """
     curves = np.atleast_2d(np.asarray(curves, dtype=np.float64))
     baselines = np.atleast_2d(np.asarray(baselines, dtype=np.float64))
@@ -112,10 +115,10 @@ def summarise(
         "transfer_ratio": [transfer_ratio(c, b) for c, b in zip(curves, baselines)],
         "time_to_threshold": [time_to_threshold(c, threshold, window) for c in curves],
     }
-    summary = {
-        name: {"mean": float(np.mean(values)), "std": float(np.std(values))}
-        for name, values in per_seed.items()
-    }
+    summary = {}
+    for name, values in per_seed.items():
+        _, low, high = mean_ci(values)
+        summary[name] = {"mean": float(np.mean(values)), "std": float(np.std(values)), "ci95": [low, high]}
     reached = [float(reaches_threshold(c, threshold, window)) for c in curves]
     summary["reached_threshold"] = {"mean": float(np.mean(reached)), "std": float(np.std(reached))}
     return summary

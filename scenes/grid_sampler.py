@@ -30,10 +30,12 @@ from scenes.errors import LayoutError, SamplingError
 from scenes.grid_layout import COLOURS, DEFAULT_PALETTE, Cell, GridLayout, KeyDoorPair
 from scenes.grid_rules import check_solvable
 
-__all__ = ["GridSuite", "ThreeRoomSampler", "sample_suite", "suite_layout", "N_TRAIN", "N_TEST"]
+__all__ = ["GridSuite", "ThreeRoomSampler", "sample_suite", "suite_layout", "N_TRAIN", "N_TEST", "N_VALIDATION"]
 
 N_TRAIN = 50
 N_TEST = 20
+N_VALIDATION = 10
+"""The last ``N_VALIDATION`` training layouts are held out: settings are chosen on them, never on test."""
 
 
 @dataclass(frozen=True)
@@ -140,13 +142,26 @@ class GridSuite:
     train: tuple[GridLayout, ...]
     test: tuple[GridLayout, ...]
 
+    @property
+    def fit_indices(self) -> tuple[int, ...]:
+        """Indices into :attr:`train` of the layouts learning may use: all but the validation ones."""
+        return tuple(range(max(0, len(self.train) - N_VALIDATION)))
+
+    @property
+    def validation_indices(self) -> tuple[int, ...]:
+        """Indices into :attr:`train` of the validation layouts (the last :data:`N_VALIDATION`)."""
+        return tuple(range(max(0, len(self.train) - N_VALIDATION), len(self.train)))
+
     def split(self, name: str) -> tuple[GridLayout, ...]:
-        """``'train'`` or ``'test'``."""
+        """``'train'`` (all 50, validation included), ``'fit'``, ``'validation'`` or ``'test'``."""
         if name == "train":
             return self.train
         if name == "test":
             return self.test
-        raise ValueError(f"unknown split {name!r} (known: 'train', 'test')")
+        if name in ("fit", "validation"):
+            indices = self.fit_indices if name == "fit" else self.validation_indices
+            return tuple(self.train[i] for i in indices)
+        raise ValueError(f"unknown split {name!r} (known: 'train', 'fit', 'validation', 'test')")
 
 
 def sample_suite(

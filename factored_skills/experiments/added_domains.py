@@ -16,7 +16,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from factored_skills.experiments.grid_transfer import draw_layouts
+from factored_skills.experiments.grid_transfer import draw_layouts, evaluation_layouts
 from factoring.options import Option
 from factoring.smdp import LearningResult, SMDPConfig, smdp_q_learning
 from factoring.smdp_observed import smdp_q_learning_observed
@@ -91,8 +91,9 @@ class NoisyGridDomain:
 def seed_layouts(args: Any, seed: int) -> tuple[list[int], list[int], list[GridLayout], list[GridLayout]]:
     """The seed's training and test layout indices and layouts (the draw of every grid experiment)."""
     suite = sample_suite(args.suite_seed)
-    train_idx, test_idx = draw_layouts(args.suite_seed, seed, args.train_domains, args.test_domains)
-    return train_idx, test_idx, [suite.train[i] for i in train_idx], [suite.test[i] for i in test_idx]
+    train_idx, test_idx = draw_layouts(args.suite_seed, seed, args.train_domains, args.test_domains, args.split)
+    held_out = evaluation_layouts(args.suite_seed, args.split)
+    return train_idx, test_idx, [suite.train[i] for i in train_idx], [held_out[i] for i in test_idx]
 
 
 def redundant_seed(seed: int, split: str, index: int) -> int:

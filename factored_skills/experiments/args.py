@@ -48,6 +48,7 @@ __all__ = [
     "KitchenTreeArgs",
     "LearnerArgs",
     "RunArgs",
+    "SplitArgs",
     "ViewArgs",
     "config_of",
     "field_docs",
@@ -143,10 +144,24 @@ class LearnerArgs(Arguments):
 
 
 @dataclass(frozen=True)
-class GridSuiteArgs(Arguments):
+class SplitArgs(Arguments):
+    """Where the learned options are evaluated: the held-out test layouts, or the validation layouts.
+
+    Training layouts never include the validation ones (grid: the last 10 of the 50 training layouts;
+    kitchen: train/16..19), so a setting chosen on ``validation`` was never tuned on ``test``.
+    """
+
+    CHOICES: ClassVar = {"split": ("test", "validation")}
+
+    split: str = "test"
+    """evaluate on the 'test' layouts, or on the 'validation' layouts held out of training (to choose settings)"""
+
+
+@dataclass(frozen=True)
+class GridSuiteArgs(SplitArgs):
     """The grid suite a seed draws its domains from, and how the domains' optimal options are built."""
 
-    BOUNDS: ClassVar = {"train_domains": (1, 50), "test_domains": (1, 20), "suite_seed": (0, 2**31 - 1)}
+    BOUNDS: ClassVar = {"train_domains": (1, 40), "test_domains": (1, 20), "suite_seed": (0, 2**31 - 1)}
     CHOICES: ClassVar = {"policy_scope": ("reachable", "stage")}
 
     train_domains: int = 6

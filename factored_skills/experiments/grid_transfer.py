@@ -34,6 +34,7 @@ from factoring.learning import Exploration
 from factoring.sweep import Unit
 from factoring.transfer import TransferSetting, sequential_transfer
 from minigrid_like.domain import GridDomain
+from scenes.grid_layout import GridLayout
 from scenes.grid_sampler import sample_suite
 
 __all__ = ["GridRun", "check_domain_counts", "draw_layouts", "figure_variable", "run_grid_baseline", "run_grid_transfer", "sample_domains"]
@@ -65,17 +66,30 @@ class GridRun:
     """Tree of :func:`figure_variable` after the given numbers of training domains (for pictures)."""
 
 
-def draw_layouts(suite_seed: int, seed: int, n_train: int, n_test: int) -> tuple[list[int], list[int]]:
-    """The seed's training and test layouts: indices into the suite's lists, drawn without replacement."""
+def draw_layouts(
+    suite_seed: int, seed: int, n_train: int, n_test: int, split: str = "test"
+) -> tuple[list[int], list[int]]:
+    """The seed's training and evaluation layouts, drawn without replacement from ``default_rng([suite
+    seed, seed])``: training layouts from the suite's fit pool (its training layouts but the validation
+    ones), evaluation layouts from its test layouts or, with ``split="validation"``, its validation ones.
+    Indices are into ``suite.train`` (training, validation) and ``suite.test`` (test)."""
     suite = sample_suite(suite_seed)
-    if not 1 <= n_train <= len(suite.train):
-        raise ValueError(f"--train-domains must be in 1..{len(suite.train)}, got {n_train}")
-    if not 1 <= n_test <= len(suite.test):
-        raise ValueError(f"--test-domains must be in 1..{len(suite.test)}, got {n_test}")
+    fit = suite.fit_indices
+    held_out = suite.validation_indices if split == "validation" else tuple(range(len(suite.test)))
+    if not 1 <= n_train <= len(fit):
+        raise ValueError(f"--train-domains must be in 1..{len(fit)}, got {n_train}")
+    if not 1 <= n_test <= len(held_out):
+        raise ValueError(f"--test-domains must be in 1..{len(held_out)} for the {split} split, got {n_test}")
     rng = np.random.default_rng([suite_seed, seed])
-    train_idx = [int(i) for i in rng.choice(len(suite.train), n_train, replace=False)]
-    test_idx = [int(i) for i in rng.choice(len(suite.test), n_test, replace=False)]
+    train_idx = [fit[int(i)] for i in rng.choice(len(fit), n_train, replace=False)]
+    test_idx = [held_out[int(i)] for i in rng.choice(len(held_out), n_test, replace=False)]
     return train_idx, test_idx
+
+
+def evaluation_layouts(suite_seed: int, split: str) -> tuple[GridLayout, ...]:
+    """The list :func:`draw_layouts`' evaluation indices point into."""
+    suite = sample_suite(suite_seed)
+    return suite.train if split == "validation" else suite.test
 
 
 def sample_domains(
@@ -85,18 +99,20 @@ def sample_domains(
     n_test: int,
     view_size: int | None,
     policy_scope: str = "reachable",
+    split: str = "test",
 ) -> tuple[list[int], list[int], list[GridDomain], list[GridDomain]]:
-    """The seed's training and test layouts (indices into the suite) and their domains."""
+    """The seed's training and evaluation layouts (see :func:`draw_layouts`) and their domains."""
     suite = sample_suite(suite_seed)
-    train_idx, test_idx = draw_layouts(suite_seed, seed, n_train, n_test)
+    train_idx, test_idx = draw_layouts(suite_seed, seed, n_train, n_test, split)
+    held_out = evaluation_layouts(suite_seed, split)
     train = [GridDomain(suite.train[i], view_size=view_size, policy_scope=policy_scope) for i in train_idx]
-    test = [GridDomain(suite.test[i], view_size=view_size, policy_scope=policy_scope) for i in test_idx]
+    test = [GridDomain(held_out[i], view_size=view_size, policy_scope=policy_scope) for i in test_idx]
     return train_idx, test_idx, train, test
 
 
 def check_domain_counts(args: Any, view_size: int | None) -> None:
     """Fail before any work if the domain counts do not fit the suite (draws seed 0's domains)."""
-    sample_domains(args.suite_seed, 0, args.train_domains, args.test_domains, view_size, args.policy_scope)
+    sample_domains(args.suite_seed, 0, args.train_domains, args.test_domains, view_size, args.policy_scope, args.split)
 
 
 def figure_variable(train_colours: list[tuple[str, str]]) -> str:
@@ -121,7 +137,7 @@ def run_grid_transfer(
     :class:`~factored_skills.experiments.args.GridTreeArgs` blocks, as every grid experiment's do.
     """
     train_idx, test_idx, train, test = sample_domains(
-        args.suite_seed, seed, args.train_domains, args.test_domains, view_size, args.policy_scope
+        args.suite_seed, seed, args.train_domains, args.test_domains, view_size, args.policy_scope, args.split
     )
     rng_for = rng_factory(experiment_code, seed)
     setting = TransferSetting(explore, test_options, args.config(), args.factorer(seed), threshold)
@@ -157,7 +173,7 @@ def run_grid_baseline(args: Any, seed: int, method: str, view_size: int | None, 
     ``args`` holds the grid suite and learner blocks (:func:`run_grid_transfer`).
     """
     _, _, train, test = sample_domains(
-        args.suite_seed, seed, args.train_domains, args.test_domains, view_size, args.policy_scope
+        args.suite_seed, seed, args.train_domains, args.test_domains, view_size, args.policy_scope, args.split
     )
     rng_for = rng_factory(experiment_code, seed)
     curves = baseline_curves(train[0].options(), test, args.config(), rng_for, methods=(method,))

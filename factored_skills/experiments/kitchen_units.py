@@ -63,7 +63,7 @@ from typing import ClassVar
 import numpy as np
 from sklearn.tree import DecisionTreeClassifier
 
-from factored_skills.experiments.args import GroupArgs, KitchenTreeArgs, LearnerArgs, RunArgs
+from factored_skills.experiments.args import GroupArgs, KitchenTreeArgs, LearnerArgs, RunArgs, SplitArgs
 from factored_skills.experiments.common import rng_factory
 from factoring.evaluation import BASELINES, baseline_curves, evaluate, factored_test_options
 from factoring.execution import StopReason
@@ -84,11 +84,11 @@ STOP_NAMES = tuple(reason.name.lower() for reason in StopReason)
 
 
 @dataclass(frozen=True)
-class KitchenArgs(GroupArgs, KitchenTreeArgs, LearnerArgs, RunArgs):
+class KitchenArgs(SplitArgs, GroupArgs, KitchenTreeArgs, LearnerArgs, RunArgs):
     """Kitchen transfer (§4.6, Fig. 4.12): pan options of one kitchen, factored, on held-out kitchens."""
 
     BOUNDS: ClassVar = {
-        "train_layouts": (1, 20),
+        "train_layouts": (1, 16),
         "test_layouts": (1, 10),
         "test_starts": (1, 100),
         "train_starts": (1, 100),
@@ -100,7 +100,7 @@ class KitchenArgs(GroupArgs, KitchenTreeArgs, LearnerArgs, RunArgs):
     seeds: int = 20
     """number of seeds (runs); seed i draws its own training and test kitchens and start poses"""
     train_layouts: int = 6
-    """training kitchens explored one after another (of the 20 stored)"""
+    """training kitchens explored one after another (of the 16 stored training kitchens not kept for validation)"""
     test_layouts: int = 3
     """held-out test kitchens evaluated after each training kitchen (of the 10 stored)"""
     test_starts: int = 10
@@ -155,18 +155,36 @@ class SeedDesign:
     """Per test kitchen: positions in its list of start states (:attr:`KitchenTables.start_indices`)."""
 
 
+VALIDATION_KITCHENS = 4
+"""The last 4 stored training kitchens (train/16..19) are validation kitchens: never trained on."""
+
+
+def kitchen_pools(split: str) -> tuple[list[str], list[str]]:
+    """The training kitchens a seed may draw, and the kitchens it is evaluated on for ``split``."""
+    fit = [f"train/{i}" for i in range(SPLITS["train"] - VALIDATION_KITCHENS)]
+    if split == "validation":
+        return fit, [f"train/{i}" for i in range(SPLITS["train"] - VALIDATION_KITCHENS, SPLITS["train"])]
+    return fit, [f"test/{i}" for i in range(SPLITS["test"])]
+
+
 def seed_design(args: KitchenArgs, seed: int) -> SeedDesign:
     """Draw the seed's kitchens and start poses from ``default_rng([46, seed])``, without PyBullet."""
+    fit, held_out = kitchen_pools(args.split)
+    if args.train_layouts > len(fit) or args.test_layouts > len(held_out):
+        raise ValueError(
+            f"--train-layouts must be in 1..{len(fit)} and --test-layouts in 1..{len(held_out)} for the "
+            f"{args.split} split, got {args.train_layouts} and {args.test_layouts}"
+        )
     rng = np.random.default_rng([EXPERIMENT_CODE, seed])
-    train = [int(i) for i in rng.choice(SPLITS["train"], args.train_layouts, replace=False)]
-    test = [int(i) for i in rng.choice(SPLITS["test"], args.test_layouts, replace=False)]
+    train = [fit[int(i)] for i in rng.choice(len(fit), args.train_layouts, replace=False)]
+    test = [held_out[int(i)] for i in rng.choice(len(held_out), args.test_layouts, replace=False)]
     starts = []
-    for i in test:
-        n_starts = 4 * len(load_kitchen_layout(f"test/{i}").reachable_cells())
+    for ref in test:
+        n_starts = 4 * len(load_kitchen_layout(ref).reachable_cells())
         if args.test_starts > n_starts:
-            raise ValueError(f"--test-starts {args.test_starts}: test/{i} has only {n_starts} start poses")
+            raise ValueError(f"--test-starts {args.test_starts}: {ref} has only {n_starts} start poses")
         starts.append([int(k) for k in rng.choice(n_starts, args.test_starts, replace=False)])
-    return SeedDesign(seed, [f"train/{i}" for i in train], [f"test/{i}" for i in test], starts)
+    return SeedDesign(seed, train, test, starts)
 
 
 def kitchen_domain(ref: str, args: KitchenArgs) -> KitchenDomain:

@@ -107,7 +107,7 @@ def test_results_do_not_depend_on_the_number_of_workers(tmp_path):
     [
         (["--seeds", "0"], "--seeds must be in 1..1000"),
         (["--episodes", "many"], "invalid int value"),
-        (["--train-domains", "51"], "--train-domains must be in 1..50"),
+        (["--train-domains", "41"], "--train-domains must be in 1..40"),
         (["--branch", "left"], "--branch must be one of"),
         (["--preset", "huge"], "invalid choice"),
     ],

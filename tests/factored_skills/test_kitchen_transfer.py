@@ -168,7 +168,7 @@ def test_end_to_end_tiny_run_writes_every_output(tmp_path, capsys):
 @pytest.mark.parametrize(
     ("flags", "message"),
     [
-        (["--train-layouts", "0"], "--train-layouts must be in 1..20"),
+        (["--train-layouts", "0"], "--train-layouts must be in 1..16"),
         (["--test-layouts", "11"], "--test-layouts must be in 1..10"),
         (["--grouping", "most"], "--grouping 'most': unknown grouping threshold"),
         (["--explore", "random"], "--explore must be one of"),
