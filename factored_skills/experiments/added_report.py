@@ -26,6 +26,7 @@ from factored_skills.experiments.outputs import Outputs, findings_lines, phi_lin
 from factored_skills.experiments.reporting import STYLES, consensus_of
 from factored_skills.experiments.spec import Experiment, Stage
 from factoring.plots import plot_learning_curves, plot_metric_versus
+from factoring.statistics import RULE, equivalent, paired_claim
 from factoring.sweep import Unit
 
 __all__ = ["experiment", "findings", "report", "summarise_runs"]
@@ -49,58 +50,72 @@ def _curves(runs: Sequence[AddedRun]) -> dict[str, np.ndarray]:
     return curves
 
 
-def _falls(series: Mapping[str, Mapping[str, float]], n_first: int, n_last: int) -> dict[str, object]:
-    """Whether a method's total reward at the largest N is lower than at the smallest N by more than one
-    standard deviation over seeds (the larger of the two), with the numbers behind it."""
-    first, last = series[str(n_first)], series[str(n_last)]
-    change = last["mean"] - first["mean"]
-    spread = max(first["std"], last["std"])
+HOLD_MARGIN = 0.10
+"""'Flat' / 'holds': the total reward at the largest N stays within 10 % of the smallest N's."""
+
+
+def _trend(totals: np.ndarray, ns: Sequence[int], first: int, last: int) -> dict[str, object]:
+    """One method's total reward at N = ``last`` against N = ``first``, paired over seeds: does it fall
+    (CI of the difference below 0), does it hold (CI within ±10 % of the N = ``first`` mean)?"""
+    a, b = totals[:, ns.index(last)], totals[:, ns.index(first)]
+    margin = HOLD_MARGIN * abs(float(b.mean()))
     return {
-        "falls": bool(change < -spread),
-        f"total_reward_n{n_first}": first["mean"],
-        f"total_reward_n{n_last}": last["mean"],
-        "change": change,
-        "relative_change": change / abs(first["mean"]) if first["mean"] else float("nan"),
-        "one_std": spread,
+        "falls": paired_claim(a, b, "less"),
+        "holds": equivalent(a, b, margin),
+        f"total_reward_n{first}": float(b.mean()),
+        f"total_reward_n{last}": float(a.mean()),
+        "relative_change": float((a.mean() - b.mean()) / abs(b.mean())) if b.mean() else float("nan"),
     }
 
 
-def findings(kind: Kind, total: Mapping[str, Mapping[str, Mapping[str, float]]], ns: Sequence[int]) -> dict:
-    """The dissertation's findings for ``kind``, checked against the total rewards (see ``_falls``)."""
+def findings(kind: Kind, totals: Mapping[str, np.ndarray], ns: Sequence[int]) -> dict:
+    """The dissertation's findings for ``kind`` by the rule of :mod:`factoring.statistics`; ``totals`` maps a
+    method to its per-seed total rewards ``(seeds, N values)``."""
+    ns = list(ns)
     first, last = ns[0], ns[-1]
-    trend = {method: _falls(total[method], first, last) for method in METHODS}
+    trend = {method: _trend(totals[method], ns, first, last) for method in METHODS}
     if first == 0 and len(ns) > 2:  # the same test among domains that all have added variables
         for method in METHODS:
-            trend[method]["among_n_above_0"] = _falls(total[method], ns[1], last)
+            trend[method]["among_n_above_0"] = _trend(totals[method], ns, ns[1], last)
+
+    def falls(method: str) -> bool:
+        return bool(trend[method]["falls"]["reproduced"])
+
     if kind == "redundant":
         best = {
-            str(n): max(METHODS, key=lambda m: total[m][str(n)]["mean"]) for n in ns
+            str(n): {
+                other: paired_claim(totals["doormax"][:, i], totals[other][:, i], "greater")
+                for other in METHODS
+                if other != "doormax"
+            }
+            for i, n in enumerate(ns)
         }
         result = {
             "doormax_best": {
-                "reproduced": all(b == "doormax" for b in best.values()),
-                "best_method_per_n": best,
+                "reproduced": all(c["reproduced"] for per_n in best.values() for c in per_n.values()),
+                "doormax_minus_each_method_per_n": best,
             },
-            "factored_flat_as_n_grows": {"reproduced": not trend["factored"]["falls"], **trend["factored"]},
+            "factored_flat_as_n_grows": {"reproduced": trend["factored"]["holds"]["reproduced"], **trend["factored"]},
             "unfactored_and_q_learning_fall": {
-                "reproduced": trend["unfactored"]["falls"] and trend["none"]["falls"],
+                "reproduced": falls("unfactored") and falls("none"),
                 "unfactored": trend["unfactored"],
                 "none": trend["none"],
             },
         }
     else:
         result = {
-            "factored_holds": {"reproduced": not trend["factored"]["falls"], **trend["factored"]},
+            "factored_holds": {"reproduced": trend["factored"]["holds"]["reproduced"], **trend["factored"]},
             "doormax_unfactored_and_q_learning_fall": {
-                "reproduced": all(trend[m]["falls"] for m in ("doormax", "unfactored", "none")),
+                "reproduced": all(falls(m) for m in ("doormax", "unfactored", "none")),
                 **{m: trend[m] for m in ("doormax", "unfactored", "none")},
             },
         }
     result["criterion"] = (
-        f"'falls': mean total reward at N={last} below N={first} by more than one std over seeds "
-        "(the larger of the two); 'flat' / 'holds': does not fall; 'among_n_above_0' applies the same test "
-        "from the smallest N > 0"
+        f"'falls': total reward at N={last} below N={first}, paired over seeds, the 95 % bootstrap CI of the "
+        f"difference below 0; 'flat' / 'holds': the whole CI within ±{HOLD_MARGIN:.0%} of the N={first} mean; "
+        "'among_n_above_0' applies the same tests from the smallest N > 0"
     )
+    result["rule"] = RULE
     result["trend_per_method"] = trend
     return result
 
@@ -195,7 +210,7 @@ def summarise_runs(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun
             "run_once_for_every_n": reused,
             "unlearnable_test_domains": unlearnable,
         },
-        "findings": findings(kind, total, ns),
+        "findings": findings(kind, {m: curves[m].sum(axis=-1) for m in METHODS}, ns),
     }
 
 

@@ -45,6 +45,7 @@ from factored_skills.experiments.reporting import (
 )
 from factored_skills.experiments.spec import Experiment
 from factoring.evaluation import BASELINES
+from factoring.statistics import RULE, paired_claim
 from factoring.plots import plot_learning_curves, plot_metric_versus
 from factoring.sweep import Unit
 
@@ -92,25 +93,31 @@ def run_unit(args: GridsizeArgs, unit: Unit) -> GridRun | np.ndarray:
     )
 
 
-def findings(table: Mapping, label: Mapping[int, str], n_max: int) -> dict:
-    """App. B: the 5 x 5 view transfers best, after the last task and averaged over task counts."""
-
-    def auc(k: int, n: int) -> float:
-        return table[label[k]][str(n)]["total_reward"]["mean"]
-
-    best_final = max(VIEW_SIZES, key=lambda k: auc(k, n_max))
-    best_mean = max(VIEW_SIZES, key=lambda k: np.mean([auc(k, n) for n in range(1, n_max + 1)]))
+def findings(factored: Mapping[int, np.ndarray], table: Mapping, label: Mapping[int, str]) -> dict:
+    """App. B, by the rule of :mod:`factoring.statistics`: the 5 x 5 view transfers best — its AUC after the
+    last task, and averaged over task counts, above both the 3 x 3 and the 7 x 7 view's."""
+    n_max = factored[5].shape[1]
+    last = {k: curves[:, -1].sum(axis=1) for k, curves in factored.items()}
+    mean = {k: curves.sum(axis=2).mean(axis=1) for k, curves in factored.items()}
+    claims = {
+        f"5x5_minus_{k}x{k}_{what}": paired_claim(values[5], values[k], "greater")
+        for what, values in (("after_all_tasks", last), ("over_task_counts", mean))
+        for k in VIEW_SIZES
+        if k != 5
+    }
     return {
         "five_by_five_transfers_best": {
-            "reproduced": best_final == 5 and best_mean == 5,
-            "best_after_all_tasks": f"{best_final}x{best_final}",
-            "best_averaged_over_task_counts": f"{best_mean}x{best_mean}",
-            **{f"auc_{k}x{k}_after_{n_max}": auc(k, n_max) for k in VIEW_SIZES},
+            "reproduced": all(claim["reproduced"] for claim in claims.values()),
+            "best_after_all_tasks": "{0}x{0}".format(max(VIEW_SIZES, key=lambda k: last[k].mean())),
+            "best_averaged_over_task_counts": "{0}x{0}".format(max(VIEW_SIZES, key=lambda k: mean[k].mean())),
+            **claims,
+            **{f"auc_{k}x{k}_after_{n_max}": float(last[k].mean()) for k in VIEW_SIZES},
             **{
                 f"transfer_ratio_{k}x{k}_after_{n_max}": table[label[k]][str(n_max)]["transfer_ratio"]["mean"]
                 for k in VIEW_SIZES
             },
-        }
+        },
+        "rule": RULE,
     }
 
 
@@ -150,7 +157,7 @@ def report(args: GridsizeArgs, results: Mapping[Unit, object], out: Path) -> Out
         table[f"unfactored {k}x{k}"] = per_view["unfactored"]
         if k == 5:
             table["perfect"], table["none"] = per_view["perfect"], per_view["none"]
-    found = findings(table, label, n_max)
+    found = findings(factored, table, label)
     summary = {
         "experiment": EXPERIMENT.name,
         "dissertation": "section 4.4.1 and Appendix B",

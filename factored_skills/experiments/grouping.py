@@ -48,6 +48,8 @@ from factored_skills.experiments.reporting import (
 )
 from factored_skills.experiments.spec import Experiment
 from factoring.evaluation import BASELINES
+from factoring.metrics import asymptotic_performance
+from factoring.statistics import RULE, paired_claim
 from factoring.grouping import HALF_GROUP, ONE_VARIABLE, GroupThreshold
 from factoring.plots import plot_learning_curves
 from factoring.sweep import Unit
@@ -91,34 +93,40 @@ def run_unit(args: GroupingArgs, unit: Unit) -> GridRun | np.ndarray:
     )
 
 
-def findings(table: Mapping, n_max: int) -> dict:
-    """§4.4.1: t = 1 learns faster early (after 1 and 3 tasks); t = 50 % ends higher after the last."""
-
-    def metric(key: str, n: int, name: str = "total_reward") -> float:
-        return table[LABELS[key]][str(n)][name]["mean"]
-
+def findings(factored: Mapping[str, np.ndarray], baselines: Mapping[str, np.ndarray]) -> dict:
+    """§4.4.1, by the rule of :mod:`factoring.statistics`: t = 1 learns faster early (higher AUC after 1
+    and 3 tasks); t = 50 % ends higher (higher asymptotic performance after the last task)."""
+    n_max = factored["t1"].shape[1]
+    auc = {key: curves.sum(axis=2) for key, curves in factored.items()}
+    final = {
+        key: np.array([asymptotic_performance(curve) for curve in curves[:, -1]]) for key, curves in factored.items()
+    }
     early = [n for n in (1, 3) if n <= n_max]
+    faster = {n: paired_claim(auc["t1"][:, n - 1], auc["half"][:, n - 1], "greater") for n in early}
     return {
         "t1_learns_faster_early": {
-            "reproduced": all(metric("t1", n) > metric("half", n) for n in early),
-            **{f"auc_t1_after_{n}": metric("t1", n) for n in early},
-            **{f"auc_half_after_{n}": metric("half", n) for n in early},
+            "reproduced": all(claim["reproduced"] for claim in faster.values()),
+            **{f"auc_t1_minus_half_after_{n}": claim for n, claim in faster.items()},
+            **{f"auc_t1_after_{n}": float(auc["t1"][:, n - 1].mean()) for n in early},
+            **{f"auc_half_after_{n}": float(auc["half"][:, n - 1].mean()) for n in early},
         },
         f"half_ends_higher_after_{n_max}": {
-            "reproduced": metric("half", n_max, "asymptotic") > metric("t1", n_max, "asymptotic"),
-            "asymptotic_half": metric("half", n_max, "asymptotic"),
-            "asymptotic_t1": metric("t1", n_max, "asymptotic"),
-            "auc_half": metric("half", n_max),
-            "auc_t1": metric("t1", n_max),
+            **paired_claim(final["half"], final["t1"], "greater"),
+            "claim": "asymptotic performance t=50% > t=1",
+            "asymptotic_half": float(final["half"].mean()),
+            "asymptotic_t1": float(final["t1"].mean()),
+            "auc_half": float(auc["half"][:, -1].mean()),
+            "auc_t1": float(auc["t1"][:, -1].mean()),
         },
         "factored_vs_none": {
             key: {
-                "auc_after_all": metric(key, n_max),
-                "none_auc": table["none"]["1"]["total_reward"]["mean"],
-                "perfect_auc": table["perfect"]["1"]["total_reward"]["mean"],
+                **paired_claim(auc[key][:, -1], baselines["none"].sum(axis=1), "greater"),
+                "claim": f"AUC {LABELS[key]} after {n_max} tasks > no options",
+                "perfect_auc": float(baselines["perfect"].sum(axis=1).mean()),
             }
             for key in THRESHOLDS
         },
+        "rule": RULE,
     }
 
 
@@ -146,7 +154,7 @@ def report(args: GroupingArgs, results: Mapping[Unit, object], out: Path) -> Out
     factored = {key: np.stack([run.factored for run in runs[key]]) for key in THRESHOLDS}
     baselines = {name: np.stack([run.baselines[name] for run in runs["t1"]]) for name in BASELINES}
     table = method_table({LABELS[k]: v for k, v in factored.items()}, baselines, args.threshold)
-    found = findings(table, n_max)
+    found = findings(factored, baselines)
     summary = {
         "experiment": EXPERIMENT.name,
         "dissertation": "section 4.4.1, Fig. 4.6-4.8",

@@ -52,6 +52,7 @@ from factored_skills.experiments.reporting import (
 )
 from factored_skills.experiments.spec import Experiment
 from factoring.evaluation import BASELINES
+from factoring.statistics import RULE, paired_claim
 from factoring.sweep import Unit
 
 EXPERIMENT_CODE = 43  # dissertation section 4.3: keeps each experiment's random streams apart
@@ -95,24 +96,29 @@ def run_unit(args: InitialArgs, unit: Unit) -> GridRun | np.ndarray:
     )
 
 
-def findings(table: Mapping, runs: list[GridRun], n_max: int) -> dict:
-    """§4.3: factored beats none after 1 task, approaches perfect by the last; φ as in §3.1.1."""
-    after_one, after_all = table["factored"]["1"], table["factored"][str(n_max)]
-    none_auc = table["none"]["1"]["total_reward"]["mean"]
+def findings(factored: np.ndarray, baselines: Mapping[str, np.ndarray], table: Mapping, runs: list[GridRun]) -> dict:
+    """§4.3, by the rule of :mod:`factoring.statistics`: factored beats none after 1 task; it rises toward
+    perfect by the last task (AUC after the last task above AUC after 1); φ as in §3.1.1."""
+    n_max = factored.shape[1]
+    auc = factored.sum(axis=2)  # (seeds, tasks)
+    none = baselines["none"].sum(axis=1)
     return {
         "factored_beats_none_after_1_task": {
-            "reproduced": bool(after_one["total_reward"]["mean"] > none_auc),
-            "factored_auc": after_one["total_reward"]["mean"],
-            "none_auc": none_auc,
+            **paired_claim(auc[:, 0], none, "greater"),
+            "factored_auc": float(auc[:, 0].mean()),
+            "none_auc": float(none.mean()),
         },
         f"factored_approaches_perfect_by_{n_max}_tasks": {
+            **paired_claim(auc[:, -1], auc[:, 0], "greater"),
+            "claim": f"AUC after {n_max} tasks > AUC after 1 task",
             "gap_closed": gap_closed(table, "factored", n_max),
             "gap_closed_after_1_task": gap_closed(table, "factored", 1),
-            "factored_auc": after_all["total_reward"]["mean"],
-            "perfect_auc": table["perfect"]["1"]["total_reward"]["mean"],
+            "factored_auc": float(auc[:, -1].mean()),
+            "perfect_auc": float(baselines["perfect"].sum(axis=1).mean()),
             "note": "gap_closed = (AUC_factored - AUC_none) / (AUC_perfect - AUC_none); 1 = as good as perfect",
         },
         f"phi_after_{n_max}_tasks": colour_phi_findings(runs, n_max),
+        "rule": RULE,
     }
 
 
@@ -123,7 +129,7 @@ def report(args: InitialArgs, results: Mapping[Unit, object], out: Path) -> Outp
     factored = np.stack([run.factored for run in runs])
     baselines = {name: np.stack([run.baselines[name] for run in runs]) for name in runs[0].baselines}
     table = method_table({"factored": factored}, baselines, args.threshold)
-    found = findings(table, runs, n_max)
+    found = findings(factored, baselines, table, runs)
     summary = {
         "experiment": EXPERIMENT.name,
         "dissertation": "section 4.3, Fig. 4.2 and 4.4",

@@ -39,6 +39,7 @@ from factored_skills.experiments.reporting import (
 )
 from factoring.evaluation import BASELINES
 from factoring.plots import plot_decision_tree, plot_learning_curves
+from factoring.statistics import RULE, paired_claim
 
 __all__ = ["findings", "kitchen_outputs", "skipped_table", "stuck_table"]
 
@@ -78,33 +79,22 @@ def skipped_table(results: Sequence[EvalResult], n_max: int) -> dict[str, dict[s
     return table
 
 
-def _paired(differences: np.ndarray) -> tuple[float, float, bool]:
-    """Mean, standard error and "above two standard errors" of per-seed differences."""
-    mean = float(differences.mean())
-    error = float(differences.std(ddof=1) / np.sqrt(differences.size)) if differences.size > 1 else np.inf
-    return mean, error, bool(mean > 2 * error)
-
-
 def findings(table: MetricTable, factored: np.ndarray, none: np.ndarray) -> dict[str, dict[str, Any]]:
-    """The dissertation's finding, tested: factored beats no options and rises toward perfect options.
+    """The dissertation's finding, by the rule of :mod:`factoring.statistics`: factored beats no options
+    after every number of training kitchens, and rises toward perfect options (AUC after the last training
+    kitchen above AUC after the first).
 
     ``factored`` is ``(seeds, training kitchens, episodes)``, ``none`` the no-options curves
-    ``(seeds, episodes)`` of the same seeds. Both claims are read as paired comparisons over seeds of the
-    area under the curve (AUC): a claim holds when the mean per-seed difference exceeds twice its
-    standard error (about a one-sided 5 % test; it cannot hold with one seed).
-
-    - beats none: AUC_factored(n) − AUC_none > 0, for every number ``n`` of training kitchens;
-    - rises toward perfect: AUC_factored(last) − AUC_factored(first) > 0.
-
-    ``gap_closed[n]`` = (AUC_factored(n) − AUC_none) / (AUC_perfect − AUC_none) on the means: 0 is no
-    better than learning without options, 1 as good as the test kitchen's own options.
+    ``(seeds, episodes)`` of the same seeds. ``gap_closed[n]`` = (AUC_factored(n) − AUC_none) /
+    (AUC_perfect − AUC_none) on the means: 0 is no better than learning without options, 1 as good as the
+    test kitchen's own options.
     """
     n_max = factored.shape[1]
     areas = factored.sum(axis=2)  # (seeds, kitchens)
     base = none.sum(axis=1)
     perfect = table["perfect"]["1"]["total_reward"]["mean"]
-    beats = [_paired(areas[:, n] - base) for n in range(n_max)]
-    rise = _paired(areas[:, -1] - areas[:, 0])
+    beats = [paired_claim(areas[:, n], base, "greater") for n in range(n_max)]
+    rise = paired_claim(areas[:, -1], areas[:, 0], "greater")
     none_mean = float(base.mean())
     gap = [
         (float(areas[:, n].mean()) - none_mean) / (perfect - none_mean) if perfect != none_mean else np.nan
@@ -112,22 +102,22 @@ def findings(table: MetricTable, factored: np.ndarray, none: np.ndarray) -> dict
     ]
     return {
         "factored_beats_none": {
-            "reproduced": all(b[2] for b in beats),
-            "after_each_n": [b[2] for b in beats],
-            "auc_gain_over_none": [b[0] for b in beats],
-            "auc_gain_standard_error": [b[1] for b in beats],
+            "reproduced": all(b["reproduced"] for b in beats),
+            "after_each_n": [b["reproduced"] for b in beats],
+            "auc_gain_over_none": [b["difference"] for b in beats],
+            "auc_gain_ci95": [b["ci95"] for b in beats],
             "factored_auc": [float(a) for a in areas.mean(axis=0)],
             "none_auc": none_mean,
         },
         "factored_rises_toward_perfect": {
-            "reproduced": bool(n_max > 1 and rise[2]),
+            "reproduced": bool(n_max > 1 and rise["reproduced"]),
             "gap_closed": gap,
-            "auc_rise_last_minus_first": rise[0],
-            "auc_rise_standard_error": rise[1],
+            "auc_rise_last_minus_first": rise["difference"],
+            "auc_rise_ci95": rise["ci95"],
             "perfect_auc": perfect,
         },
-        "note": "a claim is reproduced when the mean per-seed AUC difference exceeds 2 standard errors; "
-        "gap_closed per number of training kitchens, 1 = as good as perfect options",
+        "note": "gap_closed per number of training kitchens, 1 = as good as perfect options",
+        "rule": RULE,
     }
 
 
@@ -239,6 +229,10 @@ def kitchen_outputs(
     )
 
 
+def _ci(bounds: Sequence[float]) -> str:
+    return f"{bounds[0]:+.0f}, {bounds[1]:+.0f}"
+
+
 def summary_lines(args: KitchenArgs, summary: Mapping[str, Any]) -> list[str]:
     """The one-screen summary at the end of a run."""
     n_max = args.train_layouts
@@ -259,15 +253,14 @@ def summary_lines(args: KitchenArgs, summary: Mapping[str, Any]) -> list[str]:
         lines.append(f"stuck executions of transferred options after {n} kitchen{'s' * (n > 1)}: {text}")
     lines += consensus_lines(f"phi after {n_max} kitchens, most common over seeds:", summary["factored_sets"][str(n_max)])
     gain = ", ".join(
-        f"n={n}: {beats['auc_gain_over_none'][n - 1]:+.0f} ± {beats['auc_gain_standard_error'][n - 1]:.0f}"
-        for n in shown
+        f"n={n}: {beats['auc_gain_over_none'][n - 1]:+.0f} [{_ci(beats['auc_gain_ci95'][n - 1])}]" for n in shown
     )
     video = summary["video"]
     lines += [
-        f"factored beats no options (AUC gain ± s.e. over seeds): {'yes' if beats['reproduced'] else 'no'}; {gain}",
-        "factored rises with training kitchens (AUC last - first): "
+        f"factored beats no options (AUC gain [95% CI] paired over seeds): {'yes' if beats['reproduced'] else 'no'}; {gain}",
+        "factored rises with training kitchens (AUC last - first [95% CI]): "
         f"{'yes' if rises['reproduced'] else 'no'}; "
-        f"{rises['auc_rise_last_minus_first']:+.0f} ± {rises['auc_rise_standard_error']:.0f}",
+        f"{rises['auc_rise_last_minus_first']:+.0f} [{_ci(rises['auc_rise_ci95'])}]",
         f"learned agent in {video['layout']} from (x, y, rotation) = {tuple(video['start'])}: {video['steps']} steps "
         f"(shortest {video['shortest_steps']}), reward {video['reward']:+.0f}, "
         f"goal {'reached' if video['reached_goal'] else 'not reached'}",

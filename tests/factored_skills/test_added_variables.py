@@ -58,7 +58,7 @@ def test_outputs_exist_and_parse(both_runs, kind):
     for per_n in summary["total_reward"].values():
         assert set(per_n) == {"0", "2"}
         for value in per_n.values():
-            assert set(value) == {"mean", "std"} and np.isfinite(value["mean"])
+            assert set(value) == {"mean", "std", "ci95"} and np.isfinite(value["mean"])
     assert set(summary["methods"]["doormax"]["2"]) >= {"total_reward", "jumpstart", "asymptotic"}
     assert "reproduced" in json.dumps(summary["findings"])
     for name in ("total_reward_vs_n.png", "learning_curves_n0.png", "learning_curves_n2.png"):

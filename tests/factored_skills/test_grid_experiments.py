@@ -39,7 +39,7 @@ def check_summary(summary, methods):
         assert set(per_n) == {"1", "2"}
         for metrics in per_n.values():
             assert METRICS <= set(metrics)
-            assert set(metrics["total_reward"]) == {"mean", "std"}
+            assert set(metrics["total_reward"]) == {"mean", "std", "ci95"}
 
 
 def test_initial_end_to_end(tmp_path, capsys):

@@ -134,7 +134,7 @@ def test_end_to_end_tiny_run_writes_every_output(tmp_path, capsys):
     for per_n in summary["methods"].values():
         assert set(per_n) == {"1", "2"}
         for metrics in per_n.values():
-            assert METRICS <= set(metrics) and set(metrics["total_reward"]) == {"mean", "std"}
+            assert METRICS <= set(metrics) and set(metrics["total_reward"]) == {"mean", "std", "ci95"}
     assert set(summary["stuck"]) == {"1", "2"}
     assert {"factored_beats_none", "factored_rises_toward_perfect"} <= set(summary["findings"])
     for per_option in summary["stuck"].values():

@@ -33,7 +33,7 @@ def test_summarise_over_seeds():
     curves = np.array([[0.0, 10.0], [0.0, 20.0]])
     baselines = np.array([[-10.0, -10.0], [-20.0, -20.0]])
     summary = metrics.summarise(curves, baselines, threshold=5.0, window=1)
-    assert summary["total_reward"] == {"mean": 15.0, "std": 5.0}
+    assert summary["total_reward"] == {"mean": 15.0, "std": 5.0, "ci95": [10.0, 20.0]}
     assert summary["jumpstart"]["mean"] == 15.0
     assert summary["transfer_ratio"]["mean"] == pytest.approx(1.5)
     assert summary["time_to_threshold"]["mean"] == 1.0
