@@ -22,6 +22,7 @@ from factored_skills.experiments.added_variables import AddedRun, AddedVariables
 from factored_skills.experiments.args import config_of
 from factored_skills.experiments.common import curve_summary
 from factored_skills.experiments.doormax_runs import DOORMAX_FILL_WINDOW
+from factored_skills.experiments.grid_transfer import layout_record
 from factored_skills.experiments.outputs import Outputs, findings_lines, phi_lines, table_lines
 from factored_skills.experiments.reporting import STYLES, consensus_of
 from factored_skills.experiments.spec import Experiment, Stage
@@ -331,4 +332,5 @@ def experiment(kind: Kind, presets: Mapping[str, Mapping[str, object]]) -> Exper
         stages=[Stage(f"grid {kind}", partial(units, kind), run_unit, partial(_payload, kind))],
         report=partial(report, kind),
         check=partial(seed_layouts, seed=0),
+        layouts=layout_record,
     )

@@ -37,7 +37,7 @@ from minigrid_like.domain import GridDomain
 from scenes.grid_layout import GridLayout
 from scenes.grid_sampler import sample_suite
 
-__all__ = ["GridRun", "check_domain_counts", "draw_layouts", "figure_variable", "run_grid_baseline", "run_grid_transfer", "sample_domains"]
+__all__ = ["GridRun", "check_domain_counts", "draw_layouts", "layout_record", "figure_variable", "run_grid_baseline", "run_grid_transfer", "sample_domains"]
 
 
 @dataclass
@@ -108,6 +108,18 @@ def sample_domains(
     train = [GridDomain(suite.train[i], view_size=view_size, policy_scope=policy_scope) for i in train_idx]
     test = [GridDomain(held_out[i], view_size=view_size, policy_scope=policy_scope) for i in test_idx]
     return train_idx, test_idx, train, test
+
+
+def layout_record(args: Any) -> dict[str, Any]:
+    """The manifest's record of the grid split: layouts by their index in the suite's lists."""
+    suite = sample_suite(args.suite_seed)
+    return {
+        "suite_seed": args.suite_seed,
+        "training": [f"train/{i}" for i in suite.fit_indices],
+        "validation": [f"train/{i}" for i in suite.validation_indices],
+        "test": [f"test/{i}" for i in range(len(suite.test))],
+        "evaluated_on": args.split,
+    }
 
 
 def check_domain_counts(args: Any, view_size: int | None) -> None:

@@ -27,6 +27,7 @@ from factored_skills.experiments.args import GridSuiteArgs, GridTreeArgs, GroupA
 from factored_skills.experiments.grid_transfer import (
     GridRun,
     check_domain_counts,
+    layout_record,
     run_grid_baseline,
     run_grid_transfer,
     with_baselines,
@@ -215,4 +216,4 @@ def check(args: GridsizeArgs) -> None:
     check_domain_counts(args, 3)
 
 
-EXPERIMENT = Experiment.of_units("grid gridsize", GridsizeArgs, PRESETS, units, run_unit, report, check)
+EXPERIMENT = Experiment.of_units("grid gridsize", GridsizeArgs, PRESETS, units, run_unit, report, check, layout_record)

@@ -30,6 +30,7 @@ from factored_skills.experiments.args import GridSuiteArgs, GridTreeArgs, Learne
 from factored_skills.experiments.grid_transfer import (
     GridRun,
     check_domain_counts,
+    layout_record,
     grid_units,
     run_grid_baseline,
     run_grid_transfer,
@@ -205,4 +206,4 @@ def check(args: GroupingArgs) -> None:
     check_domain_counts(args, args.view_size)
 
 
-EXPERIMENT = Experiment.of_units("grid grouping", GroupingArgs, PRESETS, units, run_unit, report, check)
+EXPERIMENT = Experiment.of_units("grid grouping", GroupingArgs, PRESETS, units, run_unit, report, check, layout_record)

@@ -33,6 +33,7 @@ from factored_skills.experiments.args import GridSuiteArgs, GridTreeArgs, Learne
 from factored_skills.experiments.grid_transfer import (
     GridRun,
     check_domain_counts,
+    layout_record,
     grid_units,
     run_grid_baseline,
     run_grid_transfer,
@@ -169,4 +170,4 @@ def check(args: InitialArgs) -> None:
     check_domain_counts(args, None)
 
 
-EXPERIMENT = Experiment.of_units("grid initial", InitialArgs, PRESETS, units, run_unit, report, check)
+EXPERIMENT = Experiment.of_units("grid initial", InitialArgs, PRESETS, units, run_unit, report, check, layout_record)

@@ -34,6 +34,7 @@ from factored_skills.experiments.kitchen_units import (
     eval_units,
     evaluate_unit,
     kitchen_domain,
+    layout_record,
     seed_design,
     train_unit,
     train_units,
@@ -114,4 +115,5 @@ EXPERIMENT = Experiment(
     ],
     report=report,
     check=_check,
+    layouts=layout_record,
 )

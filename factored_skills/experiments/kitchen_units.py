@@ -167,6 +167,12 @@ def kitchen_pools(split: str) -> tuple[list[str], list[str]]:
     return fit, [f"test/{i}" for i in range(SPLITS["test"])]
 
 
+def layout_record(args: KitchenArgs) -> dict[str, object]:
+    """The manifest's record of the kitchen split."""
+    fit, validation = kitchen_pools("validation")
+    return {"training": fit, "validation": validation, "test": kitchen_pools("test")[1], "evaluated_on": args.split}
+
+
 def seed_design(args: KitchenArgs, seed: int) -> SeedDesign:
     """Draw the seed's kitchens and start poses from ``default_rng([46, seed])``, without PyBullet."""
     fit, held_out = kitchen_pools(args.split)

@@ -55,6 +55,8 @@ class Experiment:
     """Results of every unit -> the outputs (pure: writes nothing itself, except through Outputs)."""
     check: Callable[[Any], None] = field(default=lambda args: None)
     """Checks that need more than the arguments' own (e.g. domain counts against the suite)."""
+    layouts: Callable[[Any], Mapping[str, Any]] | None = None
+    """Which layouts are trained on, held out for validation and evaluated on (recorded in the manifest)."""
 
     @classmethod
     def of_units(
@@ -66,9 +68,10 @@ class Experiment:
         run_unit: Callable[[Any, Unit], Any],
         report: Callable[[Any, Mapping[Unit, Any], Path], Outputs],
         check: Callable[[Any], None] = lambda args: None,
+        layouts: Callable[[Any], Mapping[str, Any]] | None = None,
     ) -> Experiment:
         """An experiment of one stage whose units all receive the arguments."""
-        return cls(name, args, presets, [Stage(name, units, run_unit)], report, check)
+        return cls(name, args, presets, [Stage(name, units, run_unit)], report, check, layouts)
 
     def units(self, args: Any) -> list[Unit]:
         """Every unit of every stage, in order."""
@@ -86,7 +89,8 @@ def run(experiment: Experiment, argv: Sequence[str]) -> int:
     """`factored-skills SUITE COMMAND [options]` for one experiment."""
     args, execution = parse_args(experiment.args, argv, f"factored-skills {experiment.name}", experiment.presets)
     experiment.check(args)
-    with Sweep(experiment.name, args, execution, experiment.units(args)) as sweep:
+    layouts = experiment.layouts(args) if experiment.layouts else None
+    with Sweep(experiment.name, args, execution, experiment.units(args), layouts) as sweep:
         results = experiment.run_stages(args, sweep)
     write_outputs(experiment.report(args, results, sweep.out), sweep.out)
     return 0

@@ -20,7 +20,7 @@ from __future__ import annotations
 import contextlib
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any, Self, TypeVar
 
@@ -39,7 +39,14 @@ R = TypeVar("R")
 class Sweep:
     """One run of ``experiment`` over ``units`` (the whole sweep, every stage) into ``args.out``."""
 
-    def __init__(self, experiment: str, args: Any, execution: Execution, units: Sequence[Unit]):
+    def __init__(
+        self,
+        experiment: str,
+        args: Any,
+        execution: Execution,
+        units: Sequence[Unit],
+        layouts: Mapping[str, Any] | None = None,
+    ):
         self.experiment = experiment
         self.execution = execution
         ResultStore.read_manifest(args.out, old_ok=not execution.resume)  # a damaged one fails before anything starts
@@ -48,7 +55,9 @@ class Sweep:
         try:
             self.out: Path = prepare_out_dir(args.out)
             self._lock.enter_context(lock_store(self.out))  # one run per folder
-            self.store = ResultStore.open(self.out, experiment, config_of(args), units, execution.resume, RESULT_CODEC)
+            self.store = ResultStore.open(
+                self.out, experiment, config_of(args), units, execution.resume, RESULT_CODEC, layouts
+            )
         except BaseException:
             self._lock.close()
             self.executor.close()

@@ -187,8 +187,13 @@ class ResultStore:
         units: Sequence[Unit],
         resume: bool,
         codec: ResultCodec | None = None,
+        layouts: Mapping[str, Any] | None = None,
     ) -> ResultStore:
-        """Open the store for a run of ``experiment`` with ``config`` over ``units`` (module docstring rules)."""
+        """Open the store for a run of ``experiment`` with ``config`` over ``units`` (module docstring rules).
+
+        ``layouts`` (which layouts are trained on, held out for validation and evaluated on) is recorded in
+        the manifest for the reader; it is decided by the config, so it takes no part in its checks.
+        """
         config = _finite_config(config)  # exactly what the manifest will hold
         old = cls.read_manifest(root, old_ok=not resume)
         root = Path(root)
@@ -221,6 +226,7 @@ class ResultStore:
             "config": config,
             "config_sha256": config_hash(experiment, config),
             "units": [_unit_fields(u) for u in units],
+            **({"layouts": json.loads(json.dumps(dict(layouts)))} if layouts is not None else {}),
             **provenance(),
         }
         store = cls(root, manifest, codec)
