@@ -33,10 +33,11 @@ import numpy as np
 def timed_sweep(args, workers: int, root: Path) -> tuple[float, dict]:
     from factored_skills.experiments import initial
     from factored_skills.experiments.common import config_of
+    from factored_skills.result_types import RESULT_CODEC
     from factoring.sweep import LocalExecutor, ResultStore, run_units
 
     units = initial.units(args)
-    store = ResultStore.open(root, initial.EXPERIMENT, config_of(args), units, resume=False)
+    store = ResultStore.open(root, initial.EXPERIMENT, config_of(args), units, resume=False, codec=RESULT_CODEC)
     started = time.perf_counter()
     outcome = run_units(initial.run_unit, args, units, store, LocalExecutor(workers), f"{workers} worker(s)")
     return time.perf_counter() - started, outcome.results

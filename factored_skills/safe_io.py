@@ -29,7 +29,9 @@ def check_out_folder(out: str | os.PathLike[str], flag: str = "--out") -> Path:
         raise ValueError(f"{flag} is empty; name a folder ({flag} . for the current one)")
     path = Path(text)
     if path.is_symlink() and not path.exists():
-        raise ValueError(f"{flag} {text!r} is a symbolic link that leads nowhere (a loop, or its target is missing)")
+        raise ValueError(
+            f"{flag} {text!r} is a symbolic link that leads nowhere (a loop, or its target is missing)"
+        )
     if path.exists() and not path.is_dir():
         raise ValueError(f"{flag} {text!r} exists and is not a directory")
     return path

@@ -72,7 +72,11 @@ class ResultCodec:
     def encode(self, value: Any) -> bytes:
         """``value`` as payload bytes; ``TypeError`` naming the first part of it the codec cannot store."""
         arrays: list[np.ndarray] = []
-        structure = {"format": FORMAT, "version": VERSION, "value": _Encoder(self.types, arrays).encode(value, "result")}
+        structure = {
+            "format": FORMAT,
+            "version": VERSION,
+            "value": _Encoder(self.types, arrays).encode(value, "result"),
+        }
         text = json.dumps(structure, separators=(",", ":"), allow_nan=False).encode()
         buffer = io.BytesIO()
         with zipfile.ZipFile(buffer, "w", zipfile.ZIP_STORED) as archive:
@@ -109,7 +113,9 @@ class ResultCodec:
             if not isinstance(structure, dict) or structure.get("format") != FORMAT:
                 raise CodecError("not an encoded result")
             if structure.get("version") != VERSION:
-                raise CodecError(f"result encoding version {structure.get('version')!r}, this program reads {VERSION}")
+                raise CodecError(
+                    f"result encoding version {structure.get('version')!r}, this program reads {VERSION}"
+                )
 
             def array(name: Any) -> np.ndarray:
                 if not isinstance(name, str) or name + ".npy" not in members:
@@ -167,7 +173,11 @@ class _Encoder:
     def _dict(self, value: dict, where: str) -> Any:
         if all(type(k) is str and not k.startswith("$") for k in value):
             return {k: self.encode(v, f"{where}[{k!r}]") for k, v in value.items()}
-        return {"$dict": [[self.encode(k, f"{where} key"), self.encode(v, f"{where}[{k!r}]")] for k, v in value.items()]}
+        return {
+            "$dict": [
+                [self.encode(k, f"{where} key"), self.encode(v, f"{where}[{k!r}]")] for k, v in value.items()
+            ]
+        }
 
     def _array(self, value: np.ndarray, where: str) -> Any:
         if value.dtype.kind in "OV":
@@ -200,7 +210,9 @@ class _Encoder:
         kind = type(value)
         name = f"{kind.__module__}:{kind.__qualname__}"
         if name not in self.types:
-            raise TypeError(f"dataclass {name} is not among the result types the store may rebuild (at {where})")
+            raise TypeError(
+                f"dataclass {name} is not among the result types the store may rebuild (at {where})"
+            )
         names = [f.name for f in dataclasses.fields(value)]
         extra = set(getattr(value, "__dict__", {})) - set(names)
         if extra:
@@ -223,7 +235,10 @@ class _Encoder:
             "n_outputs": int(n_outputs),
             "max_depth": int(tree_state["max_depth"]),
             "node_count": int(tree_state["node_count"]),
-            "nodes": {name: self.encode(np.ascontiguousarray(nodes[name]), f"{where}.nodes") for name in nodes.dtype.names},
+            "nodes": {
+                name: self.encode(np.ascontiguousarray(nodes[name]), f"{where}.nodes")
+                for name in nodes.dtype.names
+            },
             "values": self.encode(tree_state["values"], f"{where}.values"),
         }
 
@@ -369,29 +384,61 @@ def _rebuild_tree(document: dict[str, Any]) -> Any:
     from sklearn.tree import DecisionTreeClassifier
     from sklearn.tree._tree import NODE_DTYPE, TREE_LEAF, Tree
 
-    expected = {"$tree", "attributes", "n_features", "n_classes", "n_outputs", "max_depth", "node_count", "nodes", "values"}
+    expected = {
+        "$tree",
+        "attributes",
+        "n_features",
+        "n_classes",
+        "n_outputs",
+        "max_depth",
+        "node_count",
+        "nodes",
+        "values",
+    }
     if set(document) != expected:
         raise CodecError(f"$tree fields {sorted(document)}")
     attributes, nodes_doc = document["attributes"], document["nodes"]
-    allowed = set(DecisionTreeClassifier().get_params()) | {"n_features_in_", "feature_names_in_", "n_outputs_", "classes_", "n_classes_", "max_features_"}
+    allowed = set(DecisionTreeClassifier().get_params()) | {
+        "n_features_in_",
+        "feature_names_in_",
+        "n_outputs_",
+        "classes_",
+        "n_classes_",
+        "max_features_",
+    }
     if type(attributes) is not dict or not set(attributes) <= allowed:
-        raise CodecError(f"tree attributes {sorted(attributes) if type(attributes) is dict else attributes!r}")
+        raise CodecError(
+            f"tree attributes {sorted(attributes) if type(attributes) is dict else attributes!r}"
+        )
     n_features, n_outputs, count = document["n_features"], document["n_outputs"], document["node_count"]
     n_classes, values = document["n_classes"], document["values"]
     if not all(type(n) is int and n >= 0 for n in (n_features, n_outputs, count, document["max_depth"])):
         raise CodecError("tree sizes must be non-negative integers")
     if type(nodes_doc) is not dict or set(nodes_doc) != set(NODE_DTYPE.names):
         raise CodecError("tree nodes must hold every node field")
-    if not isinstance(n_classes, np.ndarray) or n_classes.shape != (n_outputs,) or n_classes.dtype.kind not in "iu":
+    if (
+        not isinstance(n_classes, np.ndarray)
+        or n_classes.shape != (n_outputs,)
+        or n_classes.dtype.kind not in "iu"
+    ):
         raise CodecError("tree n_classes must be one integer per output")
-    if not isinstance(values, np.ndarray) or values.dtype != np.float64 or values.ndim != 3 or values.shape[:2] != (count, n_outputs):
+    if (
+        not isinstance(values, np.ndarray)
+        or values.dtype != np.float64
+        or values.ndim != 3
+        or values.shape[:2] != (count, n_outputs)
+    ):
         raise CodecError("tree values must be (nodes, outputs, classes)")
     if n_outputs and not (n_classes.min() >= 1 and n_classes.max() == values.shape[2]):
         raise CodecError("tree n_classes does not match its values")
     nodes = np.zeros(count, dtype=NODE_DTYPE)
     for field_name in NODE_DTYPE.names:
         column = nodes_doc[field_name]
-        if not isinstance(column, np.ndarray) or column.shape != (count,) or column.dtype != NODE_DTYPE[field_name]:
+        if (
+            not isinstance(column, np.ndarray)
+            or column.shape != (count,)
+            or column.dtype != NODE_DTYPE[field_name]
+        ):
             raise CodecError(f"tree node field {field_name!r} has the wrong type or length")
         nodes[field_name] = column
     index = np.arange(count)
@@ -400,12 +447,19 @@ def _rebuild_tree(document: dict[str, Any]) -> Any:
     if not np.array_equal(leaf, right == TREE_LEAF):
         raise CodecError("tree node with one child")
     inner = ~leaf
-    if np.any((left[inner] <= index[inner]) | (left[inner] >= count) | (right[inner] <= index[inner]) | (right[inner] >= count)):
+    if np.any(
+        (left[inner] <= index[inner])
+        | (left[inner] >= count)
+        | (right[inner] <= index[inner])
+        | (right[inner] >= count)
+    ):
         raise CodecError("tree child index out of range")
     if np.any((feature[inner] < 0) | (feature[inner] >= n_features)):
         raise CodecError("tree split feature out of range")
     tree = Tree(n_features, n_classes.astype(np.intp), n_outputs)
-    tree.__setstate__({"max_depth": document["max_depth"], "node_count": count, "nodes": nodes, "values": values})
+    tree.__setstate__(
+        {"max_depth": document["max_depth"], "node_count": count, "nodes": nodes, "values": values}
+    )
     estimator = object.__new__(DecisionTreeClassifier)
     estimator.__dict__.update(attributes)
     estimator.tree_ = tree

@@ -28,7 +28,9 @@ def _open_lock(path: Path) -> int:
         descriptor = os.open(path, _FLAGS, 0o666)
     except OSError as exc:
         if path.is_symlink():
-            raise LockError(f"{path} is a symbolic link; a run's lock must be a plain file (remove the link)") from None
+            raise LockError(
+                f"{path} is a symbolic link; a run's lock must be a plain file (remove the link)"
+            ) from None
         raise LockError(f"cannot open the run lock {path} ({exc.strerror})") from None
     info = os.fstat(descriptor)
     if not stat.S_ISREG(info.st_mode) or info.st_nlink != 1:
@@ -48,7 +50,9 @@ def lock_store(root: str | os.PathLike[str]) -> Iterator[None]:
             fcntl.lockf(descriptor, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
             holder = os.pread(descriptor, 32, 0).decode(errors="replace").strip() or "?"
-            raise LockError(f"{root} is in use by another run (pid {holder}); wait for it or choose another --out") from None
+            raise LockError(
+                f"{root} is in use by another run (pid {holder}); wait for it or choose another --out"
+            ) from None
         os.ftruncate(descriptor, 0)
         os.pwrite(descriptor, f"{os.getpid()}\n".encode(), 0)
         yield

@@ -5,9 +5,13 @@ A sweep's pool workers are forked from the main process. If that process is kill
 its pipe forever, holding its share of memory. So each worker, in its initializer:
 
 - asks Linux to send it SIGKILL when its parent dies (``prctl(PR_SET_PDEATHSIG)``, through ctypes), and
-  checks the parent is still the one it was forked from (it may have died before the request);
-- starts a watchdog thread that exits the worker once its parent process id changes: the fallback
-  where ``prctl`` is not available, and a second guard where it is;
+  checks the run is still alive (it may have died before the request);
+- starts a watchdog thread that exits the worker once its parent changes or the run's main process is
+  gone: the fallback where ``prctl`` is not available, and a second guard where it is.
+
+The worker's parent is the main process under the ``fork`` start method (Linux's default up to Python
+3.13) and the fork server under ``forkserver`` (the default from 3.14), which itself exits when the main
+process does; both are covered, since the worker watches its actual parent and the main process.
 - ignores Ctrl-C (the terminal sends SIGINT to the whole process group; the parent decides what an
   interrupt means, see :mod:`factoring.sweep.executors`) and restores the default SIGTERM action (a fork
   inherits the parent's Python handler, which would turn the parent's "stop" into a traceback here).
@@ -43,11 +47,22 @@ def set_parent_death_signal(signum: int = signal.SIGKILL) -> bool:
         return False
 
 
-def watch_parent(parent: int, interval: float = 0.5) -> threading.Thread:
-    """A daemon thread that ends this process (exit status 1) as soon as its parent is not ``parent``."""
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # it exists, under another user
+        return True
+    return True
+
+
+def watch_parent(main: int, interval: float = 0.5) -> threading.Thread:
+    """A daemon thread that ends this process (exit status 1) once its parent changes or ``main`` is gone."""
+    parent = os.getppid()
 
     def watch() -> None:
-        while os.getppid() == parent:
+        while os.getppid() == parent and _alive(main):
             time.sleep(interval)
         os._exit(1)
 
@@ -56,14 +71,15 @@ def watch_parent(parent: int, interval: float = 0.5) -> threading.Thread:
     return thread
 
 
-def bind_to_parent(parent: int) -> None:
-    """Make this worker die with process ``parent`` (its parent at fork time); see the module docstring."""
+def bind_to_parent(main: int) -> None:
+    """Make this worker die with the run whose main process is ``main``; see the module docstring."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    parent = os.getppid()
     set_parent_death_signal(signal.SIGKILL)
-    if os.getppid() != parent:  # the parent died before the request above took effect
+    if os.getppid() != parent or not _alive(main):  # the run died before the request took effect
         os._exit(1)
-    watch_parent(parent)
+    watch_parent(main)
 
 
 def kill_workers(pool: ProcessPoolExecutor) -> None:

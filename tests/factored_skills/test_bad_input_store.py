@@ -41,7 +41,9 @@ def test_a_symlinked_lock_is_refused_and_the_file_it_points_to_is_untouched(done
     fresh = tmp_path / "fresh"
     fresh.mkdir()
     (fresh / ".lock").symlink_to(precious)
-    fails_cleanly([*RUN, "--out", str(fresh)], "is a symbolic link; a run's lock must be a plain file", capsys)
+    fails_cleanly(
+        [*RUN, "--out", str(fresh)], "is a symbolic link; a run's lock must be a plain file", capsys
+    )
     out = copy_of(done, tmp_path)
     (out / ".lock").unlink(missing_ok=True)
     (out / ".lock").symlink_to(precious)
@@ -87,7 +89,9 @@ def test_a_unit_rewritten_with_a_pickle_never_runs_whatever_command_opens_the_st
     store = ResultStore.read(out)
     victim = next(u for u in store.units if u.stage == "transfer")
     plant_pickle(store, victim, marker)
-    fails_cleanly(["report", str(out)], "cannot be decoded (not a result archive (no zip signature))", capsys, out)
+    fails_cleanly(
+        ["report", str(out)], "cannot be decoded (not a result archive (no zip signature))", capsys, out
+    )
     assert main([*RUN, "--resume", "--out", str(out)]) == 0  # the planted unit is recomputed
     stage = json.loads((out / "run_info.json").read_text())["stages"][0]
     assert stage["ran"] == [victim.id] and "cannot be decoded" in stage["rerun"][0]["reason"]
@@ -97,11 +101,15 @@ def test_a_unit_rewritten_with_a_pickle_never_runs_whatever_command_opens_the_st
     assert (out / "summary.json").read_bytes() == (done / "summary.json").read_bytes()
 
 
-def test_an_old_pickle_store_is_one_line_for_report_and_resume_and_replaced_by_a_rerun(done, tmp_path, capsys):
+def test_an_old_pickle_store_is_one_line_for_report_and_resume_and_replaced_by_a_rerun(
+    done, tmp_path, capsys
+):
     out = copy_of(done, tmp_path)
     manifest = out / "manifest.json"
     manifest.write_text(manifest.read_text().replace('"version": 2', '"version": 1'))
-    message = "a store of format 1 (pickled results), which this program does not open; rerun without --resume"
+    message = (
+        "a store of format 1 (pickled results), which this program does not open; rerun without --resume"
+    )
     fails_cleanly(["report", str(out)], message, capsys, out)
     fails_cleanly([*RUN, "--resume", "--out", str(out)], message, capsys, out)
     assert main([*RUN, "--out", str(out)]) == 0
@@ -121,8 +129,14 @@ def test_a_full_disk_names_the_file_and_keeps_the_units_already_written(done, tm
 
     monkeypatch.setattr(os, "fsync", fsync)
     assert main([*RUN, "--out", str(out)]) == 2
-    lines = [line for line in capsys.readouterr().err.replace("\r", "\n").splitlines() if line.strip() and "%|" not in line]
-    assert len(lines) == 1 and lines[0].startswith(f"error: [Errno 28] No space left on device (writing {out / 'units'}/")
+    lines = [
+        line
+        for line in capsys.readouterr().err.replace("\r", "\n").splitlines()
+        if line.strip() and "%|" not in line
+    ]
+    assert len(lines) == 1 and lines[0].startswith(
+        f"error: [Errno 28] No space left on device (writing {out / 'units'}/"
+    )
     kept = sorted(p.name for p in (out / "units").iterdir())
     assert len(kept) == 2 and not any(name.startswith(".") for name in kept), kept
     monkeypatch.setattr(os, "fsync", real_fsync)
@@ -135,5 +149,9 @@ def test_a_full_disk_names_the_file_and_keeps_the_units_already_written(done, tm
 @pytest.mark.parametrize("value", ["nan", "inf"])
 def test_a_non_finite_setting_is_one_line_and_never_written_as_json(tmp_path, capsys, value):
     out = tmp_path / "s"
-    fails_cleanly([*RUN, "--threshold", value, "--out", str(out)], f"--threshold {value}: settings must be finite", capsys)
+    fails_cleanly(
+        [*RUN, "--threshold", value, "--out", str(out)],
+        f"--threshold {value}: settings must be finite",
+        capsys,
+    )
     assert not (out / "manifest.json").exists()

@@ -88,9 +88,11 @@ def _resolve(value: str, root: Path, config: str) -> str:
 
 
 @st.composite
-def command_lines(draw) -> tuple[list[str], str, str]:
-    """An argument list (placeholders OUT and CONFIG), and which config and --out it names."""
-    command = draw(st.sampled_from([*GRID, "kitchen run", "kitchen render", "grid demo", "report", "grid nope"]))
+def command_lines(draw) -> tuple[list[str], str]:
+    """An argument list (with placeholders for paths in the example's folder) and the config it names."""
+    command = draw(
+        st.sampled_from([*GRID, "kitchen run", "kitchen render", "grid demo", "report", "grid nope"])
+    )
     out = draw(st.sampled_from(["OUT", "OUT", "", "loop", "taken", "/dev/null/x", "loop/sub"]))
     config = draw(st.sampled_from([*INPUTS, "/dev/zero", "missing.json"]))
     argv = command.split()
@@ -105,14 +107,24 @@ def command_lines(draw) -> tuple[list[str], str, str]:
     elif command == "kitchen render":  # the layout is always one the reader refuses
         argv += ["--layout", draw(st.sampled_from(["test/99", "nope", "/dev/zero", "CONFIG", "train/x"]))]
         argv += ["--fps", draw(st.sampled_from(["inf", "nan", "0", "4", "x"]))]
-        argv += ["--seed", draw(st.sampled_from(["-1", "x", "3"])), "--size", draw(st.sampled_from(["5", "16"]))]
+        argv += [
+            "--seed",
+            draw(st.sampled_from(["-1", "x", "3"])),
+            "--size",
+            draw(st.sampled_from(["5", "16"])),
+        ]
         argv += ["--out", out]
     elif command == "grid demo":
-        argv += ["--seed", draw(st.sampled_from(["-1", "0", "x"])), "--domains", draw(st.sampled_from(["0", "1", "51"]))]
+        argv += [
+            "--seed",
+            draw(st.sampled_from(["-1", "0", "x"])),
+            "--domains",
+            draw(st.sampled_from(["0", "1", "51"])),
+        ]
         argv += ["--out", out]
     elif command == "report":
         argv += [out]
-    return argv, config, out
+    return argv, config
 
 
 def _run(argv: list[str]) -> tuple[int, str]:
@@ -128,7 +140,7 @@ def _run(argv: list[str]) -> tuple[int, str]:
 @FUZZ
 @given(command_lines())
 def test_any_command_line_is_exit_0_or_one_line_and_touches_nothing_outside_out(case):
-    argv, config, out = case
+    argv, config = case
     with tempfile.TemporaryDirectory() as folder:
         root = Path(folder)
         for name, text in INPUTS.items():
@@ -148,7 +160,9 @@ def test_any_command_line_is_exit_0_or_one_line_and_touches_nothing_outside_out(
         assert code in (0, 2), (argv, code, err)
         assert "Traceback" not in err, err
         if code == 2:
-            lines = [line for line in err.replace("\r", "\n").splitlines() if line.strip() and "%|" not in line]
+            lines = [
+                line for line in err.replace("\r", "\n").splitlines() if line.strip() and "%|" not in line
+            ]
             assert len(lines) == 1 and lines[0].startswith("error: "), (argv, err)
         assert _files(root) == before, f"{argv} changed files outside --out"
 
@@ -156,10 +170,14 @@ def test_any_command_line_is_exit_0_or_one_line_and_touches_nothing_outside_out(
 def _layout_texts(valid: str) -> st.SearchStrategy[str]:
     """Text near a valid layout document: cut, spliced, nested, duplicated, or arbitrary."""
     cut = st.integers(0, len(valid)).map(lambda i: valid[:i])
-    spliced = st.tuples(st.integers(0, len(valid)), st.text(max_size=8)).map(lambda t: valid[: t[0]] + t[1] + valid[t[0] :])
+    spliced = st.tuples(st.integers(0, len(valid)), st.text(max_size=8)).map(
+        lambda t: valid[: t[0]] + t[1] + valid[t[0] :]
+    )
     nested = st.integers(1, 3000).map(lambda n: "[" * n + "]" * n)
     doubled = st.just(valid.replace("{", '{"name": "x", "name": "y", ', 1))
-    constants = st.sampled_from(["NaN", "Infinity", "-Infinity", "1e999", "1" * 5000]).map(lambda c: valid.replace("0", c, 1))
+    constants = st.sampled_from(["NaN", "Infinity", "-Infinity", "1e999", "1" * 5000]).map(
+        lambda c: valid.replace("0", c, 1)
+    )
     return st.one_of(cut, spliced, nested, doubled, constants, st.text(max_size=100))
 
 

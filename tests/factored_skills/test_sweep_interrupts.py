@@ -52,7 +52,9 @@ def start_sweep(out: Path) -> tuple[subprocess.Popen, list[int], dict[str, bytes
 
 def stopped_cleanly(process: subprocess.Popen, code: int, needle: str) -> str:
     _, err = process.communicate(timeout=120)
-    lines = [line for line in err.replace("\r", "\n").splitlines() if line.strip() and "%|" not in line]  # not the bar
+    lines = [
+        line for line in err.replace("\r", "\n").splitlines() if line.strip() and "%|" not in line
+    ]  # not the bar
     assert process.returncode == code, err
     assert "Traceback" not in err, err
     assert len(lines) == 1 and needle in lines[0], err
@@ -61,7 +63,9 @@ def stopped_cleanly(process: subprocess.Popen, code: int, needle: str) -> str:
 
 def kept_and_resumable(out: Path, before: dict[str, bytes], workers: list[int], reference: Path) -> None:
     after = unit_files(out)
-    assert 2 <= len(before) and all(after.get(name) == data for name, data in before.items()), "a finished unit was lost"
+    assert 2 <= len(before) and all(after.get(name) == data for name, data in before.items()), (
+        "a finished unit was lost"
+    )
     assert len(after) < N_UNITS, "the sweep was not interrupted part-way"
     assert wait_until(lambda: not any(alive(pid) for pid in workers), 10), "a pool worker outlived the run"
     assert main([*SWEEP, "--workers", "1", "--resume", "--out", str(out)]) == 0
@@ -88,6 +92,8 @@ def test_a_killed_pool_worker_is_one_line_and_resume_finishes_the_sweep(referenc
     process, workers, before = start_sweep(tmp_path)
     assert workers, "no pool workers found"
     os.kill(workers[0], signal.SIGKILL)
-    line = stopped_cleanly(process, 2, "error: a pool worker died mid-unit (killed by a signal, or out of memory)")
+    line = stopped_cleanly(
+        process, 2, "error: a pool worker died mid-unit (killed by a signal, or out of memory)"
+    )
     assert "--resume" in line and "BrokenProcessPool" not in line
     kept_and_resumable(tmp_path, before, workers, reference)

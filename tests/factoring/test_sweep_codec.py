@@ -94,7 +94,14 @@ def test_containers_keys_and_scalars_round_trip_with_their_exact_types():
         "tuple keys": {(0, 1, 2): np.arange(3.0), (4,): np.zeros(2)},
         "$looks like a tag": {"$tuple": [1]},
         "floats": [0.1, -0.0, 1e308, math.inf, -math.inf, 5e-324],
-        "numpy scalars": [np.int64(7), np.float32(0.1), np.float64(np.nan), np.bool_(True), np.uint8(255), np.str_("hi")],
+        "numpy scalars": [
+            np.int64(7),
+            np.float32(0.1),
+            np.float64(np.nan),
+            np.bool_(True),
+            np.uint8(255),
+            np.str_("hi"),
+        ],
         "empty": [[], {}, (), set(), ""],
         "big int": 2**100,
     }
@@ -212,7 +219,9 @@ def _crafted_tree(edit) -> bytes:
         structure = json.loads(source.read("structure.json"))
         edit(structure["value"])
         for info in source.infolist():
-            out.writestr(info, json.dumps(structure) if info.filename == "structure.json" else source.read(info))
+            out.writestr(
+                info, json.dumps(structure) if info.filename == "structure.json" else source.read(info)
+            )
     return buffer.getvalue()
 
 
@@ -242,7 +251,9 @@ def test_a_crafted_tree_is_refused_before_scikit_learn_sees_it(edit, message):
 @settings(max_examples=60, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(st.data())
 def test_any_damage_to_a_payload_decodes_or_is_one_codec_error(data):
-    payload = bytearray(CODEC.encode({"run": Frozen(Point(2.0, ("a",)), 1), "tree": fitted_tree(), "x": np.arange(40.0)}))
+    payload = bytearray(
+        CODEC.encode({"run": Frozen(Point(2.0, ("a",)), 1), "tree": fitted_tree(), "x": np.arange(40.0)})
+    )
     for _ in range(data.draw(st.integers(1, 4))):
         i = data.draw(st.integers(0, len(payload) - 1))
         payload[i] = data.draw(st.integers(0, 255))

@@ -110,3 +110,22 @@ def test_an_interrupt_hands_over_exactly_the_units_that_had_finished():
     cancelled.cancel()
     running.set_running_or_notify_cancel()
     assert list(_finished_results({done, failed, cancelled, running})) == [(Unit("work", 0), "result")]
+
+
+def _pid() -> int:
+    return os.getpid()
+
+
+@pytest.mark.parametrize("method", ["fork", "forkserver", "spawn"])
+def test_bound_workers_run_under_every_start_method(method):
+    """The worker's parent is the fork server under ``forkserver`` (Python 3.14's default): still fine."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    from factoring.sweep.workers import bind_to_parent
+
+    context = multiprocessing.get_context(method)
+    with ProcessPoolExecutor(
+        1, mp_context=context, initializer=bind_to_parent, initargs=(os.getpid(),)
+    ) as pool:
+        assert pool.submit(_pid).result(timeout=120) != os.getpid()

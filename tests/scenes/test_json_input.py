@@ -44,7 +44,12 @@ def test_strict_parsing_refuses_what_json_loads_lets_through(text, message):
 
 
 def test_plain_json_parses_as_json_loads_does_and_syntax_errors_keep_their_position():
-    text = '{"a": [1, 2.5, -0.0, null, true], "b": {"c": "d"}, "e": ' + "[" * (MAX_DEPTH - 2) + "]" * (MAX_DEPTH - 2) + "}"
+    text = (
+        '{"a": [1, 2.5, -0.0, null, true], "b": {"c": "d"}, "e": '
+        + "[" * (MAX_DEPTH - 2)
+        + "]" * (MAX_DEPTH - 2)
+        + "}"
+    )
     assert parse(text) == json.loads(text)
     with pytest.raises(json.JSONDecodeError) as info:
         parse('{"a": 1,\n "b": }')
