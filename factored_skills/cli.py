@@ -36,10 +36,12 @@ COMMANDS: dict[tuple[str, str], tuple[str, str]] = {
 
 #: Commands that belong to no suite: name -> "module:function" and a one-line help text.
 TOOLS: dict[str, tuple[str, str]] = {
-    "report": ("factored_skills.report:main", "rebuild a run's tables and plots from its --out folder"),
+    "report": ("factored_skills.report:main", "rebuild a run's tables and plots: report OUT"),
+    "tune": ("factored_skills.tune:main", "choose settings on validation layouts: tune SUITE COMMAND --grid JSON"),
+    "reproduce": ("factored_skills.reproduce:main", "every experiment, one Markdown report: reproduce --preset quick|paper"),
 }
 
-__all__ = ["COMMANDS", "EXIT_BAD_INPUT", "TOOLS", "Parser", "UsageError", "main", "resolve"]
+__all__ = ["COMMANDS", "EXIT_BAD_INPUT", "TOOLS", "Parser", "UsageError", "main", "resolve", "resolve_spec"]
 
 
 class Terminated(KeyboardInterrupt):
@@ -62,7 +64,7 @@ def _usage(suite: str | None = None) -> str:
         lines.append(f"Run `factored-skills {suite} COMMAND --help` for a command's options.")
         return "\n".join(lines)
     for name, (_, help_text) in sorted(TOOLS.items()):
-        lines.append(f"  {name + ' OUT':<15} {help_text}")
+        lines.append(f"  {name:<15} {help_text}")
     lines.append("")
     lines.append("Run `factored-skills SUITE COMMAND --help` for a command's options.")
     return "\n".join(lines)
@@ -86,6 +88,20 @@ def resolve(suite: str, command: str) -> Callable[[Sequence[str]], int]:
         known = ", ".join(f"'{s} {c}'" for s, c in sorted(COMMANDS))
         raise UsageError(f"unknown command '{suite} {command}' (known: {known})") from None
     return _load(target)
+
+
+def resolve_spec(suite: str, command: str):
+    """The experiment spec registered for ``suite command`` (a :class:`UsageError` for other commands)."""
+    try:
+        target, _ = COMMANDS[(suite, command)]
+    except KeyError:
+        known = ", ".join(f"'{s} {c}'" for s, c in sorted(COMMANDS) if COMMANDS[(s, c)][0].endswith(":EXPERIMENT"))
+        raise UsageError(f"unknown experiment '{suite} {command}' (known: {known})") from None
+    module_name, name = target.split(":")
+    spec = getattr(importlib.import_module(module_name), name)
+    if callable(spec):
+        raise UsageError(f"'{suite} {command}' is a tool, not an experiment")
+    return spec
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -18,12 +18,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from factored_skills.experiments.args import parse_args
+from factored_skills.experiments.args import Execution, parse_args
 from factored_skills.experiments.outputs import Outputs, write_outputs
 from factored_skills.experiments.sweep import Sweep
 from factoring.sweep import Unit
 
-__all__ = ["Experiment", "Stage", "rebuild", "run"]
+__all__ = ["Experiment", "Stage", "rebuild", "run", "run_parsed"]
 
 
 def _args_payload(args: Any, earlier: Mapping[Unit, Any]) -> Any:
@@ -89,11 +89,18 @@ def run(experiment: Experiment, argv: Sequence[str]) -> int:
     """`factored-skills SUITE COMMAND [options]` for one experiment."""
     args, execution = parse_args(experiment.args, argv, f"factored-skills {experiment.name}", experiment.presets)
     experiment.check(args)
+    run_parsed(experiment, args, execution)
+    return 0
+
+
+def run_parsed(experiment: Experiment, args: Any, execution: Execution) -> Outputs:
+    """Run every stage of ``experiment`` with checked ``args`` into ``args.out``; write and return the outputs."""
     layouts = experiment.layouts(args) if experiment.layouts else None
     with Sweep(experiment.name, args, execution, experiment.units(args), layouts) as sweep:
         results = experiment.run_stages(args, sweep)
-    write_outputs(experiment.report(args, results, sweep.out), sweep.out)
-    return 0
+    outputs = experiment.report(args, results, sweep.out)
+    write_outputs(outputs, sweep.out)
+    return outputs
 
 
 def rebuild(experiment: Experiment, args: Any, results: Mapping[Unit, Any], out: Path) -> int:
