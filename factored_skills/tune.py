@@ -3,10 +3,15 @@
 Every combination of the grid's values runs the experiment with ``--split validation`` — its evaluation
 layouts are the validation layouts held out of training, never the test layouts — each into its own
 resumable sweep ``OUT/<setting>=<value>,...``. The objective is the validation score of
-:func:`validation_score`: the total reward (area under the learning curve) of the factored options,
-averaged over every factored method and number of training tasks the summary reports. ``OUT/tuning.json``
-and ``OUT/tuning.md`` hold the table and the chosen (highest-scoring) setting; the test layouts are then
-evaluated once, with the chosen settings, by the experiment's own command.
+:func:`seed_scores`: per seed, the total reward (area under the learning curve) of the factored options,
+averaged over every factored curve the run writes (every factored method and number of training tasks).
+
+The first combination of the grid is the *reference* — put the dissertation's setting first. Another
+combination is chosen only if it beats the reference by the project's statistics rule (paired over seeds,
+the 95 % bootstrap CI of the score difference above 0, :mod:`factoring.statistics`); among those, the one
+with the highest mean score. So a setting departs from the dissertation only when validation layouts show
+that it helps. ``OUT/tuning.json`` and ``OUT/tuning.md`` hold the table and the choice; the test layouts are
+then evaluated once, with the chosen settings, by the experiment's own command.
 
 ``--grid`` is a JSON object mapping setting names to non-empty lists of values, at most
 :data:`MAX_COMBINATIONS` combinations; each value is checked like a ``--config`` value.
@@ -28,11 +33,12 @@ from factored_skills.experiments.args import NOT_CONFIG, config_of, parse_args
 from factored_skills.experiments.common import prepare_out_dir, write_json
 from factored_skills.experiments.spec import Experiment, run_parsed
 from factored_skills.parsing import UsageError
+from factoring.statistics import RULE, mean_ci, paired_claim
 from factoring.sweep.atomic import atomic_write
 from scenes.json_input import JSONInputError
 from scenes.json_input import parse as parse_json
 
-__all__ = ["MAX_COMBINATIONS", "main", "parse_grid", "validation_score"]
+__all__ = ["MAX_COMBINATIONS", "choose", "main", "parse_grid", "seed_scores"]
 
 MAX_COMBINATIONS = 64
 _FIXED = ("split", "out", "seeds")  # the split is what tuning sets; seeds and --out are not settings to tune
@@ -80,31 +86,45 @@ def _slug(combo: Mapping[str, Any]) -> str:
     return ",".join(f"{k}={json.dumps(v).strip(chr(34))}" for k, v in combo.items()).replace("/", "_")
 
 
-def validation_score(summary: Mapping[str, Any]) -> float:
-    """Mean total reward of every factored method over every number of training tasks in ``summary``."""
-    values = [
-        metrics["total_reward"]["mean"]
-        for method, per_n in summary["methods"].items()
-        if method.startswith("factored")
-        for metrics in per_n.values()
-    ]
-    return float(np.mean(values)) if values else float("nan")
+def seed_scores(curves: Mapping[str, np.ndarray]) -> np.ndarray:
+    """Per seed: the mean total reward of every factored curve of a run's ``curves.npz`` arrays."""
+    factored = [np.asarray(a, dtype=np.float64) for k, a in curves.items() if k.startswith("factored")]
+    if not factored:
+        raise ValueError("the run wrote no factored curves to score")
+    per_curve = [a.sum(axis=-1).reshape(a.shape[0], -1).mean(axis=1) for a in factored]  # (seeds,) each
+    return np.mean(per_curve, axis=0)
 
 
-def _markdown(experiment: str, rows: Sequence[Mapping[str, Any]], chosen: Mapping[str, Any]) -> str:
+def choose(rows: Sequence[Mapping[str, Any]]) -> tuple[int, list[dict[str, Any]]]:
+    """Index of the chosen row (module docstring) and each row's paired comparison with the reference."""
+    reference = np.asarray(rows[0]["seed_scores"])
+    claims = [paired_claim(np.asarray(row["seed_scores"]), reference, "greater") for row in rows]
+    better = [i for i in range(1, len(rows)) if claims[i]["reproduced"]]
+    chosen = max(better, key=lambda i: rows[i]["score"]) if better else 0
+    return chosen, claims
+
+
+def _markdown(experiment: str, rows: Sequence[Mapping[str, Any]], chosen: int) -> str:
     names = list(rows[0]["settings"])
     lines = [
         f"# Tuning `{experiment}` on validation layouts",
         "",
-        "| " + " | ".join(names) + " | validation score | |",
-        "|" + "---|" * (len(names) + 2),
+        "| " + " | ".join(names) + " | validation score [95 % CI] | minus reference [95 % CI] | |",
+        "|" + "---|" * (len(names) + 3),
     ]
-    for row in rows:
-        mark = "chosen" if row["settings"] == chosen else ""
+    for i, row in enumerate(rows):
+        low, high = row["score_ci95"]
+        diff = row["versus_reference"]
+        versus = "reference" if i == 0 else f"{diff['difference']:+,.0f} [{diff['ci95'][0]:+,.0f}, {diff['ci95'][1]:+,.0f}]"
         cells = [json.dumps(row["settings"][n]) for n in names]
-        lines.append("| " + " | ".join(cells) + f" | {row['score']:,.0f} | {mark} |")
-    lines += ["", "validation score: mean total reward (AUC) of the factored options over every number of "
-              "training tasks, on validation layouts only."]
+        mark = "**chosen**" if i == chosen else ""
+        lines.append("| " + " | ".join(cells) + f" | {row['score']:,.0f} [{low:,.0f}, {high:,.0f}] | {versus} | {mark} |")
+    lines += [
+        "",
+        "validation score: per seed, the mean total reward (AUC) of the factored options over every number of "
+        "training tasks, on validation layouts only; the first row is the reference (the dissertation's "
+        "setting), another row is chosen only if it beats it by the rule: " + RULE + ".",
+    ]
     return "\n".join(lines) + "\n"
 
 
@@ -124,23 +144,29 @@ def main(argv: Sequence[str]) -> int:
     for args in runs:
         experiment.check(args)
     root = prepare_out_dir(base.out)
-    rows = []
+    rows: list[dict[str, Any]] = []
     for combo, args in zip(combos, runs):
         out = root / _slug(combo)
         print(f"\ntune {experiment.name}: {_slug(combo)} on validation layouts -> {out}")
         outputs = run_parsed(experiment, replace(args, out=str(out)), execution)
-        rows.append({"settings": combo, "score": validation_score(outputs.summary), "out": out.name})
-    best = max(rows, key=lambda row: row["score"])
+        scores = seed_scores(outputs.curves)
+        mean, low, high = mean_ci(scores)
+        rows.append({"settings": combo, "score": mean, "score_ci95": [low, high], "seed_scores": scores.tolist(), "out": out.name})
+    chosen, claims = choose(rows)
+    for row, claim in zip(rows, claims):
+        row["versus_reference"] = claim
     document = {
         "experiment": experiment.name,
         "split": "validation",
-        "objective": validation_score.__doc__,
+        "objective": seed_scores.__doc__,
+        "rule": "the first row is the reference; another is chosen only if it beats it: " + RULE,
         "base_config": {k: v for k, v in config_of(base).items() if k != "split"},
         "rows": rows,
-        "chosen": best["settings"],
+        "chosen": rows[chosen]["settings"],
     }
+    table = _markdown(experiment.name, rows, chosen)
     write_json(root / "tuning.json", document)
-    atomic_write(root / "tuning.md", lambda tmp: Path(tmp).write_text(_markdown(experiment.name, rows, best["settings"])), ".md")
-    print("\n" + _markdown(experiment.name, rows, best["settings"]))
-    print(f"wrote {root / 'tuning.json'} and {root / 'tuning.md'}; chosen: {best['settings']}")
+    atomic_write(root / "tuning.md", lambda tmp: Path(tmp).write_text(table, encoding="utf-8"), ".md")
+    print("\n" + table)
+    print(f"wrote {root / 'tuning.json'} and {root / 'tuning.md'}; chosen: {rows[chosen]['settings']}")
     return 0

@@ -1,0 +1,61 @@
+"""`factored-skills tune`: every combination on validation layouts, the reference first, one choice."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from factored_skills.cli import main
+from factored_skills.tune import choose
+
+TINY = ["--seeds", "2", "--train-domains", "1", "--test-domains", "1", "--episodes", "8", "--workers", "1"]
+
+
+def test_tune_runs_every_combination_on_validation_layouts(tmp_path, capsys):
+    grid = json.dumps({"min_impurity_decrease": [0, 0.02], "branch": ["any"]})
+    assert main(["tune", "grid", "initial", "--grid", grid, *TINY, "--out", str(tmp_path)]) == 0
+    document = json.loads((tmp_path / "tuning.json").read_text())
+    assert [row["settings"] for row in document["rows"]] == [
+        {"min_impurity_decrease": 0, "branch": "any"},
+        {"min_impurity_decrease": 0.02, "branch": "any"},
+    ]
+    assert document["chosen"] in [row["settings"] for row in document["rows"]]
+    for row in document["rows"]:
+        manifest = json.loads((tmp_path / row["out"] / "manifest.json").read_text())
+        assert manifest["config"]["split"] == "validation"
+        assert manifest["layouts"]["evaluated_on"] == "validation"
+        assert len(row["seed_scores"]) == 2
+    assert "validation score" in (tmp_path / "tuning.md").read_text()
+
+
+def test_a_departure_is_chosen_only_when_it_beats_the_reference():
+    rows = [
+        {"settings": {"x": 0}, "score": 0.0, "seed_scores": [0.0, 1.0, 2.0, 3.0]},
+        {"settings": {"x": 1}, "score": 1.0, "seed_scores": [1.0, 2.0, 3.0, 4.0]},  # +1 on every seed
+        {"settings": {"x": 2}, "score": 9.0, "seed_scores": [30.0, -20.0, 10.0, 16.0]},  # noisy
+    ]
+    chosen, claims = choose(rows)
+    assert chosen == 1 and claims[1]["reproduced"] and not claims[2]["reproduced"]
+    chosen, _ = choose([rows[0], {**rows[1], "seed_scores": list(np.array(rows[0]["seed_scores"]) - 1)}])
+    assert chosen == 0
+
+
+@pytest.mark.parametrize(
+    "grid,message",
+    [
+        ("[1]", "--grid must be a non-empty JSON object"),
+        ('{"split": ["test"]}', "'split' is not a setting to tune"),
+        ('{"branch": []}', "'branch' needs a non-empty list"),
+        ('{"branch": ["sideways"]}', "--branch must be one of"),
+        ('{"episodes": ["many"]}', "'episodes' values must be int"),
+        ('{"alpha": [0.1, 0.2, 0.3, 0.4], "gamma": [0.1, 0.2, 0.3, 0.4], "epsilon": [0.1, 0.2, 0.3, 0.4, 0.5]}', "at most 64"),
+    ],
+)
+def test_bad_grids_are_one_line_and_write_nothing(tmp_path, capsys, grid, message):
+    out = tmp_path / "out"
+    assert main(["tune", "grid", "initial", "--grid", grid, *TINY, "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error:") and message in err and "\n" not in err
+    assert not out.exists()
