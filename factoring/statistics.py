@@ -21,6 +21,7 @@ import numpy as np
 __all__ = [
     "BOOTSTRAP_SEED",
     "LEVEL",
+    "MIN_SEEDS",
     "RESAMPLES",
     "RULE",
     "equivalent",
@@ -29,12 +30,14 @@ __all__ = [
 ]
 
 RESAMPLES = 10_000
+MIN_SEEDS = 5
 LEVEL = 0.95
 BOOTSTRAP_SEED = 20221  # fixed, so the rule gives the same interval every time
 RULE = (
     "paired over seeds (same seeds, same test domains); a claim 'a > b' is reproduced when the 95 % percentile "
     f"bootstrap CI ({RESAMPLES} resamples of seeds) of the mean per-seed difference a - b lies above 0; "
-    "'flat' / 'holds' when the whole CI lies within the stated margin"
+    "'flat' / 'holds' when the whole CI lies within the stated margin; no claim holds with fewer than "
+    f"{MIN_SEEDS} seeds"
 )
 
 
@@ -62,7 +65,7 @@ def paired_claim(
     mean, low, high = mean_ci(a - b)
     holds = low > 0 if direction == "greater" else high < 0
     return {
-        "reproduced": bool(holds) if np.isfinite(low) else False,
+        "reproduced": bool(holds) and a.size >= MIN_SEEDS,
         "difference": mean,
         "ci95": [low, high],
         "seeds": int(a.size),
@@ -74,7 +77,7 @@ def equivalent(a: Sequence[float] | np.ndarray, b: Sequence[float] | np.ndarray,
     """Does ``a`` stay within ``margin`` of ``b`` (the whole CI of the paired difference in ±margin)?"""
     a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
     mean, low, high = mean_ci(a - b)
-    holds = np.isfinite(low) and -margin <= low and high <= margin
+    holds = a.size >= MIN_SEEDS and -margin <= low and high <= margin
     return {
         "reproduced": bool(holds),
         "difference": mean,
