@@ -32,9 +32,9 @@ def test_tune_runs_every_combination_on_validation_layouts(tmp_path, capsys):
 
 def test_a_departure_is_chosen_only_when_it_beats_the_reference():
     rows = [
-        {"settings": {"x": 0}, "score": 0.0, "seed_scores": [0.0, 1.0, 2.0, 3.0]},
-        {"settings": {"x": 1}, "score": 1.0, "seed_scores": [1.0, 2.0, 3.0, 4.0]},  # +1 on every seed
-        {"settings": {"x": 2}, "score": 9.0, "seed_scores": [30.0, -20.0, 10.0, 16.0]},  # noisy
+        {"settings": {"x": 0}, "score": 0.0, "seed_scores": [0.0, 1.0, 2.0, 3.0, 4.0]},
+        {"settings": {"x": 1}, "score": 1.0, "seed_scores": [1.0, 2.0, 3.0, 4.0, 5.0]},  # +1 on every seed
+        {"settings": {"x": 2}, "score": 9.0, "seed_scores": [30.0, -20.0, 10.0, 16.0, -1.0]},  # noisy
     ]
     chosen, claims = choose(rows)
     assert chosen == 1 and claims[1]["reproduced"] and not claims[2]["reproduced"]
