@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from factoring.diagnostics import diagnose
 from factoring.domain import Domain
 from factoring.evaluation import BASELINES, TestOptions, baseline_curves, evaluate, factored_test_options
 from factoring.factorer import OptionFactorer
@@ -72,6 +73,8 @@ class TransferStep:
     """Per test domain, the options that got no executable factored version."""
     test_stuck: list[dict[str, int]]
     """Per test domain, executions ended by a stuck rule, per option."""
+    test_diagnostics: list[dict[str, dict[str, int]]]
+    """Per test domain, per option: executions by stop reason and initiation counts (:mod:`factoring.diagnostics`)."""
 
     def __getattr__(self, name: str):  # n_domains, factored_sets, factorer, ... of the learned step
         if name == "learned":
@@ -98,8 +101,13 @@ def sequential_transfer(
             factored_test_options(setting.test_options, domain, source_options, learned.factored_sets)
             for domain in test_domains
         ]
-        result = evaluate(test_domains, [options for options, _ in chosen], setting.config, rng_for, learner)
-        step = TransferStep(learned, result.rewards, [skips for _, skips in chosen], result.stuck)
+        options_for = [options for options, _ in chosen]
+        result = evaluate(test_domains, options_for, setting.config, rng_for, learner)
+        diagnostics = [
+            diagnose(domain, options, counts, setting.config.gamma)
+            for domain, options, counts in zip(test_domains, options_for, result.stop_counts)
+        ]
+        step = TransferStep(learned, result.rewards, [skips for _, skips in chosen], result.stuck, diagnostics)
         steps.append(step)
         if on_step is not None:
             on_step(step)

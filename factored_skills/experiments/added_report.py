@@ -26,6 +26,7 @@ from factored_skills.experiments.grid_transfer import layout_record
 from factored_skills.experiments.outputs import Outputs, findings_lines, phi_lines, table_lines
 from factored_skills.experiments.reporting import STYLES, consensus_of
 from factored_skills.experiments.spec import Experiment, Stage
+from factoring.diagnostics import merge_profiles
 from factoring.plots import plot_learning_curves, plot_metric_versus
 from factoring.statistics import RULE, equivalent, paired_claim
 from factoring.sweep import Unit
@@ -194,6 +195,7 @@ def summarise_runs(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun
         "skipped_test_options": {
             str(n): dict(sum((Counter(r.skipped[i]) for r in runs), Counter())) for i, n in enumerate(ns)
         },
+        "option_diagnostics": {str(n): merge_profiles(r.diagnostics[i] for r in runs) for i, n in enumerate(ns)},
         "stuck_executions_per_seed": {str(n): float(np.mean([r.stuck[i] for r in runs])) for i, n in enumerate(ns)},
         "doormax": {
             "max_steps_per_noisy_test_domain": args.doormax_noisy_steps or None,

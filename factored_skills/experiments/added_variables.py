@@ -47,6 +47,7 @@ from factored_skills.experiments.added_domains import (
 from factored_skills.experiments.args import GridSuiteArgs, GridTreeArgs, GroupArgs, LearnerArgs, RunArgs, ViewArgs
 from factored_skills.experiments.common import rng_factory
 from factored_skills.experiments.doormax_runs import DoormaxCurve, doormax_n, doormax_unit
+from factoring.diagnostics import diagnose, merge_profiles
 from factoring.evaluation import baseline_curves, evaluate, factored_test_options
 from factoring.learning import LearnSetting, learn_factored_sets
 from factoring.sweep import Unit
@@ -139,6 +140,8 @@ class AddedRun:
     train_layouts: list[int]
     test_layouts: list[int]
     train_colours: list[tuple[str, str]] = field(default_factory=list)
+    diagnostics: list[dict[str, dict[str, float]]] = field(default_factory=list)
+    """Per N: the factored options' diagnostics after the last task (:mod:`factoring.diagnostics`)."""
 
 
 def units(kind: Kind, args: AddedVariablesArgs) -> list[Unit]:
@@ -186,6 +189,9 @@ def smdp_unit(kind: Kind, args: AddedVariablesArgs, seed: int, n: int) -> dict:
         "raw_factored_sets": [{k: sorted(v) for k, v in step.raw_factored_sets.items()} for step in loop],
         "skipped": dict(Counter(skip.reason.split(":")[0] for skip in skips)),
         "stuck": int(sum(sum(counts.values()) for counts in factored.stuck)),
+        "diagnostics": merge_profiles(
+            diagnose(domain, options, counts, args.config().gamma) for domain, counts in zip(test, factored.stop_counts)
+        ),
     }
 
 
@@ -210,6 +216,7 @@ def assemble(kind: Kind, args: AddedVariablesArgs, results: Mapping[Unit, object
         raw_factored_sets=[p["raw_factored_sets"] for p in parts],
         skipped=[p["skipped"] for p in parts],
         stuck=[p["stuck"] for p in parts],
+        diagnostics=[p["diagnostics"] for p in parts],
         train_layouts=train_idx,
         test_layouts=test_idx,
         train_colours=[layout.colours for layout in train_layouts],

@@ -28,6 +28,7 @@ import numpy as np
 from sklearn.tree import DecisionTreeClassifier
 
 from factored_skills.experiments.common import rng_factory
+from factoring.diagnostics import merge_profiles
 from factoring.evaluation import TestOptions, baseline_curves
 from factoring.grouping import GroupThreshold
 from factoring.learning import Exploration
@@ -64,6 +65,8 @@ class GridRun:
     """Per training-domain count: option executions ended by a stuck rule, summed over test domains."""
     trees: dict[int, tuple[DecisionTreeClassifier, tuple[str, ...]]] = field(default_factory=dict)
     """Tree of :func:`figure_variable` after the given numbers of training domains (for pictures)."""
+    diagnostics: list[dict[str, dict[str, float]]] = field(default_factory=list)
+    """Per training-domain count, per test option: :func:`factoring.diagnostics.merge_profiles` over test domains."""
 
 
 def draw_layouts(
@@ -176,6 +179,7 @@ def run_grid_transfer(
         ],
         stuck=[int(sum(sum(d.values()) for d in s.test_stuck)) for s in steps],
         trees=trees,
+        diagnostics=[merge_profiles(s.test_diagnostics) for s in steps],
     )
 
 

@@ -34,6 +34,7 @@ from factored_skills.experiments.grid_transfer import (
 )
 from factored_skills.experiments.outputs import Outputs, consensus_lines, findings_lines, table_lines
 from factored_skills.experiments.reporting import (
+    diagnostics_by_task,
     STYLES,
     baseline_labelled,
     grid_figures,
@@ -170,6 +171,7 @@ def report(args: GridsizeArgs, results: Mapping[Unit, object], out: Path) -> Out
         "findings": found,
         "stuck_executions_per_task": {label[k]: stuck_per_task(runs[k], n_max) for k in VIEW_SIZES},
         "skipped_test_options_per_task": {label[k]: skipped_per_task(runs[k], n_max) for k in VIEW_SIZES},
+        "option_diagnostics": {label[k]: diagnostics_by_task(runs[k], n_max) for k in VIEW_SIZES},
     }
     threshold = args.group_threshold()
     title = f"grid gridsize ({args.seeds} seeds, grouping {threshold.label if threshold else 'none'})"

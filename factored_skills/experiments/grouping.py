@@ -38,6 +38,7 @@ from factored_skills.experiments.grid_transfer import (
 )
 from factored_skills.experiments.outputs import Outputs, findings_lines, phi_lines, table_lines
 from factored_skills.experiments.reporting import (
+    diagnostics_by_task,
     STYLES,
     grid_figures,
     method_table,
@@ -167,6 +168,7 @@ def report(args: GroupingArgs, results: Mapping[Unit, object], out: Path) -> Out
         "findings": found,
         "stuck_executions_per_task": {LABELS[key]: stuck_per_task(runs[key], n_max) for key in THRESHOLDS},
         "skipped_test_options_per_task": {LABELS[key]: skipped_per_task(runs[key], n_max) for key in THRESHOLDS},
+        "option_diagnostics": {LABELS[key]: diagnostics_by_task(runs[key], n_max) for key in THRESHOLDS},
     }
     title = f"grid grouping, {args.view_size}x{args.view_size} view ({args.seeds} seeds)"
     figures = []

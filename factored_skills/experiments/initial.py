@@ -41,6 +41,7 @@ from factored_skills.experiments.grid_transfer import (
 )
 from factored_skills.experiments.outputs import Outputs, consensus_lines, findings_lines, phi_lines, table_lines
 from factored_skills.experiments.reporting import (
+    diagnostics_by_task,
     gap_closed,
     grid_figures,
     method_table,
@@ -142,6 +143,7 @@ def report(args: InitialArgs, results: Mapping[Unit, object], out: Path) -> Outp
         "findings": found,
         "stuck_executions_per_task": stuck_per_task(runs, n_max),
         "skipped_test_options_per_task": skipped_per_task(runs, n_max),
+        "option_diagnostics": diagnostics_by_task(runs, n_max),
     }
     first = runs[0]
     lines = [

@@ -37,6 +37,7 @@ from factored_skills.experiments.reporting import (
     task_curves,
     tasks_shown,
 )
+from factoring.diagnostics import merge_profiles, with_totals
 from factoring.evaluation import BASELINES
 from factoring.plots import plot_decision_tree, plot_learning_curves
 from factoring.statistics import RULE, paired_claim
@@ -62,9 +63,25 @@ def stuck_table(results: Sequence[EvalResult], n_max: int) -> dict[str, dict[str
                 "executions": executions,
                 **{name: counts[name] for name in STOP_NAMES},
                 "stuck": stuck,
+        "option_diagnostics": diagnostics_table(results, n_max),
                 "stuck_rate": stuck / executions if executions else 0.0,
             }
         table[str(n + 1)] = entry
+    return table
+
+
+def diagnostics_table(results: Sequence[EvalResult], n_max: int) -> dict[str, dict[str, dict[str, float]]]:
+    """Per number of training kitchens, per option: how executions ended, completion and stuck rates,
+    initiation precision — summed over seeds, test kitchens and starts (:mod:`factoring.diagnostics`)."""
+    table = {}
+    for n in range(n_max):
+        profiles = []
+        for result in results:
+            profile = {option: with_totals(counts) for option, counts in result.stops[n].items()}
+            for option, counts in (result.initiation[n] if result.initiation else {}).items():
+                profile.setdefault(option, {}).update(counts)
+            profiles.append(profile)
+        table[str(n + 1)] = merge_profiles(profiles)
     return table
 
 
@@ -189,6 +206,7 @@ def kitchen_outputs(
         "algorithm_1_sets": {str(n): phi_consensus(training, n, raw=True) for n in range(1, n_max + 1)},
         "findings": findings(table, factored, baselines["none"]),
         "stuck": stuck,
+        "option_diagnostics": diagnostics_table(results, n_max),
         "stuck_rate": {
             n: {option: round(v["stuck_rate"], 4) for option, v in per_option.items()} for n, per_option in stuck.items()
         },

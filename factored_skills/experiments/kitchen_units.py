@@ -65,6 +65,7 @@ from sklearn.tree import DecisionTreeClassifier
 
 from factored_skills.experiments.args import GroupArgs, KitchenTreeArgs, LearnerArgs, RunArgs, SplitArgs
 from factored_skills.experiments.common import rng_factory
+from factoring.diagnostics import initiation_precision
 from factoring.evaluation import BASELINES, baseline_curves, evaluate, factored_test_options
 from factoring.execution import StopReason
 from factoring.learning import LearnSetting, learn_factored_sets
@@ -313,6 +314,8 @@ class EvalResult:
     """With ``keep_q``: per start, the Q-values learned with the factored options after the last kitchen."""
     states: int
     seconds: float
+    initiation: list[dict[str, dict[str, int]]] = field(default_factory=list)
+    """Per number of training kitchens, per option: initiable states and how many it completes from."""
 
 
 def evaluate_unit(payload: tuple[KitchenArgs, dict[Unit, EvalUnit]], key: Unit) -> EvalResult:
@@ -330,7 +333,7 @@ def evaluate_unit(payload: tuple[KitchenArgs, dict[Unit, EvalUnit]], key: Unit) 
     def rng_for(key: tuple) -> np.random.Generator:  # common random numbers across methods
         return seed_rng(("test", offset + int(key[1])))
 
-    curves, stops, skipped, q_values = [], [], [], []
+    curves, stops, skipped, q_values, initiation = [], [], [], [], []
     for n, sets in enumerate(unit.factored_sets):
         options, skips = factored_test_options("transferred", test, source, sets)
         keep_q = unit.keep_q and n == len(unit.factored_sets) - 1
@@ -344,6 +347,7 @@ def evaluate_unit(payload: tuple[KitchenArgs, dict[Unit, EvalUnit]], key: Unit) 
             if absent:
                 reasons[option.name] = f"test kitchen lacks variables of phi: {list(absent)}"
         skipped.append(reasons)
+        initiation.append(initiation_precision(test, options, config.gamma))
         if keep_q:
             q_values = result.q_values
     baselines = baseline_curves(source, views, config, rng_for, methods=BASELINES)
@@ -355,6 +359,7 @@ def evaluate_unit(payload: tuple[KitchenArgs, dict[Unit, EvalUnit]], key: Unit) 
         q_values=q_values,
         states=test.transition_table().n_states,
         seconds=time.perf_counter() - started,
+        initiation=initiation,
     )
 
 

@@ -20,12 +20,14 @@ import numpy as np
 
 from factored_skills.experiments.common import curve_summary
 from factored_skills.experiments.grid_transfer import GridRun, figure_variable
+from factoring.diagnostics import merge_profiles
 from factoring.plots import plot_decision_tree, plot_learning_curves
 
 __all__ = [
     "AGENT_VARIABLES",
     "colour_phi_findings",
     "consensus_of",
+    "diagnostics_by_task",
     "gap_closed",
     "grid_figures",
     "method_table",
@@ -223,3 +225,9 @@ def grid_figures(
         path = out / f"tree_{variable}_after_{n}{tree_suffix}.png"
         figures.append(lambda tree=tree, features=features, path=path, caption=caption: plot_decision_tree(tree, features, path, caption))
     return figures
+
+
+def diagnostics_by_task(runs: Sequence[GridRun], n_max: int) -> dict[str, dict[str, dict[str, float]]]:
+    """Per task count, per test option: executions by how they ended, completion and stuck rates, and
+    initiation precision, summed over seeds and test domains (:mod:`factoring.diagnostics`)."""
+    return {str(n): merge_profiles([run.diagnostics[n - 1] for run in runs if run.diagnostics]) for n in range(1, n_max + 1)}

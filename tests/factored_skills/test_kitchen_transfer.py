@@ -107,8 +107,8 @@ def test_stuck_table_counts_executions_by_how_they_ended():
 
 def test_findings_are_paired_comparisons_over_seeds():
     table = {"perfect": {"1": {"total_reward": {"mean": 10.0}}}}
-    none = np.zeros((3, 1))  # (seeds, episodes)
-    rising = np.array([[[1.0], [5.0]], [[2.0], [6.5]], [[1.5], [5.5]]])  # (seeds, kitchens, episodes)
+    none = np.zeros((6, 1))  # (seeds, episodes): the rule needs at least 5 seeds
+    rising = np.array([[[1.0], [5.0]], [[2.0], [6.5]], [[1.5], [5.5]]] * 2)  # (seeds, kitchens, episodes)
     found = findings(table, rising, none)
     assert found["factored_beats_none"]["reproduced"]
     assert found["factored_beats_none"]["after_each_n"] == [True, True]
@@ -116,13 +116,13 @@ def test_findings_are_paired_comparisons_over_seeds():
     assert found["factored_rises_toward_perfect"]["gap_closed"] == pytest.approx([0.15, 0.5667], abs=1e-3)
     assert found["factored_rises_toward_perfect"]["auc_rise_last_minus_first"] == pytest.approx(12.5 / 3)
     # no consistent rise, and one seed below no options: neither claim holds
-    flat = np.array([[[5.0], [4.0]], [[2.0], [3.0]], [[-1.5], [1.0]]])
+    flat = np.array([[[5.0], [4.0]], [[2.0], [3.0]], [[-1.5], [1.0]]] * 2)
     found = findings(table, flat, none)
     assert not found["factored_rises_toward_perfect"]["reproduced"]
     assert found["factored_beats_none"]["after_each_n"] == [False, True]
     assert not found["factored_beats_none"]["reproduced"]
-    # one seed cannot establish anything
-    assert not findings(table, rising[:1], none[:1])["factored_beats_none"]["reproduced"]
+    # fewer than 5 seeds cannot establish anything
+    assert not findings(table, rising[:4], none[:4])["factored_beats_none"]["reproduced"]
 
 
 def test_end_to_end_tiny_run_writes_every_output(tmp_path, capsys):
