@@ -78,7 +78,7 @@ def main(argv: Sequence[str]) -> int:
         args.out.mkdir(parents=True, exist_ok=True)
         frames = []
         total = 0.0
-        terminated = env.dynamics.is_goal(start)
+        terminated = env.model.success(start)
         for step in range(len(plan) + 1):
             if step > 0:
                 _, reward, terminated, _, _ = env.step(int(plan[step - 1]))

@@ -22,11 +22,15 @@ for the agent's three, the object's name for each object's):
 ``<Name>.parentReceptacle``           pickupable objects: index of the receptacle it rests on in
                                       :attr:`receptacles` (``CounterTop_*`` then ``StoveBurner_*``),
                                       -1 while held
-``<Name>.receptacle``                 receptacle objects (CounterTop, StoveBurner): always 1, AI2-THOR's
-                                      "can hold objects" flag (the dissertation's Table 4.2 attribute)
+``<Name>.receptacle``                 receptacle objects (CounterTop, StoveBurner, and the appliances a
+                                      task makes receptacles): always 1, AI2-THOR's "can hold objects"
+                                      flag (the dissertation's Table 4.2 attribute)
+``<Name>.isOpen``                     openable objects (a Fridge built as a receptacle): 1 while open
 ====================================  ==================================================================
 
-Objects appear in name order (``Apple``, ``Bowl_1``, ``Bowl_2``, ``CounterTop_1``, ...).
+Objects appear in name order (``Apple``, ``Bowl_1``, ``Bowl_2``, ``CounterTop_1``, ...). The dynamics
+knows no task: which objects a task lets move, and when it is done, is :mod:`kitchen_sim.tasks`'
+business. Metadata dicts are built by :mod:`kitchen_sim.metadata`.
 """
 
 from __future__ import annotations
@@ -35,14 +39,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from kitchen_sim.geometry import CAMERA_HEIGHT, DISTANCE_STEP, ROOM_SIZE, cell_centre, round_distance
+from kitchen_sim.geometry import CAMERA_HEIGHT, DISTANCE_STEP, ROOM_SIZE, round_distance
+from kitchen_sim.metadata import heading_degrees, metadata, thor_object_id
 from kitchen_sim.state import EMPTY_HAND, HELD, Action, KitchenState
 from kitchen_sim.world import KitchenWorld
 from scenes.kitchen_layout import DIRECTIONS, KitchenLayout
 
-__all__ = ["KitchenDynamics"]
+__all__ = ["MAX_DISTANCE", "KitchenDynamics"]
 
-_MAX_DISTANCE = round_distance(float(np.sqrt(2 * ROOM_SIZE**2 + CAMERA_HEIGHT**2))) + DISTANCE_STEP
+MAX_DISTANCE = round_distance(float(np.sqrt(2 * ROOM_SIZE**2 + CAMERA_HEIGHT**2))) + DISTANCE_STEP
 
 
 @dataclass(frozen=True)
@@ -57,6 +62,7 @@ class _Observation:
     visible_list: list[bool]
     rounded_list: list[float]
     positions: list[tuple[float, float, float]]
+    headings: list[float]  # AI2-THOR rotation.y of every object (0 for furniture)
 
 
 class KitchenDynamics:
@@ -81,17 +87,17 @@ class KitchenDynamics:
         self.names = world.names
         self.pickupables = world.pickupables
         self.receptacles = world.receptacles
+        self.openables = world.openables
         self._pick_names = {name: k for k, name in enumerate(self.pickupables)}
-        self._burners = frozenset(
-            k for k, name in enumerate(self.receptacles) if name.startswith("StoveBurner")
-        )
-        self.pan = self._pick_names["Pan"]
+        self._open_names = {name: k for k, name in enumerate(self.openables)}
         self._object_pick = [self._pick_names.get(name, -1) for name in self.names]
-        self._pick_object = [world.index(name) for name in self.pickupables]
-        self._rec_object = [world.index(name) for name in self.receptacles]
+        self.pick_object = [world.index(name) for name in self.pickupables]
+        self.rec_object = [world.index(name) for name in self.receptacles]
         rec_numbers = {name: r for r, name in enumerate(self.receptacles)}
-        self._object_rec = [rec_numbers.get(name, -1) for name in self.names]
-        self._object_ids = [obj.object_id for obj in world.objects]
+        self.object_rec = [rec_numbers.get(name, -1) for name in self.names]
+        self._pick_set = frozenset(self.pick_object)
+        self.object_ids = [obj.object_id for obj in world.objects]
+        self.thor_ids = [thor_object_id(i) for i in self.object_ids]
         self._build_variables()
         self._observations: dict[KitchenState, _Observation] = {}
         self._next: dict[tuple[KitchenState, int], KitchenState] = {}
@@ -100,7 +106,8 @@ class KitchenDynamics:
 
     @classmethod
     def from_layout(cls, layout: KitchenLayout, *, cache: bool = True, **world_kwargs) -> KitchenDynamics:
-        """Build a world for ``layout`` (closed by :meth:`close`) and its dynamics."""
+        """Build a world for ``layout`` (``world_kwargs`` go to :class:`KitchenWorld`; closed by
+        :meth:`close`) and its dynamics."""
         return cls(KitchenWorld(layout, **world_kwargs), cache=cache)
 
     def close(self) -> None:
@@ -113,13 +120,14 @@ class KitchenDynamics:
         groups: dict[str, str] = {name: "agent" for name in names}
         self._vis_idx, self._dist_idx, self._held_idx, self._parent_idx, self._rec_idx = [], [], [], [], []
         self._held_owner = []
+        self._open_idx, self._open_owner = [], []
         low, high = [0.0, 0.0, 0.0], [15.0, 15.0, 3.0]
         for obj in self.world.objects:
             own = [f"{obj.name}.visible", f"{obj.name}.distance"]
             self._vis_idx.append(len(names))
             self._dist_idx.append(len(names) + 1)
             low += [0.0, 0.0]
-            high += [1.0, _MAX_DISTANCE]
+            high += [1.0, MAX_DISTANCE]
             if obj.pickupable:
                 own += [f"{obj.name}.isPickedUp", f"{obj.name}.parentReceptacle"]
                 self._held_idx.append(len(names) + 2)
@@ -130,6 +138,12 @@ class KitchenDynamics:
             if obj.receptacle:
                 own.append(f"{obj.name}.receptacle")
                 self._rec_idx.append(len(names) + len(own) - 1)
+                low.append(0.0)
+                high.append(1.0)
+            if obj.openable:
+                own.append(f"{obj.name}.isOpen")
+                self._open_idx.append(len(names) + len(own) - 1)
+                self._open_owner.append(self._open_names[obj.name])
                 low.append(0.0)
                 high.append(1.0)
             names += own
@@ -145,7 +159,10 @@ class KitchenDynamics:
     def initial_state(
         self, x: int | None = None, y: int | None = None, rotation: int | None = None
     ) -> KitchenState:
-        """The layout's configuration with the agent at ``(x, y, rotation)`` (default: the layout start)."""
+        """The layout's configuration with the agent at ``(x, y, rotation)`` (default: the layout start).
+
+        Objects rest where the layout puts them; every door is closed.
+        """
         start = self.layout.agent
         state = KitchenState(
             start.x if x is None else int(x),
@@ -153,6 +170,7 @@ class KitchenDynamics:
             start.rotation if rotation is None else int(rotation),
             EMPTY_HAND,
             tuple(self.world.objects[self.world.index(name)].initial for name in self.pickupables),
+            (0,) * len(self.openables),
         )
         self.check_state(state)
         return state
@@ -168,15 +186,17 @@ class KitchenDynamics:
 
     def check_state(self, state: KitchenState) -> None:
         """Raise ``ValueError`` naming the problem unless ``state`` is a consistent state of this kitchen."""
-        if not isinstance(state, tuple) or len(state) != 5:
-            raise ValueError(f"a kitchen state is (x, y, rotation, held, placements), not {state!r}")
-        x, y, rotation, held, placements = state
+        if not isinstance(state, tuple) or len(state) != 6:
+            raise ValueError(f"a kitchen state is (x, y, rotation, held, placements, opened), not {state!r}")
+        x, y, rotation, held, placements, opened = state
         if (x, y) not in self._free:
             raise ValueError(f"agent cell ({x}, {y}) is not reachable free floor")
         if rotation not in (0, 1, 2, 3):
             raise ValueError(f"rotation must be 0..3, not {rotation!r}")
         if len(placements) != len(self.pickupables):
             raise ValueError(f"need {len(self.pickupables)} placements, got {len(placements)}")
+        if len(opened) != len(self.openables) or any(v not in (0, 1) for v in opened):
+            raise ValueError(f"need {len(self.openables)} open flags (0 or 1), got {opened!r}")
         if not (held == EMPTY_HAND or 0 <= held < len(self.pickupables)):
             raise ValueError(f"held must be -1 or a pickupable index, not {held!r}")
         seen = set()
@@ -192,10 +212,6 @@ class KitchenDynamics:
                 raise ValueError(f"two objects on slot {slot} of {self.receptacles[rec]}")
             seen.add((rec, slot))
 
-    def is_goal(self, state: KitchenState) -> bool:
-        """True when the Pan rests on a stove burner (the pan task is done)."""
-        return state.placements[self.pan][0] in self._burners
-
     def configure(self, state: KitchenState) -> None:
         """Pose the world as ``state`` says (only what differs from the current configuration moves)."""
         if self._configured == state:
@@ -209,6 +225,8 @@ class KitchenDynamics:
                     world.place_object(name, rec, slot)
         if state.held != EMPTY_HAND:
             world.hold(self.pickupables[state.held])
+        for k, name in enumerate(self.openables):
+            world.set_open(name, bool(state.opened[k]))
         self._configured = state
 
     # --------------------------------------------------------------------------------- observe
@@ -237,6 +255,8 @@ class KitchenDynamics:
         vector[self._held_idx] = held_flags
         vector[self._parent_idx] = [state.placements[k][0] for k in self._held_owner]
         vector[self._rec_idx] = 1.0
+        vector[self._open_idx] = [state.opened[k] for k in self._open_owner]
+        pickups = self._pick_set
         for array in (visible, distance, centres, vector):
             array.setflags(write=False)
         observation = _Observation(
@@ -247,6 +267,7 @@ class KitchenDynamics:
             visible.tolist(),
             vector[self._dist_idx].astype(float).tolist(),
             [tuple(row) for row in np.round(centres, 4).tolist()],
+            [heading_degrees(world.pose(i)[1]) if i in pickups else 0.0 for i in range(len(self.names))],
         )
         self._remember(self._observations, state, observation)
         return observation
@@ -255,62 +276,16 @@ class KitchenDynamics:
         """The named state vector (float32, a fresh copy) of ``state``."""
         return self.observe(state).vector.copy()
 
-    def metadata(self, state: KitchenState) -> dict:
-        """AI2-THOR-like metadata of ``state`` (a fresh dict; positions in metres, z up).
+    def metadata(self, state: KitchenState, thor: bool = False) -> dict:
+        """AI2-THOR-like metadata of ``state`` (a fresh dict; see :func:`kitchen_sim.metadata.metadata`).
 
-        ``{"agent": {...}, "objects": [{"objectId", "name", "objectType", "visible", "distance",
-        "position", "pickupable", "isPickedUp", "receptacle", "parentReceptacles",
-        "receptacleObjectIds"}, ...], "inventoryObjects": [...]}``; ``distance`` is rounded to 0.25 m.
+        ``thor=True`` gives AI2-THOR's conventions (y-up positions, rotations in degrees).
         """
-        obs = self.observe(state)
-        objects_info = self.world.objects
-        ids = self._object_ids
-        on_receptacle: dict[int, list[str]] = {}
-        parents: list[list[str] | None] = [None] * len(objects_info)
-        for k, (rec, _) in enumerate(state.placements):
-            if k != state.held:
-                on_receptacle.setdefault(rec, []).append(ids[self._pick_object[k]])
-                parents[self._pick_object[k]] = [ids[self._rec_object[rec]]]
-        objects = []
-        held_object = self._pick_object[state.held] if state.held != EMPTY_HAND else -1
-        for i, obj in enumerate(objects_info):
-            x, y, z = obs.positions[i]
-            objects.append(
-                {
-                    "objectId": ids[i],
-                    "name": obj.name,
-                    "objectType": obj.type,
-                    "visible": obs.visible_list[i],
-                    "distance": obs.rounded_list[i],
-                    "position": {"x": x, "y": y, "z": z},
-                    "pickupable": obj.pickupable,
-                    "isPickedUp": i == held_object,
-                    "receptacle": obj.receptacle,
-                    "parentReceptacles": parents[i],
-                    "receptacleObjectIds": on_receptacle.get(self._object_rec[i], [])
-                    if obj.receptacle
-                    else None,
-                }
-            )
-        cx, cy = cell_centre(state.x, state.y)
-        cz = CAMERA_HEIGHT
-        held = None if held_object < 0 else objects_info[held_object]
-        return {
-            "agent": {
-                "position": {"x": cx, "y": cy, "z": cz},
-                "gridPosition": {"x": state.x, "y": state.y},
-                "rotation": 90 * state.rotation,
-                "cameraHorizon": 0.0,
-            },
-            "objects": objects,
-            "inventoryObjects": []
-            if held is None
-            else [{"objectId": held.object_id, "objectType": held.type}],
-        }
+        return metadata(self, state, self.observe(state), thor)
 
     # ------------------------------------------------------------------------------ transition
     def transition(self, state: KitchenState, action: int) -> KitchenState:
-        """The state after ``action`` (an :class:`Action` or 0..4).
+        """The state after ``action`` (an :class:`Action` or its index).
 
         An action that cannot apply changes nothing.
         """
@@ -332,30 +307,37 @@ class KitchenDynamics:
             dx, dy = DIRECTIONS[state.rotation]
             cell = (state.x + dx, state.y + dy)
             return state._replace(x=cell[0], y=cell[1]) if cell in self._free else state
+        if action not in _INTERACTIONS:
+            raise ValueError(
+                f"unknown action {action!r} ({', '.join(f'{a.value} {a.name}' for a in Action)})"
+            )
+        holding = state.held != EMPTY_HAND
+        if (action == Action.PickupObject and holding) or (action == Action.PutObject and not holding):
+            return state
+        obs = self.observe(state)
+        self.configure(state)
+        world = self.world
+        placements = list(state.placements)
         if action == Action.PickupObject:
-            if state.held != EMPTY_HAND:
+            name = world.pickup_target(obs.visible, obs.distance)
+            if name is None:
                 return state
-            obs = self.observe(state)
-            candidates = [
-                (obs.distance[i], self.names[i], k)
-                for i, k in enumerate(self._object_pick)
-                if k >= 0 and obs.visible[i]
-            ]
-            if not candidates:
-                return state
-            k = min(candidates)[2]
-            placements = list(state.placements)
+            k = self._pick_names[name]
             placements[k] = HELD
-            return KitchenState(state.x, state.y, state.rotation, k, tuple(placements))
+            return state._replace(held=k, placements=tuple(placements))
         if action == Action.PutObject:
-            if state.held == EMPTY_HAND:
-                return state
-            obs = self.observe(state)
-            self.configure(state)
-            target = self.world.put_target(obs.visible, obs.distance)
+            target = world.put_target(obs.visible, obs.distance)
             if target is None:
                 return state
-            placements = list(state.placements)
             placements[state.held] = target
-            return KitchenState(state.x, state.y, state.rotation, EMPTY_HAND, tuple(placements))
-        raise ValueError(f"unknown action {action!r} (0..4: {', '.join(a.name for a in Action)})")
+            return state._replace(held=EMPTY_HAND, placements=tuple(placements))
+        name = world.openable_target(obs.visible, obs.distance)
+        want = 1 if action == Action.OpenObject else 0
+        if name is None or state.opened[self._open_names[name]] == want:
+            return state
+        opened = list(state.opened)
+        opened[self._open_names[name]] = want
+        return state._replace(opened=tuple(opened))
+
+
+_INTERACTIONS = (Action.PickupObject, Action.PutObject, Action.OpenObject, Action.CloseObject)

@@ -1,60 +1,95 @@
-"""``KitchenSim-PanToStove-v0``: the dissertation's §4.6 pan task in a PyBullet kitchen, as a gymnasium env.
+"""``KitchenSim-<Task>-v0``: the kitchen tasks (dissertation §4.6 and its family) as gymnasium envs.
 
 Description
     The agent walks a 16x16 grid of 0.25 m cells in a kitchen (one of the 30 stored layouts, or any
-    layout file) and must (1) pick up the pan and (2) put it on a stove burner. Physics, visibility and
-    put-down live in :class:`kitchen_sim.world.KitchenWorld`; the discrete state machine in
-    :class:`kitchen_sim.dynamics.KitchenDynamics`; this class adds only the task: start states, reward,
-    termination, observations and frames.
+    layout file) and does a task of :mod:`kitchen_sim.tasks`: ``PanToStove`` (pick up the pan, put it on
+    a stove burner: the dissertation's), ``MugToSink``, ``BreadToToaster`` or ``AppleInFridge``. Physics,
+    visibility and put-down live in :class:`kitchen_sim.world.KitchenWorld`, the discrete state machine
+    in :class:`kitchen_sim.dynamics.KitchenDynamics`, the task (which objects may move, reward, success,
+    starts) in :class:`kitchen_sim.tasks.model.TaskModel` — the same object the tabulated
+    :class:`kitchen_sim.domain.KitchenDomain` steps through, so this env is exactly the task the
+    experiments learn on (a test checks transitions, observations and rewards against the domain).
 
 Action Space
-    ``Discrete(5)``: 0 RotateRight, 1 RotateLeft, 2 MoveAhead (one cell; blocked by counters and
-    appliances), 3 PickupObject (closest visible pickupable object), 4 PutObject (held object onto the
-    closest visible receptacle with a free slot in view). An action that cannot apply changes nothing.
+    ``Discrete(5)`` (``Discrete(7)`` for ``AppleInFridge``); :meth:`KitchenEnv.get_action_meanings`
+    names them. ``step`` also takes AI2-THOR's action strings (``env.step("MoveAhead")``) and
+    :class:`kitchen_sim.state.Action` members. An action that cannot apply changes nothing.
+
+    =====  ================  =================================================================
+    index  action            effect
+    =====  ================  =================================================================
+    0      ``RotateRight``   turn 90 degrees clockwise
+    1      ``RotateLeft``    turn 90 degrees counter-clockwise
+    2      ``MoveAhead``     one cell ahead; blocked by counters and appliances
+    3      ``PickupObject``  the closest visible pickupable object — only the task's current
+                             object; anything else changes nothing
+    4      ``PutObject``     the held object onto the closest visible receptacle with a free slot
+                             in view — only if that completes the task's current stage
+    5      ``OpenObject``    (AppleInFridge) open the closest visible openable object
+    6      ``CloseObject``   (AppleInFridge) close it
+    =====  ================  =================================================================
 
 Observation Space
-    ``Box(float32)``: the named state vector, ``env.variable_names``; ``env.variable_groups`` maps each
-    variable to its group (``"agent"``, or the object's name), as ``factoring.domain.Domain`` expects.
+    ``observation="slots"`` (default): ``Box(float32, (411,))``, the same shape in every kitchen and
+    task: ``agent.x``, ``agent.y``, ``agent.rotation`` (0 north, 1 east, 2 south, 3 west), then one slot
+    per possible object instance by type, each of 8 features with a presence mask (table in
+    :mod:`kitchen_sim.slots`; ``env.unwrapped.slot_names`` names the columns):
 
-    ====================  =======================================================================
-    variable              meaning
-    ====================  =======================================================================
-    agent.x, agent.y      grid cell (0..15)
-    agent.rotation        0 north, 1 east, 2 south, 3 west
-    <Name>.visible        1 if in view, within 1.5 m and unoccluded
-    <Name>.distance       camera to object centre, rounded to 0.25 m
-    <Name>.isPickedUp     pickupable objects: 1 while held
-    <Name>.parentReceptacle  pickupable objects: receptacle index it rests on, -1 while held
-    <Name>.receptacle     CounterTop / StoveBurner: 1 (can hold objects)
-    ====================  =======================================================================
+    ======================================================  =============  ===========================
+    types (slots each)                                      features       notes
+    ======================================================  =============  ===========================
+    Apple, Bowl, Bread, Cup, Egg, Fork, Mug, Plate, Pot,    present,       instances in name order;
+    Spoon (3); Pan (1)                                      visible,       empty slots read 0
+    CounterTop (12), StoveBurner (4)                        distance,
+    Fridge, Microwave, Sink, Toaster (1)                    bearing,
+                                                            isPickedUp,
+                                                            parentReceptacle,
+                                                            receptacle, isOpen
+    ======================================================  =============  ===========================
+
+    ``observation="named"``: the variable-length named vector the factoring reads
+    (``env.unwrapped.variable_names``, grouped by ``variable_groups``; :mod:`kitchen_sim.tasks.model`):
+    per object ``visible``, ``distance``, ``isPickedUp`` and ``parentReceptacle`` (pickupable; receptacle
+    *type* code), ``receptacle``, ``isOpen`` (openable), then every object's ``bearing``. Either way
+    :meth:`KitchenEnv.named_observation` returns the named vector of the current state.
 
 Rewards
-    +100 on the step the pan comes to rest on a burner (it must have been picked up first: it never
-    starts there), -1 on every other step.
+    +100 on the step that completes the task, -1 on every other step (the dissertation's §4.6).
 
 Episode End
-    Terminated when the pan is on a burner. Truncated by the registration's ``max_episode_steps``
-    (500, the dissertation's cap) when made with ``gymnasium.make``.
+    Terminated when the task is done; ``info["success"]`` is then True. Truncated by the
+    registration's ``max_episode_steps`` (500, the dissertation's cap) when made with ``gymnasium.make``.
+    A ``step`` after termination changes nothing and returns reward 0 with ``terminated=True`` (the
+    done state is absorbing, as in the tabulated domain); call ``reset``.
 
 Arguments
-    ``split`` (``"train"``/``"test"``) and ``index`` choose a stored layout; ``layout_path`` a layout file
-    instead; ``layout`` a :class:`scenes.kitchen_layout.KitchenLayout`. ``random_start`` (default
-    True): ``reset`` draws the start cell and rotation uniformly from the reachable ones with the env's
-    ``np_random``; ``reset(options={"start": (x, y, rotation)})`` fixes it, ``{"start": "layout"}`` uses
-    the layout's own. ``render_mode="rgb_array"`` renders the agent view, ``frame_size`` pixels square;
-    :meth:`render_topdown` the top-down view. ``visibility_distance`` (1.5 m), ``renderer``
-    (``"tiny"``, ``"egl"``, ``"auto"``) and ``cache`` go to the world and dynamics.
+    ``task`` (a name of :data:`kitchen_sim.tasks.TASKS`; fixed by each registered id). ``split``
+    (``"train"``/``"test"``) and ``index`` choose a stored layout (``index=None``: the split's first
+    layout that hosts the task; ``ValueError`` for one that does not, see
+    :func:`scenes.kitchen_dataset.kitchen_task_split`); ``layout_path`` a layout file instead;
+    ``layout`` a :class:`scenes.kitchen_layout.KitchenLayout` or a stored reference like ``"test/3"``.
+    ``random_start`` (default True): ``reset`` draws the start cell and rotation uniformly from the
+    reachable ones with the env's ``np_random``; ``reset(options={"start": (x, y, rotation)})`` fixes
+    it, ``{"start": "layout"}`` uses the layout's own. ``render_mode="rgb_array"`` renders the agent
+    view, ``frame_size`` pixels square; :meth:`render_topdown` the top-down view. ``metadata_format``:
+    ``"native"`` or ``"thor"`` (AI2-THOR's y-up positions and degree rotations; :mod:`kitchen_sim.metadata`).
+    ``visibility_distance`` (1.5 m), ``renderer`` (``"tiny"``, ``"egl"``, ``"auto"``) and ``cache``
+    go to the world and dynamics.
 
 Info
-    ``metadata`` (AI2-THOR-like dict, see :meth:`KitchenDynamics.metadata`), ``state`` (the discrete
-    :class:`kitchen_sim.state.KitchenState`), ``lastAction`` and ``lastActionSuccess``.
+    ``metadata`` (AI2-THOR-like dict), ``state`` (the discrete :class:`kitchen_sim.state.KitchenState`),
+    ``lastAction``, ``lastActionSuccess`` and ``success``.
+
+Copies
+    ``copy.deepcopy`` and ``pickle`` give an env with its own PyBullet client, in the same state and with
+    the same random generator (a world itself cannot be copied).
 
 Example
     >>> import gymnasium as gym, kitchen_sim
     >>> env = gym.make("KitchenSim-PanToStove-v0", split="test", index=0)
     >>> obs, info = env.reset(seed=0)
-    >>> obs.shape == (len(env.unwrapped.variable_names),)
-    True
+    >>> obs.shape, env.unwrapped.get_action_meanings()[2]
+    ((411,), 'MoveAhead')
     >>> env.close()
 """
 
@@ -68,85 +103,146 @@ import numpy as np
 
 from kitchen_sim.dynamics import KitchenDynamics
 from kitchen_sim.geometry import VISIBILITY_DISTANCE
-from kitchen_sim.state import Action, KitchenState
+from kitchen_sim.slots import SlotEncoder
+from kitchen_sim.state import KitchenState, parse_action
+from kitchen_sim.tasks import KitchenTask, get_task
+from kitchen_sim.tasks.model import TaskModel
 from kitchen_sim.world import KitchenWorld
-from scenes.kitchen_dataset import load_kitchen_layout
+from scenes.kitchen_dataset import SPLITS, kitchen_task_split, load_kitchen_layout
 from scenes.kitchen_layout import KitchenLayout, load_layout_file
 
-__all__ = ["GOAL_REWARD", "STEP_REWARD", "PanToStoveEnv"]
+__all__ = ["OBSERVATIONS", "KitchenEnv", "PanToStoveEnv"]
 
-GOAL_REWARD = 100.0
-STEP_REWARD = -1.0
+OBSERVATIONS = ("slots", "named")
+_METADATA_FORMATS = ("native", "thor")
 
 
-class PanToStoveEnv(gym.Env):
-    """Pick up the pan and put it on a stove burner (see the module docstring)."""
+class KitchenEnv(gym.Env):
+    """A kitchen task on one layout (see the module docstring)."""
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}  # noqa: RUF012 (gymnasium convention)
 
     def __init__(
         self,
+        task: str | KitchenTask = "PanToStove",
         split: str = "train",
-        index: int = 0,
+        index: int | None = None,
         layout_path: str | Path | None = None,
-        layout: KitchenLayout | None = None,
+        layout: KitchenLayout | str | None = None,
         render_mode: str | None = None,
         frame_size: int = 128,
         random_start: bool = True,
         visibility_distance: float = VISIBILITY_DISTANCE,
         renderer: str = "tiny",
         cache: bool = True,
+        observation: str = "slots",
+        metadata_format: str = "native",
     ):
+        self._init_kwargs = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
+        self.task = get_task(task)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or 'rgb_array', not {render_mode!r}")
-        if not isinstance(frame_size, int) or not 8 <= frame_size <= 2048:
+        if isinstance(frame_size, bool) or not isinstance(frame_size, int) or not 8 <= frame_size <= 2048:
             raise ValueError(f"frame_size must be an integer in 8..2048, not {frame_size!r}")
-        if layout is None:
-            layout = (
-                load_layout_file(layout_path)
-                if layout_path is not None
-                else load_kitchen_layout(f"{split}/{index}")
-            )
-        self.layout = layout
+        if observation not in OBSERVATIONS:
+            raise ValueError(f"observation must be one of {OBSERVATIONS}, not {observation!r}")
+        if metadata_format not in _METADATA_FORMATS:
+            raise ValueError(f"metadata_format must be one of {_METADATA_FORMATS}, not {metadata_format!r}")
+        self.layout = self._layout(split, index, layout_path, layout)
         self.render_mode = render_mode
         self.frame_size = frame_size
         self.random_start = bool(random_start)
-        world = KitchenWorld(layout, visibility_distance=visibility_distance, renderer=renderer)
-        self.dynamics = KitchenDynamics(world, cache=cache)
-        self.variable_names = self.dynamics.variable_names
-        self.variable_groups = self.dynamics.variable_groups
-        self.action_space = gym.spaces.Discrete(len(Action))
-        self.observation_space = gym.spaces.Box(
-            self.dynamics.vector_low, self.dynamics.vector_high, dtype=np.float32
+        self.observation_mode = observation
+        self._thor = metadata_format == "thor"
+        self.model = TaskModel.from_layout(
+            self.task, self.layout, visibility_distance=visibility_distance, renderer=renderer, cache=cache
         )
-        self._starts = self.dynamics.start_states()
+        try:
+            world = self.model.dynamics.world
+            self.variable_names = self.model.variable_names
+            self.variable_groups = self.model.variable_groups
+            types = {obj.name: obj.type for obj in world.objects}
+            self.slots = SlotEncoder(self.variable_names, types)
+            self.slot_names = SlotEncoder.names()
+            self.action_space = gym.spaces.Discrete(len(self.task.actions))
+            if observation == "slots":
+                self.observation_space = gym.spaces.Box(*SlotEncoder.bounds(), dtype=np.float32)
+            else:
+                self.observation_space = gym.spaces.Box(self.model.low, self.model.high, dtype=np.float32)
+            self._starts = self.model.start_states()
+        except BaseException:
+            self.model.close()
+            raise
         self.state: KitchenState | None = None
+        self._done = False
+
+    def _layout(self, split, index, layout_path, layout) -> KitchenLayout:
+        if isinstance(layout, KitchenLayout):
+            return layout
+        if layout is not None:
+            return load_kitchen_layout(layout)
+        if layout_path is not None:
+            return load_layout_file(layout_path)
+        if split not in SPLITS:
+            raise ValueError(f"unknown split {split!r} (splits: {', '.join(SPLITS)})")
+        hosts = kitchen_task_split(self.task.name)[split]
+        if index is None:
+            if not hosts:
+                raise ValueError(f"no {split!r} layout hosts {self.task.name}")
+            index = hosts[0]
+        elif index not in hosts:
+            raise ValueError(
+                f"layout {split}/{index} does not host {self.task.name} (it hosts {split} {hosts})"
+            )
+        return load_kitchen_layout(f"{split}/{index}")
+
+    @property
+    def dynamics(self) -> KitchenDynamics:
+        return self.model.dynamics
 
     @property
     def world(self) -> KitchenWorld:
-        return self.dynamics.world
+        return self.model.dynamics.world
 
-    def _info(self, action: int | None, success: bool) -> dict[str, Any]:
+    # ------------------------------------------------------------------------------ gymnasium
+    def get_action_meanings(self) -> list[str]:
+        """AI2-THOR name of each action index (also accepted by :meth:`step`)."""
+        return [action.name for action in self.task.actions]
+
+    def named_observation(self) -> np.ndarray:
+        """The named vector of the current state (float32, a fresh array; see the module docstring)."""
+        self._require_state()
+        return self.model.observation(self.state).astype(np.float32)
+
+    def _observation(self) -> np.ndarray:
+        named = self.model.observation(self.state)
+        if self.observation_mode == "slots":
+            return self.slots.encode(named)
+        return named.astype(np.float32)
+
+    def _info(self, action: int | None, changed: bool) -> dict[str, Any]:
         return {
-            "metadata": self.dynamics.metadata(self.state),
+            "metadata": self.model.dynamics.metadata(self.state, thor=self._thor),
             "state": self.state,
-            "lastAction": None if action is None else Action(action).name,
-            "lastActionSuccess": success,
+            "lastAction": None if action is None else self.task.actions[action].name,
+            "lastActionSuccess": changed,
+            "success": self._done,
         }
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         start = (options or {}).get("start")
+        model = self.model
         if start is None:
             if self.random_start:
-                self.state = self._starts[int(self.np_random.integers(len(self._starts)))]
+                state = self._starts[int(self.np_random.integers(len(self._starts)))]
             else:
-                self.state = self.dynamics.initial_state()
-        elif start == "layout":
-            self.state = self.dynamics.initial_state()
+                state = model.initial_state()
+        elif isinstance(start, str) and start == "layout":
+            state = model.initial_state()
         elif isinstance(start, KitchenState):
-            self.dynamics.check_state(start)
-            self.state = start
+            model.dynamics.check_state(start)
+            state = start
         else:
             try:
                 x, y, rotation = (int(v) for v in start)
@@ -154,21 +250,25 @@ class PanToStoveEnv(gym.Env):
                 raise ValueError(
                     f"options['start'] must be (x, y, rotation), 'layout' or a KitchenState, not {start!r}"
                 ) from None
-            self.state = self.dynamics.initial_state(x, y, rotation)
-        return self.dynamics.state_vector(self.state), self._info(None, True)
+            state = model.initial_state(x, y, rotation)
+        self.state = state
+        self._done = model.success(state)
+        return self._observation(), self._info(None, True)
 
     def step(self, action):
         if self.state is None:
             raise RuntimeError("call reset() before step()")
-        if not self.action_space.contains(action):
-            raise ValueError(f"action must be an integer in 0..{self.action_space.n - 1}, not {action!r}")
-        action = int(action)
+        index = parse_action(action, self.task.actions)
         previous = self.state
-        self.state = self.dynamics.transition(previous, action)
-        done = self.dynamics.is_goal(self.state)
-        reward = GOAL_REWARD if done else STEP_REWARD
-        obs = self.dynamics.state_vector(self.state)
-        return obs, reward, done, False, self._info(action, self.state != previous)
+        self.state, reward, terminated = self.model.step(previous, index)
+        self._done = bool(terminated)
+        return (
+            self._observation(),
+            float(reward),
+            self._done,
+            False,
+            self._info(index, self.state != previous),
+        )
 
     def render(self) -> np.ndarray | None:
         """The agent-view frame when ``render_mode='rgb_array'`` (else ``None``, as gymnasium expects)."""
@@ -179,13 +279,13 @@ class PanToStoveEnv(gym.Env):
     def render_agent_view(self, size: int | None = None) -> np.ndarray:
         """(size, size, 3) uint8 frame from the agent's camera in the current state."""
         self._require_state()
-        self.dynamics.configure(self.state)
+        self.model.dynamics.configure(self.state)
         return self.world.render_agent_view(size or self.frame_size)
 
     def render_topdown(self, size: int = 256) -> np.ndarray:
         """(size, size, 3) uint8 top-down frame (the dissertation's Figure 4.11, right)."""
         self._require_state()
-        self.dynamics.configure(self.state)
+        self.model.dynamics.configure(self.state)
         return self.world.render_topdown(size)
 
     def _require_state(self) -> None:
@@ -193,5 +293,30 @@ class PanToStoveEnv(gym.Env):
             raise RuntimeError("call reset() before rendering")
 
     def close(self) -> None:
-        self.dynamics.close()
+        self.model.close()
         super().close()
+
+    # -------------------------------------------------------------------------- copy / pickle
+    def __getstate__(self) -> dict[str, Any]:
+        """What a copy needs to rebuild itself: the constructor's arguments, the state, the generator."""
+        return {
+            "init": self._init_kwargs,
+            "state": self.state,
+            "done": self._done,
+            "np_random": self._np_random,
+            "np_random_seed": self._np_random_seed,
+        }
+
+    def __setstate__(self, saved: dict[str, Any]) -> None:
+        KitchenEnv.__init__(self, **saved["init"])  # a fresh PyBullet client of its own
+        self.state = saved["state"]
+        self._done = saved["done"]
+        self._np_random = saved["np_random"]
+        self._np_random_seed = saved["np_random_seed"]
+
+
+class PanToStoveEnv(KitchenEnv):
+    """:class:`KitchenEnv` with ``task="PanToStove"`` (the dissertation's task)."""
+
+    def __init__(self, **kwargs: Any):
+        super().__init__(task="PanToStove", **kwargs)

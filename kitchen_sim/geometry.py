@@ -22,6 +22,7 @@ __all__ = [
     "DISTANCE_STEP",
     "FIELD_OF_VIEW",
     "FRIDGE_HEIGHT",
+    "FRIDGE_SHELF_HEIGHT",
     "GRID_SIZE",
     "HAND_FORWARD",
     "HAND_HEIGHT",
@@ -32,6 +33,7 @@ __all__ = [
     "heading",
     "round_distance",
     "yaw",
+    "yaw_quaternion",
 ]
 
 ROOM_SIZE = GRID_SIZE * CELL_SIZE  # 4 m
@@ -42,6 +44,8 @@ BURNER_HEIGHT = 0.012
 WALL_HEIGHT = 2.4
 WALL_THICKNESS = 0.1
 FRIDGE_HEIGHT = 1.8
+#: Top of the shelf inside an openable fridge (seen from the floor in front through the open door).
+FRIDGE_SHELF_HEIGHT = 1.1
 
 CAMERA_HEIGHT = 1.5
 FIELD_OF_VIEW = 90.0  # degrees, horizontal and vertical (square frames)
@@ -67,6 +71,11 @@ def heading(rotation: int) -> tuple[int, int]:
 def yaw(rotation: int) -> float:
     """World yaw (radians, counter-clockwise from +x) of rotation index ``rotation``."""
     return math.pi / 2 - (rotation % 4) * math.pi / 2
+
+
+def yaw_quaternion(angle: float) -> tuple[float, float, float, float]:
+    """PyBullet quaternion ``(x, y, z, w)`` of a rotation by ``angle`` radians about the vertical axis."""
+    return (0.0, 0.0, math.sin(angle / 2), math.cos(angle / 2))
 
 
 def round_distance(distance: float, step: float = DISTANCE_STEP) -> float:

@@ -2,8 +2,10 @@
 
 Samples the 20 train / 10 test split from the manifest's seed with :class:`scenes.kitchen_sampler.
 KitchenLayoutSampler`, validating every candidate with the simulator
-(:func:`kitchen_sim.planning.check_solvable`), and writes ``scenes/data/kitchen/v1``. With ``--check``
-nothing is written: the exit code is 1 if the regenerated layouts differ from the stored ones.
+(:func:`kitchen_sim.planning.check_solvable`), writes ``scenes/data/kitchen/v1``, then plans every
+task on every layout and writes which layouts host which task (``tasks.json``,
+:mod:`kitchen_sim.tasks.hosting`). With ``--check`` nothing is written: the exit code is 1 if the
+regenerated layouts or task splits differ from the stored ones.
 """
 
 from __future__ import annotations
@@ -13,12 +15,16 @@ import sys
 from collections.abc import Sequence
 
 from kitchen_sim.planning import check_solvable
+from kitchen_sim.tasks.hosting import task_splits
+from scenes.errors import InvalidLayoutError
 from scenes.kitchen_dataset import (
     CURRENT_VERSION,
     DEFAULT_SEED,
     generate_kitchen_layouts,
     kitchen_layout_path,
+    kitchen_task_splits,
     write_kitchen_layouts,
+    write_kitchen_task_splits,
 )
 
 __all__ = ["main", "regenerate"]
@@ -48,10 +54,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     layouts = regenerate(args.seed)
     if args.check:
         different = stored_differences(layouts)
+        if not different:
+            try:
+                stored = kitchen_task_splits()
+            except InvalidLayoutError:
+                stored = None
+            if stored != task_splits():
+                different = ["tasks.json"]
         print("stored layouts are up to date" if not different else f"differ: {', '.join(different)}")
         return 1 if different else 0
     folder = write_kitchen_layouts(layouts, args.seed)
     print(f"wrote {sum(len(v) for v in layouts.values())} layouts and the manifest to {folder}")
+    print(f"wrote {write_kitchen_task_splits(task_splits())}")
     return 0
 
 

@@ -7,8 +7,10 @@ Q-table, a graph node or a cache:
 - ``held``: index of the held object in the world's ``pickupables`` (``-1`` when the hand is empty);
 - ``placements``: for every pickupable object (same order), ``(receptacle index, slot index)`` of where
   it rests, ``(-1, -1)`` while it is held. Receptacles are numbered in the world's ``receptacles``
-  order (``CounterTop_1, ..., StoveBurner_1, ...``); a receptacle's slots are its free counter cells
-  (one slot per burner).
+  order (``CounterTop_1, ..., StoveBurner_1, ...``; a task may add ``Fridge``, ``Sink`` or ``Toaster``);
+  a receptacle's slots are its free counter cells (one slot per burner);
+- ``opened``: for every openable object of the world's ``openables`` (a Fridge when a task makes it a
+  receptacle), 1 if it is open, else 0; empty when the world has none.
 
 Given the layout, the state fixes every pose (settled poses are cached per slot), hence every metadata
 value and every frame.
@@ -16,30 +18,66 @@ value and every frame.
 
 from __future__ import annotations
 
+import operator
 from enum import IntEnum
 from typing import NamedTuple
 
-__all__ = ["EMPTY_HAND", "HELD", "Action", "KitchenState"]
+__all__ = ["ACTION_NAMES", "BASE_ACTIONS", "EMPTY_HAND", "HELD", "Action", "KitchenState", "parse_action"]
 
 EMPTY_HAND = -1
 HELD = (-1, -1)
 
 
 class Action(IntEnum):
-    """The dissertation's five AI2-THOR actions, in this order."""
+    """The dissertation's five AI2-THOR actions, in this order, then the ones some tasks add.
+
+    Names are AI2-THOR's action strings. Every task's action space starts with the first five, so an
+    action index means the same in every task (options carry their primitive actions across tasks).
+    """
 
     RotateRight = 0
     RotateLeft = 1
     MoveAhead = 2
     PickupObject = 3
     PutObject = 4
+    OpenObject = 5
+    CloseObject = 6
+
+
+#: The dissertation's actions (every task has them, as its first five).
+BASE_ACTIONS: tuple[Action, ...] = tuple(Action)[:5]
+ACTION_NAMES: tuple[str, ...] = tuple(a.name for a in Action)
+
+
+def parse_action(action: object, actions: tuple[Action, ...]) -> int:
+    """Index into ``actions`` of an action given as its index, an :class:`Action` or its THOR string.
+
+    Raises ``ValueError`` naming the accepted values otherwise (booleans and non-integral numbers too).
+    """
+    if isinstance(action, str):
+        for i, member in enumerate(actions):
+            if member.name == action:
+                return i
+    elif isinstance(action, Action):
+        if action in actions:
+            return actions.index(action)
+    elif not isinstance(action, bool):
+        try:
+            index = operator.index(action)  # ints and numpy integers; 2.7 and "2" are not action 2
+        except TypeError:
+            index = -1
+        if 0 <= index < len(actions):
+            return index
+    names = ", ".join(f"{i} {a.name}" for i, a in enumerate(actions))
+    raise ValueError(f"action must be an index, Action or THOR action string of ({names}), not {action!r}")
 
 
 class KitchenState(NamedTuple):
-    """Agent pose, held object and where every pickupable object rests (hashable)."""
+    """Agent pose, held object, where every pickupable object rests, which openables are open (hashable)."""
 
     x: int
     y: int
     rotation: int
     held: int
     placements: tuple[tuple[int, int], ...]
+    opened: tuple[int, ...] = ()

@@ -2,9 +2,9 @@
 
 :class:`KitchenWorld` knows bodies, poses and the simulator's rules; it knows nothing of rewards or
 episodes (dm_control's physics/task split). You *configure* it (``place_agent``, ``place_object``,
-``hold``) and *ask* it (``is_visible``, ``distance``, ``held_object``, ``resting_on``, and the targets of
-``PickupObject`` / ``PutObject``); :class:`kitchen_sim.dynamics.KitchenDynamics` turns that into a
-discrete state machine.
+``hold``, ``set_open``) and *ask* it (:class:`kitchen_sim.queries.WorldQueries`: ``is_visible``,
+``distance``, ``held_object``, ``resting_on``, and the targets of ``PickupObject``, ``PutObject`` and
+``OpenObject``); :class:`kitchen_sim.dynamics.KitchenDynamics` turns that into a discrete state machine.
 
 The simulator's rules (AI2-THOR's, SPEC "The kitchen"):
 
@@ -14,52 +14,60 @@ The simulator's rules (AI2-THOR's, SPEC "The kitchen"):
   itself (or nothing). A held object is always visible and never blocks a ray.
 - *distance*: camera to the object's centre, in metres (rounding is the dynamics' business).
 - *PickupObject* takes the closest visible pickupable object.
-- *PutObject* puts the held object on the closest visible receptacle (CounterTop, StoveBurner) that has
-  a free slot whose surface point is in view, within reach and unobstructed; of that receptacle's such
-  slots, the one closest to the camera. The object is dropped 2 mm above the slot and PyBullet steps
-  until it is at rest; the settled pose is cached per ``(object, receptacle, slot)``.
+- *PutObject* puts the held object on the closest visible receptacle (CounterTop, StoveBurner, and the
+  appliances a task makes receptacles; a closed Fridge takes nothing) that has a free slot whose surface
+  point is in view, within reach and unobstructed; of that receptacle's such slots, the one closest to
+  the camera. The object is dropped 2 mm above the slot and PyBullet steps until it is at rest; the
+  settled pose is cached per ``(object, receptacle, slot)``.
+- *OpenObject* / *CloseObject* act on the closest visible openable object (a Fridge built as a
+  receptacle); its door swings between its two poses.
 
 Put-downs are deterministic and independent of history: small objects never collide with each other
 (they rest on separate slots), so each settles against static furniture only, after its old contacts
-are flushed. Closing the world (or garbage-collecting it) disconnects its client.
+are flushed. Closing the world (or garbage-collecting it) disconnects its client. A world cannot be
+copied or pickled: its PyBullet client is a process-local handle.
 """
 
 from __future__ import annotations
 
 import math
-import pkgutil
+import warnings
 import weakref
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 
 import numpy as np
 import pybullet as p
 
-from kitchen_sim.build import SceneObject, Slot, build_scene
+from kitchen_sim.bodies import SceneObject, Slot
+from kitchen_sim.build import build_scene
 from kitchen_sim.geometry import (
     CAMERA_HEIGHT,
-    FIELD_OF_VIEW,
     HAND_FORWARD,
     HAND_HEIGHT,
-    ROOM_SIZE,
     VISIBILITY_DISTANCE,
     cell_centre,
     heading,
     yaw,
+    yaw_quaternion,
+)
+from kitchen_sim.queries import PARK, WorldQueries
+from kitchen_sim.rendering import (
+    RENDERERS,
+    agent_view,
+    captured_stdout,
+    load_egl,
+    missing_meshes,
+    topdown_view,
 )
 from scenes.kitchen_layout import KitchenLayout
 
 __all__ = ["RENDERERS", "KitchenWorld"]
 
-RENDERERS = ("tiny", "egl", "auto")
-_NEAR = 0.05
-_FAR = 12.0
 _DROP = 0.002
 _SETTLE_MIN_STEPS = 8
 _SETTLE_MAX_STEPS = 240
 _REST_LINEAR = 2e-3
 _REST_ANGULAR = 2e-2
-_PARK = np.array([50.0, 50.0, -10.0])
-_TOP_EYE_HEIGHT = 40.0
 
 
 def _disconnect(client: int, plugin: int | None) -> None:
@@ -70,11 +78,7 @@ def _disconnect(client: int, plugin: int | None) -> None:
         p.disconnect(physicsClientId=client)
 
 
-def _yaw_quat(angle: float) -> tuple[float, float, float, float]:
-    return (0.0, 0.0, math.sin(angle / 2), math.cos(angle / 2))
-
-
-class KitchenWorld:
+class KitchenWorld(WorldQueries):
     """A layout built in a fresh PyBullet DIRECT client, with the agent and small objects placed.
 
     Args:
@@ -82,10 +86,13 @@ class KitchenWorld:
         visibility_distance: AI2-THOR's ``visibilityDistance`` in metres.
         renderer: ``"tiny"`` (PyBullet's CPU TinyRenderer: headless, no GPU, deterministic, the
             default), ``"egl"`` (hardware OpenGL through the EGL plugin; ``RuntimeError`` if it cannot
-            load) or ``"auto"`` (EGL when the plugin loads, else TinyRenderer, silently).
+            load, a warning if it cannot draw every mesh) or ``"auto"`` (EGL when the plugin loads and
+            draws every mesh, else TinyRenderer with one warning; see :mod:`kitchen_sim.rendering`).
+        receptacles: appliances to build as receptacles besides CounterTop and StoveBurner (``Fridge``,
+            ``Sink``, ``Toaster``; a task's choice). A Fridge receptacle opens.
 
     The world starts in the layout's configuration: agent at the layout start, objects settled on their
-    counters. Use it as a context manager or call :meth:`close`.
+    counters, doors closed. Use it as a context manager or call :meth:`close`.
     """
 
     def __init__(
@@ -94,6 +101,7 @@ class KitchenWorld:
         *,
         visibility_distance: float = VISIBILITY_DISTANCE,
         renderer: str = "tiny",
+        receptacles: Collection[str] = (),
     ):
         if renderer not in RENDERERS:
             raise ValueError(f"renderer must be one of {', '.join(RENDERERS)}, not {renderer!r}")
@@ -101,11 +109,10 @@ class KitchenWorld:
             raise ValueError(f"visibility_distance must be positive, not {visibility_distance!r}")
         self.layout = layout
         self.visibility_distance = float(visibility_distance)
-        self.client = p.connect(p.DIRECT)
-        if self.client < 0:
-            raise RuntimeError("PyBullet could not open a DIRECT physics client")
-        self._plugin: int | None = None
-        self._finalizer = weakref.finalize(self, _disconnect, self.client, None)
+        self.receptacle_types = tuple(sorted(receptacles))
+        #: Meshes the EGL plugin could not draw (0 with TinyRenderer).
+        self.missing_meshes = 0
+        self._connect()
         try:
             self._setup(renderer)
         except BaseException:
@@ -113,26 +120,75 @@ class KitchenWorld:
             raise
 
     # ---------------------------------------------------------------------------- construction
-    def _setup(self, renderer: str) -> None:
+    def _connect(self, plugin: int | None = None) -> None:
+        self.client = p.connect(p.DIRECT)
+        if self.client < 0:
+            raise RuntimeError("PyBullet could not open a DIRECT physics client")
+        self._plugin = plugin
+        self._finalizer = weakref.finalize(self, _disconnect, self.client, None)
         cid = self.client
         p.setPhysicsEngineParameter(deterministicOverlappingPairs=1, physicsClientId=cid)
         p.setGravity(0, 0, -9.81, physicsClientId=cid)
         p.setTimeStep(1 / 240, physicsClientId=cid)
+
+    def _setup(self, renderer: str) -> None:
         self.renderer = "tiny"
-        if renderer in ("egl", "auto"):
-            self._load_egl(required=renderer == "egl")
-        self.scene = build_scene(cid, self.layout)
+        if renderer == "tiny":
+            self._build()
+            return
+        with captured_stdout() as output:
+            plugin = load_egl(self.client)
+            if plugin >= 0:
+                self._plugin = plugin
+                self.renderer = "egl"
+                self._finalizer.detach()
+                self._finalizer = weakref.finalize(self, _disconnect, self.client, plugin)
+                self._build()
+        if plugin < 0:
+            if renderer == "egl":
+                raise RuntimeError("the EGL renderer plugin is not available (use renderer='tiny' or 'auto')")
+            self._build()
+            return
+        missing = missing_meshes(output.text)
+        if not missing:
+            return
+        if renderer == "egl":
+            self.missing_meshes = missing
+            warnings.warn(
+                f"the EGL renderer cannot draw {missing} meshes of this kitchen (they are missing from "
+                "its frames); renderer='tiny' draws them",
+                RuntimeWarning,
+                stacklevel=3,
+            )
+            return
+        warnings.warn(
+            "renderer='auto': the EGL renderer cannot draw this kitchen's meshes; using TinyRenderer",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+        self.close()
+        self.renderer = "tiny"
+        self._connect()
+        self._build()
+
+    def _build(self) -> None:
+        cid = self.client
+        self.scene = build_scene(cid, self.layout, self.receptacle_types)
         self.objects: tuple[SceneObject, ...] = self.scene.objects
         self.names: tuple[str, ...] = tuple(o.name for o in self.objects)
         self._index = {name: i for i, name in enumerate(self.names)}
         self.pickupables: tuple[str, ...] = tuple(o.name for o in self.objects if o.pickupable)
         self.receptacles: tuple[str, ...] = tuple(o.name for o in self.objects if o.receptacle)
+        self.openables: tuple[str, ...] = tuple(o.name for o in self.objects if o.openable)
         self._pick = [self._index[n] for n in self.pickupables]
         self._rec = [self._index[n] for n in self.receptacles]
         pickups = [self.objects[i].body for i in self._pick]
         for a in range(len(pickups)):
             for b in range(a + 1, len(pickups)):
                 p.setCollisionFilterPair(pickups[a], pickups[b], -1, -1, 0, physicsClientId=cid)
+        #: Open state of every openable object (index -> bool); doors start closed.
+        self._opened: dict[int, bool] = {self._index[n]: False for n in self.openables}
+        self._ray_alias = {o.door.body: o.body for o in self.objects if o.door is not None}
 
         # Static sample points and centres, concatenated once; pickupables are transformed per pose.
         self._static = [i for i, o in enumerate(self.objects) if not o.pickupable]
@@ -152,21 +208,6 @@ class KitchenWorld:
         for i in self._pick:
             self._placement[i] = self.objects[i].initial
             self._set_pose(i, self._settled[(i, *self.objects[i].initial)])
-        self._step_count = 0
-
-    def _load_egl(self, required: bool) -> None:
-        loader = pkgutil.get_loader("eglRenderer")
-        plugin = -1
-        if loader is not None:
-            plugin = p.loadPlugin(loader.get_filename(), "_eglRendererPlugin", physicsClientId=self.client)
-        if plugin < 0:
-            if required:
-                raise RuntimeError("the EGL renderer plugin is not available (use renderer='tiny' or 'auto')")
-            return
-        self._plugin = plugin
-        self.renderer = "egl"
-        self._finalizer.detach()
-        self._finalizer = weakref.finalize(self, _disconnect, self.client, plugin)
 
     # -------------------------------------------------------------------------------- lifecycle
     def close(self) -> None:
@@ -182,6 +223,12 @@ class KitchenWorld:
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+    def __reduce_ex__(self, protocol):
+        raise TypeError(
+            "a KitchenWorld owns a PyBullet client and cannot be copied or pickled; build another from "
+            "its layout (a kitchen env rebuilds its own when copied)"
+        )
 
     def _check_open(self) -> None:
         if self.closed:
@@ -233,9 +280,31 @@ class KitchenWorld:
         self._placement[i] = None
         self._set_pose(i, self.hand_pose())
 
+    def set_open(self, name: str, is_open: bool) -> None:
+        """Open or close openable object ``name`` (its door moves to the matching pose)."""
+        i = self.index(name)
+        door = self.objects[i].door
+        if door is None:
+            raise ValueError(f"{name} does not open (openable: {', '.join(self.openables) or 'none'})")
+        if self._opened[i] != bool(is_open):
+            pose = door.opened if is_open else door.closed
+            p.resetBasePositionAndOrientation(door.body, pose[0], pose[1], physicsClientId=self.client)
+            self._opened[i] = bool(is_open)
+
+    def is_open(self, name: str) -> bool:
+        """Whether openable object ``name`` is open."""
+        i = self.index(name)
+        if i not in self._opened:
+            raise ValueError(f"{name} does not open")
+        return self._opened[i]
+
     def placement(self, name: str) -> tuple[int, int] | None:
         """``(receptacle index, slot index)`` of a resting pickupable, ``None`` while it is held."""
         return self._placement[self.index(name)]
+
+    def pose(self, i: int) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """Position and quaternion of pickupable object number ``i`` (index into :attr:`names`)."""
+        return self._pose[i]
 
     def slots(self, receptacle: int) -> tuple[Slot, ...]:
         """Slots of receptacle number ``receptacle`` (index into :attr:`receptacles`)."""
@@ -260,13 +329,13 @@ class KitchenWorld:
         movers = [k[0] for k in keys]
         for n, i in enumerate(movers):  # flush contacts left from an earlier pose
             p.resetBasePositionAndOrientation(
-                self.objects[i].body, (_PARK + [2.0 * n, 0, 0]).tolist(), (0, 0, 0, 1), physicsClientId=cid
+                self.objects[i].body, (PARK + [2.0 * n, 0, 0]).tolist(), (0, 0, 0, 1), physicsClientId=cid
             )
         p.performCollisionDetection(physicsClientId=cid)
         for i, rec, slot_index in keys:
             slot = self.slots(rec)[slot_index]
             x, y, z = slot.position
-            start = ((x, y, z + self.objects[i].mesh.bottom + _DROP), _yaw_quat(slot.yaw))
+            start = ((x, y, z + self.objects[i].mesh.bottom + _DROP), yaw_quaternion(slot.yaw))
             p.resetBasePositionAndOrientation(self.objects[i].body, *start, physicsClientId=cid)
             p.resetBaseVelocity(self.objects[i].body, (0, 0, 0), (0, 0, 0), physicsClientId=cid)
         calm = 0
@@ -320,216 +389,16 @@ class KitchenWorld:
         position = cam + forward * HAND_FORWARD
         return (
             (float(position[0]), float(position[1]), HAND_HEIGHT),
-            _yaw_quat(yaw(self.agent[2]) + math.pi),
+            yaw_quaternion(yaw(self.agent[2]) + math.pi),
         )
-
-    def _in_view(self, points: np.ndarray) -> np.ndarray:
-        """Frustum and visibility-distance test of world points (no occlusion)."""
-        cam = self.camera_position()
-        forward, right = self.camera_axes()
-        rel = points - cam
-        depth = rel @ forward
-        half = math.tan(math.radians(FIELD_OF_VIEW / 2))
-        within = np.einsum("ij,ij->i", rel, rel) <= self.visibility_distance**2
-        return (
-            (depth > _NEAR)
-            & (np.abs(rel @ right) <= depth * half)
-            & (np.abs(rel[:, 2]) <= depth * half)
-            & within
-        )
-
-    def _unblocked(self, points: np.ndarray, allowed: np.ndarray) -> np.ndarray:
-        """Rays from the camera to ``points``; True where the first hit is in ``allowed`` or nothing."""
-        if len(points) == 0:
-            return np.zeros(0, dtype=bool)
-        cam = self.camera_position().tolist()
-        held = self._held
-        if held is not None:
-            p.resetBasePositionAndOrientation(
-                self.objects[held].body, _PARK.tolist(), (0, 0, 0, 1), physicsClientId=self.client
-            )
-        hits = p.rayTestBatch([cam] * len(points), points.tolist(), physicsClientId=self.client)
-        if held is not None:
-            pose = self._pose[held]
-            p.resetBasePositionAndOrientation(
-                self.objects[held].body, pose[0], pose[1], physicsClientId=self.client
-            )
-        first = np.array([h[0] for h in hits])
-        return (first == -1) | (first == allowed)
-
-    # ---------------------------------------------------------------------------------- queries
-    def centres(self) -> np.ndarray:
-        """(n, 3) world centres of all objects (held ones at the hand)."""
-        centres = self._centres.copy()
-        for i in self._pick:
-            centres[i] = self._pose[i][0]
-        return centres
-
-    def distances(self) -> np.ndarray:
-        """Camera-to-centre distance of every object, in metres, in :attr:`names` order."""
-        return np.linalg.norm(self.centres() - self.camera_position(), axis=1)
-
-    def distance(self, name: str) -> float:
-        """Camera-to-centre distance of ``name`` in metres (unrounded)."""
-        return float(self.distances()[self.index(name)])
-
-    def visibility(self) -> np.ndarray:
-        """Boolean visibility of every object, in :attr:`names` order (rules in the module docstring)."""
-        self._check_open()
-        points = [self._static_points]
-        owners = [self._static_owner]
-        for i in self._pick:
-            if i == self._held:
-                continue
-            obj = self.objects[i]
-            position, orientation = self._pose[i]
-            rotation = np.array(p.getMatrixFromQuaternion(orientation)).reshape(3, 3)
-            points.append(obj.points @ rotation.T + np.asarray(position))
-            owners.append(np.full(len(obj.points), i))
-        points_all = np.vstack(points)
-        owner_all = np.concatenate(owners)
-        candidate = self._in_view(points_all)
-        visible = np.zeros(len(self.objects), dtype=bool)
-        idx = np.flatnonzero(candidate)
-        ok = self._unblocked(points_all[idx], self._bodies[owner_all[idx]])
-        visible[np.unique(owner_all[idx[ok]])] = True
-        if self._held is not None:
-            visible[self._held] = True
-        return visible
-
-    def is_visible(self, name: str) -> bool:
-        """Whether ``name`` is visible from the agent's camera."""
-        return bool(self.visibility()[self.index(name)])
-
-    def held_object(self) -> str | None:
-        """Name of the held object, or ``None``."""
-        return None if self._held is None else self.names[self._held]
-
-    def resting_on(self, name: str) -> str | None:
-        """The receptacle physically supporting ``name`` (from PyBullet contact points), else ``None``.
-
-        A contact counts as support when its normal points up at the object; a held object rests on
-        nothing.
-        """
-        i = self.index(name)
-        if self._held == i:
-            return None
-        p.performCollisionDetection(physicsClientId=self.client)
-        body = self.objects[i].body
-        supporters = set()
-        for contact in p.getContactPoints(bodyA=body, physicsClientId=self.client):
-            normal_on_b = contact[7]  # points from B towards A
-            if normal_on_b[2] > 0.5:
-                supporters.add(contact[2])
-        for r in self._rec:
-            if self.objects[r].body in supporters:
-                return self.names[r]
-        return None
-
-    def pickup_target(
-        self, visible: np.ndarray | None = None, distances: np.ndarray | None = None
-    ) -> str | None:
-        """What ``PickupObject`` would take: the closest visible pickupable object (ties by name)."""
-        if self._held is not None:
-            return None
-        visible = self.visibility() if visible is None else visible
-        distances = self.distances() if distances is None else distances
-        best = min(((distances[i], self.names[i]) for i in self._pick if visible[i]), default=None)
-        return None if best is None else best[1]
-
-    def put_target(
-        self, visible: np.ndarray | None = None, distances: np.ndarray | None = None
-    ) -> tuple[int, int] | None:
-        """Where ``PutObject`` would put the held object: ``(receptacle index, slot index)`` or ``None``."""
-        if self._held is None:
-            return None
-        visible = self.visibility() if visible is None else visible
-        distances = self.distances() if distances is None else distances
-        taken = {pl for i, pl in self._placement.items() if pl is not None and i != self._held}
-        cam = self.camera_position()
-        order = sorted((distances[r], k) for k, r in enumerate(self._rec) if visible[r])
-        for _, k in order:
-            free = [(s, slot) for s, slot in enumerate(self.slots(k)) if (k, s) not in taken]
-            if not free:
-                continue
-            points = np.array([[*slot.position[:2], slot.position[2] + 0.03] for _, slot in free])
-            ok = self._in_view(points)
-            idx = np.flatnonzero(ok)
-            clear = self._unblocked(points[idx], np.full(len(idx), self.objects[self._rec[k]].body))
-            reachable = [free[j] for j in idx[clear]]
-            if reachable:
-                s, _ = min(
-                    reachable,
-                    key=lambda item: (float(np.linalg.norm(np.asarray(item[1].position) - cam)), item[0]),
-                )
-                return (k, s)
-        return None
 
     # -------------------------------------------------------------------------------- rendering
-    def _image(self, size: int, view: list[float], projection: list[float]) -> np.ndarray:
-        renderer = p.ER_BULLET_HARDWARE_OPENGL if self.renderer == "egl" else p.ER_TINY_RENDERER
-        _, _, rgba, _, _ = p.getCameraImage(
-            size,
-            size,
-            view,
-            projection,
-            renderer=renderer,
-            shadow=0,
-            lightDirection=[1.0, -1.4, 2.5],
-            lightColor=[1.0, 1.0, 1.0],
-            lightAmbientCoeff=0.62,
-            lightDiffuseCoeff=0.42,
-            lightSpecularCoeff=0.02,
-            flags=p.ER_NO_SEGMENTATION_MASK,
-            physicsClientId=self.client,
-        )
-        return np.ascontiguousarray(np.reshape(rgba, (size, size, 4))[:, :, :3], dtype=np.uint8)
-
     def render_agent_view(self, size: int = 128) -> np.ndarray:
         """(size, size, 3) uint8 RGB frame from the agent's camera."""
         self._check_open()
-        cam = self.camera_position()
-        forward, _ = self.camera_axes()
-        view = p.computeViewMatrix(
-            cam.tolist(), (cam + forward).tolist(), [0, 0, 1], physicsClientId=self.client
-        )
-        projection = p.computeProjectionMatrixFOV(
-            FIELD_OF_VIEW, 1.0, _NEAR, _FAR, physicsClientId=self.client
-        )
-        return self._image(size, view, projection)
+        return agent_view(self, size)
 
     def render_topdown(self, size: int = 256) -> np.ndarray:
         """(size, size, 3) uint8 RGB view from straight above (north up), agent shown as a red ring."""
         self._check_open()
-        cid = self.client
-        x, y, rotation = self.agent
-        cx, cy = cell_centre(x, y)
-        forward, _ = self.camera_axes()
-        p.resetBasePositionAndOrientation(
-            self.scene.agent_marker, (cx, cy, 0.01), (0, 0, 0, 1), physicsClientId=cid
-        )
-        p.resetBasePositionAndOrientation(
-            self.scene.agent_pointer,
-            (cx + forward[0] * 0.13, cy + forward[1] * 0.13, 0.01),
-            _yaw_quat(yaw(rotation)),
-            physicsClientId=cid,
-        )
-        ceiling_pose = p.getBasePositionAndOrientation(self.scene.ceiling, physicsClientId=cid)
-        p.resetBasePositionAndOrientation(self.scene.ceiling, (0, 0, -50), (0, 0, 0, 1), physicsClientId=cid)
-        centre = ROOM_SIZE / 2
-        eye = [centre, centre, _TOP_EYE_HEIGHT]
-        view = p.computeViewMatrix(eye, [centre, centre, 0.0], [0, 1, 0], physicsClientId=cid)
-        fov = math.degrees(2 * math.atan((centre + 0.15) / _TOP_EYE_HEIGHT))
-        projection = p.computeProjectionMatrixFOV(
-            fov, 1.0, _TOP_EYE_HEIGHT - 3.0, _TOP_EYE_HEIGHT + 1.0, physicsClientId=cid
-        )
-        try:
-            return self._image(size, view, projection)
-        finally:
-            p.resetBasePositionAndOrientation(self.scene.ceiling, *ceiling_pose, physicsClientId=cid)
-            p.resetBasePositionAndOrientation(
-                self.scene.agent_marker, (0, 0, -20), (0, 0, 0, 1), physicsClientId=cid
-            )
-            p.resetBasePositionAndOrientation(
-                self.scene.agent_pointer, (0, 0, -20), (0, 0, 0, 1), physicsClientId=cid
-            )
+        return topdown_view(self, size)

@@ -393,7 +393,11 @@ class KitchenLayout:
             raise InvalidLayoutError(
                 f"unsupported layout version {doc['version']!r} (this code reads {FORMAT_VERSION})"
             )
-        if type(doc["grid_size"]) is not int or doc["grid_size"] != GRID_SIZE or doc["cell_size"] != CELL_SIZE:
+        if (
+            type(doc["grid_size"]) is not int
+            or doc["grid_size"] != GRID_SIZE
+            or doc["cell_size"] != CELL_SIZE
+        ):
             raise InvalidLayoutError(
                 f"grid {doc['grid_size']!r} x {doc['cell_size']!r} m is not the supported "
                 f"{GRID_SIZE} x {CELL_SIZE} m"
@@ -468,8 +472,9 @@ def instance_names(layout: KitchenLayout) -> dict[str, list[str]]:
     """Stable instance names per kind, by the rule in the module docstring.
 
     Returns ``{"CounterTop": [...], "StoveBurner": [...], "units": [...], "counter_appliances": [...],
-    "objects": [...]}``, each list aligned with the layout's own lists (``units`` has ``None`` for
-    scenery without metadata: Stove bodies and Sinks).
+    "objects": [...]}``, each list aligned with the layout's own lists (``units`` has ``None`` for the
+    Stove body, whose burners are the metadata objects; a Sink is named though it is scenery unless a
+    task makes it a receptacle).
     """
 
     def numbered(types: list[str]) -> list[str]:
@@ -483,12 +488,12 @@ def instance_names(layout: KitchenLayout) -> dict[str, list[str]]:
             names.append(f"{t}_{seen[t]}" if totals[t] > 1 or t in NUMBERED_TYPES else t)
         return names
 
-    unit_types = [u.type for u in layout.units if u.type == "Fridge"]
-    fridge_names = iter(numbered(unit_types))
+    named_units = [u.type for u in layout.units if u.type != "Stove"]
+    unit_names = iter(numbered(named_units))
     return {
         "CounterTop": numbered(["CounterTop"] * len(layout.counters)),
         "StoveBurner": numbered(["StoveBurner"] * len(layout.burner_cells())),
-        "units": [next(fridge_names) if u.type == "Fridge" else None for u in layout.units],
+        "units": [None if u.type == "Stove" else next(unit_names) for u in layout.units],
         "counter_appliances": numbered([a.type for a in layout.counter_appliances]),
         "objects": numbered([o.type for o in layout.objects]),
     }

@@ -73,7 +73,7 @@ def greedy_rollout(
     observations = domain.observation_table()
     compiled = compile_options(options, domain.variable_names, observations)
     n_actions = table.n_actions
-    names = [a.name for a in Action] + list(compiled.names)
+    names = list(domain.tables.actions) + list(compiled.names)
     state = table.initial_state
     states, actions, choices, stops = [state], [], [], []
     total, done = 0.0, False

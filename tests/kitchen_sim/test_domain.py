@@ -8,7 +8,7 @@ import pytest
 from factoring.domain import Domain
 from kitchen_sim.domain import KitchenDomain, tabulate_kitchen
 from kitchen_sim.dynamics import KitchenDynamics
-from kitchen_sim.state import EMPTY_HAND, Action
+from kitchen_sim.state import BASE_ACTIONS, EMPTY_HAND, Action
 from scenes.kitchen_dataset import load_kitchen_layout
 from tests.kitchen_sim.conftest import north_counter_kitchen
 
@@ -16,6 +16,11 @@ from tests.kitchen_sim.conftest import north_counter_kitchen
 @pytest.fixture(scope="module")
 def domain():
     return KitchenDomain.from_layout(load_kitchen_layout("train/0"), name="train/0")
+
+
+def pan_masks(tables):
+    """(pan where the layout puts it and hand empty, pan held, pan on a burner) over the latent states."""
+    return tables.skills["pickupPan"][0], tables.skills["pickupPan"][1], tables.success
 
 
 def test_is_a_factoring_domain(domain):
@@ -26,7 +31,8 @@ def test_is_a_factoring_domain(domain):
     assert set(domain.variable_groups) == set(domain.variable_names)
     assert domain.variable_groups["Pan.bearing"] == "Pan"
     assert domain.variable_groups["agent.rotation"] == "agent"
-    assert domain.n_actions == len(Action)
+    assert domain.n_actions == len(BASE_ACTIONS) == 5
+    assert domain.task == "PanToStove" and domain.tables.actions[2] == "MoveAhead"
     np.testing.assert_array_equal(domain.observe(3, np.random.default_rng(0)), obs[3])
 
 
@@ -38,20 +44,24 @@ def test_state_space_is_the_pan_task(domain):
         for k, placement in enumerate(state.placements):
             if k != 4:
                 assert placement == pan[k]  # every other object stays where the layout puts it
+    at_start, held, on_burner = pan_masks(tables)
     # the pan rests at its start, is held, or is on a burner: nothing else with put_pan_on="burner"
-    assert np.all(tables.pan_at_start | tables.pan_held | tables.pan_on_burner)
-    assert not np.any(tables.pan_at_start & tables.pan_held)
-    assert tables.pan_on_burner.sum() > 0
+    assert np.all(at_start | held | on_burner)
+    assert not np.any(at_start & held)
+    assert on_burner.sum() > 0
+    assert np.array_equal(tables.skills["placePan"][0], held) and np.array_equal(
+        tables.skills["placePan"][1], on_burner
+    )
     # every start pose (cell x rotation, objects in place) is a state
     free = len(load_kitchen_layout("train/0").reachable_cells())
     assert len(tables.start_indices) == 4 * free == len(set(tables.start_indices.tolist()))
-    assert tables.pan_at_start[tables.start_indices].all()
+    assert at_start[tables.start_indices].all()
 
 
 def test_rewards_and_terminal_states(domain):
     table, tables = domain.transition_table(), domain.tables
     nxt = table.next_state
-    goal = tables.pan_on_burner
+    goal = tables.success
     assert np.array_equal(table.done[~goal], goal[nxt[~goal]])  # done exactly when entering the goal
     assert np.all(table.reward[~goal][goal[nxt[~goal]]] == 100.0)
     assert np.all(table.reward[~goal][~goal[nxt[~goal]]] == -1.0)
@@ -65,14 +75,20 @@ def test_transitions_follow_the_dynamics_except_the_pan_rules(domain):
     try:
         rng = np.random.default_rng(5)
         tables = domain.tables
-        for s in rng.choice(np.flatnonzero(~tables.pan_on_burner), 150, replace=False):
+        pan = dynamics.pickupables.index("Pan")
+        burners = {k for k, name in enumerate(dynamics.receptacles) if name.startswith("StoveBurner")}
+        for s in rng.choice(np.flatnonzero(~tables.success), 150, replace=False):
             state = tables.states[s]
-            for action in Action:
+            for action in BASE_ACTIONS:
                 ours = tables.states[tables.table.next_state[s, action]]
                 real = dynamics.transition(state, action)
-                if action == Action.PickupObject and real.held not in (EMPTY_HAND, dynamics.pan):
-                    assert ours == state
-                elif action == Action.PutObject and real != state and not dynamics.is_goal(real):
+                if (
+                    action == Action.PickupObject
+                    and real.held not in (EMPTY_HAND, pan)
+                    or action == Action.PutObject
+                    and real != state
+                    and real.placements[pan][0] not in burners
+                ):
                     assert ours == state
                 else:
                     assert ours == real
@@ -84,8 +100,9 @@ def test_parent_receptacle_is_coded_by_type(domain):
     column = domain.observation_table()[:, domain.variable_names.index("Pan.parentReceptacle")]
     tables = domain.tables
     assert set(np.unique(column)) == {-1.0, 0.0, 1.0}
-    assert np.all(column[tables.pan_held] == -1) and np.all(column[tables.pan_on_burner] == 1)
-    assert np.all(column[tables.pan_at_start] == 0)
+    at_start, held, on_burner = pan_masks(tables)
+    assert np.all(column[held] == -1) and np.all(column[on_burner] == 1)
+    assert np.all(column[at_start] == 0)
     by_index = tabulate_kitchen(load_kitchen_layout("train/0"), receptacle_code="index", bearing=False)
     raw = by_index.observations[:, by_index.variable_names.index("Pan.parentReceptacle")]
     assert raw.max() >= 5  # burners come after the five counters of train/0
@@ -107,7 +124,7 @@ def test_bearing_is_where_the_object_lies_seen_from_the_agent():
     assert bearing("Pan", 7, 10, 1) == 0  # facing east: ahead
     assert bearing("Apple", 7, 10, 1) == 3  # facing east, the Apple is to the left
     assert bearing("Apple", 7, 10, 2) == 2  # facing south: behind
-    held = np.flatnonzero(kitchen.tables.pan_held)
+    held = np.flatnonzero(pan_masks(kitchen.tables)[1])
     assert np.all(obs[held, names.index("Pan.bearing")] == 0)  # a held object is ahead
 
 
@@ -118,7 +135,7 @@ def test_with_start_shares_tables_and_checks_the_start(domain):
     assert view.transition_table().next_state is domain.transition_table().next_state
     assert view.options() is domain.options()
     with pytest.raises(ValueError, match="terminal"):
-        domain.with_start(int(np.flatnonzero(domain.tables.pan_on_burner)[0]))
+        domain.with_start(int(np.flatnonzero(domain.tables.success)[0]))
     with pytest.raises(ValueError, match="outside"):
         domain.with_start(10**6)
 

@@ -29,7 +29,7 @@ def _holding_pan(dyn):
     state = dyn.initial_state()
     for action in plan:
         state = dyn.transition(state, action)
-        if state.held == dyn.pan:
+        if state.held == dyn.pickupables.index("Pan"):
             return state
     raise AssertionError("the plan never picks up the pan")
 
@@ -225,6 +225,8 @@ def test_check_state(dynamics):
     two[1] = two[0]
     with pytest.raises(ValueError, match="two objects on slot"):
         dynamics.check_state(good._replace(placements=tuple(two)))
+    with pytest.raises(ValueError, match="open flags"):
+        dynamics.check_state(good._replace(opened=(1,)))  # train/0's pan-task world opens nothing
     with pytest.raises(ValueError, match="unknown action 9"):
         dynamics.transition(good, 9)
     held = list(good.placements)

@@ -9,10 +9,13 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import kitchen_sim
-from kitchen_sim.env import GOAL_REWARD, STEP_REWARD, PanToStoveEnv
+from kitchen_sim.env import PanToStoveEnv
 from kitchen_sim.planning import plan_pan_to_stove
 from kitchen_sim.state import Action
+from kitchen_sim.tasks import PAN_TO_STOVE
 from scenes.kitchen_dataset import kitchen_layout_path
+
+GOAL_REWARD, STEP_REWARD = PAN_TO_STOVE.goal_reward, PAN_TO_STOVE.step_reward
 
 
 @pytest.fixture(scope="module")
@@ -78,6 +81,7 @@ def test_rewards_along_a_shortest_plan(env):
         rewards.append(reward)
         assert terminated == (k == len(plan) - 1) and not truncated
         assert obs in env.observation_space
+        assert info["success"] == terminated
     assert rewards == [STEP_REWARD] * (len(plan) - 1) + [GOAL_REWARD]
     pan = next(o for o in info["metadata"]["objects"] if o["name"] == "Pan")
     assert not pan["isPickedUp"] and pan["parentReceptacles"][0].startswith("StoveBurner|")
@@ -88,8 +92,11 @@ def test_failed_action_is_reported(env):
     env.reset(options={"start": "layout"})
     _, reward, _, _, info = env.step(int(Action.PutObject))  # nothing held
     assert reward == STEP_REWARD and not info["lastActionSuccess"]
-    with pytest.raises(ValueError, match="action must be an integer in 0..4"):
+    with pytest.raises(ValueError, match="action must be an index, Action or THOR action string"):
         env.step(5)
+    for bad in (2.7, "2", True, "OpenObject", Action.OpenObject):
+        with pytest.raises(ValueError, match="4 PutObject"):
+            env.step(bad)
 
 
 def test_same_seed_same_actions_same_metadata_and_frames():

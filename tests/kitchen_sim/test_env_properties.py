@@ -16,11 +16,13 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 import kitchen_sim
-from kitchen_sim.env import GOAL_REWARD, STEP_REWARD
 from kitchen_sim.planning import check_solvable, plan_pan_to_stove
-from kitchen_sim.state import EMPTY_HAND, Action
+from kitchen_sim.state import BASE_ACTIONS, EMPTY_HAND
+from kitchen_sim.tasks import PAN_TO_STOVE
 from scenes.kitchen_layout import GRID_SIZE
 from scenes.kitchen_sampler import KitchenLayoutSampler
+
+GOAL_REWARD, STEP_REWARD = PAN_TO_STOVE.goal_reward, PAN_TO_STOVE.step_reward
 
 PROPERTY = settings(
     max_examples=15,
@@ -71,14 +73,14 @@ def step(env: gym.Env, action: int) -> bool:
     obs, reward, terminated, truncated, _ = env.step(action)
     check(env, obs)
     assert reward in (STEP_REWARD, GOAL_REWARD)
-    on_burner = env.unwrapped.dynamics.is_goal(env.unwrapped.state)
+    on_burner = env.unwrapped.model.success(env.unwrapped.state)
     assert terminated == (reward == GOAL_REWARD) == on_burner
     assert not truncated  # sequences stay far below the 500-step cap
     return terminated
 
 
 @PROPERTY
-@given(kitchens, st.integers(0, 2**16), st.lists(st.sampled_from(list(Action)), max_size=60))
+@given(kitchens, st.integers(0, 2**16), st.lists(st.sampled_from(BASE_ACTIONS), max_size=60))
 def test_the_agent_stays_on_free_floor_and_rewards_are_minus_one_or_goal(envs, kitchen, seed, actions):
     """Whatever the kitchen, seed and actions, the agent stays on reachable free floor, every reward is
     -1 except +100 exactly when the pan comes to rest on a burner, which ends the episode."""
@@ -90,11 +92,9 @@ def test_the_agent_stays_on_free_floor_and_rewards_are_minus_one_or_goal(envs, k
         if step(env, int(action)):
             obs, _ = env.reset(seed=seed + 1)
             check(env, obs)
-    # Then finish the task along a shortest plan (possible unless another object is in hand).
+    # Then finish the task along a shortest plan (only the pan can be in hand).
     base = env.unwrapped
-    if base.state.held not in (EMPTY_HAND, base.dynamics.pan):
-        event("holding another object: no pan plan")
-        return
+    assert base.state.held == EMPTY_HAND or base.dynamics.pickupables[base.state.held] == "Pan"
     plan = plan_pan_to_stove(base.dynamics, base.state)
     assert plan, f"{base.layout.name}: no plan to the stove from {base.state}"
     ends = [step(env, int(action)) for action in plan]

@@ -7,8 +7,10 @@ import pytest
 
 from factoring.options import Option
 from kitchen_sim.domain import KitchenDomain
-from kitchen_sim.options import PICKUP_PAN, PLACE_PAN, pan_options, subgoal_outcomes, task_masks
+from kitchen_sim.options import subgoal_outcomes, task_options
 from scenes.kitchen_dataset import SPLITS, load_kitchen_layout
+
+PICKUP_PAN, PLACE_PAN = "pickupPan", "placePan"
 
 
 def _distances_to(table, targets: np.ndarray) -> np.ndarray:
@@ -35,14 +37,14 @@ def _distances_to(table, targets: np.ndarray) -> np.ndarray:
 def test_options_reach_their_subgoals_in_every_training_kitchen(index):
     domain = KitchenDomain.from_layout(load_kitchen_layout(f"train/{index}"), name=f"train/{index}")
     tables = domain.tables
-    report = subgoal_outcomes(domain, domain.options())
+    report = subgoal_outcomes(tables, domain.options())
     pickup, place = report[PICKUP_PAN], report[PLACE_PAN]
     # pickupPan runs from every state with the pan where the layout puts it, and always ends holding it
-    assert pickup["available"] == tables.pan_at_start.sum()
+    assert pickup["available"] == tables.skills[PICKUP_PAN][0].sum()
     assert pickup["subgoal"] == pickup["available"]
     assert pickup["reasons"] == {"TERMINATED": pickup["available"]}
     # placePan runs from every state holding the pan and always ends the episode with the pan on a burner
-    assert place["available"] == tables.pan_held.sum()
+    assert place["available"] == tables.skills[PLACE_PAN][0].sum()
     assert place["subgoal"] == place["available"]
     assert place["reasons"] == {"EPISODE_END": place["available"]}
     assert 0 < pickup["max_length"] <= 40 and 0 < place["max_length"] <= 40
@@ -55,12 +57,12 @@ def test_option_policies_are_shortest_paths():
 
     compiled = compile_options(domain.options(), domain.variable_names, domain.observation_table())
     outcomes = option_outcomes(table, compiled, 0.9)
-    to_held = _distances_to(table, tables.pan_held)
-    starts = np.flatnonzero(tables.pan_at_start)
+    to_held = _distances_to(table, tables.skills[PICKUP_PAN][1])
+    starts = np.flatnonzero(tables.skills[PICKUP_PAN][0])
     np.testing.assert_array_equal(outcomes.length[0, starts], to_held[starts])
     # placePan: the shortest way to a put-down on a burner, i.e. to a step that ends the episode
-    held = np.flatnonzero(tables.pan_held)
-    to_goal = _distances_to(table, tables.pan_on_burner)
+    held = np.flatnonzero(tables.skills[PLACE_PAN][0])
+    to_goal = _distances_to(table, tables.success)
     np.testing.assert_array_equal(outcomes.length[1, held], to_goal[held])
 
 
@@ -77,14 +79,15 @@ def test_sets_are_written_over_the_named_state():
     assert {(s[held], s[parent]) for s in place.termination_set} == {(0.0, 1.0)}  # on a burner
     assert set(pickup.policy) == set(pickup.initiation_set)  # one action per initiation state
     assert set(place.policy.values()) <= {0, 1, 2, 4}  # placePan never picks anything up
-    masks = task_masks(domain.tables)
-    assert len(pickup.initiation_set) == masks[PICKUP_PAN][0].sum()  # one observation per state
+    assert (
+        len(pickup.initiation_set) == domain.tables.skills[PICKUP_PAN][0].sum()
+    )  # one observation per state
 
 
 def test_options_are_deterministic():
     layout = load_kitchen_layout("train/5")
-    first = pan_options(KitchenDomain.from_layout(layout).tables)
-    again = pan_options(KitchenDomain.from_layout(layout).tables)
+    first = task_options(KitchenDomain.from_layout(layout).tables)
+    again = task_options(KitchenDomain.from_layout(layout).tables)
     for a, b in zip(first, again):
         assert a.policy == b.policy and a.initiation_set == b.initiation_set
         assert a.termination_set == b.termination_set

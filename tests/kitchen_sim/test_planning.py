@@ -7,10 +7,15 @@ import pytest
 from kitchen_sim.dynamics import KitchenDynamics
 from kitchen_sim.planning import check_solvable, plan_pan_to_stove
 from kitchen_sim.regenerate_layouts import regenerate, stored_differences
-from kitchen_sim.state import Action
+from kitchen_sim.state import BASE_ACTIONS, Action
 from scenes.errors import UnsolvableLayoutError
 from scenes.kitchen_dataset import load_kitchen_split
 from scenes.kitchen_layout import AgentStart, Counter, FloorUnit, KitchenLayout, Rect, SmallObject
+
+
+def pan_on_burner(dyn: KitchenDynamics, state) -> bool:
+    rec = state.placements[dyn.pickupables.index("Pan")][0]
+    return rec >= 0 and dyn.receptacles[rec].startswith("StoveBurner")
 
 
 def test_every_stored_layout_is_solvable_and_its_plan_works():
@@ -22,7 +27,7 @@ def test_every_stored_layout_is_solvable_and_its_plan_works():
             plan = plan_pan_to_stove(dyn, state)
             for action in plan:
                 state = dyn.transition(state, action)
-            assert dyn.is_goal(state)
+            assert pan_on_burner(dyn, state)
             assert plan.count(Action.PickupObject) == 1 and plan.count(Action.PutObject) == 1
         finally:
             dyn.close()
@@ -45,8 +50,8 @@ def test_plan_is_shortest_for_a_hand_checked_kitchen():
         assert plan_pan_to_stove(dyn, dyn.initial_state(7, 11, 1))[0] == Action.RotateLeft
         # An unrestricted breadth-first search over all five actions finds no shorter way.
         frontier, seen, depth = {dyn.initial_state()}, {dyn.initial_state()}, 0
-        while not any(dyn.is_goal(s) for s in frontier):
-            frontier = {dyn.transition(s, a) for s in frontier for a in Action} - seen
+        while not any(pan_on_burner(dyn, s) for s in frontier):
+            frontier = {dyn.transition(s, a) for s in frontier for a in BASE_ACTIONS} - seen
             seen |= frontier
             depth += 1
         assert depth == len(plan)
