@@ -2,7 +2,7 @@
 
 What is measured (one process, no worker pool, so cProfile sees everything):
 
-* ``tabulation``: latent states and seconds of :func:`kitchen_sim.domain.tabulate_kitchen` per stored
+* ``tabulation``: latent states and seconds of :func:`kitchen_sim.tabulation.tabulate_kitchen` per stored
   layout with the experiment's rule (``put_pan_on="burner"``), and for ``--any-layout`` with the pan
   allowed back onto counters (``"any"``), with the fraction of states that have an observation of their
   own (the rest share it with another state: aliasing).
@@ -44,12 +44,13 @@ from factored_skills.experiments.kitchen_transfer import (
 from factoring.options import apply_factoring
 from factoring.smdp import SMDPConfig, smdp_q_learning
 from factoring.sweep import Unit
-from kitchen_sim.domain import KitchenDomain, tabulate_kitchen
+from kitchen_sim.domain import KitchenDomain
+from kitchen_sim.tabulation import tabulate_kitchen
 from scenes.kitchen_dataset import SPLITS, load_kitchen_layout
 
 PARTS = {
     "tabulate_kitchen": "tabulation (PyBullet queries)",
-    "pan_options": "pickupPan/placePan (NetworkX shortest paths)",
+    "task_options": "pickupPan/placePan (NetworkX shortest paths)",
     "smdp_q_learning": "SMDP Q-learning, all of it",
     "compile_options": "  compile_options (options on every state, Python)",
     "_draw_uniforms": "  random numbers drawn up front",

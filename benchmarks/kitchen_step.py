@@ -1,22 +1,28 @@
-"""Kitchen speed: metadata steps per second and 128x128 agent-view frames per second, against AI2-THOR.
+"""Kitchen speed: metadata steps per second, 128x128 frames per second, tabulation time; against AI2-THOR.
 
 What is measured:
 
 * ``metadata_steps_per_s``: ``env.step`` of ``KitchenSim-PanToStove-v0`` (the env class itself, no
-  wrappers) with uniformly random actions from ``numpy.random.default_rng(seed)``, no images. Each step
-  returns the state vector *and* the AI2-THOR-like metadata dict in ``info``. Episodes restart (random
-  start, ``reset(seed=...)`` once, then plain ``reset()``) when the pan reaches a burner or after 500
-  steps, as in the experiment. The cache keyed by the discrete state is on (the default); the script
-  also reports the same loop with ``cache=False`` (every step recomputes visibility by ray casts).
-  The first pass over a layout fills the cache, so the figure is for ``--steps`` steps in one process.
-* ``frame_fps_128``: ``env.render_agent_view(128)`` with PyBullet's TinyRenderer on this CPU, over the
-  states of a random walk (the walk's transitions are not timed).
+  wrappers, the task object in place: only the pan moves, reward and success from the task) with
+  uniformly random actions from ``numpy.random.default_rng(seed)``, no images. Each step returns the
+  fixed-shape slot observation *and* the AI2-THOR-like metadata dict in ``info``. Episodes restart
+  (random start, ``reset(seed=...)`` once, then plain ``reset()``) when the pan reaches a burner or after
+  500 steps, as in the experiment. The cache keyed by the discrete state is on (the default); the
+  script also reports the same loop with ``cache=False`` (every step recomputes visibility by ray
+  casts). The first pass over a layout fills the cache, so the figure is for ``--steps`` steps in one
+  process.
+* ``frame_fps_128``: ``env.render_agent_view(128)`` of the same env with PyBullet's TinyRenderer on this
+  CPU, over the states of a random walk (the walk's transitions are not timed).
+* ``tabulate_largest_s``: :func:`kitchen_sim.tabulation.tabulate_kitchen` of the largest task on one
+  layout (``--tabulate``, default ``AppleInFridge`` on ``test/9``, the most states of any task and stored
+  layout: ``benchmarks/kitchen_tasks.py`` lists them all), best of two. Target: <= 3 s.
 * ``thor_paper_actions_per_s``: 22, the best figure the AI2-THOR paper gives (Kolve et al. 2017: 13-22
   actions per second); ``ratio_vs_thor`` = metadata_steps_per_s / 22. Targets: >= 5,000 steps/s
   (>= 200x) and >= 100 fps.
 * ``world_build_ms``: mean time to build and close a ``KitchenWorld`` (connect, bodies, settling).
 
-Run: ``python benchmarks/kitchen_step.py [--layout test/0] [--steps 100000] [--frames 500]``.
+Run: ``python benchmarks/kitchen_step.py [--layout test/0] [--steps 100000] [--frames 500]
+[--tabulate AppleInFridge:test/9]``.
 The last line is JSON.
 """
 
@@ -29,6 +35,7 @@ import time
 import numpy as np
 
 from kitchen_sim.env import PanToStoveEnv
+from kitchen_sim.tabulation import tabulate_kitchen
 from kitchen_sim.world import KitchenWorld
 from scenes.kitchen_dataset import load_kitchen_layout
 
@@ -77,6 +84,13 @@ def frame_rate(layout, frames: int, seed: int, size: int = 128, topdown: bool = 
     return frames / elapsed
 
 
+def tabulation_seconds(task: str, ref: str, repeats: int = 2) -> tuple[float, int]:
+    """Best wall time of tabulating ``task`` on stored layout ``ref``, and its number of states."""
+    layout = load_kitchen_layout(ref)
+    runs = [tabulate_kitchen(layout, name=ref, task=task) for _ in range(repeats)]
+    return min(run.seconds for run in runs), len(runs[0].states)
+
+
 def build_ms(layout, repeats: int = 50) -> float:
     KitchenWorld(layout).close()
     start = time.perf_counter()
@@ -92,6 +106,7 @@ def main() -> None:
     parser.add_argument("--uncached-steps", type=int, default=10_000)
     parser.add_argument("--frames", type=int, default=500)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--tabulate", default="AppleInFridge:test/9", help="TASK:LAYOUT to tabulate")
     args = parser.parse_args()
     layout = load_kitchen_layout(args.layout)
 
@@ -108,6 +123,9 @@ def main() -> None:
     print(f"top-down frames/s 256x256:    {top_fps:10.1f}")
     build = build_ms(layout)
     print(f"world build + close:          {build:10.1f} ms")
+    task, ref = args.tabulate.split(":")
+    tabulate_s, states = tabulation_seconds(task, ref)
+    print(f"tabulate {task} on {ref}: {tabulate_s:6.2f} s   ({states} states; target <= 3 s)")
     print(f"ratio vs AI2-THOR paper (22 actions/s): {cached / THOR_PAPER_ACTIONS_PER_S:.0f}x")
     print(
         json.dumps(
@@ -119,6 +137,8 @@ def main() -> None:
                 "metadata_steps_per_s_uncached": round(uncached, 1),
                 "topdown_fps_256": round(top_fps, 1),
                 "world_build_ms": round(build, 2),
+                "tabulate_largest_s": round(tabulate_s, 3),
+                "tabulate_largest": f"{task} on {ref} ({states} states)",
                 "layout": args.layout,
             }
         )

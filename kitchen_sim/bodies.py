@@ -154,7 +154,7 @@ class Visuals:
 class Builder:
     """Creates bodies in one client with as few PyBullet calls as possible.
 
-    Each PyBullet ``createMultiBody`` call costs about 0.1 ms whatever it creates, so a body carries all
+    A PyBullet ``createMultiBody`` call costs about the same whatever it creates, so a body carries all
     its decoration as one visual shape array (coloured per shape), identical bodies (burners, small
     objects of one type) are created in one batched call, and shapes are reused.
     """

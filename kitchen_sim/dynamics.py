@@ -40,7 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from kitchen_sim.geometry import CAMERA_HEIGHT, DISTANCE_STEP, ROOM_SIZE, round_distance
-from kitchen_sim.metadata import heading_degrees, metadata, thor_object_id
+from kitchen_sim.metadata import metadata, thor_object_id
 from kitchen_sim.state import EMPTY_HAND, HELD, Action, KitchenState
 from kitchen_sim.world import KitchenWorld
 from scenes.kitchen_layout import DIRECTIONS, KitchenLayout
@@ -62,7 +62,7 @@ class _Observation:
     visible_list: list[bool]
     rounded_list: list[float]
     positions: list[tuple[float, float, float]]
-    headings: list[float]  # AI2-THOR rotation.y of every object (0 for furniture)
+    orientations: list[tuple[float, ...] | None]  # quaternion of every small object (None: furniture)
 
 
 class KitchenDynamics:
@@ -267,7 +267,7 @@ class KitchenDynamics:
             visible.tolist(),
             vector[self._dist_idx].astype(float).tolist(),
             [tuple(row) for row in np.round(centres, 4).tolist()],
-            [heading_degrees(world.pose(i)[1]) if i in pickups else 0.0 for i in range(len(self.names))],
+            [world.pose(i)[1] if i in pickups else None for i in range(len(self.names))],
         )
         self._remember(self._observations, state, observation)
         return observation
@@ -313,6 +313,8 @@ class KitchenDynamics:
             )
         holding = state.held != EMPTY_HAND
         if (action == Action.PickupObject and holding) or (action == Action.PutObject and not holding):
+            return state
+        if action in (Action.OpenObject, Action.CloseObject) and not self.openables:
             return state
         obs = self.observe(state)
         self.configure(state)

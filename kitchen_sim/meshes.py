@@ -4,7 +4,7 @@ Each mesh lives in the object's own frame: the origin is the object's *centre* (
 the point AI2-THOR-style ``distance`` is measured to), ``+z`` is up, the handle (pan, mug) points along
 ``+x``, and the lowest collision point is at ``z = -bottom``. Shapes are revolved profiles, boxes, tori
 and icospheres with few sections (tens to a few hundred triangles each), so PyBullet's TinyRenderer
-draws a whole kitchen at hundreds of frames per second.
+draws a whole kitchen fast (``benchmarks/kitchen_step.py`` measures it).
 
 Collision geometry is one convex hull per object (PyBullet turns the vertices into a hull): the pan's
 hull spans its body and handle, and as the centre of mass sits over the flat base the pan rests flat
@@ -252,7 +252,7 @@ def _frozen(mesh: trimesh.Trimesh) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 def burner_meshes(radius: float, height: float) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...]]:
     """A burner's dark disc (centred, ``height`` thick) and its red coil: two flat rings on the disc top.
 
-    Meshes, not PyBullet cylinders: a cylinder primitive costs PyBullet ~0.5 ms to create, a mesh 0.1 ms.
+    Meshes, not PyBullet cylinders: PyBullet creates a mesh shape several times faster than a cylinder.
     """
     disc = _revolve([(0, -height / 2), (radius, -height / 2), (radius, height / 2), (0, height / 2)], 20)
     top = height / 2
@@ -282,7 +282,7 @@ def as_lists(*key) -> tuple[list, list, list]:
 
     ``key`` names a mesh: ``("object", "Pan")``, ``("ring", major, minor)`` or
     ``("burner", "disc" | "coil", radius, height)``. The lists are shared: treat them as read-only.
-    Converting a mesh's arrays costs ~0.1 ms, a noticeable part of building a world.
+    Converting a mesh's arrays is a noticeable part of building a world, hence the cache.
     """
     return _lists(tuple(key))
 

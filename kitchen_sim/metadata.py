@@ -88,7 +88,9 @@ def metadata(dynamics: Any, state: KitchenState, obs: Any, thor: bool = False) -
             "isOpen": open_of.get(i, False),
         }
         if thor:
-            entry["rotation"] = {"x": 0.0, "y": obs.headings[i], "z": 0.0}
+            quaternion = obs.orientations[i]
+            heading = 0.0 if quaternion is None else heading_degrees(quaternion)
+            entry["rotation"] = {"x": 0.0, "y": heading, "z": 0.0}
         objects.append(entry)
     cx, cy = cell_centre(state.x, state.y)
     held = None if held_object < 0 else objects_info[held_object]

@@ -13,7 +13,16 @@ import math
 import numpy as np
 import pybullet as p
 
-from kitchen_sim.geometry import FIELD_OF_VIEW
+from kitchen_sim.geometry import (
+    CAMERA_HEIGHT,
+    FIELD_OF_VIEW,
+    HAND_FORWARD,
+    HAND_HEIGHT,
+    cell_centre,
+    heading,
+    yaw,
+    yaw_quaternion,
+)
 
 __all__ = ["PARK", "WorldQueries"]
 
@@ -25,8 +34,29 @@ PARK = np.array([50.0, 50.0, -10.0])
 class WorldQueries:
     """Queries over the world's configuration (a mixin of :class:`kitchen_sim.world.KitchenWorld`)."""
 
-    # Set by KitchenWorld: client, objects, names, visibility_distance, _pick, _rec, _held, _pose,
-    # _placement, _opened, _static_points, _static_owner, _centres, _bodies, _ray_alias.
+    # Set by KitchenWorld: client, agent, objects, names, visibility_distance, _pick, _rec, _held, _pose,
+    # _placement, _opened, _static_points, _static_owner, _centres, _bodies, _ray_alias, _static_view,
+    # _points_at.
+
+    def camera_position(self) -> np.ndarray:
+        x, y, _ = self.agent
+        cx, cy = cell_centre(x, y)
+        return np.array([cx, cy, CAMERA_HEIGHT])
+
+    def camera_axes(self) -> tuple[np.ndarray, np.ndarray]:
+        """Forward and right unit vectors of the camera (horizon 0)."""
+        dx, dy = heading(self.agent[2])
+        return np.array([dx, dy, 0.0]), np.array([dy, -dx, 0.0])
+
+    def hand_pose(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """Pose of a held object: ahead of the camera, handle towards the agent."""
+        cam = self.camera_position()
+        forward, _ = self.camera_axes()
+        position = cam + forward * HAND_FORWARD
+        return (
+            (float(position[0]), float(position[1]), HAND_HEIGHT),
+            yaw_quaternion(yaw(self.agent[2]) + math.pi),
+        )
 
     def _in_view(self, points: np.ndarray) -> np.ndarray:
         """Frustum and visibility-distance test of world points (no occlusion)."""
@@ -85,28 +115,45 @@ class WorldQueries:
         return float(self.distances()[self.index(name)])
 
     def visibility(self) -> np.ndarray:
-        """Boolean visibility of every object, in :attr:`names` order (rules in :mod:`kitchen_sim.world`)."""
+        """Boolean visibility of every object, in :attr:`names` order (rules in :mod:`kitchen_sim.world`).
+
+        Which static sample points are in the frustum depends on the agent's pose only, and a small
+        object's sample points on its pose only: both are kept per pose, so only the rays are cast anew.
+        """
         self._check_open()
-        points = [self._static_points]
-        owners = [self._static_owner]
-        for i in self._pick:
-            if i == self._held:
-                continue
-            obj = self.objects[i]
-            position, orientation = self._pose[i]
-            rotation = np.array(p.getMatrixFromQuaternion(orientation)).reshape(3, 3)
-            points.append(obj.points @ rotation.T + np.asarray(position))
-            owners.append(np.full(len(obj.points), i))
+        static = self._static_view.get(self.agent)
+        if static is None:
+            candidate = self._in_view(self._static_points)
+            static = (self._static_points[candidate], self._static_owner[candidate])
+            self._static_view[self.agent] = static
+        moving = [self._object_points(i) for i in self._pick if i != self._held]
+        points, owners = [static[0]], [static[1]]
+        if moving:
+            moving_points = np.vstack([m[0] for m in moving])
+            moving_owners = np.concatenate([m[1] for m in moving])
+            candidate = self._in_view(moving_points)
+            points.append(moving_points[candidate])
+            owners.append(moving_owners[candidate])
         points_all = np.vstack(points)
         owner_all = np.concatenate(owners)
-        candidate = self._in_view(points_all)
+        ok = self._unblocked(points_all, self._bodies[owner_all])
         visible = np.zeros(len(self.objects), dtype=bool)
-        idx = np.flatnonzero(candidate)
-        ok = self._unblocked(points_all[idx], self._bodies[owner_all[idx]])
-        visible[np.unique(owner_all[idx[ok]])] = True
+        visible[np.unique(owner_all[ok])] = True
         if self._held is not None:
             visible[self._held] = True
         return visible
+
+    def _object_points(self, i: int) -> tuple[np.ndarray, np.ndarray]:
+        """World sample points of pickupable ``i`` in its current pose, and their owner (``i``)."""
+        key = (i, self._pose[i])
+        found = self._points_at.get(key)
+        if found is None:
+            obj = self.objects[i]
+            position, orientation = self._pose[i]
+            rotation = np.array(p.getMatrixFromQuaternion(orientation)).reshape(3, 3)
+            found = (obj.points @ rotation.T + np.asarray(position), np.full(len(obj.points), i))
+            self._points_at[key] = found
+        return found
 
     def is_visible(self, name: str) -> bool:
         """Whether ``name`` is visible from the agent's camera."""

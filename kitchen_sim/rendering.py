@@ -14,51 +14,21 @@ fresh TinyRenderer client and warns once. ``"egl"`` keeps EGL and warns how many
 
 from __future__ import annotations
 
-import contextlib
 import math
-import os
 import pkgutil
-import sys
-import tempfile
-from collections.abc import Iterator
 
 import numpy as np
 import pybullet as p
 
 from kitchen_sim.geometry import FIELD_OF_VIEW, ROOM_SIZE, cell_centre, yaw, yaw_quaternion
 
-__all__ = ["MESH_WARNING", "RENDERERS", "captured_stdout", "load_egl", "missing_meshes"]
+__all__ = ["MESH_WARNING", "RENDERERS", "agent_view", "load_egl", "missing_meshes", "topdown_view"]
 
 RENDERERS = ("tiny", "egl", "auto")
 #: What PyBullet's EGL plugin prints for each mesh it cannot draw.
 MESH_WARNING = "issue extracting mesh"
 NEAR, FAR = 0.05, 12.0
 _TOP_EYE_HEIGHT = 40.0
-
-
-class _Capture:
-    """Text written to file descriptor 1 inside :func:`captured_stdout` (complete after the block)."""
-
-    text: str = ""
-
-
-@contextlib.contextmanager
-def captured_stdout() -> Iterator[_Capture]:
-    """Redirect the process's stdout (C code included) to a temporary file for the block."""
-    capture = _Capture()
-    sys.stdout.flush()
-    saved = os.dup(1)
-    with tempfile.TemporaryFile() as sink:
-        os.dup2(sink.fileno(), 1)
-        try:
-            yield capture
-        finally:
-            with contextlib.suppress(ValueError, OSError):
-                sys.stdout.flush()
-            os.dup2(saved, 1)
-            os.close(saved)
-            sink.seek(0)
-            capture.text = sink.read().decode("utf-8", "replace")
 
 
 def missing_meshes(output: str) -> int:

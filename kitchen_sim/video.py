@@ -1,13 +1,20 @@
-"""PNG frames and MP4 rollouts with OpenCV, written so that nothing is ever left half-written.
+"""PNG frames and MP4 rollouts with OpenCV (plus a GIF when needed), never left half-written.
 
 Every file is written under a temporary name in its destination folder and renamed into place, so an
-interrupted render leaves the previous files intact. MP4s use the ``mp4v`` codec (available in
-``opencv-python-headless`` without extra libraries); :func:`write_mp4` reopens the finished file with
+interrupted render leaves the previous files intact. :func:`write_mp4` reopens the finished file with
 ``cv2.VideoCapture`` and refuses to keep a video it cannot read back.
+
+Codec: browsers, Jupyter and VS Code play MP4 only as H.264 (``avc1``). :func:`write_mp4` uses H.264
+when this OpenCV build can encode it (:func:`h264_available`); the ``opencv-python-headless`` wheels
+cannot (their FFMPEG has no H.264 encoder), so it then writes ``mp4v`` (MPEG-4 part 2, which desktop
+players read) and an animated GIF of the same frames beside it (``rollout.gif``), which every browser
+plays. Pillow writes the GIF.
 """
 
 from __future__ import annotations
 
+import math
+import numbers
 import os
 import tempfile
 from collections.abc import Sequence
@@ -16,7 +23,11 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-__all__ = ["count_video_frames", "side_by_side", "write_mp4", "write_png"]
+from kitchen_sim.capture import captured_fd
+
+__all__ = ["count_video_frames", "h264_available", "side_by_side", "write_gif", "write_mp4", "write_png"]
+
+_MAX_FPS = 240.0
 
 
 def _temporary(path: Path, suffix: str) -> Path:
@@ -42,28 +53,83 @@ def write_png(path: str | Path, frame: np.ndarray) -> Path:
     return path
 
 
+def _open_writer(path: Path, fourcc: str, fps: float, size: tuple[int, int]) -> cv2.VideoWriter | None:
+    """An open writer for ``fourcc``, or ``None`` (OpenCV's complaints about the codec are swallowed)."""
+    with captured_fd(2):
+        writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*fourcc), fps, size)
+    if writer.isOpened():
+        return writer
+    writer.release()
+    return None
+
+
+def h264_available() -> bool:
+    """Whether this OpenCV build can write H.264 (``avc1``) MP4s."""
+    with tempfile.TemporaryDirectory() as folder:
+        writer = _open_writer(Path(folder) / "probe.mp4", "avc1", 4.0, (16, 16))
+        if writer is None:
+            return False
+        writer.release()
+        return True
+
+
 def write_mp4(path: str | Path, frames: Sequence[np.ndarray], fps: float = 4.0) -> Path:
-    """Write RGB frames (all the same size) as an ``mp4v`` MP4, atomically; check it reads back."""
+    """Write RGB frames (all the same size) as an MP4, atomically; check it reads back.
+
+    H.264 when available, else ``mp4v`` plus ``<name>.gif`` beside it (module docstring). ``fps`` must
+    be a finite number in (0, 240].
+    """
     path = Path(path)
     if not frames:
         raise ValueError("an MP4 needs at least one frame")
+    fps = _check_fps(fps)
     first = _check_frame(frames[0])
     height, width = first.shape[:2]
+    for frame in frames:
+        if _check_frame(frame).shape[:2] != (height, width):
+            raise ValueError(f"frame of size {frame.shape[:2]} in a {height}x{width} video")
     tmp = _temporary(path, ".mp4")
     try:
-        writer = cv2.VideoWriter(str(tmp), cv2.VideoWriter_fourcc(*"mp4v"), float(fps), (width, height))
-        if not writer.isOpened():
-            raise OSError(f"OpenCV cannot open an mp4v writer for {path}")
+        writer = _open_writer(tmp, "avc1", fps, (width, height))
+        h264 = writer is not None
+        if writer is None:
+            writer = _open_writer(tmp, "mp4v", fps, (width, height))
+        if writer is None:
+            raise OSError(f"OpenCV cannot open an MP4 writer for {path}")
         try:
             for frame in frames:
-                frame = _check_frame(frame)
-                if frame.shape[:2] != (height, width):
-                    raise ValueError(f"frame of size {frame.shape[:2]} in a {height}x{width} video")
-                writer.write(cv2.cvtColor(frame, cv2.COLOR_RGB2BGR))
+                writer.write(cv2.cvtColor(np.ascontiguousarray(frame), cv2.COLOR_RGB2BGR))
         finally:
             writer.release()
         if tmp.stat().st_size == 0 or count_video_frames(tmp) != len(frames):
             raise OSError(f"the MP4 written for {path} does not read back with {len(frames)} frames")
+        if not h264:
+            write_gif(path.with_suffix(".gif"), frames, fps)
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+    return path
+
+
+def write_gif(path: str | Path, frames: Sequence[np.ndarray], fps: float = 4.0) -> Path:
+    """Write RGB frames as an animated GIF that loops, atomically (one adaptive palette per frame)."""
+    from PIL import Image  # Pillow: a dependency of matplotlib, imported only when a GIF is written
+
+    path = Path(path)
+    if not frames:
+        raise ValueError("a GIF needs at least one frame")
+    fps = _check_fps(fps)
+    images = [Image.fromarray(_check_frame(f)).convert("P", palette=Image.Palette.ADAPTIVE) for f in frames]
+    tmp = _temporary(path, ".gif")
+    try:
+        images[0].save(
+            tmp,
+            format="GIF",
+            save_all=True,
+            append_images=images[1:],
+            duration=max(20, round(1000 / fps)),
+            loop=0,
+        )
         os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)
@@ -90,6 +156,16 @@ def side_by_side(left: np.ndarray, right: np.ndarray, gap: int = 4) -> np.ndarra
         raise ValueError("frames must have the same height")
     spacer = np.full((left.shape[0], gap, 3), 255, dtype=np.uint8)
     return np.concatenate([left, spacer, right], axis=1)
+
+
+def _check_fps(fps: float) -> float:
+    if (
+        isinstance(fps, bool)
+        or not isinstance(fps, numbers.Real)
+        or not (math.isfinite(fps) and 0 < fps <= _MAX_FPS)
+    ):
+        raise ValueError(f"fps must be a number in (0, {_MAX_FPS:g}], not {fps!r}")
+    return float(fps)
 
 
 def _check_frame(frame: np.ndarray) -> np.ndarray:

@@ -40,25 +40,13 @@ import pybullet as p
 
 from kitchen_sim.bodies import SceneObject, Slot
 from kitchen_sim.build import build_scene
+from kitchen_sim.capture import captured_fd
 from kitchen_sim.geometry import (
-    CAMERA_HEIGHT,
-    HAND_FORWARD,
-    HAND_HEIGHT,
     VISIBILITY_DISTANCE,
-    cell_centre,
-    heading,
-    yaw,
     yaw_quaternion,
 )
 from kitchen_sim.queries import PARK, WorldQueries
-from kitchen_sim.rendering import (
-    RENDERERS,
-    agent_view,
-    captured_stdout,
-    load_egl,
-    missing_meshes,
-    topdown_view,
-)
+from kitchen_sim.rendering import RENDERERS, agent_view, load_egl, missing_meshes, topdown_view
 from scenes.kitchen_layout import KitchenLayout
 
 __all__ = ["RENDERERS", "KitchenWorld"]
@@ -136,7 +124,7 @@ class KitchenWorld(WorldQueries):
         if renderer == "tiny":
             self._build()
             return
-        with captured_stdout() as output:
+        with captured_fd(1) as output:
             plugin = load_egl(self.client)
             if plugin >= 0:
                 self._plugin = plugin
@@ -198,6 +186,8 @@ class KitchenWorld(WorldQueries):
         for i in self._static:
             self._centres[i] = self.objects[i].centre
         self._bodies = np.array([o.body for o in self.objects])
+        self._static_view: dict[tuple[int, int, int], tuple[np.ndarray, np.ndarray]] = {}  # per agent pose
+        self._points_at: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}  # per (object, pose)
 
         self._settled: dict[tuple[int, int, int], tuple[tuple[float, ...], tuple[float, ...]]] = {}
         self._pose: dict[int, tuple[tuple[float, ...], tuple[float, ...]]] = {}
@@ -370,27 +360,6 @@ class KitchenWorld(WorldQueries):
         if key not in self._settled:
             self._settle([key])
         return self._settled[key]
-
-    # ---------------------------------------------------------------------------------- camera
-    def camera_position(self) -> np.ndarray:
-        x, y, _ = self.agent
-        cx, cy = cell_centre(x, y)
-        return np.array([cx, cy, CAMERA_HEIGHT])
-
-    def camera_axes(self) -> tuple[np.ndarray, np.ndarray]:
-        """Forward and right unit vectors of the camera (horizon 0)."""
-        dx, dy = heading(self.agent[2])
-        return np.array([dx, dy, 0.0]), np.array([dy, -dx, 0.0])
-
-    def hand_pose(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
-        """Pose of a held object: ahead of the camera, handle towards the agent."""
-        cam = self.camera_position()
-        forward, _ = self.camera_axes()
-        position = cam + forward * HAND_FORWARD
-        return (
-            (float(position[0]), float(position[1]), HAND_HEIGHT),
-            yaw_quaternion(yaw(self.agent[2]) + math.pi),
-        )
 
     # -------------------------------------------------------------------------------- rendering
     def render_agent_view(self, size: int = 128) -> np.ndarray:

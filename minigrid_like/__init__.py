@@ -1,7 +1,9 @@
 """The Minigrid-style grid suite of the dissertation (§3.1.1, §4.1): three rooms, two key-door pairs.
 
 Importing this package registers the gymnasium ids below (variants are registration kwargs; any
-kwarg of :class:`minigrid_like.key_door_env.KeyDoorEnv` can be overridden in ``gymnasium.make``):
+kwarg of :class:`minigrid_like.key_door_env.KeyDoorEnv` can be overridden in ``gymnasium.make``). Each
+registers ``max_episode_steps`` equal to its cap, so ``gymnasium.make`` adds the usual ``TimeLimit``;
+raising the cap past it takes both: ``gymnasium.make(id, max_steps=2000, max_episode_steps=2000)``.
 
 =====================================  ==========================================================
 id                                     kwargs
@@ -30,6 +32,7 @@ from minigrid_like.core import KeyDoorWorld
 __all__ = ["ENV_IDS", "KeyDoorWorld", "register_envs"]
 
 _ENTRY_POINT = "minigrid_like.key_door_env:KeyDoorEnv"
+DEFAULT_MAX_STEPS = 500  # KeyDoorEnv's own default cap
 
 #: Registered id -> its registration kwargs.
 ENV_IDS: dict[str, dict] = {
@@ -47,7 +50,12 @@ def register_envs() -> None:
     """Register every id of :data:`ENV_IDS` with gymnasium (ids already registered are left alone)."""
     for env_id, kwargs in ENV_IDS.items():
         if env_id not in gym.registry:
-            gym.register(id=env_id, entry_point=_ENTRY_POINT, kwargs=dict(kwargs))
+            gym.register(
+                id=env_id,
+                entry_point=_ENTRY_POINT,
+                kwargs=dict(kwargs),
+                max_episode_steps=kwargs.get("max_steps", DEFAULT_MAX_STEPS),
+            )
 
 
 register_envs()

@@ -69,7 +69,7 @@ class TaskModel:
         self.pick_types = tuple(types[name] for name in dynamics.pickupables)
         self.receptacle_types = tuple(types[name] for name in dynamics.receptacles)
         self._stage_objects = [
-            frozenset(k for k, t in enumerate(self.pick_types) if t == stage.obj) for stage in task.stages
+            tuple(k for k, t in enumerate(self.pick_types) if t == stage.obj) for stage in task.stages
         ]
         self._stage_targets = [
             frozenset(r for r, t in enumerate(self.receptacle_types) if t == stage.target)
@@ -79,6 +79,7 @@ class TaskModel:
             tuple(k for k, name in enumerate(dynamics.openables) if types[name] == stage.target)
             for stage in task.stages
         ]
+        self._n_stages = len(task.stages)
         self._build_variables()
         self._cache: dict[KitchenState, np.ndarray] = {}
 
@@ -151,19 +152,22 @@ class TaskModel:
 
     def stage_done(self, state: KitchenState, stage: int) -> bool:
         """Whether an object of stage ``stage``'s type rests on a receptacle of its target type."""
-        targets = self._stage_targets[stage]
-        return any(state.placements[k][0] in targets for k in self._stage_objects[stage])
+        targets, placements = self._stage_targets[stage], state.placements
+        for k in self._stage_objects[stage]:  # a plain loop: this runs for every step of every search
+            if placements[k][0] in targets:
+                return True
+        return False
 
     def current_stage(self, state: KitchenState) -> int:
         """The first stage not done (``len(task.stages)`` when the task is done)."""
-        for k in range(len(self.task.stages)):
+        for k in range(self._n_stages):
             if not self.stage_done(state, k):
                 return k
-        return len(self.task.stages)
+        return self._n_stages
 
     def success(self, state: KitchenState) -> bool:
         """Whether every stage is done (the task's goal; terminal)."""
-        return all(self.stage_done(state, k) for k in range(len(self.task.stages)))
+        return self.current_stage(state) == self._n_stages
 
     def step(self, state: KitchenState, action: int) -> tuple[KitchenState, float, bool]:
         """``(next state, reward, terminated)`` of action index ``action`` (into :attr:`actions`).

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import pytest
 
+from kitchen_sim.domain import KitchenDomain
 from kitchen_sim.dynamics import KitchenDynamics
 from kitchen_sim.world import KitchenWorld
 from scenes.kitchen_dataset import load_kitchen_layout
@@ -16,6 +19,12 @@ from scenes.kitchen_layout import (
     Rect,
     SmallObject,
 )
+
+
+@lru_cache(maxsize=64)
+def stored_domain(ref: str, task: str = "PanToStove") -> KitchenDomain:
+    """The tabulated domain of a stored layout, once per test process (domains are immutable)."""
+    return KitchenDomain.from_layout(load_kitchen_layout(ref), name=ref, task=task)
 
 
 def north_counter_kitchen(microwave: bool) -> KitchenLayout:

@@ -10,12 +10,12 @@ from kitchen_sim.domain import KitchenDomain, tabulate_kitchen
 from kitchen_sim.dynamics import KitchenDynamics
 from kitchen_sim.state import BASE_ACTIONS, EMPTY_HAND, Action
 from scenes.kitchen_dataset import load_kitchen_layout
-from tests.kitchen_sim.conftest import north_counter_kitchen
+from tests.kitchen_sim.conftest import north_counter_kitchen, stored_domain
 
 
 @pytest.fixture(scope="module")
 def domain():
-    return KitchenDomain.from_layout(load_kitchen_layout("train/0"), name="train/0")
+    return stored_domain("train/0")
 
 
 def pan_masks(tables):

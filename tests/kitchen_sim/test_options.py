@@ -9,6 +9,7 @@ from factoring.options import Option
 from kitchen_sim.domain import KitchenDomain
 from kitchen_sim.options import subgoal_outcomes, task_options
 from scenes.kitchen_dataset import SPLITS, load_kitchen_layout
+from tests.kitchen_sim.conftest import stored_domain
 
 PICKUP_PAN, PLACE_PAN = "pickupPan", "placePan"
 
@@ -35,7 +36,7 @@ def _distances_to(table, targets: np.ndarray) -> np.ndarray:
 
 @pytest.mark.parametrize("index", range(SPLITS["train"]))
 def test_options_reach_their_subgoals_in_every_training_kitchen(index):
-    domain = KitchenDomain.from_layout(load_kitchen_layout(f"train/{index}"), name=f"train/{index}")
+    domain = stored_domain(f"train/{index}")
     tables = domain.tables
     report = subgoal_outcomes(tables, domain.options())
     pickup, place = report[PICKUP_PAN], report[PLACE_PAN]
@@ -51,7 +52,7 @@ def test_options_reach_their_subgoals_in_every_training_kitchen(index):
 
 
 def test_option_policies_are_shortest_paths():
-    domain = KitchenDomain.from_layout(load_kitchen_layout("train/3"), name="train/3")
+    domain = stored_domain("train/3")
     table, tables = domain.transition_table(), domain.tables
     from factoring.execution import compile_options, option_outcomes
 
@@ -67,7 +68,7 @@ def test_option_policies_are_shortest_paths():
 
 
 def test_sets_are_written_over_the_named_state():
-    domain = KitchenDomain.from_layout(load_kitchen_layout("train/0"), name="train/0")
+    domain = stored_domain("train/0")
     pickup, place = domain.options()
     assert isinstance(pickup, Option) and (pickup.name, place.name) == (PICKUP_PAN, PLACE_PAN)
     assert pickup.variables == domain.variable_names

@@ -5,8 +5,16 @@ from __future__ import annotations
 import cv2
 import numpy as np
 import pytest
+from PIL import Image
 
-from kitchen_sim.video import count_video_frames, side_by_side, write_mp4, write_png
+from kitchen_sim.video import (
+    count_video_frames,
+    h264_available,
+    side_by_side,
+    write_gif,
+    write_mp4,
+    write_png,
+)
 
 
 def _frames(n, size=32):
@@ -22,6 +30,34 @@ def test_mp4_is_non_empty_and_reads_back(tmp_path):
     capture.release()
     assert ok and frame.shape == (32, 32, 3)
     assert not list(tmp_path.glob(".*"))  # no temporary files left
+
+
+def test_a_browser_playable_video_is_always_written(tmp_path):
+    """H.264 inside the MP4 when OpenCV can encode it, else an animated GIF of the same frames beside it."""
+    frames = _frames(5)
+    path = write_mp4(tmp_path / "clip.mp4", frames, fps=4)
+    capture = cv2.VideoCapture(str(path))
+    codec = int(capture.get(cv2.CAP_PROP_FOURCC)).to_bytes(4, "little").decode("ascii", "replace")
+    capture.release()
+    gif = tmp_path / "clip.gif"
+    if h264_available():
+        assert codec.lower() in ("avc1", "h264") and not gif.exists()
+    else:
+        assert codec.lower() in ("mp4v", "fmp4")  # MPEG-4 part 2, as FFMPEG reports it
+        with Image.open(gif) as image:
+            assert image.n_frames == 5 and image.info["duration"] == 250 and image.info["loop"] == 0
+            image.seek(3)
+            assert np.abs(np.asarray(image.convert("RGB"), dtype=int) - frames[3]).max() <= 8
+
+
+def test_gif_and_fps_checks(tmp_path):
+    path = write_gif(tmp_path / "a.gif", _frames(2), fps=10)
+    with Image.open(path) as image:
+        assert image.n_frames == 2 and image.info["duration"] == 100
+    for fps in (0, -1, float("inf"), float("nan"), 1e9, True, "4"):
+        with pytest.raises(ValueError, match="fps must be"):
+            write_mp4(tmp_path / "b.mp4", _frames(2), fps=fps)
+    assert not (tmp_path / "b.mp4").exists() and not list(tmp_path.glob(".*"))
 
 
 def test_png_round_trip(tmp_path):

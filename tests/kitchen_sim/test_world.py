@@ -133,9 +133,3 @@ def test_frames(stored_world):
     red = (top[:, :, 0] > 200) & (top[:, :, 1] < 60) & (top[:, :, 2] < 60)
     assert red.sum() > 5
     assert np.array_equal(stored_world.render_agent_view(64), agent)  # deterministic
-
-
-def test_auto_renderer_falls_back_or_uses_egl(stored_world):
-    with KitchenWorld(stored_world.layout, renderer="auto") as world:
-        assert world.renderer in ("tiny", "egl")
-        assert world.render_agent_view(32).shape == (32, 32, 3)

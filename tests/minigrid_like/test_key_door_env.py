@@ -103,6 +103,7 @@ def test_registered_variants_and_episode_caps() -> None:
     for env_id, (size, cap) in expected.items():
         env = gym.make(env_id)
         assert env.observation_space.shape == (size,) and env.unwrapped.max_steps == cap
+        assert gym.spec(env_id).max_episode_steps == cap == env.spec.max_episode_steps
     assert gym.make("FactoredSkills/KeyDoorLocal5x5-v0", n_redundant=12).observation_space.shape == (
         7 + 25 + 12,
     )
