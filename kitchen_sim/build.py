@@ -26,7 +26,6 @@ import pybullet as p
 from kitchen_sim.appearance import colour
 from kitchen_sim.bodies import Builder, Scene, SceneObject, Visuals, object_id, sample_points
 from kitchen_sim.furniture import (
-    EXTRA_RECEPTACLES,
     build_counter_appliances,
     build_counters,
     build_floor_units,
@@ -34,20 +33,21 @@ from kitchen_sim.furniture import (
 )
 from kitchen_sim.geometry import COUNTER_HEIGHT, cell_centre
 from kitchen_sim.meshes import object_mesh
+from kitchen_sim.state import APPLIANCE_RECEPTACLES
 from scenes.kitchen_layout import KitchenLayout, instance_names
 
-__all__ = ["EXTRA_RECEPTACLES", "build_scene", "sort_key"]
+__all__ = ["build_scene", "sort_key"]
 
 
 def build_scene(client: int, layout: KitchenLayout, receptacles: Collection[str] = ()) -> Scene:
     """Create every body of ``layout`` in ``client`` and describe its metadata objects.
 
-    ``receptacles``: appliances of :data:`EXTRA_RECEPTACLES` to build as receptacles.
+    ``receptacles``: appliances of :data:`APPLIANCE_RECEPTACLES` to build as receptacles.
     """
-    unknown = set(receptacles) - set(EXTRA_RECEPTACLES)
+    unknown = set(receptacles) - set(APPLIANCE_RECEPTACLES)
     if unknown:
         raise ValueError(
-            f"unknown receptacles {sorted(unknown)} (choose from {', '.join(EXTRA_RECEPTACLES)})"
+            f"unknown receptacles {sorted(unknown)} (choose from {', '.join(APPLIANCE_RECEPTACLES)})"
         )
     b = Builder(client)
     names = instance_names(layout)

@@ -47,15 +47,12 @@ from kitchen_sim.geometry import (
 from scenes.kitchen_layout import FloorUnit, KitchenLayout
 
 __all__ = [
-    "EXTRA_RECEPTACLES",
     "build_counter_appliances",
     "build_counters",
     "build_floor_units",
     "build_room",
 ]
 
-#: Appliances a task may make receptacles (CounterTop and StoveBurner always are).
-EXTRA_RECEPTACLES = ("Fridge", "Sink", "Toaster")
 _SEAM = 0.004  # visual gap between neighbouring units, so their edges read in frames
 _MICROWAVE = (0.46, 0.22, 0.27)  # along the wall, depth, height
 _TOASTER = (0.2, 0.12, 0.17)

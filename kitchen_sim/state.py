@@ -22,10 +22,21 @@ import operator
 from enum import IntEnum
 from typing import NamedTuple
 
-__all__ = ["ACTION_NAMES", "BASE_ACTIONS", "EMPTY_HAND", "HELD", "Action", "KitchenState", "parse_action"]
+__all__ = [
+    "ACTION_NAMES",
+    "APPLIANCE_RECEPTACLES",
+    "BASE_ACTIONS",
+    "EMPTY_HAND",
+    "HELD",
+    "Action",
+    "KitchenState",
+    "parse_action",
+]
 
 EMPTY_HAND = -1
 HELD = (-1, -1)
+#: Appliances a task may have built as receptacles (CounterTop and StoveBurner always are).
+APPLIANCE_RECEPTACLES = ("Fridge", "Sink", "Toaster")
 
 
 class Action(IntEnum):

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from kitchen_sim.state import BASE_ACTIONS, Action
+from kitchen_sim.state import APPLIANCE_RECEPTACLES, BASE_ACTIONS, Action
 from scenes.kitchen_layout import KitchenLayout
 
 __all__ = ["OPENABLE_TYPES", "RECEPTACLE_TYPES", "KitchenTask", "Skill", "Stage"]
@@ -34,11 +34,6 @@ __all__ = ["OPENABLE_TYPES", "RECEPTACLE_TYPES", "KitchenTask", "Skill", "Stage"
 RECEPTACLE_TYPES = ("CounterTop", "StoveBurner", "Sink", "Toaster", "Fridge")
 #: Receptacle types that open (a task needing one adds OpenObject and CloseObject).
 OPENABLE_TYPES = ("Fridge",)
-_BUILT_ON_DEMAND = (
-    "Fridge",
-    "Sink",
-    "Toaster",
-)  # appliances built as receptacles only when a task needs them
 
 
 @dataclass(frozen=True)
@@ -111,7 +106,7 @@ class KitchenTask:
     @property
     def receptacles(self) -> tuple[str, ...]:
         """Appliances this task needs built as receptacles (see :mod:`kitchen_sim.furniture`)."""
-        return tuple(sorted({s.target for s in self.stages if s.target in _BUILT_ON_DEMAND}))
+        return tuple(sorted({s.target for s in self.stages if s.target in APPLIANCE_RECEPTACLES}))
 
     @property
     def movable(self) -> tuple[str, ...]:
