@@ -127,3 +127,14 @@ def test_thor_metadata_is_y_up_with_degrees():
     finally:
         native.close()
         thor.close()
+
+
+def test_docstring_examples_run():
+    import doctest
+
+    import kitchen_sim.domain
+    import kitchen_sim.env
+
+    for module in (kitchen_sim.env, kitchen_sim.domain):
+        result = doctest.testmod(module)
+        assert result.attempted > 0 and result.failed == 0

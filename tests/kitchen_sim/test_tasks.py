@@ -5,6 +5,7 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+from gymnasium.utils.env_checker import check_env
 
 import kitchen_sim
 from kitchen_sim.dynamics import KitchenDynamics
@@ -29,6 +30,15 @@ def test_registry_and_gym_ids():
         assert kitchen_sim.TASK_IDS[task.gym_id] == name
     with pytest.raises(ValueError, match="unknown kitchen task 'Soup'.*PanToStove"):
         get_task("Soup")
+
+
+@pytest.mark.parametrize("name", [n for n in TASKS if n != "PanToStove"])  # PanToStove: test_env.py
+def test_every_task_env_passes_check_env(name):
+    made = gym.make(TASKS[name].gym_id, split="test", render_mode="rgb_array", frame_size=32)
+    try:
+        check_env(made.unwrapped, skip_render_check=False)
+    finally:
+        made.close()
 
 
 def test_stored_splits_say_which_layouts_host_each_task():
