@@ -22,14 +22,9 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("scenes", "factoring", "minigrid_like", "kitchen_sim", "factored_skills")
 
-# Import circles that exist today and are being removed on other branches. Each entry is a circle as
-# reported by `import_circles` (rotated to start at its smallest module). Removed when the kitchen task
-# and experiment-spec branches merge.
-KNOWN_CYCLES: frozenset[tuple[str, ...]] = frozenset(
-    {
-        ("kitchen_sim.domain", "kitchen_sim.options"),
-    }
-)
+# Import circles allowed to exist: none. (Kept as a named constant so a future, deliberate exception is
+# visible here and checked to still exist.)
+KNOWN_CYCLES: frozenset[tuple[str, ...]] = frozenset()
 
 FORBIDDEN: dict[str, frozenset[str]] = {
     "scenes": frozenset(

@@ -15,7 +15,6 @@ import numpy as np
 
 from factoring.rollout import Rollout, greedy_rollout, shortest_steps
 from kitchen_sim.domain import KitchenDomain
-from kitchen_sim.state import Action
 from scenes.kitchen_layout import KitchenLayout
 
 __all__ = ["Rollout", "film_rollout", "greedy_rollout", "shortest_steps"]
@@ -58,7 +57,7 @@ def film_rollout(
             if step == 0:
                 text = f"{domain.name}: start"
             else:
-                text = f"t={step} {rollout.choices[step - 1]}: {Action(rollout.actions[step - 1]).name}"
+                text = f"t={step} {rollout.choices[step - 1]}: {domain.tables.actions[rollout.actions[step - 1]]}"
             frames.append(_caption(side_by_side(agent, top), text))
     finally:
         dynamics.close()

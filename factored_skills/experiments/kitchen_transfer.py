@@ -64,7 +64,7 @@ def film_learned_agent(
     view = views[k]
     source = kitchen_domain(design.train_refs[0], args).options()
     options, _ = factored_test_options("transferred", view, source, training.factored_sets[-1])
-    rollout = greedy_rollout(view, options, result.q_values[k], args.max_steps)
+    rollout = greedy_rollout(view, options, result.q_values[k], args.max_steps, view.tables.actions)
     written = film_rollout(load_kitchen_layout(design.test_refs[0]), view, rollout, folder, args.frame_size)
     return {
         "layout": design.test_refs[0],
