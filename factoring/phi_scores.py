@@ -1,0 +1,96 @@
+"""Scoring learned φ against the ground truth, and the oracle-φ and random-φ ablations.
+
+A learned factored state set φ(o) is a set of variable names; :mod:`factoring.ground_truth` gives, per
+option, its effects and its relevant variables (effects ∪ preconditions). Precision, recall and F1 of φ
+are computed against both, per option (:func:`score_phi`, :func:`phi_scores`) and averaged over options
+(:func:`mean_phi_scores`). Everything takes plain ``{option name: set of names}`` dicts, so an experiment
+scores whatever φ it holds in a few lines::
+
+    truths = ground_truth(domain)
+    scores = phi_scores(factored_sets, truths)        # {option: {"effects": {...}, "relevant": {...}}}
+
+Empty-set conventions (0/0 has no value; these are our choices)
+    - recall of an empty truth is 1.0: there was nothing to recover;
+    - precision of an empty φ is 1.0 when the truth is empty too (φ is exactly right) and 0.0 otherwise:
+      an option that learned nothing is not rewarded for claiming nothing;
+    - F1 is the harmonic mean, 0.0 when precision and recall are both 0.
+    An option of the truth without a learned φ is scored as an empty φ; φ of an option the truth does not
+    know (not in this domain) is not scored.
+
+Ablations (methods beside the learned φ in the transfer experiments)
+    - **oracle φ** (:func:`oracle_sets`): φ(o) = effects ∪ preconditions of the ground truth;
+    - **random φ** (:func:`random_sets`): per option, as many variables as its learned φ holds, drawn
+      uniformly without replacement from the domain's variables — the same size with no information.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+
+import numpy as np
+
+from factoring.ground_truth import GroundTruth
+
+__all__ = ["mean_phi_scores", "oracle_sets", "phi_scores", "random_sets", "score_phi", "set_scores"]
+
+TARGETS = ("effects", "relevant")
+"""What φ is scored against: the effects, and effects ∪ preconditions."""
+
+
+def set_scores(predicted: Iterable[str], truth: Iterable[str]) -> dict[str, float]:
+    """``{"precision", "recall", "f1"}`` of a predicted name set against a true one (conventions above)."""
+    predicted, truth = set(predicted), set(truth)
+    hits = len(predicted & truth)
+    precision = hits / len(predicted) if predicted else (1.0 if not truth else 0.0)
+    recall = hits / len(truth) if truth else 1.0
+    f1 = 2 * precision * recall / (precision + recall) if precision + recall else 0.0
+    return {"precision": precision, "recall": recall, "f1": f1}
+
+
+def score_phi(phi: Iterable[str], truth: GroundTruth) -> dict[str, dict[str, float]]:
+    """Scores of one option's φ: ``{"effects": {...}, "relevant": {...}}`` (each from :func:`set_scores`)."""
+    phi = set(phi)
+    return {"effects": set_scores(phi, truth.effects), "relevant": set_scores(phi, truth.relevant)}
+
+
+def phi_scores(
+    factored_sets: Mapping[str, Iterable[str]], truths_by_option: Mapping[str, GroundTruth]
+) -> dict[str, dict[str, dict[str, float]]]:
+    """:func:`score_phi` for every option of the truth (a missing φ counts as empty), in name order."""
+    return {
+        name: score_phi(factored_sets.get(name, ()), truths_by_option[name])
+        for name in sorted(truths_by_option)
+    }
+
+
+def mean_phi_scores(scores: Mapping[str, Mapping[str, Mapping[str, float]]]) -> dict[str, dict[str, float]]:
+    """The mean over options of :func:`phi_scores` (macro average); NaN when there are no options."""
+    return {
+        target: {
+            metric: float(np.mean([s[target][metric] for s in scores.values()])) if scores else float("nan")
+            for metric in ("precision", "recall", "f1")
+        }
+        for target in TARGETS
+    }
+
+
+def oracle_sets(truths: Mapping[str, GroundTruth]) -> dict[str, frozenset[str]]:
+    """The oracle-φ ablation: φ(o) = effects ∪ preconditions of every option of the truth."""
+    return {name: truth.relevant for name, truth in truths.items()}
+
+
+def random_sets(
+    factored_sets: Mapping[str, Iterable[str]], variable_names: Sequence[str], rng: np.random.Generator
+) -> dict[str, frozenset[str]]:
+    """The random-φ ablation: per option (in name order), ``len(φ)`` names drawn without replacement.
+
+    Drawn uniformly from ``variable_names`` (the domain's variables, in the order given); a φ larger than
+    the domain gets every variable. ``rng`` is the only source of randomness.
+    """
+    names = list(dict.fromkeys(variable_names))
+    chosen: dict[str, frozenset[str]] = {}
+    for option in sorted(factored_sets):
+        size = min(len(set(factored_sets[option])), len(names))
+        picks = rng.choice(len(names), size=size, replace=False) if size else []
+        chosen[option] = frozenset(names[i] for i in picks)
+    return chosen
