@@ -123,13 +123,15 @@ def ground_truth(domain: Domain, options: Sequence[ExecutableOption] | None = No
     compiled, outcomes = compiled_outcomes(options, names, observations, table, 0.9)
     can_complete = completable(compiled.available, compiled.terminates, outcomes.end)
     codes = _column_codes(observations)
+    varying = np.flatnonzero((codes != codes[0]).any(axis=0))
+    exact_ids = dict(zip(varying.tolist(), _ids_without(codes[:, varying]), strict=True))
     truths: dict[str, GroundTruth] = {}
     for o, name in enumerate(compiled.names):
         starts = np.flatnonzero(can_complete[o])
         changed = codes[starts] != codes[outcomes.end[o, starts]]
         always = changed.all(axis=0) if starts.size else np.zeros(len(names), dtype=bool)
         sometimes = changed.any(axis=0) & ~always
-        evidence = _preconditions(codes, can_complete[o], sometimes)
+        evidence = _preconditions(codes, exact_ids, can_complete[o], sometimes)
         truths[name] = GroundTruth(
             option=name,
             effects=frozenset(names[j] for j in np.flatnonzero(always)),
@@ -198,18 +200,22 @@ def _partners(group: np.ndarray, value: np.ndarray, flag: np.ndarray) -> tuple[n
     return others > 0, opposite > 0
 
 
-def _preconditions(codes: np.ndarray, can_complete: np.ndarray, incidental: np.ndarray) -> dict[int, str]:
-    """Column -> tier for every variable whose intervention flips ``can_complete`` (module docstring)."""
-    varying = np.flatnonzero((codes != codes[0]).any(axis=0))
-    if varying.size == 0 or can_complete.all() or not can_complete.any():
+def _preconditions(
+    codes: np.ndarray, exact_ids: Mapping[int, np.ndarray], can_complete: np.ndarray, incidental: np.ndarray
+) -> dict[int, str]:
+    """Column -> tier for every variable whose intervention flips ``can_complete`` (module docstring).
+
+    ``exact_ids[j]`` groups the states alike in every varying column but ``j`` (the varying columns are
+    its keys); they do not depend on the option, so :func:`ground_truth` computes them once.
+    """
+    if not exact_ids or can_complete.all() or not can_complete.any():
         return {}
-    fixed = [j for j in varying if not incidental[j]]  # non-incidental, varying
-    exact_ids = dict(zip(varying.tolist(), _ids_without(codes[:, varying]), strict=True))
+    fixed = [j for j in exact_ids if not incidental[j]]  # non-incidental, varying
     key = _row_ids(codes[:, fixed])  # states alike in every non-incidental variable share a key
     loose_ids = dict(zip(fixed, _ids_without(codes[:, fixed]), strict=True)) if fixed else {}
     coupled = _Coupling(codes[:, fixed], key, can_complete) if fixed else None
     found: dict[int, str] = {}
-    for j in varying.tolist():
+    for j in exact_ids:
         value = codes[:, j]
         has_exact, flips_exact = _partners(exact_ids[j], value, can_complete)
         if flips_exact.any():
