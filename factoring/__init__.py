@@ -17,6 +17,8 @@ order of the method (dissertation §3, SPEC "The method"):
 - :mod:`~factoring.grouping` — Algorithm 2; :mod:`~factoring.refinement` — §3.2;
 - :mod:`~factoring.transfer` — the transfer protocols and baselines; :mod:`~factoring.metrics`,
   :mod:`~factoring.plots` — Taylor & Stone's metrics and the figures.
+- :mod:`~factoring.ground_truth` — each option's true effects and preconditions, from the domain's tables;
+  :mod:`~factoring.phi_scores` — φ scored against them, and the oracle-φ / random-φ ablations.
 
 Submodules are imported on demand (importing :mod:`factoring` alone loads none of numba, scikit-learn or
 matplotlib).
