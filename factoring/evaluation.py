@@ -17,6 +17,14 @@ Baselines (§4.2), learned in the same test domains with the same random numbers
 - ``unfactored``: the first training domain's options as they are — executable only where the full named
   state matches.
 
+Two ablations of φ itself (:data:`PHI_ABLATIONS`), tested the same way as the learned φ:
+
+- ``oracle``: φ = each option's ground truth, effects ∪ preconditions (:mod:`factoring.ground_truth`),
+  derived from the rules of the domain the options come from (the test domain for ``own`` test options,
+  the first training domain for ``transferred`` ones) — the best a factoring could do;
+- ``random``: per option a set of the oracle's size, of variables drawn uniformly from that domain's
+  variables — what the right *number* of variables is worth without the right ones.
+
 Every learning run in test domain ``j`` draws from ``rng_for(("test", j))`` whichever method it
 evaluates (common random numbers, so method differences are not sampling noise).
 """
@@ -30,14 +38,18 @@ from typing import Literal
 import numpy as np
 
 from factoring.domain import Domain
+from factoring.ground_truth import ground_truth
 from factoring.learning import Learner, RngFor
 from factoring.options import ExecutableOption, FactoringSkip, Option, apply_factoring, unfactored
+from factoring.phi_scores import oracle_sets, random_sets
 from factoring.smdp import SMDPConfig, smdp_q_learning
 
 __all__ = [
     "BASELINES",
+    "PHI_ABLATIONS",
     "TEST_OPTIONS",
     "Evaluation",
+    "ablation_sets",
     "TestOptions",
     "baseline_curves",
     "baseline_options",
@@ -48,6 +60,21 @@ __all__ = [
 TestOptions = Literal["own", "transferred"]
 TEST_OPTIONS: tuple[str, ...] = ("own", "transferred")
 BASELINES = ("perfect", "none", "unfactored")
+PHI_ABLATIONS = ("oracle", "random")
+
+
+def ablation_sets(
+    method: str, truth_domain: Domain, options: Sequence[Option], rng: np.random.Generator | None = None
+) -> dict[str, frozenset[str]]:
+    """φ of an ablation (module docstring) for ``options`` of ``truth_domain``; ``random`` needs ``rng``."""
+    oracle = oracle_sets(ground_truth(truth_domain, options))
+    if method == "oracle":
+        return oracle
+    if method == "random":
+        if rng is None:
+            raise ValueError("the random-phi ablation needs a Generator")
+        return random_sets(oracle, truth_domain.variable_names, rng)
+    raise ValueError(f"unknown phi ablation {method!r} (known: {', '.join(PHI_ABLATIONS)})")
 
 
 def factored_test_options(

@@ -29,7 +29,9 @@ from sklearn.tree import DecisionTreeClassifier
 
 from factored_skills.experiments.common import rng_factory
 from factoring.diagnostics import merge_profiles
-from factoring.evaluation import TestOptions, baseline_curves
+from factoring.evaluation import PHI_ABLATIONS, TestOptions, ablation_sets, baseline_curves, evaluate, factored_test_options
+from factoring.ground_truth import ground_truth
+from factoring.phi_scores import phi_scores
 from factoring.grouping import GroupThreshold
 from factoring.learning import Exploration
 from factoring.sweep import Unit
@@ -65,6 +67,10 @@ class GridRun:
     """Per training-domain count: option executions ended by a stuck rule, summed over test domains."""
     trees: dict[int, tuple[DecisionTreeClassifier, tuple[str, ...]]] = field(default_factory=dict)
     """Tree of :func:`figure_variable` after the given numbers of training domains (for pictures)."""
+    phi_scores: list[dict[str, Any]] = field(default_factory=list)
+    """Per training-domain count, per option: Algorithm 1's φ scored against the ground truth."""
+    phi_scores_grouped: list[dict[str, Any]] = field(default_factory=list)
+    """The same for φ after grouping (what the factored options use)."""
     diagnostics: list[dict[str, dict[str, float]]] = field(default_factory=list)
     """Per training-domain count, per test option: :func:`factoring.diagnostics.merge_profiles` over test domains."""
 
@@ -180,20 +186,47 @@ def run_grid_transfer(
         stuck=[int(sum(sum(d.values()) for d in s.test_stuck)) for s in steps],
         trees=trees,
         diagnostics=[merge_profiles(s.test_diagnostics) for s in steps],
+        phi_scores=phi_scores_of(steps, train, grouped=False),
+        phi_scores_grouped=phi_scores_of(steps, train, grouped=True),
     )
 
 
-def run_grid_baseline(args: Any, seed: int, method: str, view_size: int | None, experiment_code: int) -> np.ndarray:
-    """One baseline's learning curve for one seed, averaged over its test domains: ``(episodes,)``.
+def run_grid_baseline(
+    args: Any,
+    seed: int,
+    method: str,
+    view_size: int | None,
+    experiment_code: int,
+    test_options: TestOptions = "own",
+) -> np.ndarray:
+    """One baseline's (or φ ablation's) learning curve for one seed, averaged over its test domains.
 
-    ``args`` holds the grid suite and learner blocks (:func:`run_grid_transfer`).
+    ``args`` holds the grid suite and learner blocks (:func:`run_grid_transfer`). The φ ablations
+    (:data:`factoring.evaluation.PHI_ABLATIONS`) are tested like the learned φ, with ``test_options``.
     """
     _, _, train, test = sample_domains(
         args.suite_seed, seed, args.train_domains, args.test_domains, view_size, args.policy_scope, args.split
     )
     rng_for = rng_factory(experiment_code, seed)
-    curves = baseline_curves(train[0].options(), test, args.config(), rng_for, methods=(method,))
-    return curves[method].mean(axis=0)
+    source = list(train[0].options())
+    if method not in PHI_ABLATIONS:
+        return baseline_curves(source, test, args.config(), rng_for, methods=(method,))[method].mean(axis=0)
+    options_for = []
+    for j, domain in enumerate(test):
+        truth_domain, options = (domain, domain.optimal_options()) if test_options == "own" else (train[0], source)
+        sets = ablation_sets(method, truth_domain, options, rng_for(("test", j, 2)))
+        options_for.append(factored_test_options(test_options, domain, source, sets)[0])
+    return evaluate(test, options_for, args.config(), rng_for).rewards.mean(axis=0)
+
+
+def phi_scores_of(steps: Sequence[Any], train: Sequence[GridDomain], grouped: bool) -> list[dict[str, Any]]:
+    """Per training-domain count, per option: φ scored against the option's ground truth (its first
+    training domain's rules, :mod:`factoring.ground_truth`)."""
+    truths: dict[str, Any] = {}
+    for domain in train:
+        for name, truth in ground_truth(domain).items():
+            truths.setdefault(name, truth)
+    return [phi_scores(s.factored_sets if grouped else s.raw_factored_sets, truths) for s in steps]
 
 
 def grid_units(seeds: int, settings: Sequence[str], baselines: Sequence[str]) -> list[Unit]:

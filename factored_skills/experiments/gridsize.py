@@ -40,17 +40,20 @@ from factored_skills.experiments.reporting import (
     grid_figures,
     method_table,
     per_seed_sets,
+    phi_recovery,
+    recovery_figure,
     phi_by_task,
     skipped_per_task,
     stuck_per_task,
     tasks_shown,
 )
 from factored_skills.experiments.spec import Experiment
-from factoring.evaluation import BASELINES
+from factoring.evaluation import BASELINES, PHI_ABLATIONS
 from factoring.statistics import RULE, paired_claim
 from factoring.plots import plot_learning_curves, plot_metric_versus
 from factoring.sweep import Unit
 
+METHODS = BASELINES + PHI_ABLATIONS
 EXPERIMENT_CODE = 442  # Appendix B (after section 4.4.1)
 VIEW_SIZES = (3, 5, 7)
 
@@ -73,7 +76,7 @@ def units(args: GridsizeArgs) -> list[Unit]:
     each view (``none_k5``, ...): the baselines see the local view too, so they differ by size."""
     transfer = [Unit("transfer", seed, f"k{k}") for seed in range(args.seeds) for k in VIEW_SIZES]
     baselines = [
-        Unit("baseline", seed, f"{method}_k{k}") for seed in range(args.seeds) for k in VIEW_SIZES for method in BASELINES
+        Unit("baseline", seed, f"{method}_k{k}") for seed in range(args.seeds) for k in VIEW_SIZES for method in METHODS
     ]
     return transfer + baselines
 
@@ -82,7 +85,7 @@ def run_unit(args: GridsizeArgs, unit: Unit) -> GridRun | np.ndarray:
     """One unit: a seed's transfer loop in one view size (a :class:`GridRun`), or one baseline's curve."""
     if unit.stage == "baseline":
         method, size = unit.method.rsplit("_k", 1)
-        return run_grid_baseline(args, unit.seed, method, int(size), EXPERIMENT_CODE)
+        return run_grid_baseline(args, unit.seed, method, int(size), EXPERIMENT_CODE, "transferred")
     return run_grid_transfer(
         args,
         unit.seed,
@@ -140,7 +143,7 @@ def report(args: GridsizeArgs, results: Mapping[Unit, object], out: Path) -> Out
     """The outputs of the module docstring from the units' results."""
     runs = {
         k: [
-            with_baselines(results[Unit("transfer", s, f"k{k}")], results, BASELINES, suffix=f"_k{k}")
+            with_baselines(results[Unit("transfer", s, f"k{k}")], results, METHODS, suffix=f"_k{k}")
             for s in range(args.seeds)
         ]
         for k in VIEW_SIZES
@@ -149,14 +152,15 @@ def report(args: GridsizeArgs, results: Mapping[Unit, object], out: Path) -> Out
     shown = tasks_shown(n_max)
     label = {k: f"factored {k}x{k}" for k in VIEW_SIZES}
     factored = {k: np.stack([r.factored for r in runs[k]]) for k in VIEW_SIZES}
-    baselines = {k: {name: np.stack([r.baselines[name] for r in runs[k]]) for name in BASELINES} for k in VIEW_SIZES}
+    baselines = {k: {name: np.stack([r.baselines[name] for r in runs[k]]) for name in METHODS} for k in VIEW_SIZES}
     # One table: factored per view, perfect and none (identical dynamics for every view: from the 5x5
     # runs), unfactored per view. Jumpstart and transfer ratio are against the same view's no-options runs.
     table = {}
     for k in VIEW_SIZES:
         per_view = method_table({label[k]: factored[k]}, baselines[k], args.threshold)
         table[label[k]] = per_view[label[k]]
-        table[f"unfactored {k}x{k}"] = per_view["unfactored"]
+        for name in ("unfactored",) + PHI_ABLATIONS:
+            table[f"{name} {k}x{k}"] = per_view[name]
         if k == 5:
             table["perfect"], table["none"] = per_view["perfect"], per_view["none"]
     found = findings(factored, table, label)
@@ -172,6 +176,7 @@ def report(args: GridsizeArgs, results: Mapping[Unit, object], out: Path) -> Out
         "stuck_executions_per_task": {label[k]: stuck_per_task(runs[k], n_max) for k in VIEW_SIZES},
         "skipped_test_options_per_task": {label[k]: skipped_per_task(runs[k], n_max) for k in VIEW_SIZES},
         "option_diagnostics": {label[k]: diagnostics_by_task(runs[k], n_max) for k in VIEW_SIZES},
+        "phi_recovery": {label[k]: phi_recovery(runs[k], n_max) for k in VIEW_SIZES},
     }
     threshold = args.group_threshold()
     title = f"grid gridsize ({args.seeds} seeds, grouping {threshold.label if threshold else 'none'})"
@@ -190,6 +195,9 @@ def report(args: GridsizeArgs, results: Mapping[Unit, object], out: Path) -> Out
         )
     )
     figures.append(lambda: _versus_tasks(out, title, table, label, n_max))
+    for k in VIEW_SIZES:
+        recovery = summary["phi_recovery"][label[k]]["after_grouping"]
+        figures.append(recovery_figure(out, f"phi_recovery_view{k}", recovery, f"{title}: phi recovery, {k}x{k} view"))
     lines = [
         f"grid gridsize: {args.seeds} seeds x {args.train_domains} training x {args.test_domains} test domains, "
         f"views {VIEW_SIZES}, {args.episodes} episodes",

@@ -43,19 +43,22 @@ from factored_skills.experiments.reporting import (
     grid_figures,
     method_table,
     per_seed_sets,
+    phi_recovery,
+    recovery_figure,
     phi_by_task,
     skipped_per_task,
     stuck_per_task,
     tasks_shown,
 )
 from factored_skills.experiments.spec import Experiment
-from factoring.evaluation import BASELINES
+from factoring.evaluation import BASELINES, PHI_ABLATIONS
 from factoring.metrics import asymptotic_performance
 from factoring.statistics import RULE, paired_claim
 from factoring.grouping import HALF_GROUP, ONE_VARIABLE, GroupThreshold
 from factoring.plots import plot_learning_curves
 from factoring.sweep import Unit
 
+METHODS = BASELINES + PHI_ABLATIONS
 EXPERIMENT_CODE = 441  # dissertation section 4.4.1
 THRESHOLDS: dict[str, GroupThreshold] = {"t1": ONE_VARIABLE, "half": HALF_GROUP}
 LABELS = {"t1": "factored t=1", "half": "factored t=50%"}
@@ -76,13 +79,13 @@ PRESETS = {
 
 def units(args: GroupingArgs) -> list[Unit]:
     """Per seed: the transfer loop with each threshold, and each baseline (learned once per seed)."""
-    return grid_units(args.seeds, list(THRESHOLDS), BASELINES)
+    return grid_units(args.seeds, list(THRESHOLDS), METHODS)
 
 
 def run_unit(args: GroupingArgs, unit: Unit) -> GridRun | np.ndarray:
     """One unit: a seed's transfer loop with one threshold (a :class:`GridRun`), or one baseline's curve."""
     if unit.stage == "baseline":
-        return run_grid_baseline(args, unit.seed, unit.method, args.view_size, EXPERIMENT_CODE)
+        return run_grid_baseline(args, unit.seed, unit.method, args.view_size, EXPERIMENT_CODE, "transferred")
     return run_grid_transfer(
         args,
         unit.seed,
@@ -148,13 +151,13 @@ def _comparison(out: Path, title: str, factored: Mapping[str, np.ndarray], shown
 def report(args: GroupingArgs, results: Mapping[Unit, object], out: Path) -> Outputs:
     """The outputs of the module docstring from the units' results."""
     runs = {
-        key: [with_baselines(results[Unit("transfer", s, key)], results, BASELINES) for s in range(args.seeds)]
+        key: [with_baselines(results[Unit("transfer", s, key)], results, METHODS) for s in range(args.seeds)]
         for key in THRESHOLDS
     }
     n_max = args.train_domains
     shown = tasks_shown(n_max)
     factored = {key: np.stack([run.factored for run in runs[key]]) for key in THRESHOLDS}
-    baselines = {name: np.stack([run.baselines[name] for run in runs["t1"]]) for name in BASELINES}
+    baselines = {name: np.stack([run.baselines[name] for run in runs["t1"]]) for name in METHODS}
     table = method_table({LABELS[k]: v for k, v in factored.items()}, baselines, args.threshold)
     found = findings(factored, baselines)
     summary = {
@@ -169,6 +172,7 @@ def report(args: GroupingArgs, results: Mapping[Unit, object], out: Path) -> Out
         "stuck_executions_per_task": {LABELS[key]: stuck_per_task(runs[key], n_max) for key in THRESHOLDS},
         "skipped_test_options_per_task": {LABELS[key]: skipped_per_task(runs[key], n_max) for key in THRESHOLDS},
         "option_diagnostics": {LABELS[key]: diagnostics_by_task(runs[key], n_max) for key in THRESHOLDS},
+        "phi_recovery": {LABELS[key]: phi_recovery(runs[key], n_max) for key in THRESHOLDS},
     }
     title = f"grid grouping, {args.view_size}x{args.view_size} view ({args.seeds} seeds)"
     figures = []
@@ -178,6 +182,9 @@ def report(args: GroupingArgs, results: Mapping[Unit, object], out: Path) -> Out
             curves_name=f"learning_curves_{key}", tree_note=f", {LABELS[key]}",
         )
     figures.append(lambda: _comparison(out, title, factored, shown))
+    for key in THRESHOLDS:
+        recovery = summary["phi_recovery"][LABELS[key]]["after_grouping"]
+        figures.append(recovery_figure(out, f"phi_recovery_{key}", recovery, f"{title}: phi recovery, {LABELS[key]}"))
     lines = [
         f"grid grouping: {args.seeds} seeds x {args.train_domains} training x {args.test_domains} test domains, "
         f"{args.view_size}x{args.view_size} view, {args.episodes} episodes",

@@ -46,6 +46,8 @@ from factored_skills.experiments.reporting import (
     grid_figures,
     method_table,
     per_seed_sets,
+    phi_recovery,
+    recovery_figure,
     phi_by_task,
     colour_phi_findings,
     skipped_per_task,
@@ -53,10 +55,11 @@ from factored_skills.experiments.reporting import (
     tasks_shown,
 )
 from factored_skills.experiments.spec import Experiment
-from factoring.evaluation import BASELINES
+from factoring.evaluation import BASELINES, PHI_ABLATIONS
 from factoring.statistics import RULE, paired_claim
 from factoring.sweep import Unit
 
+METHODS = BASELINES + PHI_ABLATIONS
 EXPERIMENT_CODE = 43  # dissertation section 4.3: keeps each experiment's random streams apart
 
 
@@ -78,14 +81,15 @@ PRESETS = {
 
 
 def units(args: InitialArgs) -> list[Unit]:
-    """Per seed: the factored transfer loop, and each baseline (perfect, none, unfactored)."""
-    return grid_units(args.seeds, ["factored"], BASELINES)
+    """Per seed: the factored transfer loop, and each baseline (perfect, none, unfactored) and φ ablation
+    (oracle, random)."""
+    return grid_units(args.seeds, ["factored"], METHODS)
 
 
 def run_unit(args: InitialArgs, unit: Unit) -> GridRun | np.ndarray:
     """One unit: a seed's transfer loop (a :class:`GridRun`) or one baseline's curve."""
     if unit.stage == "baseline":
-        return run_grid_baseline(args, unit.seed, unit.method, None, EXPERIMENT_CODE)
+        return run_grid_baseline(args, unit.seed, unit.method, None, EXPERIMENT_CODE, "own")
     return run_grid_transfer(
         args,
         unit.seed,
@@ -126,7 +130,7 @@ def findings(factored: np.ndarray, baselines: Mapping[str, np.ndarray], table: M
 
 def report(args: InitialArgs, results: Mapping[Unit, object], out: Path) -> Outputs:
     """The outputs of the module docstring from the units' results."""
-    runs = [with_baselines(results[Unit("transfer", s, "factored")], results, BASELINES) for s in range(args.seeds)]
+    runs = [with_baselines(results[Unit("transfer", s, "factored")], results, METHODS) for s in range(args.seeds)]
     n_max = args.train_domains
     factored = np.stack([run.factored for run in runs])
     baselines = {name: np.stack([run.baselines[name] for run in runs]) for name in runs[0].baselines}
@@ -144,6 +148,7 @@ def report(args: InitialArgs, results: Mapping[Unit, object], out: Path) -> Outp
         "stuck_executions_per_task": stuck_per_task(runs, n_max),
         "skipped_test_options_per_task": skipped_per_task(runs, n_max),
         "option_diagnostics": diagnostics_by_task(runs, n_max),
+        "phi_recovery": phi_recovery(runs, n_max),
     }
     first = runs[0]
     lines = [
@@ -163,7 +168,8 @@ def report(args: InitialArgs, results: Mapping[Unit, object], out: Path) -> Outp
         curves={"factored": factored, **baselines, "seeds": np.array([run.seed for run in runs])},
         curves_readme="factored: (seeds, training tasks, episodes); perfect/none/unfactored: (seeds, episodes); "
         "episode rewards averaged over each seed's test domains",
-        figures=grid_figures(out, title, "factored", factored, baselines, first),
+        figures=grid_figures(out, title, "factored", factored, baselines, first)
+        + [recovery_figure(out, "phi_recovery", summary["phi_recovery"]["algorithm_1"], title + ": phi recovery")],
         lines=lines + findings_lines(found),
     )
 
