@@ -24,7 +24,7 @@ from factored_skills.experiments.common import curve_summary
 from factored_skills.experiments.doormax_runs import DOORMAX_FILL_WINDOW
 from factored_skills.experiments.grid_transfer import layout_record
 from factored_skills.experiments.outputs import Outputs, findings_lines, phi_lines, table_lines
-from factored_skills.experiments.reporting import STYLES, consensus_of
+from factored_skills.experiments.reporting import STYLES, consensus_of, recovery_of
 from factored_skills.experiments.spec import Experiment, Stage
 from factoring.diagnostics import merge_profiles
 from factoring.plots import plot_learning_curves, plot_metric_versus
@@ -33,13 +33,15 @@ from factoring.sweep import Unit
 
 __all__ = ["experiment", "findings", "report", "summarise_runs"]
 
-METHODS = ("factored", "perfect", "none", "unfactored", "doormax")
+METHODS = ("factored", "perfect", "none", "unfactored", "doormax", "oracle", "random")
 LABELS = {
     "factored": "factored options",
     "perfect": "perfect options",
     "none": "no options",
     "unfactored": "unfactored options",
     "doormax": "DOORMAX (OO-MDP)",
+    "oracle": "oracle phi",
+    "random": "random phi",
 }
 PLOT_STYLES = {**STYLES, "factored options": {"color": "tab:blue"}, "DOORMAX (OO-MDP)": {"color": "tab:red"}}
 
@@ -47,7 +49,7 @@ PLOT_STYLES = {**STYLES, "factored options": {"color": "tab:blue"}, "DOORMAX (OO
 def _curves(runs: Sequence[AddedRun]) -> dict[str, np.ndarray]:
     """Method -> ``(seeds, N values, episodes)``; factored after the last training task."""
     curves = {"factored": np.stack([r.factored for r in runs])}
-    for name in ("perfect", "none", "unfactored", "doormax"):
+    for name in METHODS[1:]:
         curves[name] = np.stack([r.baselines[name] for r in runs])
     return curves
 
@@ -87,8 +89,7 @@ def findings(kind: Kind, totals: Mapping[str, np.ndarray], ns: Sequence[int]) ->
         best = {
             str(n): {
                 other: paired_claim(totals["doormax"][:, i], totals[other][:, i], "greater")
-                for other in METHODS
-                if other != "doormax"
+                for other in ("factored", "perfect", "none", "unfactored")
             }
             for i, n in enumerate(ns)
         }
@@ -196,6 +197,10 @@ def summarise_runs(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun
             str(n): dict(sum((Counter(r.skipped[i]) for r in runs), Counter())) for i, n in enumerate(ns)
         },
         "option_diagnostics": {str(n): merge_profiles(r.diagnostics[i] for r in runs) for i, n in enumerate(ns)},
+        "phi_recovery_after_grouping": {
+            str(n): {str(t + 1): recovery_of([r.phi_scores[i][t] for r in runs]) for t in range(n_max)}
+            for i, n in enumerate(ns)
+        },
         "stuck_executions_per_seed": {str(n): float(np.mean([r.stuck[i] for r in runs])) for i, n in enumerate(ns)},
         "doormax": {
             "max_steps_per_noisy_test_domain": args.doormax_noisy_steps or None,
@@ -249,6 +254,8 @@ def _plots(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun], summa
             LABELS["perfect"]: curves["perfect"][:, i],
             LABELS["none"]: curves["none"][:, i],
             LABELS["unfactored"]: curves["unfactored"][:, i],
+            LABELS["oracle"]: curves["oracle"][:, i],
+            LABELS["random"]: curves["random"][:, i],
             doormax_label: curves["doormax"][:, i],
         }
         styles = {

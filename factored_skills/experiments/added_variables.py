@@ -48,8 +48,10 @@ from factored_skills.experiments.args import GridSuiteArgs, GridTreeArgs, GroupA
 from factored_skills.experiments.common import rng_factory
 from factored_skills.experiments.doormax_runs import DoormaxCurve, doormax_n, doormax_unit
 from factoring.diagnostics import diagnose, merge_profiles
-from factoring.evaluation import baseline_curves, evaluate, factored_test_options
+from factoring.evaluation import PHI_ABLATIONS, ablation_sets, baseline_curves, evaluate, factored_test_options
 from factoring.learning import LearnSetting, learn_factored_sets
+from factoring.ground_truth import ground_truth
+from factoring.phi_scores import phi_scores, random_sets
 from factoring.sweep import Unit
 
 __all__ = ["AddedRun", "AddedVariablesArgs", "assemble", "parse_n_values", "run_unit", "units"]
@@ -142,6 +144,8 @@ class AddedRun:
     train_colours: list[tuple[str, str]] = field(default_factory=list)
     diagnostics: list[dict[str, dict[str, float]]] = field(default_factory=list)
     """Per N: the factored options' diagnostics after the last task (:mod:`factoring.diagnostics`)."""
+    phi_scores: list[list[dict]] = field(default_factory=list)
+    """Per N, per task count: φ after grouping scored against the ground truth, per option."""
 
 
 def units(kind: Kind, args: AddedVariablesArgs) -> list[Unit]:
@@ -158,6 +162,30 @@ def run_unit(payload: tuple[Kind, AddedVariablesArgs], unit: Unit) -> dict | lis
     if unit.stage == "doormax":
         return doormax_unit(kind, args, unit.seed, n)
     return smdp_unit(kind, args, unit.seed, n)
+
+
+def _truth_domain(kind: Kind, args: AddedVariablesArgs, seed: int, n: int, train, first_layout):
+    """The first training domain, or with noise the same layout without it (ground truth needs a
+    deterministic observation)."""
+    if kind == "redundant" or n == 0:
+        return train[0]
+    return build_domain(kind, first_layout, 0, args.view_size, args.policy_scope, redundant_seed(seed, "train", 0))
+
+
+def ablation_curves(kind: Kind, args: AddedVariablesArgs, seed: int, n: int, train, test, first_layout, rng_for) -> dict:
+    """The φ ablations (:data:`factoring.evaluation.PHI_ABLATIONS`) in the test domains, the first training
+    domain's options factored with them. The ground truth comes from that domain's rules; with noise, from
+    the same layout without it (noise is never relevant, and its observations are not a function of the
+    state), while random sets draw from every variable of the noisy domain."""
+    truth_domain = _truth_domain(kind, args, seed, n, train, first_layout)
+    oracle = ablation_sets("oracle", truth_domain, truth_domain.options())
+    sets = {"oracle": oracle, "random": random_sets(oracle, train[0].variable_names, rng_for(("test", 0, 2)))}
+    source = list(train[0].options())
+    curves = {}
+    for method, phi in sets.items():
+        options, _ = factored_test_options("transferred", test[0], source, phi)
+        curves[method] = evaluate(test, [options] * len(test), args.config(), rng_for, learner=smdp_learner).rewards.mean(axis=0)
+    return curves
 
 
 def smdp_unit(kind: Kind, args: AddedVariablesArgs, seed: int, n: int) -> dict:
@@ -178,6 +206,7 @@ def smdp_unit(kind: Kind, args: AddedVariablesArgs, seed: int, n: int) -> dict:
     setting = LearnSetting("transferred", train_config, args.factorer(seed), args.group_threshold())
     loop = learn_factored_sets(train, setting, rng_for, learner=smdp_learner)
     source = list(train[0].options())
+    truths = ground_truth(_truth_domain(kind, args, seed, n, train, train_layouts[0]))
     options, skips = factored_test_options("transferred", test[0], source, loop[-1].factored_sets)
     factored = evaluate(test, [options] * len(test), args.config(), rng_for, learner=smdp_learner)
     base = baseline_curves(source, test, args.config(), rng_for, learner=smdp_learner)
@@ -185,6 +214,8 @@ def smdp_unit(kind: Kind, args: AddedVariablesArgs, seed: int, n: int) -> dict:
         "factored": factored.rewards.mean(axis=0),
         "training": np.stack([step.train_rewards for step in loop]),
         **{name: base[name].mean(axis=0) for name in ("perfect", "none", "unfactored")},
+        **ablation_curves(kind, args, seed, n, train, test, train_layouts[0], rng_for),
+        "phi_scores": [phi_scores(step.factored_sets, truths) for step in loop],
         "factored_sets": [{k: sorted(v) for k, v in step.factored_sets.items()} for step in loop],
         "raw_factored_sets": [{k: sorted(v) for k, v in step.raw_factored_sets.items()} for step in loop],
         "skipped": dict(Counter(skip.reason.split(":")[0] for skip in skips)),
@@ -206,7 +237,7 @@ def assemble(kind: Kind, args: AddedVariablesArgs, results: Mapping[Unit, object
         factored=np.stack([p["factored"] for p in parts]),
         training=np.stack([p["training"] for p in parts]),
         baselines={
-            **{name: np.stack([p[name] for p in parts]) for name in ("perfect", "none", "unfactored")},
+            **{name: np.stack([p[name] for p in parts]) for name in ("perfect", "none", "unfactored", *PHI_ABLATIONS)},
             "doormax": np.stack([np.mean([r.curve for r in runs], axis=0) for runs in doormax]),
         },
         doormax_measured=np.array([[r.measured for r in runs] for runs in doormax], dtype=np.int64),
@@ -217,6 +248,7 @@ def assemble(kind: Kind, args: AddedVariablesArgs, results: Mapping[Unit, object
         skipped=[p["skipped"] for p in parts],
         stuck=[p["stuck"] for p in parts],
         diagnostics=[p["diagnostics"] for p in parts],
+        phi_scores=[p["phi_scores"] for p in parts],
         train_layouts=train_idx,
         test_layouts=test_idx,
         train_colours=[layout.colours for layout in train_layouts],

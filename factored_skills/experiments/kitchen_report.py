@@ -34,11 +34,13 @@ from factored_skills.experiments.reporting import (
     baseline_labelled,
     method_table,
     phi_consensus,
+    phi_recovery,
+    recovery_figure,
     task_curves,
     tasks_shown,
 )
 from factoring.diagnostics import merge_profiles, with_totals
-from factoring.evaluation import BASELINES
+from factoring.evaluation import BASELINES, PHI_ABLATIONS
 from factoring.plots import plot_decision_tree, plot_learning_curves
 from factoring.statistics import RULE, paired_claim
 
@@ -63,7 +65,6 @@ def stuck_table(results: Sequence[EvalResult], n_max: int) -> dict[str, dict[str
                 "executions": executions,
                 **{name: counts[name] for name in STOP_NAMES},
                 "stuck": stuck,
-        "option_diagnostics": diagnostics_table(results, n_max),
                 "stuck_rate": stuck / executions if executions else 0.0,
             }
         table[str(n + 1)] = entry
@@ -143,7 +144,7 @@ def _per_seed(units, results: Sequence[EvalResult], seeds: Sequence[int]):
     factored = np.stack([np.mean([r.factored for r in rs], axis=0) for rs in by_seed])
     baselines = {
         name: np.stack([np.mean([r.baselines[name] for r in rs], axis=0) for rs in by_seed])
-        for name in BASELINES
+        for name in BASELINES + PHI_ABLATIONS
     }
     return factored, baselines
 
@@ -156,7 +157,7 @@ def _figures(args: KitchenArgs, factored, baselines, training: KitchenTraining, 
         lambda: plot_learning_curves(
             {
                 **task_curves("factored", factored, tasks_shown(n_max), "training kitchen"),
-                **baseline_labelled(baselines, ["perfect", "unfactored", "none"]),
+                **baseline_labelled(baselines, ["perfect", "unfactored", "none", "oracle", "random"]),
             },
             out / "learning_curves.png",
             title,
@@ -207,6 +208,7 @@ def kitchen_outputs(
         "findings": findings(table, factored, baselines["none"]),
         "stuck": stuck,
         "option_diagnostics": diagnostics_table(results, n_max),
+        "phi_recovery": phi_recovery(training, n_max),
         "stuck_rate": {
             n: {option: round(v["stuck_rate"], 4) for option, v in per_option.items()} for n, per_option in stuck.items()
         },
@@ -242,7 +244,12 @@ def kitchen_outputs(
         curves_readme="factored: (seeds, training kitchens, episodes); perfect/none/unfactored: (seeds, episodes); "
         "episode rewards averaged over each seed's test kitchens and start poses; train: (seeds, training "
         "kitchens, train episodes), exploration curves averaged over the starts",
-        figures=_figures(args, factored, baselines, training[0], out),
+        figures=_figures(args, factored, baselines, training[0], out)
+        + [
+            recovery_figure(
+                out, "phi_recovery", summary["phi_recovery"]["after_grouping"], "kitchen: phi recovery", "training kitchens"
+            )
+        ],
         lines=summary_lines(args, summary),
     )
 

@@ -66,7 +66,9 @@ from sklearn.tree import DecisionTreeClassifier
 from factored_skills.experiments.args import GroupArgs, KitchenTreeArgs, LearnerArgs, RunArgs, SplitArgs
 from factored_skills.experiments.common import rng_factory
 from factoring.diagnostics import initiation_precision
-from factoring.evaluation import BASELINES, baseline_curves, evaluate, factored_test_options
+from factoring.evaluation import BASELINES, PHI_ABLATIONS, ablation_sets, baseline_curves, evaluate, factored_test_options
+from factoring.ground_truth import ground_truth
+from factoring.phi_scores import phi_scores
 from factoring.execution import StopReason
 from factoring.learning import LearnSetting, learn_factored_sets
 from factoring.multistart import MultiStartLearner
@@ -232,6 +234,10 @@ class KitchenTraining:
     tables: dict[str, dict[str, float]]
     """Per training kitchen: latent states and tabulation seconds."""
     trees: dict[int, dict[str, tuple[DecisionTreeClassifier, tuple[str, ...]]]] = field(default_factory=dict)
+    phi_scores: list[dict[str, dict[str, dict[str, float]]]] = field(default_factory=list)
+    """Per training kitchen count, per option: Algorithm 1's φ against the ground truth."""
+    phi_scores_grouped: list[dict[str, dict[str, dict[str, float]]]] = field(default_factory=list)
+    """The same for φ after grouping."""
     seconds: float = 0.0
 
 
@@ -252,6 +258,7 @@ def train_seed(args: KitchenArgs, seed: int) -> KitchenTraining:
         args.group_threshold(),
     )
     steps = learn_factored_sets(domains, setting, rng_factory(EXPERIMENT_CODE, seed), explorer)
+    truths = ground_truth(domains[0], domains[0].options())  # the options' own kitchen's rules
     draw = (1, len(steps)) if seed == 0 else ()
     trees = {
         n: {
@@ -264,6 +271,8 @@ def train_seed(args: KitchenArgs, seed: int) -> KitchenTraining:
     return KitchenTraining(
         design=design,
         raw_factored_sets=[{k: sorted(v) for k, v in s.raw_factored_sets.items()} for s in steps],
+        phi_scores=[phi_scores(s.raw_factored_sets, truths) for s in steps],
+        phi_scores_grouped=[phi_scores(s.factored_sets, truths) for s in steps],
         factored_sets=[{k: sorted(v) for k, v in s.factored_sets.items()} for s in steps],
         train_rewards=np.vstack([s.train_rewards for s in steps]),
         train_log_sizes=[s.train_log_size for s in steps],
@@ -325,7 +334,8 @@ def evaluate_unit(payload: tuple[KitchenArgs, dict[Unit, EvalUnit]], key: Unit) 
     started = time.perf_counter()
     config = args.config()
     test = kitchen_domain(unit.test_ref, args)
-    source = kitchen_domain(unit.source_ref, args).options()
+    source_domain = kitchen_domain(unit.source_ref, args)
+    source = source_domain.options()
     views = [test.with_start(int(test.tables.start_indices[k])) for k in unit.starts]
     seed_rng = rng_factory(EXPERIMENT_CODE, unit.seed)
     offset = unit.slot * len(views)
@@ -351,6 +361,10 @@ def evaluate_unit(payload: tuple[KitchenArgs, dict[Unit, EvalUnit]], key: Unit) 
         if keep_q:
             q_values = result.q_values
     baselines = baseline_curves(source, views, config, rng_for, methods=BASELINES)
+    for method in PHI_ABLATIONS:  # φ itself ablated: the source kitchen's ground truth, or random sets of its size
+        sets = ablation_sets(method, source_domain, source, seed_rng(("test", unit.slot, 2)))
+        options, _ = factored_test_options("transferred", test, source, sets)
+        baselines[method] = evaluate(views, [options] * len(views), config, rng_for).rewards
     return EvalResult(
         factored=np.vstack(curves),
         baselines={name: values.mean(axis=0) for name, values in baselines.items()},
