@@ -195,8 +195,8 @@ class GridTreeArgs(Arguments):
     BOUNDS: ClassVar = {"min_impurity_decrease": (0.0, 1.0)}
     CHOICES: ClassVar = {"branch": ("any", "executed")}
 
-    min_impurity_decrease: float = 0.02
-    """CART pruning of every variable's tree (0 = fully grown, the dissertation's unstated default)"""
+    min_impurity_decrease: float = 0.0
+    """CART pruning of every variable's tree (0 = fully grown, the dissertation's default)"""
     branch: str = "any"
     """Algorithm 1 reading: 'any' option column on a path to a 'changed' leaf, or the 'executed' side only"""
 
@@ -217,8 +217,9 @@ class KitchenTreeArgs(Arguments):
     """depth limit of the per-variable trees; 0 grows them fully (the dissertation's CART)"""
     single_leaf: str = "all"
     """a variable whose tree is one 'changed' leaf joins 'all' options' phi, or 'none' (dissertation)"""
-    branch: str = "executed"
-    """Algorithm 1 credits an option split on along a path on its 'executed' side only, or on 'any' side"""
+    branch: str = "any"
+    """Algorithm 1 credits an option split on along a path on 'any' side (the dissertation's reading), or on
+    its 'executed' side only"""
 
     def factorer(self, seed: int) -> OptionFactorer:
         return OptionFactorer(

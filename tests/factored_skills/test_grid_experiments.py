@@ -44,7 +44,7 @@ def check_summary(summary, methods):
 
 def test_initial_end_to_end(tmp_path, capsys):
     out, summary = run(tmp_path, "initial")
-    check_summary(summary, ["factored", "perfect", "none", "unfactored"])
+    check_summary(summary, ["factored", "perfect", "none", "unfactored", "oracle", "random"])
     names = {p.name for p in out.iterdir()}
     assert {
         "summary.json",
@@ -63,7 +63,7 @@ def test_initial_end_to_end(tmp_path, capsys):
 
 def test_grouping_end_to_end(tmp_path):
     out, summary = run(tmp_path, "grouping", "--view-size", "3")
-    check_summary(summary, ["factored t=1", "factored t=50%", "perfect", "none", "unfactored"])
+    check_summary(summary, ["factored t=1", "factored t=50%", "perfect", "none", "unfactored", "oracle", "random"])
     for name in ("learning_curves_t1.png", "learning_curves_half.png", "grouping_comparison.png"):
         assert (out / name).stat().st_size > 0
     sets = json.loads((out / "factored_sets.json").read_text())
@@ -76,7 +76,7 @@ def test_grouping_end_to_end(tmp_path):
 
 def test_gridsize_end_to_end(tmp_path):
     out, summary = run(tmp_path, "gridsize")
-    methods = ["perfect", "none"] + [f"{m} {k}x{k}" for k in (3, 5, 7) for m in ("factored", "unfactored")]
+    methods = ["perfect", "none"] + [f"{m} {k}x{k}" for k in (3, 5, 7) for m in ("factored", "unfactored", "oracle", "random")]
     check_summary(summary, methods)
     assert (out / "total_reward_vs_tasks.png").exists()
     assert summary["findings"]["five_by_five_transfers_best"]["best_after_all_tasks"] in ("3x3", "5x5", "7x7")

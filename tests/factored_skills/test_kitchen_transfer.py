@@ -130,7 +130,7 @@ def test_end_to_end_tiny_run_writes_every_output(tmp_path, capsys):
     assert main(["kitchen", "run", *TINY, "--out", str(out)]) == 0
     summary = json.loads((out / "summary.json").read_text())
     assert summary["n_tasks"] == [1, 2]
-    assert set(summary["methods"]) == {"factored", "perfect", "none", "unfactored"}
+    assert set(summary["methods"]) == {"factored", "perfect", "none", "unfactored", "oracle", "random"}
     for per_n in summary["methods"].values():
         assert set(per_n) == {"1", "2"}
         for metrics in per_n.values():
