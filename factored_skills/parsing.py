@@ -21,3 +21,7 @@ class Parser(argparse.ArgumentParser):
 
     def error(self, message: str):  # type: ignore[override]
         raise UsageError(f"{self.prog}: {message}")
+
+    def format_help(self) -> str:
+        """The help text, with reStructuredText's double backticks (docstrings reused as help) as quotes."""
+        return super().format_help().replace("``", "'")

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-import pybullet as p
+from kitchen_sim.bullet import p
 
 from kitchen_sim.appearance import colour
 from kitchen_sim.geometry import (

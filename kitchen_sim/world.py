@@ -32,7 +32,7 @@ import weakref
 from collections.abc import Sequence
 
 import numpy as np
-import pybullet as p
+from kitchen_sim.bullet import p
 
 from kitchen_sim.build import SceneObject, Slot, build_scene
 from kitchen_sim.geometry import (
