@@ -56,6 +56,7 @@ def _check_types(store: ResultStore, args_class: type) -> None:
 def main(argv: Sequence[str]) -> int:
     parser = Parser(prog="factored-skills report", description=(__doc__ or "").splitlines()[0])
     parser.add_argument("out", help="the --out folder of a run (holds manifest.json and units/)")
+    parser.add_argument("--quiet", action="store_true", help="no summary: only errors and the list of files written")
     options = parser.parse_args(list(argv))
     store = ResultStore.read(options.out, RESULT_CODEC)
     spec = experiment_spec(store.experiment)
@@ -73,4 +74,4 @@ def main(argv: Sequence[str]) -> int:
         raise StoreError(f"{store.manifest_path}: its unit list does not match its config")
     with lock_store(options.out):  # not while a run is rewriting the store
         results = store.load_all()
-        return rebuild(spec, args, results, Path(options.out))
+        return rebuild(spec, args, results, Path(options.out), quiet=options.quiet)

@@ -14,7 +14,7 @@ in ``__post_init__``, so a bad value fails when the arguments are built — befo
 touched: every ``BOUNDS`` and ``CHOICES`` entry of every block, finite floats, then each block's
 ``check``. :func:`parse_args` turns the dataclass into a command line (``--flag`` per field, help from the
 docstring), applies ``--preset``, then ``--config FILE``, then explicit flags, and adds the execution
-flags (``--workers``, ``--ray``, ``--resume``) that never change results.
+flags (``--workers``, ``--ray``, ``--resume``, ``--quiet``) that never change results.
 """
 
 from __future__ import annotations
@@ -271,6 +271,8 @@ class Execution:
     """Ray cluster address ('auto', 'local', 'host:port'), or None for the local pool"""
     resume: bool
     """keep the finished units of an interrupted sweep in ``--out`` and run only the rest"""
+    quiet: bool = False
+    """no progress and no summary: only errors and the final list of files written"""
 
 
 def _escape(text: str) -> str:
@@ -375,10 +377,13 @@ def parse_args(
     execution.add_argument(
         "--resume", action="store_true", help="keep the finished units in --out (same config only) and run the rest"
     )
+    execution.add_argument(
+        "--quiet", action="store_true", help="no progress or summary: only errors and the list of files written"
+    )
     namespace = vars(parser.parse_args(list(argv)))
     preset = namespace.pop("preset")
     config_file = namespace.pop("config")
-    run = Execution(namespace.pop("workers"), namespace.pop("ray"), namespace.pop("resume"))
+    run = Execution(namespace.pop("workers"), namespace.pop("ray"), namespace.pop("resume"), namespace.pop("quiet"))
     from_file = _read_config(config_file, defaults) if config_file else {}
     values = {**defaults, **presets[preset], **from_file, **namespace}
     return cls(**values), run

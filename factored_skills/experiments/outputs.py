@@ -1,14 +1,16 @@
 """The files and the printed summary of an experiment, gathered first and then written in one place.
 
 An experiment's ``report`` returns :class:`Outputs`; :func:`write_outputs` writes them into ``--out`` —
-``curves.npz`` (with its ``curves_readme`` entry), ``summary.json``, ``factored_sets.json``, then every
-figure — each file atomically, and prints the summary lines and the list of files written. The line
-builders here (:func:`table_lines`, :func:`phi_lines`, :func:`findings_lines`) are shared by every
-experiment so their tables read alike.
+``curves.npz`` (with its ``curves_readme`` entry), ``summary.json`` and ``factored_sets.json`` (each with
+a ``readme`` entry defining its keys, from :mod:`.definitions`), ``summary.md`` (the total-reward table
+in Markdown), then every figure — each file atomically, and prints the summary lines and the list of
+files written. The line builders here (:func:`table_lines`, :func:`phi_lines`, :func:`findings_lines`)
+are shared by every experiment so their tables read alike.
 """
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -17,6 +19,9 @@ from typing import Any
 import numpy as np
 
 from factored_skills.experiments.common import format_phi, write_json, write_npz
+from factored_skills.experiments.definitions import readme_for
+from factored_skills.experiments.markdown import summary_markdown
+from factoring.sweep.atomic import write_bytes
 
 __all__ = ["Outputs", "consensus_lines", "findings_lines", "phi_lines", "table_lines", "write_outputs"]
 
@@ -35,18 +40,32 @@ class Outputs:
     lines: list[str] = field(default_factory=list)
 
 
-def write_outputs(outputs: Outputs, out: Path) -> list[Path]:
-    """Write ``outputs`` into ``out`` and print the summary; return the paths written."""
+def write_outputs(outputs: Outputs, out: Path, quiet: bool = False) -> list[Path]:
+    """Write ``outputs`` into ``out`` and print the summary; return the paths written.
+
+    ``summary.json`` and ``factored_sets.json`` get a ``readme`` entry defining the keys they hold; with
+    ``quiet`` only the list of files is printed (no status line, no summary).
+    """
     paths = [
         write_npz(out / "curves.npz", {**outputs.curves, "curves_readme": np.array(outputs.curves_readme)}),
-        write_json(out / "summary.json", outputs.summary),
-        write_json(out / "factored_sets.json", outputs.factored_sets),
+        write_json(out / "summary.json", {**outputs.summary, "readme": readme_for(outputs.summary, "summary")}),
+        write_json(
+            out / "factored_sets.json",
+            {**outputs.factored_sets, "readme": readme_for(outputs.factored_sets, "factored_sets")},
+        ),
     ]
+    markdown = summary_markdown(outputs.summary)
+    if markdown is not None:
+        paths.append(write_bytes(out / "summary.md", markdown.encode("utf-8")))
+    if outputs.figures and not quiet:
+        print(f"writing figures ({len(outputs.figures)} drawings) ...", file=sys.stderr, flush=True)
     for figure in outputs.figures:
         drawn = figure()
         paths.extend([drawn] if isinstance(drawn, Path) else drawn)
-    print("\n".join(outputs.lines))
-    print("\nwrote:")
+    if not quiet:
+        print("\n".join(outputs.lines))
+        print()
+    print("wrote:")
     for path in paths:
         print(f"  {path}")
     return paths

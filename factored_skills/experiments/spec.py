@@ -13,6 +13,9 @@ and ends with an ``EXPERIMENT = Experiment(...)``; the CLI's registry names it.
 
 from __future__ import annotations
 
+import contextlib
+import io
+import signal
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,6 +25,7 @@ from factored_skills.experiments.args import parse_args
 from factored_skills.experiments.outputs import Outputs, write_outputs
 from factored_skills.experiments.sweep import Sweep
 from factoring.sweep import Unit
+from factoring.sweep.interrupts import Interrupted
 
 __all__ = ["Experiment", "Stage", "rebuild", "run"]
 
@@ -82,17 +86,51 @@ class Experiment:
         return results
 
 
+def _signal_name(exc: KeyboardInterrupt) -> str:
+    return "SIGTERM" if getattr(exc, "signum", signal.SIGINT) == signal.SIGTERM else "Ctrl-C"
+
+
 def run(experiment: Experiment, argv: Sequence[str]) -> int:
-    """`factored-skills SUITE COMMAND [options]` for one experiment."""
+    """`factored-skills SUITE COMMAND [options]` for one experiment.
+
+    An interrupt while units run is the runner's (:class:`~factoring.sweep.interrupts.Interrupted`: what
+    was kept, and ``--resume``); one between stages or while the outputs are written says the same here.
+    """
     args, execution = parse_args(experiment.args, argv, f"factored-skills {experiment.name}", experiment.presets)
     experiment.check(args)
     with Sweep(experiment.name, args, execution, experiment.units(args)) as sweep:
-        results = experiment.run_stages(args, sweep)
-    write_outputs(experiment.report(args, results, sweep.out), sweep.out)
+        try:
+            results = experiment.run_stages(args, sweep)
+        except Interrupted:
+            raise
+        except KeyboardInterrupt as exc:
+            raise Interrupted(
+                f"{_signal_name(exc)}; {experiment.name}: the finished units are kept in "
+                f"{sweep.store.units_dir}; rerun the same command with --resume to finish",
+                getattr(exc, "signum", signal.SIGINT),
+            ) from None
+    try:
+        _write(experiment, args, results, sweep.out, execution.quiet)
+    except KeyboardInterrupt as exc:
+        raise Interrupted(
+            f"{_signal_name(exc)} while writing the outputs; {experiment.name}: every unit is kept in "
+            f"{sweep.store.units_dir}; rerun the same command with --resume (or `factored-skills report "
+            f"{sweep.out}`) to write them",
+            getattr(exc, "signum", signal.SIGINT),
+        ) from None
     return 0
 
 
-def rebuild(experiment: Experiment, args: Any, results: Mapping[Unit, Any], out: Path) -> int:
+def _write(experiment: Experiment, args: Any, results: Mapping[Unit, Any], out: Path, quiet: bool) -> None:
+    """The outputs; with ``quiet``, whatever the report prints on its way (status lines) is dropped."""
+    with contextlib.redirect_stdout(io.StringIO()) if quiet else contextlib.nullcontext():
+        outputs = experiment.report(args, results, out)
+    write_outputs(outputs, out, quiet=quiet)
+
+
+def rebuild(
+    experiment: Experiment, args: Any, results: Mapping[Unit, Any], out: Path, quiet: bool = False
+) -> int:
     """Write a finished sweep's outputs again from its units' results (`factored-skills report`)."""
-    write_outputs(experiment.report(args, results, out), out)
+    _write(experiment, args, results, out, quiet)
     return 0

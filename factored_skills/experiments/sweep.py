@@ -63,9 +63,16 @@ class Sweep:
     ) -> dict[Unit, R]:
         """Results of ``function(payload, unit)`` for ``units``, reusing the store's on ``--resume``."""
         outcome = run_units(
-            function, payload, units, self.store, self.executor, description, resume=self.execution.resume
+            function,
+            payload,
+            units,
+            self.store,
+            self.executor,
+            description,
+            resume=self.execution.resume,
+            progress_mode="off" if self.execution.quiet else "auto",
         )
-        if outcome.reused or outcome.rerun:
+        if (outcome.reused or outcome.rerun) and not self.execution.quiet:
             rerun = f", {len(outcome.rerun)} corrupt and rerun ({outcome.rerun[0][1]})" if outcome.rerun else ""
             print(f"{description}: {len(outcome.reused)} of {len(units)} units read from {self.store.units_dir}{rerun}")
         self.stages.append(

@@ -8,11 +8,10 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from tqdm import tqdm
-
 from factoring.sweep.errors import WorkerLost
 from factoring.sweep.executors import Executor
 from factoring.sweep.interrupts import Interrupted, deferred_signals
+from factoring.sweep.progress import ProgressMode, progress
 from factoring.sweep.store import CorruptResult, ResultStore
 from factoring.sweep.units import Unit
 
@@ -41,13 +40,15 @@ def run_units(
     executor: Executor,
     description: str,
     resume: bool = True,
+    progress_mode: ProgressMode = "auto",
 ) -> SweepOutcome:
     """Results of ``function(payload, unit)`` for every unit: from the store if there, else computed.
 
     With ``resume``, valid stored results are reused and corrupt ones recomputed (never read); each new
     result is saved the moment it arrives, so a crash loses at most the units still running. Ctrl-C or
     SIGTERM raises :class:`Interrupted` and a dead pool worker :class:`WorkerLost`, each after every unit
-    that had finished is saved, with a message that names ``--resume``.
+    that had finished is saved, with a message that names ``--resume``. ``progress_mode`` is how progress is
+    reported on standard error (:mod:`.progress`: a bar on a terminal, a line per unit otherwise).
     """
     started = time.perf_counter()
     outcome = SweepOutcome(results={})
@@ -61,14 +62,14 @@ def run_units(
             except CorruptResult as exc:
                 outcome.rerun.append((unit, str(exc)))
         todo.append(unit)
-    bar = tqdm(total=len(units), initial=len(outcome.reused), desc=description, unit="unit", dynamic_ncols=True)
+    bar = progress(len(units), len(outcome.reused), description, progress_mode)
     try:
         for unit, result in executor.map(function, payload, todo):
             with deferred_signals():  # an interrupt now would lose a finished unit
                 store.save(unit, result)
             outcome.results[unit] = result
             outcome.ran.append(unit)
-            bar.update()
+            bar.update(unit)
     except KeyboardInterrupt as exc:
         signum = int(getattr(exc, "signum", signal.SIGINT))
         kept = _kept(description, len(outcome.reused) + len(outcome.ran), len(units), store)

@@ -16,6 +16,7 @@ from pathlib import Path
 import pytest
 
 from factored_skills.cli import main
+from factoring.sweep.progress import is_progress_line
 from tests.factored_skills.conftest import N_UNITS, SWEEP
 from tests.factoring.test_sweep_workers import alive, wait_until
 
@@ -52,7 +53,7 @@ def start_sweep(out: Path) -> tuple[subprocess.Popen, list[int], dict[str, bytes
 
 def stopped_cleanly(process: subprocess.Popen, code: int, needle: str) -> str:
     _, err = process.communicate(timeout=120)
-    lines = [line for line in err.replace("\r", "\n").splitlines() if line.strip() and "%|" not in line]  # not the bar
+    lines = [line for line in err.replace("\r", "\n").splitlines() if line.strip() and not is_progress_line(line)]  # not progress
     assert process.returncode == code, err
     assert "Traceback" not in err, err
     assert len(lines) == 1 and needle in lines[0], err
