@@ -3,6 +3,12 @@
 Learning curves are drawn as in the dissertation: each seed's curve is smoothed by a trailing rolling mean
 (window 10), then the mean over seeds is plotted with ±1 standard deviation shaded. matplotlib runs on
 the Agg backend (no display needed); figures are written atomically (temporary file, then rename).
+
+So that a figure tells its finding on its own: the legend sits outside the data area (right of the axes),
+never over a curve; when two methods' data are identical (``unfactored`` = ``none`` when no option is
+ever initiable, or φ unchanged between two numbers of training tasks) one line hides the other, so the
+plot says so in a note under the legend (:func:`coinciding`); and every node of a tree picture carries
+its class, including the single leaf of a tree fitted on one class, which scikit-learn draws without one.
 """
 
 from __future__ import annotations
@@ -22,7 +28,14 @@ from sklearn.tree import DecisionTreeClassifier, plot_tree
 
 from factoring.metrics import rolling_mean
 
-__all__ = ["plot_decision_tree", "plot_learning_curves", "plot_metric_versus", "save_figure", "smoothed_band"]
+__all__ = [
+    "coinciding",
+    "plot_decision_tree",
+    "plot_learning_curves",
+    "plot_metric_versus",
+    "save_figure",
+    "smoothed_band",
+]
 
 
 def save_figure(figure: plt.Figure, path: str | os.PathLike[str], dpi: int = 120) -> Path:
@@ -51,6 +64,35 @@ def smoothed_band(curves: np.ndarray, window: int = 10) -> tuple[np.ndarray, np.
     return smooth.mean(axis=0), smooth.std(axis=0)
 
 
+def coinciding(data: Mapping[str, object]) -> list[list[str]]:
+    """Groups (two or more labels, in order) whose data are identical arrays: drawn, they coincide."""
+    groups: list[list[str]] = []
+    arrays = {label: np.asarray(value, dtype=np.float64) for label, value in data.items()}
+    for label, values in arrays.items():
+        for group in groups:
+            first = arrays[group[0]]
+            if first.shape == values.shape and np.array_equal(first, values, equal_nan=True):
+                group.append(label)
+                break
+        else:
+            groups.append([label])
+    return [group for group in groups if len(group) > 1]
+
+
+def _legend_outside(axes: plt.Axes, data: Mapping[str, object]) -> None:
+    """The legend right of the axes, and under it a note naming every group of identical curves."""
+    axes.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, frameon=False)
+    groups = coinciding(data)
+    if groups:
+        lines = ["identical, drawn on top of each other:"]
+        for group in groups:
+            lines += [group[0], *(f"  = {label}" for label in group[1:])]
+        axes.annotate(
+            "\n".join(lines), xy=(1.02, 0.0), xycoords="axes fraction", ha="left", va="bottom", fontsize=7.5,
+            color="dimgray",
+        )  # fmt: skip
+
+
 def plot_learning_curves(
     curves: Mapping[str, np.ndarray],
     path: str | os.PathLike[str],
@@ -74,7 +116,7 @@ def plot_learning_curves(
     axes.set_ylabel(f"reward per episode (rolling mean, window {window})")
     axes.set_title(title)
     axes.grid(alpha=0.3)
-    axes.legend(fontsize=8, loc="lower right")
+    _legend_outside(axes, curves)
     return save_figure(figure, path)
 
 
@@ -94,7 +136,7 @@ def plot_metric_versus(
     axes.set_ylabel(ylabel)
     axes.set_title(title)
     axes.grid(alpha=0.3)
-    axes.legend(fontsize=8)
+    _legend_outside(axes, {label: np.vstack([m, s]) for label, (m, s) in series.items()})
     return save_figure(figure, path)
 
 
@@ -128,7 +170,7 @@ def plot_decision_tree(
     width = min(36.0, max(6.0, 1.7 * _frontier(tree, max_depth)))
     figure, axes = plt.subplots(figsize=(width, max(3.0, 1.7 * (depth + 1))))
     class_names = ["unchanged" if c == 0 else "changed" for c in tree.classes_]
-    plot_tree(
+    boxes = plot_tree(
         tree,
         feature_names=list(feature_names),
         class_names=class_names,
@@ -138,6 +180,11 @@ def plot_decision_tree(
         fontsize=8,
         ax=axes,
     )
+    if len(class_names) == 1:  # scikit-learn labels no class when the tree saw only one (value = 1.0)
+        for box in boxes:
+            if "samples =" in box.get_text() and "class =" not in box.get_text():
+                kept = [line for line in box.get_text().splitlines() if not line.startswith("value =")]
+                box.set_text("\n".join([*kept, f"all {class_names[0]}", f"class = {class_names[0]}"]))
     if tree.get_depth() > max_depth:
         title += f" (first {max_depth} of {tree.get_depth()} levels)"
     axes.set_title(title)
