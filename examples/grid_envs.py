@@ -27,11 +27,11 @@ def try_env(env_id: str, steps: int, seed: int) -> tuple[dict[str, object], np.n
     """Random steps in one env; a summary of what it returned and its last frame."""
     env = gym.make(env_id, render_mode="rgb_array")
     try:
-        observation, info = env.reset(seed=seed)
+        observation, reset_info = env.reset(seed=seed)
         env.action_space.seed(seed)
         total, episodes = 0.0, 0
         for _ in range(steps):
-            observation, reward, terminated, truncated, info = env.step(env.action_space.sample())
+            observation, reward, terminated, truncated, _ = env.step(env.action_space.sample())
             total += float(reward)
             if terminated or truncated:
                 episodes += 1
@@ -45,7 +45,7 @@ def try_env(env_id: str, steps: int, seed: int) -> tuple[dict[str, object], np.n
             "reward": total,
             "episodes ended": episodes,
             "frame": frame.shape,
-            "info keys": sorted(info),
+            "reset info": sorted(reset_info),
         }
         return summary, frame
     finally:
