@@ -366,7 +366,10 @@ def parse_args(
         "--workers",
         type=_positive_int,
         default=default_workers(),
-        help="local worker processes (default: one per core, about 0.5 GB each; 1 runs in this process)",
+        help=(
+            "local worker processes (default: one per core this process may use; each peaks at about 0.5 GB "
+            "in the kitchen run, 0.3 GB in the grid; 1 runs in this process)"
+        ),
     )
     execution.add_argument(
         "--ray",
