@@ -78,7 +78,7 @@ class Arguments:
         for f in dataclasses.fields(self):  # type: ignore[arg-type]
             value = getattr(self, f.name)
             if isinstance(value, float) and not math.isfinite(value):
-                raise ValueError(f"{_flag(f.name)} must be a finite number, got {value}")
+                raise ValueError(f"{_flag(f.name)} {value}: settings must be finite numbers")
         for cls in reversed(type(self).__mro__):
             for name, (low, high) in cls.__dict__.get("BOUNDS", {}).items():
                 if not low <= getattr(self, name) <= high:
@@ -107,7 +107,7 @@ class RunArgs(Arguments):
 
     def check(self) -> None:
         if not self.out.strip():
-            raise ValueError("--out must name a folder, got an empty string")
+            raise ValueError("--out is empty; name a folder (--out . for the current one)")
 
 
 @dataclass(frozen=True)

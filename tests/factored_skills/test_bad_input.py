@@ -140,8 +140,8 @@ def test_report_refuses_a_folder_without_a_store_or_with_a_damaged_unit(finished
 @pytest.mark.parametrize(
     "argv,message",
     [
-        ([*TINY, "--min-impurity-decrease", "inf"], "--min-impurity-decrease must be a finite number, got inf"),
-        ([*TINY, "--threshold", "nan"], "--threshold must be a finite number, got nan"),
+        ([*TINY, "--min-impurity-decrease", "inf"], "--min-impurity-decrease inf: settings must be finite numbers"),
+        ([*TINY, "--threshold", "nan"], "--threshold nan: settings must be finite numbers"),
         ([*TINY, "--seeds", "1000000000"], "--seeds must be in 1..1000"),
         ([*TINY, "--episodes", "1e20"], "invalid int value: '1e20'"),
         ([*TINY, "--episodes", "100000", "--max-steps", "1000"], "steps per learning run needs 1.6 GB"),
