@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from collections.abc import Collection
 
-import pybullet as p
+from kitchen_sim.bullet import p
 
 from kitchen_sim.appearance import colour
 from kitchen_sim.bodies import Builder, Scene, SceneObject, Visuals, object_id, sample_points

@@ -36,7 +36,7 @@ import weakref
 from collections.abc import Collection, Sequence
 
 import numpy as np
-import pybullet as p
+from kitchen_sim.bullet import p
 
 from kitchen_sim.bodies import SceneObject, Slot
 from kitchen_sim.build import build_scene

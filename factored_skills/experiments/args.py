@@ -14,7 +14,7 @@ in ``__post_init__``, so a bad value fails when the arguments are built — befo
 touched: every ``BOUNDS`` and ``CHOICES`` entry of every block, finite floats, then each block's
 ``check``. :func:`parse_args` turns the dataclass into a command line (``--flag`` per field, help from the
 docstring), applies ``--preset``, then ``--config FILE``, then explicit flags, and adds the execution
-flags (``--workers``, ``--ray``, ``--resume``) that never change results.
+flags (``--workers``, ``--ray``, ``--resume``, ``--quiet``) that never change results.
 """
 
 from __future__ import annotations
@@ -79,7 +79,7 @@ class Arguments:
         for f in dataclasses.fields(self):  # type: ignore[arg-type]
             value = getattr(self, f.name)
             if isinstance(value, float) and not math.isfinite(value):
-                raise ValueError(f"{_flag(f.name)} {value}: settings must be finite")
+                raise ValueError(f"{_flag(f.name)} {value}: settings must be finite numbers")
         for cls in reversed(type(self).__mro__):
             for name, (low, high) in cls.__dict__.get("BOUNDS", {}).items():
                 if not low <= getattr(self, name) <= high:
@@ -108,7 +108,7 @@ class RunArgs(Arguments):
 
     def check(self) -> None:
         if not self.out.strip():
-            raise ValueError("--out is empty; name a folder")
+            raise ValueError("--out is empty; name a folder (--out . for the current one)")
 
 
 @dataclass(frozen=True)
@@ -287,6 +287,8 @@ class Execution:
     """Ray cluster address ('auto', 'local', 'host:port'), or None for the local pool"""
     resume: bool
     """keep the finished units of an interrupted sweep in ``--out`` and run only the rest"""
+    quiet: bool = False
+    """no progress and no summary: only errors and the final list of files written"""
 
 
 def _escape(text: str) -> str:
@@ -380,7 +382,10 @@ def parse_args(
         "--workers",
         type=_positive_int,
         default=default_workers(),
-        help="local worker processes (default: one per core, about 0.5 GB each; 1 runs in this process)",
+        help=(
+            "local worker processes (default: one per core this process may use; each peaks at about 0.5 GB "
+            "in the kitchen run, 0.3 GB in the grid; 1 runs in this process)"
+        ),
     )
     execution.add_argument(
         "--ray",
@@ -391,10 +396,13 @@ def parse_args(
     execution.add_argument(
         "--resume", action="store_true", help="keep the finished units in --out (same config only) and run the rest"
     )
+    execution.add_argument(
+        "--quiet", action="store_true", help="no progress or summary: only errors and the list of files written"
+    )
     namespace = vars(parser.parse_args(list(argv)))
     preset = namespace.pop("preset")
     config_file = namespace.pop("config")
-    run = Execution(namespace.pop("workers"), namespace.pop("ray"), namespace.pop("resume"))
+    run = Execution(namespace.pop("workers"), namespace.pop("ray"), namespace.pop("resume"), namespace.pop("quiet"))
     from_file = _read_config(config_file, defaults) if config_file else {}
     values = {**defaults, **presets[preset], **from_file, **namespace}
     return cls(**values), run

@@ -13,7 +13,7 @@ and, for each excluded layout, why. ``python -m kitchen_sim.regenerate_layouts``
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping, Sequence
 
 from kitchen_sim.planning import search
 from kitchen_sim.tasks import TASKS, KitchenTask, get_task
@@ -38,15 +38,17 @@ def hosting_problem(task: str | KitchenTask, layout: KitchenLayout) -> str | Non
     return None if plan is not None else "no plan reaches the goal from the layout start"
 
 
-def task_splits(tasks: Iterable[str] | None = None) -> dict[str, dict]:
-    """For each task, ``{"train": [indices], "test": [indices], "excluded": {ref: reason}}``."""
+def task_splits(tasks: Iterable[str] | None = None, layouts: Mapping[str, Sequence] | None = None) -> dict[str, dict]:
+    """For each task, ``{"train": [indices], "test": [indices], "excluded": {ref: reason}}``, over the
+    stored split or the given ``layouts`` (``{split: [KitchenLayout, ...]}``)."""
     result: dict[str, dict] = {}
     for name in tasks if tasks is not None else TASKS:
         entry: dict = {split: [] for split in SPLITS}
         excluded: dict[str, str] = {}
         for split, count in SPLITS.items():
             for i in range(count):
-                problem = hosting_problem(name, load_kitchen_layout(f"{split}/{i}"))
+                layout = load_kitchen_layout(f"{split}/{i}") if layouts is None else layouts[split][i]
+                problem = hosting_problem(name, layout)
                 if problem is None:
                     entry[split].append(i)
                 else:
