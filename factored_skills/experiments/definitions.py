@@ -69,6 +69,18 @@ DEFINITIONS: dict[str, str] = {
     "factored version, counted over seeds and test domains",
     "training_stops": "training_stops[seed][kitchen][option]: how the options' executions ended while the "
     "training kitchens were explored (own options never get stuck)",
+    "option_diagnostics": "per number of training tasks (or per N), per tested option, summed over seeds "
+    "and test domains: its executions by how they ended (terminated at beta, episode_end, truncated, "
+    "unknown_state, loop), completed (terminated + episode_end), stuck (unknown_state + loop), "
+    "completion_rate = completed / executions, stuck_rate, and initiation_precision = completes_from / "
+    "initiable_states (of the latent states where it may start, those from which it completes; from the "
+    "tabulated test domain, no learning)",
+    "phi_recovery": "the phi-recovery curve: per number of training tasks, per option and averaged over "
+    "options (mean_over_options), phi's precision / recall / f1 against the option's ground-truth effects "
+    "and against effects + preconditions (relevant), each as mean and 95 % bootstrap CI over seeds; for "
+    "Algorithm 1's phi (algorithm_1) and phi after grouping (after_grouping)",
+    "phi_recovery_after_grouping": "per N, per number of training tasks: phi after grouping scored as in "
+    "phi_recovery",
     "state_counts": "the number of reachable discrete states of every kitchen the run tabulated",
     "video": "the learned agent filmed in seed 0's first test kitchen: paths relative to the output folder, "
     "the start pose (x, y, rotation; rotation 0 = north, 1 = east, 2 = south, 3 = west), steps taken, the "

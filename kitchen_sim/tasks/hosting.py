@@ -46,8 +46,8 @@ def task_splits(tasks: Iterable[str] | None = None, layouts: Mapping[str, Sequen
         entry: dict = {split: [] for split in SPLITS}
         excluded: dict[str, str] = {}
         for split, count in SPLITS.items():
-            for i in range(count):
-                layout = load_kitchen_layout(f"{split}/{i}") if layouts is None else layouts[split][i]
+            chosen = [load_kitchen_layout(f"{split}/{i}") for i in range(count)] if layouts is None else layouts[split]
+            for i, layout in enumerate(chosen):
                 problem = hosting_problem(name, layout)
                 if problem is None:
                     entry[split].append(i)

@@ -19,7 +19,7 @@ from kitchen_sim import regenerate_layouts
 from scenes.kitchen_dataset import DATA_ROOT, load_kitchen_layout
 
 TINY = ["grid", "initial", "--seeds", "1", "--train-domains", "1", "--test-domains", "1", "--episodes", "20"]
-UNITS = 4  # one transfer loop and three baselines
+UNITS = 6  # one seed: the transfer loop, three baselines and two phi ablations
 
 
 def messages(err: str) -> list[str]:
@@ -54,7 +54,7 @@ def test_ctrl_c_during_a_sweep_is_one_line_naming_resume_and_exit_130(tmp_path, 
     lines = messages(capsys.readouterr().err)
     assert len(lines) == 1, lines
     assert (
-        lines[0].startswith("interrupted: Ctrl-C; grid initial: 1 of 4 units finished")
+        lines[0].startswith("interrupted: Ctrl-C; grid initial: 1 of 6 units finished")
         and "--resume" in lines[0]
     )
 
