@@ -95,6 +95,7 @@ def test_progress_is_a_line_per_unit_when_stderr_is_not_a_terminal(tmp_path, cap
     ]
     assert {line.split("(")[1].rstrip(")") for line in progress} == {
         "transfer-seed000-factored", "baseline-seed000-perfect", "baseline-seed000-none", "baseline-seed000-unfactored",
+        "baseline-seed000-oracle", "baseline-seed000-random",
     }  # fmt: skip
 
 
