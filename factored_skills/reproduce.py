@@ -74,7 +74,7 @@ def _interval(entry: Mapping[str, Any]) -> str:
 def methods_table(summary: Mapping[str, Any]) -> list[str]:
     """Total reward (mean [95 % CI] over seeds) per method and column (tasks, or N added variables)."""
     methods = summary["methods"]
-    columns = list(next(iter(methods.values())))
+    columns = sorted(next(iter(methods.values())), key=int)
     head = "N" if "n_values" in summary else "n"
     lines = [
         "| method | " + " | ".join(f"{head} = {c}" for c in columns) + " |",
