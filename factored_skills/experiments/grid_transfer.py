@@ -14,13 +14,17 @@ one seed and returns plain arrays and dicts (cheap to send back from a worker pr
 
 The experiments cut a seed into units of work (:mod:`factoring.sweep`): the transfer loop of each
 setting is one unit, each baseline another (:func:`run_grid_baseline`). Every learning run in test domain
-``j`` draws from ``rng_for(("test", j))`` whichever unit it is in, so cutting changes no number.
+``j`` draws from ``rng_for(("test", j))`` whichever unit it is in, so cutting changes no number. An
+experiment states its settings as a table of :class:`GridSetting` entries; :class:`GridUnits` turns the
+table into the units, runs each one and gathers the runs for the report, and :func:`grid_experiment`
+makes the :class:`~factored_skills.experiments.spec.Experiment` — so the three experiments differ only in
+their settings, findings and figures.
 """
 
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -28,8 +32,9 @@ import numpy as np
 from sklearn.tree import DecisionTreeClassifier
 
 from factored_skills.experiments.common import rng_factory
+from factored_skills.experiments.spec import Experiment
 from factoring.diagnostics import merge_profiles
-from factoring.evaluation import PHI_ABLATIONS, TestOptions, ablation_sets, baseline_curves, evaluate, factored_test_options
+from factoring.evaluation import BASELINES, PHI_ABLATIONS, TestOptions, ablation_sets, baseline_curves, evaluate, factored_test_options
 from factoring.ground_truth import ground_truth
 from factoring.phi_scores import phi_scores
 from factoring.grouping import GroupThreshold
@@ -40,7 +45,23 @@ from minigrid_like.domain import GridDomain
 from scenes.grid_layout import GridLayout
 from scenes.grid_sampler import sample_suite
 
-__all__ = ["GridRun", "check_domain_counts", "draw_layouts", "layout_record", "figure_variable", "run_grid_baseline", "run_grid_transfer", "sample_domains"]
+__all__ = [
+    "GRID_PRESETS",
+    "METHODS",
+    "GridRun",
+    "GridSetting",
+    "GridUnits",
+    "check_domain_counts",
+    "draw_layouts",
+    "figure_variable",
+    "grid_experiment",
+    "layout_record",
+    "run_grid_baseline",
+    "run_grid_transfer",
+    "sample_domains",
+    "seed_domains",
+    "stacked",
+]
 
 
 @dataclass
@@ -131,9 +152,18 @@ def layout_record(args: Any) -> dict[str, Any]:
     }
 
 
+def seed_domains(
+    args: Any, seed: int, view_size: int | None
+) -> tuple[list[int], list[int], list[GridDomain], list[GridDomain]]:
+    """:func:`sample_domains` as an experiment's grid suite block (``args``) asks for them."""
+    return sample_domains(
+        args.suite_seed, seed, args.train_domains, args.test_domains, view_size, args.policy_scope, args.split
+    )
+
+
 def check_domain_counts(args: Any, view_size: int | None) -> None:
     """Fail before any work if the domain counts do not fit the suite (draws seed 0's domains)."""
-    sample_domains(args.suite_seed, 0, args.train_domains, args.test_domains, view_size, args.policy_scope, args.split)
+    seed_domains(args, 0, view_size)
 
 
 def figure_variable(train_colours: list[tuple[str, str]]) -> str:
@@ -141,28 +171,40 @@ def figure_variable(train_colours: list[tuple[str, str]]) -> str:
     return f"has{train_colours[0][1].capitalize()}Key"
 
 
-def run_grid_transfer(
-    args: Any,
-    seed: int,
-    view_size: int | None,
-    explore: Exploration,
-    test_options: TestOptions,
-    threshold: GroupThreshold | None,
-    experiment_code: int,
-    tree_after: tuple[int, ...] = (),
-) -> GridRun:
+@dataclass(frozen=True)
+class GridSetting:
+    """How one grid experiment runs a setting: what distinguishes initial, grouping and gridsize.
+
+    An experiment names its settings in a table of these (:class:`GridUnits`); every unit, transfer loop
+    or baseline, runs from one, so the three experiments share one way of running a unit.
+    """
+
+    view_size: int | None
+    """side of the egocentric view appended to the state, or None for the global state alone"""
+    explore: Exploration
+    """how training domains after the first are explored (:mod:`factoring.transfer`)"""
+    test_options: TestOptions
+    """which options are factored and tested in the test domains (also the φ ablations')"""
+    threshold: GroupThreshold | None
+    """Algorithm 2's grouping threshold, or None for Algorithm 1's φ as it is"""
+    trees: bool = True
+    """keep seed 0's trees of :func:`figure_variable` after the first and the last training domain"""
+
+
+def run_grid_transfer(args: Any, seed: int, setting: GridSetting, experiment_code: int) -> GridRun:
     """One seed's transfer loop (module docstring); its baselines are units of their own.
 
     ``args`` holds the :class:`~factored_skills.experiments.args.GridSuiteArgs`,
     :class:`~factored_skills.experiments.args.LearnerArgs` and
     :class:`~factored_skills.experiments.args.GridTreeArgs` blocks, as every grid experiment's do.
     """
-    train_idx, test_idx, train, test = sample_domains(
-        args.suite_seed, seed, args.train_domains, args.test_domains, view_size, args.policy_scope, args.split
-    )
+    tree_after = (1, args.train_domains) if seed == 0 and setting.trees else ()
+    train_idx, test_idx, train, test = seed_domains(args, seed, setting.view_size)
     rng_for = rng_factory(experiment_code, seed)
-    setting = TransferSetting(explore, test_options, args.config(), args.factorer(seed), threshold)
-    steps = sequential_transfer(train, test, setting, rng_for)
+    transfer = TransferSetting(
+        setting.explore, setting.test_options, args.config(), args.factorer(seed), setting.threshold
+    )
+    steps = sequential_transfer(train, test, transfer, rng_for)
     variable = figure_variable([d.colours for d in train])
     trees = {}
     for n in tree_after:
@@ -204,9 +246,7 @@ def run_grid_baseline(
     ``args`` holds the grid suite and learner blocks (:func:`run_grid_transfer`). The φ ablations
     (:data:`factoring.evaluation.PHI_ABLATIONS`) are tested like the learned φ, with ``test_options``.
     """
-    _, _, train, test = sample_domains(
-        args.suite_seed, seed, args.train_domains, args.test_domains, view_size, args.policy_scope, args.split
-    )
+    _, _, train, test = seed_domains(args, seed, view_size)
     rng_for = rng_factory(experiment_code, seed)
     source = list(train[0].options())
     if method not in PHI_ABLATIONS:
@@ -229,17 +269,82 @@ def phi_scores_of(steps: Sequence[Any], train: Sequence[GridDomain], grouped: bo
     return [phi_scores(s.factored_sets if grouped else s.raw_factored_sets, truths) for s in steps]
 
 
-def grid_units(seeds: int, settings: Sequence[str], baselines: Sequence[str]) -> list[Unit]:
-    """A grid sweep's units: each setting's transfer loop per seed, then each baseline per seed.
+#: The baselines and φ ablations every grid experiment runs beside its settings' transfer loops.
+METHODS = BASELINES + PHI_ABLATIONS
+#: Every grid experiment's presets: the dissertation's settings, and a small run for a first look.
+GRID_PRESETS: dict[str, dict[str, Any]] = {
+    "paper": {},
+    "quick": {"seeds": 2, "train_domains": 3, "test_domains": 2, "episodes": 200},
+}
 
-    Transfer units come first: they are the longest, and the executors start units in list order.
+
+@dataclass(frozen=True)
+class GridUnits:
+    """A grid experiment's units and how each one runs, from its table of settings.
+
+    ``settings(args)`` maps each setting's name to its :class:`GridSetting`. Per seed there is one
+    transfer unit per setting and one baseline unit per :data:`METHODS` entry, learned in the first
+    setting's view; with ``baselines_per_setting`` (the baselines see the view, and settings differ in
+    it) one per method and setting instead, named ``<method>_<setting>``. An instance is the
+    experiment's ``run_unit``; being a frozen dataclass of module-level functions, it pickles to workers.
     """
-    return [Unit("transfer", seed, setting) for seed in range(seeds) for setting in settings] + [
-        Unit("baseline", seed, method) for seed in range(seeds) for method in baselines
-    ]
+
+    experiment_code: int
+    """the dissertation section, which keeps each experiment's random streams apart"""
+    settings: Callable[[Any], Mapping[str, GridSetting]]
+    baselines_per_setting: bool = False
+
+    def baseline_names(self, args: Any) -> list[str]:
+        """The ``method`` of every baseline unit of a seed."""
+        if not self.baselines_per_setting:
+            return list(METHODS)
+        return [f"{method}_{name}" for name in self.settings(args) for method in METHODS]
+
+    def units(self, args: Any) -> list[Unit]:
+        """Each setting's transfer loop per seed, then each baseline per seed: transfer units come first,
+        as they are the longest and the executors start units in list order."""
+        seeds = range(args.seeds)
+        return [Unit("transfer", seed, name) for seed in seeds for name in self.settings(args)] + [
+            Unit("baseline", seed, method) for seed in seeds for method in self.baseline_names(args)
+        ]
+
+    def __call__(self, args: Any, unit: Unit) -> GridRun | np.ndarray:
+        """One unit: a seed's transfer loop in its setting (a :class:`GridRun`), or one baseline's curve."""
+        settings = self.settings(args)
+        if unit.stage == "transfer":
+            return run_grid_transfer(args, unit.seed, settings[unit.method], self.experiment_code)
+        method, name = unit.method, next(iter(settings))
+        if self.baselines_per_setting:
+            method, name = unit.method.split("_", 1)
+        setting = settings[name]
+        return run_grid_baseline(
+            args, unit.seed, method, setting.view_size, self.experiment_code, setting.test_options
+        )
+
+    def runs(self, args: Any, results: Mapping[Unit, object]) -> dict[str, list[GridRun]]:
+        """Per setting, every seed's transfer run with the curves of its baseline units attached."""
+        runs: dict[str, list[GridRun]] = {}
+        for name in self.settings(args):
+            suffix = f"_{name}" if self.baselines_per_setting else ""
+            runs[name] = []
+            for seed in range(args.seeds):
+                run: GridRun = results[Unit("transfer", seed, name)]  # type: ignore[assignment]
+                curves = {m: results[Unit("baseline", seed, m + suffix)] for m in METHODS}
+                runs[name].append(replace(run, baselines=curves))  # type: ignore[arg-type]
+        return runs
+
+    def check(self, args: Any) -> None:
+        """Fail before any work if the domain counts do not fit the suite (in the first setting's view)."""
+        check_domain_counts(args, next(iter(self.settings(args).values())).view_size)
 
 
-def with_baselines(run: GridRun, results: Mapping[Unit, object], methods: Sequence[str], suffix: str = "") -> GridRun:
-    """``run`` with the curves of its seed's baseline units (``method + suffix``) attached."""
-    curves = {m: results[Unit("baseline", run.seed, m + suffix)] for m in methods}
-    return replace(run, baselines=curves)  # type: ignore[arg-type]
+def grid_experiment(name: str, args: type, units: GridUnits, report: Callable[..., Any]) -> Experiment:
+    """A grid experiment of one stage: ``units``' transfer loops and baselines, :data:`GRID_PRESETS`,
+    checked domain counts and the suite's split recorded in the manifest."""
+    return Experiment.of_units(name, args, GRID_PRESETS, units.units, units, report, units.check, layout_record)
+
+
+def stacked(runs: Sequence[GridRun]) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """The factored curves ``(seeds, training tasks, episodes)`` and each baseline's ``(seeds, episodes)``."""
+    factored = np.stack([run.factored for run in runs])
+    return factored, {name: np.stack([run.baselines[name] for run in runs]) for name in runs[0].baselines}

@@ -23,37 +23,23 @@ from pathlib import Path
 
 import numpy as np
 
-from factored_skills.experiments.args import GridSuiteArgs, GridTreeArgs, GroupArgs, LearnerArgs, RunArgs, config_of
-from factored_skills.experiments.grid_transfer import (
-    GridRun,
-    check_domain_counts,
-    layout_record,
-    run_grid_baseline,
-    run_grid_transfer,
-    with_baselines,
-)
-from factored_skills.experiments.outputs import Outputs, consensus_lines, findings_lines, table_lines
+from factored_skills.experiments.args import GridSuiteArgs, GridTreeArgs, GroupArgs, LearnerArgs, RunArgs
+from factored_skills.experiments.grid_transfer import GridSetting, GridUnits, grid_experiment, stacked
+from factored_skills.experiments.outputs import Outputs, consensus_lines
 from factored_skills.experiments.reporting import (
-    diagnostics_by_task,
     STYLES,
     baseline_labelled,
     grid_figures,
+    grid_outputs,
+    grid_summary,
     method_table,
-    per_seed_sets,
-    phi_recovery,
     recovery_figure,
-    phi_by_task,
-    skipped_per_task,
-    stuck_per_task,
-    tasks_shown,
 )
-from factored_skills.experiments.spec import Experiment
-from factoring.evaluation import BASELINES, PHI_ABLATIONS
+from factoring.evaluation import PHI_ABLATIONS
 from factoring.statistics import RULE, paired_claim
 from factoring.plots import plot_learning_curves, plot_metric_versus
 from factoring.sweep import Unit
 
-METHODS = BASELINES + PHI_ABLATIONS
 EXPERIMENT_CODE = 442  # Appendix B (after section 4.4.1)
 VIEW_SIZES = (3, 5, 7)
 
@@ -65,37 +51,14 @@ class GridsizeArgs(GridTreeArgs, GroupArgs, GridSuiteArgs, LearnerArgs, RunArgs)
     out: str = "results/grid-gridsize"
 
 
-PRESETS = {
-    "paper": {},
-    "quick": {"seeds": 2, "train_domains": 3, "test_domains": 2, "episodes": 200},
-}
+def settings(args: GridsizeArgs) -> dict[str, GridSetting]:
+    """One setting per view size (``k3``, ``k5``, ``k7``), each with its own baselines (``none_k5``, ...):
+    the baselines see the local view too, so they differ by size."""
+    threshold = args.group_threshold()
+    return {f"k{k}": GridSetting(k, "transferred", "transferred", threshold) for k in VIEW_SIZES}
 
 
-def units(args: GridsizeArgs) -> list[Unit]:
-    """Per seed: the transfer loop with each view size (``k3``, ``k5``, ``k7``), then each baseline in
-    each view (``none_k5``, ...): the baselines see the local view too, so they differ by size."""
-    transfer = [Unit("transfer", seed, f"k{k}") for seed in range(args.seeds) for k in VIEW_SIZES]
-    baselines = [
-        Unit("baseline", seed, f"{method}_k{k}") for seed in range(args.seeds) for k in VIEW_SIZES for method in METHODS
-    ]
-    return transfer + baselines
-
-
-def run_unit(args: GridsizeArgs, unit: Unit) -> GridRun | np.ndarray:
-    """One unit: a seed's transfer loop in one view size (a :class:`GridRun`), or one baseline's curve."""
-    if unit.stage == "baseline":
-        method, size = unit.method.rsplit("_k", 1)
-        return run_grid_baseline(args, unit.seed, method, int(size), EXPERIMENT_CODE, "transferred")
-    return run_grid_transfer(
-        args,
-        unit.seed,
-        view_size=int(unit.method[1:]),
-        explore="transferred",
-        test_options="transferred",
-        threshold=args.group_threshold(),
-        experiment_code=EXPERIMENT_CODE,
-        tree_after=(1, args.train_domains) if unit.seed == 0 else (),
-    )
+UNITS = GridUnits(EXPERIMENT_CODE, settings, baselines_per_setting=True)
 
 
 def findings(factored: Mapping[int, np.ndarray], table: Mapping, label: Mapping[int, str]) -> dict:
@@ -141,18 +104,12 @@ def _versus_tasks(out: Path, title: str, table: Mapping, label: Mapping[int, str
 
 def report(args: GridsizeArgs, results: Mapping[Unit, object], out: Path) -> Outputs:
     """The outputs of the module docstring from the units' results."""
-    runs = {
-        k: [
-            with_baselines(results[Unit("transfer", s, f"k{k}")], results, METHODS, suffix=f"_k{k}")
-            for s in range(args.seeds)
-        ]
-        for k in VIEW_SIZES
-    }
+    by_name = UNITS.runs(args, results)
+    runs = {k: by_name[f"k{k}"] for k in VIEW_SIZES}
     n_max = args.train_domains
-    shown = tasks_shown(n_max)
     label = {k: f"factored {k}x{k}" for k in VIEW_SIZES}
-    factored = {k: np.stack([r.factored for r in runs[k]]) for k in VIEW_SIZES}
-    baselines = {k: {name: np.stack([r.baselines[name] for r in runs[k]]) for name in METHODS} for k in VIEW_SIZES}
+    factored = {k: stacked(runs[k])[0] for k in VIEW_SIZES}
+    baselines = {k: stacked(runs[k])[1] for k in VIEW_SIZES}
     # One table: factored per view, perfect and none (identical dynamics for every view: from the 5x5
     # runs), unfactored per view. Jumpstart and transfer ratio are against the same view's no-options runs.
     table = {}
@@ -164,20 +121,8 @@ def report(args: GridsizeArgs, results: Mapping[Unit, object], out: Path) -> Out
         if k == 5:
             table["perfect"], table["none"] = per_view["perfect"], per_view["none"]
     found = findings(factored, table, label)
-    summary = {
-        "experiment": EXPERIMENT.name,
-        "dissertation": "section 4.4.1 and Appendix B",
-        "args": config_of(args),
-        "seeds": list(range(args.seeds)),
-        "n_tasks": list(range(1, n_max + 1)),
-        "methods": table,
-        "factored_sets": {label[k]: phi_by_task(runs[k], n_max) for k in VIEW_SIZES},
-        "findings": found,
-        "stuck_executions_per_task": {label[k]: stuck_per_task(runs[k], n_max) for k in VIEW_SIZES},
-        "skipped_test_options_per_task": {label[k]: skipped_per_task(runs[k], n_max) for k in VIEW_SIZES},
-        "option_diagnostics": {label[k]: diagnostics_by_task(runs[k], n_max) for k in VIEW_SIZES},
-        "phi_recovery": {label[k]: phi_recovery(runs[k], n_max) for k in VIEW_SIZES},
-    }
+    labelled = {label[k]: runs[k] for k in VIEW_SIZES}
+    summary = grid_summary(args, EXPERIMENT.name, "section 4.4.1 and Appendix B", table, found, labelled)
     threshold = args.group_threshold()
     title = f"grid gridsize ({args.seeds} seeds, grouping {threshold.label if threshold else 'none'})"
     figures = []
@@ -198,32 +143,24 @@ def report(args: GridsizeArgs, results: Mapping[Unit, object], out: Path) -> Out
     for k in VIEW_SIZES:
         recovery = summary["phi_recovery"][label[k]]["after_grouping"]
         figures.append(recovery_figure(out, f"phi_recovery_view{k}", recovery, f"{title}: phi recovery, {k}x{k} view"))
-    lines = [
-        f"grid gridsize: {args.seeds} seeds x {args.train_domains} training x {args.test_domains} test domains, "
-        f"views {VIEW_SIZES}, {args.episodes} episodes",
-        "\ntotal reward (area under the curve), mean ± std over seeds; n = number of training tasks:",
-        *table_lines(table, shown),
-    ]
+    lines = []
     for k in VIEW_SIZES:
         heading = f"\n{k}x{k} view: phi after {n_max} tasks, most common over seeds:"
         lines += consensus_lines(heading, summary["factored_sets"][label[k]][str(n_max)])
-    return Outputs(
-        summary=summary,
-        factored_sets={label[k]: per_seed_sets(runs[k]) for k in VIEW_SIZES},
+    return grid_outputs(
+        args,
+        summary,
+        labelled,
+        f"views {VIEW_SIZES}, ",
+        lines,
         curves={
             **{f"factored_view{k}": factored[k] for k in VIEW_SIZES},
             **{f"{name}_view{k}": curves for k in VIEW_SIZES for name, curves in baselines[k].items()},
-            "seeds": np.arange(args.seeds),
         },
         curves_readme="factored_view<k>: (seeds, training tasks, episodes) with a k x k view; <baseline>_view<k>: "
         "(seeds, episodes); averaged over each seed's test domains",
         figures=figures,
-        lines=lines + findings_lines(found),
     )
 
 
-def check(args: GridsizeArgs) -> None:
-    check_domain_counts(args, 3)
-
-
-EXPERIMENT = Experiment.of_units("grid gridsize", GridsizeArgs, PRESETS, units, run_unit, report, check, layout_record)
+EXPERIMENT = grid_experiment("grid gridsize", GridsizeArgs, UNITS, report)

@@ -26,39 +26,24 @@ from pathlib import Path
 
 import numpy as np
 
-from factored_skills.experiments.args import GridSuiteArgs, GridTreeArgs, LearnerArgs, RunArgs, ViewArgs, config_of
-from factored_skills.experiments.grid_transfer import (
-    GridRun,
-    check_domain_counts,
-    layout_record,
-    grid_units,
-    run_grid_baseline,
-    run_grid_transfer,
-    with_baselines,
-)
-from factored_skills.experiments.outputs import Outputs, findings_lines, phi_lines, table_lines
+from factored_skills.experiments.args import GridSuiteArgs, GridTreeArgs, LearnerArgs, RunArgs, ViewArgs
+from factored_skills.experiments.grid_transfer import GridSetting, GridUnits, grid_experiment, stacked
+from factored_skills.experiments.outputs import Outputs, phi_lines
 from factored_skills.experiments.reporting import (
-    diagnostics_by_task,
     STYLES,
     grid_figures,
+    grid_outputs,
+    grid_summary,
     method_table,
-    per_seed_sets,
-    phi_recovery,
     recovery_figure,
-    phi_by_task,
-    skipped_per_task,
-    stuck_per_task,
     tasks_shown,
 )
-from factored_skills.experiments.spec import Experiment
-from factoring.evaluation import BASELINES, PHI_ABLATIONS
 from factoring.metrics import asymptotic_performance
 from factoring.statistics import RULE, paired_claim
 from factoring.grouping import HALF_GROUP, ONE_VARIABLE, GroupThreshold
 from factoring.plots import plot_learning_curves
 from factoring.sweep import Unit
 
-METHODS = BASELINES + PHI_ABLATIONS
 EXPERIMENT_CODE = 441  # dissertation section 4.4.1
 THRESHOLDS: dict[str, GroupThreshold] = {"t1": ONE_VARIABLE, "half": HALF_GROUP}
 LABELS = {"t1": "factored t=1", "half": "factored t=50%"}
@@ -71,31 +56,16 @@ class GroupingArgs(GridTreeArgs, ViewArgs, GridSuiteArgs, LearnerArgs, RunArgs):
     out: str = "results/grid-grouping"
 
 
-PRESETS = {
-    "paper": {},
-    "quick": {"seeds": 2, "train_domains": 3, "test_domains": 2, "episodes": 200},
-}
+def settings(args: GroupingArgs) -> dict[str, GridSetting]:
+    """One setting per threshold, run per seed beside each baseline (learned once per seed, in the same
+    view, testing the first domain's options): the local view, the first domain's options transferred."""
+    return {
+        key: GridSetting(args.view_size, "transferred", "transferred", threshold, trees=key == "half")
+        for key, threshold in THRESHOLDS.items()
+    }
 
 
-def units(args: GroupingArgs) -> list[Unit]:
-    """Per seed: the transfer loop with each threshold, and each baseline (learned once per seed)."""
-    return grid_units(args.seeds, list(THRESHOLDS), METHODS)
-
-
-def run_unit(args: GroupingArgs, unit: Unit) -> GridRun | np.ndarray:
-    """One unit: a seed's transfer loop with one threshold (a :class:`GridRun`), or one baseline's curve."""
-    if unit.stage == "baseline":
-        return run_grid_baseline(args, unit.seed, unit.method, args.view_size, EXPERIMENT_CODE, "transferred")
-    return run_grid_transfer(
-        args,
-        unit.seed,
-        view_size=args.view_size,
-        explore="transferred",
-        test_options="transferred",
-        threshold=THRESHOLDS[unit.method],
-        experiment_code=EXPERIMENT_CODE,
-        tree_after=(1, args.train_domains) if unit.seed == 0 and unit.method == "half" else (),
-    )
+UNITS = GridUnits(EXPERIMENT_CODE, settings)
 
 
 def findings(factored: Mapping[str, np.ndarray], baselines: Mapping[str, np.ndarray]) -> dict:
@@ -150,30 +120,15 @@ def _comparison(out: Path, title: str, factored: Mapping[str, np.ndarray], shown
 
 def report(args: GroupingArgs, results: Mapping[Unit, object], out: Path) -> Outputs:
     """The outputs of the module docstring from the units' results."""
-    runs = {
-        key: [with_baselines(results[Unit("transfer", s, key)], results, METHODS) for s in range(args.seeds)]
-        for key in THRESHOLDS
-    }
+    runs = UNITS.runs(args, results)
     n_max = args.train_domains
     shown = tasks_shown(n_max)
-    factored = {key: np.stack([run.factored for run in runs[key]]) for key in THRESHOLDS}
-    baselines = {name: np.stack([run.baselines[name] for run in runs["t1"]]) for name in METHODS}
+    factored = {key: stacked(runs[key])[0] for key in THRESHOLDS}
+    baselines = stacked(runs["t1"])[1]
     table = method_table({LABELS[k]: v for k, v in factored.items()}, baselines, args.threshold)
     found = findings(factored, baselines)
-    summary = {
-        "experiment": EXPERIMENT.name,
-        "dissertation": "section 4.4.1, Fig. 4.6-4.8",
-        "args": config_of(args),
-        "seeds": list(range(args.seeds)),
-        "n_tasks": list(range(1, n_max + 1)),
-        "methods": table,
-        "factored_sets": {LABELS[key]: phi_by_task(runs[key], n_max) for key in THRESHOLDS},
-        "findings": found,
-        "stuck_executions_per_task": {LABELS[key]: stuck_per_task(runs[key], n_max) for key in THRESHOLDS},
-        "skipped_test_options_per_task": {LABELS[key]: skipped_per_task(runs[key], n_max) for key in THRESHOLDS},
-        "option_diagnostics": {LABELS[key]: diagnostics_by_task(runs[key], n_max) for key in THRESHOLDS},
-        "phi_recovery": {LABELS[key]: phi_recovery(runs[key], n_max) for key in THRESHOLDS},
-    }
+    labelled = {LABELS[key]: runs[key] for key in THRESHOLDS}
+    summary = grid_summary(args, EXPERIMENT.name, "section 4.4.1, Fig. 4.6-4.8", table, found, labelled)
     title = f"grid grouping, {args.view_size}x{args.view_size} view ({args.seeds} seeds)"
     figures = []
     for key in THRESHOLDS:
@@ -185,34 +140,23 @@ def report(args: GroupingArgs, results: Mapping[Unit, object], out: Path) -> Out
     for key in THRESHOLDS:
         recovery = summary["phi_recovery"][LABELS[key]]["after_grouping"]
         figures.append(recovery_figure(out, f"phi_recovery_{key}", recovery, f"{title}: phi recovery, {LABELS[key]}"))
-    lines = [
-        f"grid grouping: {args.seeds} seeds x {args.train_domains} training x {args.test_domains} test domains, "
-        f"{args.view_size}x{args.view_size} view, {args.episodes} episodes",
-        "\ntotal reward (area under the curve), mean ± std over seeds; n = number of training tasks:",
-        *table_lines(table, shown),
-    ]
+    lines = []
     for key in THRESHOLDS:
         run = runs[key][0]
         for n in sorted({1, n_max}):
             title_n = f"\n{LABELS[key]}: phi after {n} task(s), seed 0 (Algorithm 1 -> after grouping):"
             lines += phi_lines(title_n, run.factored_sets[n - 1], before=run.raw_factored_sets[n - 1])
-    return Outputs(
-        summary=summary,
-        factored_sets={LABELS[k]: per_seed_sets(runs[k]) for k in THRESHOLDS},
-        curves={
-            **{f"factored_{key}": curves for key, curves in factored.items()},
-            **baselines,
-            "seeds": np.arange(args.seeds),
-        },
+    return grid_outputs(
+        args,
+        summary,
+        labelled,
+        f"{args.view_size}x{args.view_size} view, ",
+        lines,
+        curves={**{f"factored_{key}": curves for key, curves in factored.items()}, **baselines},
         curves_readme="factored_t1 / factored_half: (seeds, training tasks, episodes) for grouping thresholds t=1 "
         "and t=50%; perfect/none/unfactored: (seeds, episodes); averaged over each seed's test domains",
         figures=figures,
-        lines=lines + findings_lines(found),
     )
 
 
-def check(args: GroupingArgs) -> None:
-    check_domain_counts(args, args.view_size)
-
-
-EXPERIMENT = Experiment.of_units("grid grouping", GroupingArgs, PRESETS, units, run_unit, report, check, layout_record)
+EXPERIMENT = grid_experiment("grid grouping", GroupingArgs, UNITS, report)

@@ -29,37 +29,21 @@ from typing import ClassVar
 
 import numpy as np
 
-from factored_skills.experiments.args import GridSuiteArgs, GridTreeArgs, LearnerArgs, RunArgs, config_of
-from factored_skills.experiments.grid_transfer import (
-    GridRun,
-    check_domain_counts,
-    layout_record,
-    grid_units,
-    run_grid_baseline,
-    run_grid_transfer,
-    with_baselines,
-)
-from factored_skills.experiments.outputs import Outputs, consensus_lines, findings_lines, phi_lines, table_lines
+from factored_skills.experiments.args import GridSuiteArgs, GridTreeArgs, LearnerArgs, RunArgs
+from factored_skills.experiments.grid_transfer import GridRun, GridSetting, GridUnits, grid_experiment, stacked
+from factored_skills.experiments.outputs import Outputs, consensus_lines, phi_lines
 from factored_skills.experiments.reporting import (
-    diagnostics_by_task,
+    colour_phi_findings,
     gap_closed,
     grid_figures,
+    grid_outputs,
+    grid_summary,
     method_table,
-    per_seed_sets,
-    phi_recovery,
     recovery_figure,
-    phi_by_task,
-    colour_phi_findings,
-    skipped_per_task,
-    stuck_per_task,
-    tasks_shown,
 )
-from factored_skills.experiments.spec import Experiment
-from factoring.evaluation import BASELINES, PHI_ABLATIONS
 from factoring.statistics import RULE, paired_claim
 from factoring.sweep import Unit
 
-METHODS = BASELINES + PHI_ABLATIONS
 EXPERIMENT_CODE = 43  # dissertation section 4.3: keeps each experiment's random streams apart
 
 
@@ -74,32 +58,13 @@ class InitialArgs(GridTreeArgs, GridSuiteArgs, LearnerArgs, RunArgs):
     out: str = "results/grid-initial"
 
 
-PRESETS = {
-    "paper": {},
-    "quick": {"seeds": 2, "train_domains": 3, "test_domains": 2, "episodes": 200},
-}
+def settings(args: InitialArgs) -> dict[str, GridSetting]:
+    """One setting, run per seed beside each baseline (perfect, none, unfactored) and φ ablation (oracle,
+    random): the global state, the test domains' own options factored."""
+    return {"factored": GridSetting(None, args.explore_with, "own", None)}  # type: ignore[arg-type]
 
 
-def units(args: InitialArgs) -> list[Unit]:
-    """Per seed: the factored transfer loop, and each baseline (perfect, none, unfactored) and φ ablation
-    (oracle, random)."""
-    return grid_units(args.seeds, ["factored"], METHODS)
-
-
-def run_unit(args: InitialArgs, unit: Unit) -> GridRun | np.ndarray:
-    """One unit: a seed's transfer loop (a :class:`GridRun`) or one baseline's curve."""
-    if unit.stage == "baseline":
-        return run_grid_baseline(args, unit.seed, unit.method, None, EXPERIMENT_CODE, "own")
-    return run_grid_transfer(
-        args,
-        unit.seed,
-        view_size=None,
-        explore=args.explore_with,  # type: ignore[arg-type]
-        test_options="own",
-        threshold=None,
-        experiment_code=EXPERIMENT_CODE,
-        tree_after=(1, args.train_domains) if unit.seed == 0 else (),
-    )
+UNITS = GridUnits(EXPERIMENT_CODE, settings)
 
 
 def findings(factored: np.ndarray, baselines: Mapping[str, np.ndarray], table: Mapping, runs: list[GridRun]) -> dict:
@@ -130,52 +95,31 @@ def findings(factored: np.ndarray, baselines: Mapping[str, np.ndarray], table: M
 
 def report(args: InitialArgs, results: Mapping[Unit, object], out: Path) -> Outputs:
     """The outputs of the module docstring from the units' results."""
-    runs = [with_baselines(results[Unit("transfer", s, "factored")], results, METHODS) for s in range(args.seeds)]
+    runs = UNITS.runs(args, results)["factored"]
     n_max = args.train_domains
-    factored = np.stack([run.factored for run in runs])
-    baselines = {name: np.stack([run.baselines[name] for run in runs]) for name in runs[0].baselines}
+    factored, baselines = stacked(runs)
     table = method_table({"factored": factored}, baselines, args.threshold)
     found = findings(factored, baselines, table, runs)
-    summary = {
-        "experiment": EXPERIMENT.name,
-        "dissertation": "section 4.3, Fig. 4.2 and 4.4",
-        "args": config_of(args),
-        "seeds": [run.seed for run in runs],
-        "n_tasks": list(range(1, n_max + 1)),
-        "methods": table,
-        "factored_sets": phi_by_task(runs, n_max),
-        "findings": found,
-        "stuck_executions_per_task": stuck_per_task(runs, n_max),
-        "skipped_test_options_per_task": skipped_per_task(runs, n_max),
-        "option_diagnostics": diagnostics_by_task(runs, n_max),
-        "phi_recovery": phi_recovery(runs, n_max),
-    }
+    summary = grid_summary(args, EXPERIMENT.name, "section 4.3, Fig. 4.2 and 4.4", table, found, runs)
     first = runs[0]
-    lines = [
-        f"grid initial: {len(runs)} seeds x {args.train_domains} training x {args.test_domains} test domains, "
-        f"{args.episodes} episodes",
-        "\ntotal reward (area under the curve), mean ± std over seeds; n = number of training tasks:",
-        *table_lines(table, tasks_shown(n_max)),
-    ]
+    lines = []
     for n in sorted({1, n_max}):
         title = f"\nphi after {n} task(s), seed {first.seed}, training colours {first.train_colours[:n]}:"
         lines += phi_lines(title, first.factored_sets[n - 1])
     lines += consensus_lines(f"\nphi after {n_max} tasks, most common over seeds:", summary["factored_sets"][str(n_max)])
     title = f"grid initial ({len(runs)} seeds, {args.test_domains} test domains each)"
-    return Outputs(
-        summary=summary,
-        factored_sets=per_seed_sets(runs),
-        curves={"factored": factored, **baselines, "seeds": np.array([run.seed for run in runs])},
+    return grid_outputs(
+        args,
+        summary,
+        runs,
+        "",
+        lines,
+        curves={"factored": factored, **baselines},
         curves_readme="factored: (seeds, training tasks, episodes); perfect/none/unfactored: (seeds, episodes); "
         "episode rewards averaged over each seed's test domains",
         figures=grid_figures(out, title, "factored", factored, baselines, first)
         + [recovery_figure(out, "phi_recovery", summary["phi_recovery"]["algorithm_1"], title + ": phi recovery")],
-        lines=lines + findings_lines(found),
     )
 
 
-def check(args: InitialArgs) -> None:
-    check_domain_counts(args, None)
-
-
-EXPERIMENT = Experiment.of_units("grid initial", InitialArgs, PRESETS, units, run_unit, report, check, layout_record)
+EXPERIMENT = grid_experiment("grid initial", InitialArgs, UNITS, report)

@@ -14,13 +14,15 @@ Conventions of every ``summary.json``:
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
+from factored_skills.experiments.args import config_of
 from factored_skills.experiments.common import curve_summary
 from factored_skills.experiments.grid_transfer import GridRun, figure_variable
+from factored_skills.experiments.outputs import Figure, Outputs, findings_lines, table_lines
 from factoring.diagnostics import merge_profiles
 from factoring.statistics import mean_ci
 from factoring.plots import plot_decision_tree, plot_learning_curves, plot_metric_versus
@@ -32,6 +34,8 @@ __all__ = [
     "diagnostics_by_task",
     "gap_closed",
     "grid_figures",
+    "grid_outputs",
+    "grid_summary",
     "method_table",
     "per_seed_sets",
     "phi_recovery",
@@ -296,4 +300,72 @@ def recovery_figure(out, name: str, recovery: Mapping[str, Any], title: str, xla
             series[f"{score} vs {'effects' if truth == 'effects' else 'effects + preconditions'}"] = (means, half)
     return lambda: plot_metric_versus(
         [int(n) for n in counts], series, out / f"{name}.png", title, xlabel, "score (mean over options and seeds)"
+    )
+
+
+# -- the common part of a grid experiment's report ------------------------------------------------------
+
+GridRuns = Sequence[GridRun] | Mapping[str, Sequence[GridRun]]
+"""One setting's runs (grid initial), or the runs of each labelled setting (grouping, gridsize)."""
+
+
+def _per_setting(runs: GridRuns, entry: Callable[..., Any], *more: Any) -> Any:
+    """``entry(runs, *more)`` for one setting's runs, ``{label: entry(...)}`` for labelled settings."""
+    if isinstance(runs, Mapping):
+        return {label: entry(setting, *more) for label, setting in runs.items()}
+    return entry(runs, *more)
+
+
+def grid_summary(
+    args: Any, experiment: str, dissertation: str, table: Mapping, found: Mapping, runs: GridRuns
+) -> dict[str, Any]:
+    """The ``summary.json`` of a grid transfer experiment: its name, the dissertation's section, the
+    config, seeds and task counts, the metric table, φ, the findings and the per-task diagnostics.
+
+    Every grid experiment writes these entries, in this order; with labelled ``runs`` the per-run entries
+    (φ, stuck and skipped counts, option diagnostics, φ recovery) are given per label.
+    """
+    n_max = args.train_domains
+    return {
+        "experiment": experiment,
+        "dissertation": dissertation,
+        "args": config_of(args),
+        "seeds": list(range(args.seeds)),
+        "n_tasks": list(range(1, n_max + 1)),
+        "methods": table,
+        "factored_sets": _per_setting(runs, phi_by_task, n_max),
+        "findings": found,
+        "stuck_executions_per_task": _per_setting(runs, stuck_per_task, n_max),
+        "skipped_test_options_per_task": _per_setting(runs, skipped_per_task, n_max),
+        "option_diagnostics": _per_setting(runs, diagnostics_by_task, n_max),
+        "phi_recovery": _per_setting(runs, phi_recovery, n_max),
+    }
+
+
+def grid_outputs(
+    args: Any,
+    summary: dict[str, Any],
+    runs: GridRuns,
+    setting: str,
+    lines: list[str],
+    curves: dict[str, np.ndarray],
+    curves_readme: str,
+    figures: list[Figure],
+) -> Outputs:
+    """A grid experiment's :class:`Outputs` from its ``summary`` (:func:`grid_summary`): the printed lines
+    open with the run's size (``setting`` adds what the experiment varies) and the metric table, then the
+    experiment's own ``lines``, then the findings; ``factored_sets.json`` is :func:`per_seed_sets`."""
+    head = [
+        f"{summary['experiment']}: {args.seeds} seeds x {args.train_domains} training x {args.test_domains} "
+        f"test domains, {setting}{args.episodes} episodes",
+        "\ntotal reward (area under the curve), mean ± std over seeds; n = number of training tasks:",
+        *table_lines(summary["methods"], tasks_shown(args.train_domains)),
+    ]
+    return Outputs(
+        summary=summary,
+        factored_sets=_per_setting(runs, per_seed_sets),
+        curves={**curves, "seeds": np.arange(args.seeds)},
+        curves_readme=curves_readme,
+        figures=figures,
+        lines=head + lines + findings_lines(summary["findings"]),
     )

@@ -8,9 +8,9 @@ import pytest
 
 from factored_skills.cli import main
 
-# 3 seeds x (1 transfer + 3 baselines) = 12 units of a few hundred ms each.
+# 3 seeds x (1 transfer + 3 baselines + 2 phi ablations) = 18 units of a few hundred ms each.
 SWEEP = ["grid", "initial", "--seeds", "3", "--train-domains", "2", "--test-domains", "1", "--episodes", "60"]
-N_UNITS = 12
+N_UNITS = 18
 
 
 @pytest.fixture(scope="session")

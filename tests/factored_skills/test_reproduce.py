@@ -12,7 +12,7 @@ def test_reproduce_one_experiment_with_the_dissertation_beside(tmp_path, monkeyp
     from factored_skills.experiments import initial
 
     tiny = {"seeds": 2, "train_domains": 1, "test_domains": 1, "episodes": 8, "min_impurity_decrease": 0.02}
-    monkeypatch.setitem(initial.PRESETS, "quick", tiny)
+    monkeypatch.setitem(initial.EXPERIMENT.presets, "quick", tiny)
     readme = tmp_path / "README.md"
     readme.write_text("<!-- reproduce:grid-initial -->\n| factored | 1 |\n<!-- /reproduce:grid-initial -->\n")
     out = tmp_path / "out"
