@@ -55,7 +55,7 @@ class SMDPConfig:
     epsilon: float = 0.05
     """Exploration rate of ε-greedy selection."""
     n_episodes: int = 500
-    """Episodes per learning run."""
+    """SMDP Q-learning episodes per learning run."""
     max_steps: int = 500
     """Episode cap in primitive steps (also inside an option)."""
 

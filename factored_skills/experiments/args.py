@@ -1,4 +1,4 @@
-"""Experiment arguments: shared blocks that validate themselves and build their objects, and the CLI.
+"""Experiment arguments: shared blocks that validate themselves and build their objects.
 
 An experiment's arguments are one frozen dataclass (cleanrl style: a docstring under every field) made of
 blocks, each a dataclass of its own with its fields, their bounds and choices, and the objects they build:
@@ -12,36 +12,23 @@ blocks, each a dataclass of its own with its fields, their bounds and choices, a
 An experiment inherits the blocks it needs and redeclares a field only to change its default. Checks run
 in ``__post_init__``, so a bad value fails when the arguments are built — before any output folder is
 touched: every ``BOUNDS`` and ``CHOICES`` entry of every block, finite floats, then each block's
-``check``. :func:`parse_args` turns the dataclass into a command line (``--flag`` per field, help from the
-docstring), applies ``--preset``, then ``--config FILE``, then explicit flags, and adds the execution
-flags (``--workers``, ``--ray``, ``--resume``) that never change results.
+``check``. :mod:`factored_skills.experiments.command_line` turns the dataclass into a command line.
 """
 
 from __future__ import annotations
 
-import argparse
-import ast
 import dataclasses
-import inspect
-import json
 import math
-import textwrap
-from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from pathlib import Path
-from typing import Any, ClassVar, TypeVar
+from typing import Any, ClassVar
 
-from factored_skills.parsing import Parser
 from factoring.factorer import OptionFactorer
 from factoring.grouping import GroupThreshold
 from factoring.smdp import SMDPConfig
-from factoring.sweep.executors import default_workers
-from scenes.json_input import JSONInputError, read_capped
-from scenes.json_input import parse as parse_json
 
 __all__ = [
+    "NOT_CONFIG",
     "Arguments",
-    "Execution",
     "GridSuiteArgs",
     "GridTreeArgs",
     "GroupArgs",
@@ -51,11 +38,8 @@ __all__ = [
     "SplitArgs",
     "ViewArgs",
     "config_of",
-    "field_docs",
-    "parse_args",
+    "flag",
 ]
-
-A = TypeVar("A")
 
 #: Arguments that say where results go, not what they are: left out of the manifest's config.
 NOT_CONFIG = ("out",)
@@ -64,7 +48,8 @@ NOT_CONFIG = ("out",)
 MAX_RUN_STEPS = 25_000_000
 
 
-def _flag(name: str) -> str:
+def flag(name: str) -> str:
+    """The command-line flag of a field: ``--train-domains`` for ``train_domains``."""
     return "--" + name.replace("_", "-")
 
 
@@ -79,14 +64,14 @@ class Arguments:
         for f in dataclasses.fields(self):  # type: ignore[arg-type]
             value = getattr(self, f.name)
             if isinstance(value, float) and not math.isfinite(value):
-                raise ValueError(f"{_flag(f.name)} {value}: settings must be finite")
+                raise ValueError(f"{flag(f.name)} {value}: settings must be finite")
         for cls in reversed(type(self).__mro__):
             for name, (low, high) in cls.__dict__.get("BOUNDS", {}).items():
                 if not low <= getattr(self, name) <= high:
-                    raise ValueError(f"{_flag(name)} must be in {low:g}..{high:g}, got {getattr(self, name)}")
+                    raise ValueError(f"{flag(name)} must be in {low:g}..{high:g}, got {getattr(self, name)}")
             for name, allowed in cls.__dict__.get("CHOICES", {}).items():
                 if getattr(self, name) not in allowed:
-                    raise ValueError(f"{_flag(name)} must be one of {allowed}, got {getattr(self, name)!r}")
+                    raise ValueError(f"{flag(name)} must be one of {allowed}, got {getattr(self, name)!r}")
         for cls in reversed(type(self).__mro__):
             check = cls.__dict__.get("check")
             if check is not None:
@@ -116,17 +101,15 @@ class LearnerArgs(Arguments):
     """SMDP Q-learning (dissertation §4.3 defaults)."""
 
     BOUNDS: ClassVar = {"episodes": (1, 100_000), "max_steps": (1, 10_000)}
+    #: The fields are SMDPConfig's, defaults and docstrings (``--help``) included; ``episodes`` is named
+    #: ``n_episodes`` there. :func:`field_docs` reads the docstrings through this map.
+    DOCS_FROM: ClassVar = (SMDPConfig, {"episodes": "n_episodes"})
 
-    episodes: int = 500
-    """SMDP Q-learning episodes per learning run"""
-    max_steps: int = 500
-    """episode cap in primitive steps"""
-    gamma: float = 0.9
-    """discount factor"""
-    alpha: float = 0.15
-    """learning rate"""
-    epsilon: float = 0.05
-    """epsilon of epsilon-greedy selection"""
+    episodes: int = SMDPConfig.n_episodes
+    max_steps: int = SMDPConfig.max_steps
+    gamma: float = SMDPConfig.gamma
+    alpha: float = SMDPConfig.alpha
+    epsilon: float = SMDPConfig.epsilon
 
     def check(self) -> None:
         steps = self.episodes * self.max_steps
@@ -252,149 +235,3 @@ class GroupArgs(Arguments):
 def config_of(args: Any) -> dict[str, Any]:
     """The settings that decide an experiment's results (everything but :data:`NOT_CONFIG`)."""
     return {k: v for k, v in dataclasses.asdict(args).items() if k not in NOT_CONFIG}
-
-
-# -- the command line ------------------------------------------------------------------------------------
-
-
-def field_docs(cls: type) -> dict[str, str]:
-    """The docstring under each field of a dataclass and its bases (a subclass's own docstring wins)."""
-    docs: dict[str, str] = {}
-    for klass in cls.__mro__:
-        if not dataclasses.is_dataclass(klass):
-            continue
-        body = ast.parse(textwrap.dedent(inspect.getsource(klass))).body[0]
-        assert isinstance(body, ast.ClassDef)
-        for current, following in zip(body.body, body.body[1:]):
-            if (
-                isinstance(current, ast.AnnAssign)
-                and isinstance(current.target, ast.Name)
-                and isinstance(following, ast.Expr)
-                and isinstance(following.value, ast.Constant)
-                and isinstance(following.value.value, str)
-            ):
-                docs.setdefault(current.target.id, " ".join(following.value.value.split()))
-    return docs
-
-
-@dataclass(frozen=True)
-class Execution:
-    """How a sweep runs; results are byte-identical whatever these are."""
-
-    workers: int
-    """local worker processes (1 = in this process)"""
-    ray: str | None
-    """Ray cluster address ('auto', 'local', 'host:port'), or None for the local pool"""
-    resume: bool
-    """keep the finished units of an interrupted sweep in ``--out`` and run only the rest"""
-
-
-def _escape(text: str) -> str:
-    """argparse %-formats help strings: a literal ``%`` (as in "t = 50 %") must be doubled."""
-    return text.replace("%", "%%").replace("``", "'")
-
-
-def _boolean(text: str) -> bool:
-    words = {"true": True, "false": False, "1": True, "0": False}
-    if text.lower() not in words:
-        raise ValueError(text)
-    return words[text.lower()]
-
-
-_boolean.__name__ = "true/false"  # argparse names the type in its message: "invalid true/false value"
-
-
-def _flag_type(default: Any) -> Callable[[str], Any]:
-    return _boolean if isinstance(default, bool) else type(default)
-
-
-def _positive_int(text: str) -> int:
-    value = int(text)
-    if not 1 <= value <= 256:
-        raise ValueError(text)
-    return value
-
-
-_positive_int.__name__ = "worker count (1..256)"
-
-
-def _read_config(path: str, defaults: Mapping[str, Any]) -> dict[str, Any]:
-    """Settings from a JSON file ``{"field": value, ...}``, each checked against the field's type."""
-    try:
-        document = parse_json(read_capped(path))
-    except FileNotFoundError:
-        raise ValueError(f"--config {path}: no such file") from None
-    except OSError as exc:
-        raise ValueError(f"--config {path}: cannot read it ({exc.strerror or exc})") from None
-    except UnicodeDecodeError as exc:
-        raise ValueError(f"--config {path}: cannot read it ({exc})") from None
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"--config {path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
-    except JSONInputError as exc:
-        raise ValueError(f"--config {path}: {exc}") from None
-    if not isinstance(document, dict):
-        raise ValueError(f"--config {path}: must be a JSON object of settings, got {type(document).__name__}")  # noqa: TRY004
-    values: dict[str, Any] = {}
-    for key, value in document.items():
-        name = key.replace("-", "_")
-        if name not in defaults or name in NOT_CONFIG:
-            known = ", ".join(k for k in defaults if k not in NOT_CONFIG)
-            raise ValueError(f"--config {path}: unknown setting {key!r} (known: {known})")
-        expected = type(defaults[name])
-        ok = isinstance(value, expected) and not (isinstance(value, bool) and expected is not bool)
-        if expected is float and isinstance(value, int) and not isinstance(value, bool):
-            value, ok = float(value), True
-        if not ok:
-            raise ValueError(
-                f"--config {path}: {key!r} must be {expected.__name__}, got {json.dumps(value)}"
-            )
-        values[name] = value
-    return values
-
-
-def parse_args(
-    cls: type[A], argv: Sequence[str], prog: str, presets: Mapping[str, Mapping[str, Any]]
-) -> tuple[A, Execution]:
-    """Build ``cls`` from the command line: defaults, ``--preset``, ``--config FILE``, explicit flags.
-
-    ``presets`` maps a preset name to field overrides; the first preset is the default one. Returns the
-    arguments and the :class:`Execution` flags.
-    """
-    docs = field_docs(cls)
-    summary = (cls.__doc__ or "").strip().splitlines()[0]
-    parser = Parser(prog=prog, description=_escape(summary))
-    presets_help = "; ".join(f"{k}: {dict(v) or 'the defaults'}" for k, v in presets.items())
-    parser.add_argument(
-        "--preset", choices=list(presets), default=next(iter(presets)), help=_escape(f"settings: {presets_help}")
-    )
-    parser.add_argument(
-        "--config", metavar="FILE", help="JSON object of settings, applied after --preset, before flags"
-    )
-    defaults = {f.name: f.default for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
-    for name, default in defaults.items():
-        parser.add_argument(
-            _flag(name), dest=name, type=_flag_type(default), default=argparse.SUPPRESS, help=_escape(docs.get(name, ""))
-        )
-    execution = parser.add_argument_group("execution (never changes results)")
-    execution.add_argument(
-        "--workers",
-        type=_positive_int,
-        default=default_workers(),
-        help="local worker processes (default: one per core, about 0.5 GB each; 1 runs in this process)",
-    )
-    execution.add_argument(
-        "--ray",
-        metavar="ADDRESS",
-        default=None,
-        help="run units on Ray: 'auto' (this machine's cluster), 'local' (a private instance) or host:port",
-    )
-    execution.add_argument(
-        "--resume", action="store_true", help="keep the finished units in --out (same config only) and run the rest"
-    )
-    namespace = vars(parser.parse_args(list(argv)))
-    preset = namespace.pop("preset")
-    config_file = namespace.pop("config")
-    run = Execution(namespace.pop("workers"), namespace.pop("ray"), namespace.pop("resume"))
-    from_file = _read_config(config_file, defaults) if config_file else {}
-    values = {**defaults, **presets[preset], **from_file, **namespace}
-    return cls(**values), run

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from factored_skills.experiments.args import Execution, parse_args
+from factored_skills.experiments.command_line import Execution, parse_args
 from factored_skills.experiments.outputs import Outputs, write_outputs
 from factored_skills.experiments.sweep import Sweep
 from factoring.sweep import Unit

@@ -102,7 +102,7 @@ def test_an_unfinished_sweep_needs_resume(finished, tmp_path, capsys):
     out = tmp_path / "out"
     shutil.copytree(finished, out)
     (out / "units" / "baseline-seed001-none.unit").unlink()
-    fails_cleanly([*TINY, "--out", str(out)], "holds an unfinished sweep (7 of 8 units done); pass --resume", capsys, out)
+    fails_cleanly([*TINY, "--out", str(out)], "holds an unfinished sweep (11 of 12 units done); pass --resume", capsys, out)
 
 
 def test_another_experiments_folder_is_never_overwritten(finished, capsys):
@@ -133,7 +133,7 @@ def test_report_refuses_a_folder_without_a_store_or_with_a_damaged_unit(finished
     shutil.copytree(finished, out)
     unit = out / "units" / "transfer-seed001-factored.unit"
     unit.write_bytes(unit.read_bytes()[:-1])
-    fails_cleanly(["report", str(out)], "1 of 8 unit results unusable (first: ", capsys, out)
+    fails_cleanly(["report", str(out)], "1 of 12 unit results unusable (first: ", capsys, out)
     fails_cleanly(["report", "--bogus", str(out)], "unrecognized arguments: --bogus", capsys, out)
 
 

@@ -1,0 +1,183 @@
+"""The command line of an experiment: its arguments dataclass as flags, presets, config files, execution.
+
+:func:`parse_args` turns an arguments dataclass (:mod:`factored_skills.experiments.args`) into a command
+line — a ``--flag`` per field, its help the field's docstring (:func:`field_docs`) — applies ``--preset``,
+then ``--config FILE``, then explicit flags, and adds the execution flags (``--workers``, ``--ray``,
+``--resume``, :class:`Execution`) that never change results. The dataclass checks the values itself.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import dataclasses
+import inspect
+import json
+import textwrap
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, TypeVar
+
+from factored_skills.experiments.args import NOT_CONFIG, flag
+from factored_skills.parsing import Parser
+from factoring.sweep.executors import default_workers
+from scenes.json_input import JSONInputError, read_capped
+from scenes.json_input import parse as parse_json
+
+__all__ = ["Execution", "field_docs", "parse_args"]
+
+A = TypeVar("A")
+
+
+def field_docs(cls: type) -> dict[str, str]:
+    """The docstring under each field of a dataclass and its bases (a subclass's own docstring wins).
+
+    A class whose ``DOCS_FROM`` is ``(source, renames)`` takes the docstrings of its undocumented fields
+    from the dataclass ``source``, field ``renames.get(name, name)`` there: a block that mirrors another
+    settings class says what each field means once, where the settings are defined.
+    """
+    docs: dict[str, str] = {}
+    for klass in cls.__mro__:
+        if not dataclasses.is_dataclass(klass):
+            continue
+        body = ast.parse(textwrap.dedent(inspect.getsource(klass))).body[0]
+        assert isinstance(body, ast.ClassDef)
+        for current, following in zip(body.body, body.body[1:]):
+            if (
+                isinstance(current, ast.AnnAssign)
+                and isinstance(current.target, ast.Name)
+                and isinstance(following, ast.Expr)
+                and isinstance(following.value, ast.Constant)
+                and isinstance(following.value.value, str)
+            ):
+                docs.setdefault(current.target.id, " ".join(following.value.value.split()))
+        source, renames = klass.__dict__.get("DOCS_FROM", (None, {}))
+        if source is not None:
+            theirs = field_docs(source)
+            for f in dataclasses.fields(klass):
+                if renames.get(f.name, f.name) in theirs:
+                    docs.setdefault(f.name, theirs[renames.get(f.name, f.name)])
+    return docs
+
+
+@dataclass(frozen=True)
+class Execution:
+    """How a sweep runs; results are byte-identical whatever these are."""
+
+    workers: int
+    """local worker processes (1 = in this process)"""
+    ray: str | None
+    """Ray cluster address ('auto', 'local', 'host:port'), or None for the local pool"""
+    resume: bool
+    """keep the finished units of an interrupted sweep in ``--out`` and run only the rest"""
+
+
+def _escape(text: str) -> str:
+    """argparse %-formats help strings: a literal ``%`` (as in "t = 50 %") must be doubled."""
+    return text.replace("%", "%%").replace("``", "'")
+
+
+def _boolean(text: str) -> bool:
+    words = {"true": True, "false": False, "1": True, "0": False}
+    if text.lower() not in words:
+        raise ValueError(text)
+    return words[text.lower()]
+
+
+_boolean.__name__ = "true/false"  # argparse names the type in its message: "invalid true/false value"
+
+
+def _flag_type(default: Any) -> Callable[[str], Any]:
+    return _boolean if isinstance(default, bool) else type(default)
+
+
+def _positive_int(text: str) -> int:
+    value = int(text)
+    if not 1 <= value <= 256:
+        raise ValueError(text)
+    return value
+
+
+_positive_int.__name__ = "worker count (1..256)"
+
+
+def _read_config(path: str, defaults: Mapping[str, Any]) -> dict[str, Any]:
+    """Settings from a JSON file ``{"field": value, ...}``, each checked against the field's type."""
+    try:
+        document = parse_json(read_capped(path))
+    except FileNotFoundError:
+        raise ValueError(f"--config {path}: no such file") from None
+    except OSError as exc:
+        raise ValueError(f"--config {path}: cannot read it ({exc.strerror or exc})") from None
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"--config {path}: cannot read it ({exc})") from None
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"--config {path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+    except JSONInputError as exc:
+        raise ValueError(f"--config {path}: {exc}") from None
+    if not isinstance(document, dict):
+        raise ValueError(f"--config {path}: must be a JSON object of settings, got {type(document).__name__}")  # noqa: TRY004
+    values: dict[str, Any] = {}
+    for key, value in document.items():
+        name = key.replace("-", "_")
+        if name not in defaults or name in NOT_CONFIG:
+            known = ", ".join(k for k in defaults if k not in NOT_CONFIG)
+            raise ValueError(f"--config {path}: unknown setting {key!r} (known: {known})")
+        expected = type(defaults[name])
+        ok = isinstance(value, expected) and not (isinstance(value, bool) and expected is not bool)
+        if expected is float and isinstance(value, int) and not isinstance(value, bool):
+            value, ok = float(value), True
+        if not ok:
+            raise ValueError(
+                f"--config {path}: {key!r} must be {expected.__name__}, got {json.dumps(value)}"
+            )
+        values[name] = value
+    return values
+
+
+def parse_args(
+    cls: type[A], argv: Sequence[str], prog: str, presets: Mapping[str, Mapping[str, Any]]
+) -> tuple[A, Execution]:
+    """Build ``cls`` from the command line: defaults, ``--preset``, ``--config FILE``, explicit flags.
+
+    ``presets`` maps a preset name to field overrides; the first preset is the default one. Returns the
+    arguments and the :class:`Execution` flags.
+    """
+    docs = field_docs(cls)
+    summary = (cls.__doc__ or "").strip().splitlines()[0]
+    parser = Parser(prog=prog, description=_escape(summary))
+    presets_help = "; ".join(f"{k}: {dict(v) or 'the defaults'}" for k, v in presets.items())
+    parser.add_argument(
+        "--preset", choices=list(presets), default=next(iter(presets)), help=_escape(f"settings: {presets_help}")
+    )
+    parser.add_argument(
+        "--config", metavar="FILE", help="JSON object of settings, applied after --preset, before flags"
+    )
+    defaults = {f.name: f.default for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
+    for name, default in defaults.items():
+        parser.add_argument(
+            flag(name), dest=name, type=_flag_type(default), default=argparse.SUPPRESS, help=_escape(docs.get(name, ""))
+        )
+    execution = parser.add_argument_group("execution (never changes results)")
+    execution.add_argument(
+        "--workers",
+        type=_positive_int,
+        default=default_workers(),
+        help="local worker processes (default: one per core, about 0.5 GB each; 1 runs in this process)",
+    )
+    execution.add_argument(
+        "--ray",
+        metavar="ADDRESS",
+        default=None,
+        help="run units on Ray: 'auto' (this machine's cluster), 'local' (a private instance) or host:port",
+    )
+    execution.add_argument(
+        "--resume", action="store_true", help="keep the finished units in --out (same config only) and run the rest"
+    )
+    namespace = vars(parser.parse_args(list(argv)))
+    preset = namespace.pop("preset")
+    config_file = namespace.pop("config")
+    run = Execution(namespace.pop("workers"), namespace.pop("ray"), namespace.pop("resume"))
+    from_file = _read_config(config_file, defaults) if config_file else {}
+    values = {**defaults, **presets[preset], **from_file, **namespace}
+    return cls(**values), run
