@@ -11,13 +11,11 @@ learner's results exactly.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
 from typing import Any, Literal
 
 import numpy as np
 
 from factored_skills.experiments.grid_transfer import draw_layouts, evaluation_layouts
-from factoring.options import Option
 from factoring.smdp import LearningResult, SMDPConfig, smdp_q_learning
 from factoring.smdp_observed import smdp_q_learning_observed
 from minigrid_like.domain import GridDomain
@@ -30,62 +28,52 @@ Kind = Literal["redundant", "noisy"]
 EXPERIMENT_CODE = 45  # dissertation section 4.5; shared by both, so N = 0 is the same run in each
 
 
+class _FromDomain:
+    """A member of the wrapped ``domain``, read through the wrapper (attribute, property or method)."""
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    def __get__(self, wrapper: Any, owner: type | None = None) -> Any:
+        return self if wrapper is None else getattr(wrapper.domain, self.name)
+
+
 class NoisyGridDomain:
     """A noisy :class:`GridDomain` as a :class:`factoring.smdp_observed.NoisyDomain`.
 
-    Adds :meth:`noise_block`: ``rows`` draws of the noisy variables in one call, the same values as
-    ``rows`` successive :meth:`GridDomain.observe` calls (a block of normals from a numpy Generator is the
-    same stream as its draws one row at a time; clipping and rounding are element-wise).
+    The wrapper is the grid domain plus :meth:`noise_block`: ``rows`` draws of the noisy variables in
+    one call, the same values as ``rows`` successive :meth:`GridDomain.observe` calls (a block of normals
+    from a numpy Generator is the same stream as its draws one row at a time; clipping and rounding are
+    element-wise), and an :meth:`observation_table` of None, which sends the run to the observation-keyed
+    learner. Every other member of the protocol is the wrapped domain's own, delegated by a
+    :class:`_FromDomain` descriptor rather than written out as a forwarding property each; descriptors
+    rather than ``__getattr__`` so that the members stand on the class, where runtime protocol checks
+    look for them (``isinstance`` reads the class statically from Python 3.12).
     """
+
+    variable_names = _FromDomain()
+    variable_groups = _FromDomain()
+    n_actions = _FromDomain()
+    deterministic_names = _FromDomain()
+    deterministic_table = _FromDomain()
+    colours = _FromDomain()
+    transition_table = _FromDomain()
+    observe = _FromDomain()
+    options = _FromDomain()
+    optimal_options = _FromDomain()
 
     def __init__(self, domain: GridDomain):
         if not domain.noise.n:
             raise ValueError("NoisyGridDomain needs a GridDomain with noisy variables")
         self.domain = domain
 
-    @property
-    def variable_names(self) -> tuple[str, ...]:
-        return self.domain.variable_names
-
-    @property
-    def variable_groups(self) -> Mapping[str, str]:
-        return self.domain.variable_groups
-
-    @property
-    def n_actions(self) -> int:
-        return self.domain.n_actions
-
-    @property
-    def deterministic_names(self) -> tuple[str, ...]:
-        return self.domain.deterministic_names
-
-    @property
-    def deterministic_table(self) -> np.ndarray:
-        return self.domain.deterministic_table
-
-    @property
-    def colours(self) -> tuple[str, str]:
-        return self.domain.colours
-
-    def transition_table(self):
-        return self.domain.transition_table()
-
     def observation_table(self) -> None:
         return None
-
-    def observe(self, state: int, rng: np.random.Generator) -> np.ndarray:
-        return self.domain.observe(state, rng)
 
     def noise_block(self, rng: np.random.Generator, rows: int) -> np.ndarray:
         noise = self.domain.noise
         draws = rng.normal(noise.mean, noise.std, (rows, noise.n))
         return np.round(np.clip(draws, noise.low, noise.high), noise.decimals)
-
-    def options(self) -> Sequence[Option]:
-        return self.domain.options()
-
-    def optimal_options(self) -> Sequence[Option]:
-        return self.domain.optimal_options()
 
 
 def seed_layouts(args: Any, seed: int) -> tuple[list[int], list[int], list[GridLayout], list[GridLayout]]:
