@@ -24,9 +24,9 @@ learner then executes an option in O(1) unless the episode cap cuts it short. :c
 
 from __future__ import annotations
 
-from collections import OrderedDict
+from collections import OrderedDict, namedtuple
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import NamedTuple
 
 import numpy as np
@@ -37,6 +37,7 @@ from factoring.options import ExecutableOption, missing_variables
 from factoring.stops import CONTINUE, StopReason, first_stop
 
 __all__ = [
+    "OUTCOME_FIELDS",
     "CompiledOptions",
     "Dynamics",
     "OptionOutcomes",
@@ -135,34 +136,20 @@ def dynamics(table: TransitionTable) -> Dynamics:
     return Dynamics(table.next_state, table.reward, table.done, table.initial_state)
 
 
-class OptionTables(NamedTuple):
-    """What the compiled learners read about a domain's options: the :class:`CompiledOptions` tables the
-    choice needs and every :class:`OptionOutcomes` array, all ``(O, S)``."""
+OUTCOME_FIELDS = tuple(f.name for f in fields(OptionOutcomes))
+"""The :class:`OptionOutcomes` arrays, in their order (what :class:`OptionTables` carries after the two
+:class:`CompiledOptions` tables)."""
 
-    available: np.ndarray
-    action: np.ndarray
-    end: np.ndarray
-    length: np.ndarray
-    discounted_return: np.ndarray
-    discount: np.ndarray
-    reward_sum: np.ndarray
-    done: np.ndarray
-    reason: np.ndarray
+OptionTables = namedtuple("OptionTables", ("available", "action", *OUTCOME_FIELDS))  # type: ignore[misc]
+OptionTables.__doc__ = """What the compiled learners read about a domain's options, all ``(O, S)``: the
+:class:`CompiledOptions` tables the choice needs (``available``, ``action``), then every
+:class:`OptionOutcomes` array under its own name. The fields are derived from :class:`OptionOutcomes`, so
+an outcome added there reaches the learners without a second list; numba reads it as any named tuple."""
 
 
 def option_tables(compiled: CompiledOptions, outcomes: OptionOutcomes) -> OptionTables:
     """The learners' view of compiled options and their outcomes (the same arrays, not copies)."""
-    return OptionTables(
-        compiled.available,
-        compiled.action,
-        outcomes.end,
-        outcomes.length,
-        outcomes.discounted_return,
-        outcomes.discount,
-        outcomes.reward_sum,
-        outcomes.done,
-        outcomes.reason,
-    )
+    return OptionTables(compiled.available, compiled.action, *(getattr(outcomes, f) for f in OUTCOME_FIELDS))
 
 
 @njit(cache=True)

@@ -178,17 +178,17 @@ def smdp_q_learning_observed(
     options: Sequence[ExecutableOption],
     rng: np.random.Generator,
     config: SMDPConfig = SMDPConfig(),
-    observation_rng: np.random.Generator | None = None,
+    *,
+    observation_rng: np.random.Generator,
     episodes_per_block: int = 64,
 ) -> LearningResult:
     """SMDP Q-learning keyed by the observed state; the same run as the reference learner, fast.
 
-    ``rng`` drives action selection, ``observation_rng`` the noise (see the module docstring); noise is
-    drawn ``episodes_per_block`` episodes' worth at a time. Raises :class:`NoisyOptionError` if an option
-    reads a noisy variable.
+    ``rng`` drives action selection, ``observation_rng`` the noise (see the module docstring; required,
+    unlike the reference learner's, since every domain here has noise); noise is drawn
+    ``episodes_per_block`` episodes' worth at a time. Raises :class:`NoisyOptionError` if an option reads
+    a noisy variable.
     """
-    if observation_rng is None:
-        raise ValueError("smdp_q_learning_observed needs observation_rng to draw the noisy variables")
     if episodes_per_block < 1:
         raise ValueError(f"episodes_per_block must be >= 1, got {episodes_per_block}")
     table = domain.transition_table()

@@ -185,8 +185,8 @@ def test_bad_input_is_refused_with_a_reason():
     )
     with pytest.raises(NoisyOptionError, match="noise1"):
         smdp_q_learning_observed(domain, [reads_noise], np.random.default_rng(0), observation_rng=np.random.default_rng(0))
-    with pytest.raises(ValueError, match="observation_rng"):
-        smdp_q_learning_observed(domain, [], np.random.default_rng(0))
+    with pytest.raises(TypeError, match="observation_rng"):
+        smdp_q_learning_observed(domain, [], np.random.default_rng(0))  # type: ignore[call-arg]
     with pytest.raises(ValueError, match="episodes_per_block"):
         smdp_q_learning_observed(
             domain, [], np.random.default_rng(0), observation_rng=np.random.default_rng(0), episodes_per_block=0
