@@ -37,7 +37,7 @@ from collections import deque
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar, Self
 
 from scenes.errors import InvalidLayoutError, UnsolvableLayoutError
 from scenes.json_input import JSONInputError, parse, read_capped
@@ -130,21 +130,48 @@ class Counter:
 
 
 @dataclass(frozen=True)
-class FloorUnit:
-    """A floor-standing appliance (Fridge, Stove, Sink); ``facing`` is the side its front faces."""
+class _Appliance:
+    """An appliance of a known type on a block of cells, its front facing side ``facing`` (0..3).
+
+    Floor units and counter appliances are stored, read and checked alike; they differ in their types and
+    in where they may stand (:meth:`KitchenLayout.validate`).
+    """
+
+    TYPES: ClassVar[tuple[str, ...]] = ()
 
     type: str
     rect: Rect
     facing: int
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"type": self.type, "rect": self.rect.to_list(), "facing": self.facing}
+
+    @classmethod
+    def from_entry(cls, entry: Mapping, what: str) -> Self:
+        """One entry of a layout document, ``what`` naming it in messages (``units[2]``)."""
+        return cls(_str(entry["type"], f"{what}.type"), _rect(entry, what), _int(entry["facing"], f"{what}.facing"))
+
+    def checked(self, what: str) -> str:
+        """Check the type and facing index; return how messages name the appliance (``units[2] (Sink)``)."""
+        if self.type not in self.TYPES:
+            raise InvalidLayoutError(f"{what}: unknown type {self.type!r} (known: {', '.join(self.TYPES)})")
+        named = f"{what} ({self.type})"
+        _check_facing(self.facing, named)
+        return named
 
 
 @dataclass(frozen=True)
-class CounterAppliance:
+class FloorUnit(_Appliance):
+    """A floor-standing appliance (Fridge, Stove, Sink); ``facing`` is the side its front faces."""
+
+    TYPES: ClassVar[tuple[str, ...]] = UNIT_TYPES
+
+
+@dataclass(frozen=True)
+class CounterAppliance(_Appliance):
     """An appliance standing on counter cells (Microwave, Toaster)."""
 
-    type: str
-    rect: Rect
-    facing: int
+    TYPES: ClassVar[tuple[str, ...]] = COUNTER_APPLIANCE_TYPES
 
 
 @dataclass(frozen=True)
@@ -274,12 +301,7 @@ class KitchenLayout:
         for i, counter in enumerate(self.counters):
             claim(counter.rect, f"counters[{i}]")
         for i, unit in enumerate(self.units):
-            if unit.type not in UNIT_TYPES:
-                raise InvalidLayoutError(
-                    f"units[{i}]: unknown type {unit.type!r} (known: {', '.join(UNIT_TYPES)})"
-                )
-            _check_facing(unit.facing, f"units[{i}] ({unit.type})")
-            claim(unit.rect, f"units[{i}] ({unit.type})")
+            claim(unit.rect, unit.checked(f"units[{i}]"))
         if not self.counters:
             raise InvalidLayoutError("a kitchen needs at least one counter")
         stoves = [u for u in self.units if u.type == "Stove"]
@@ -293,13 +315,7 @@ class KitchenLayout:
 
         on_counter: dict[tuple[int, int], str] = {}
         for i, app in enumerate(self.counter_appliances):
-            what = f"counter_appliances[{i}] ({app.type})"
-            if app.type not in COUNTER_APPLIANCE_TYPES:
-                raise InvalidLayoutError(
-                    f"counter_appliances[{i}]: unknown type {app.type!r} "
-                    f"(known: {', '.join(COUNTER_APPLIANCE_TYPES)})"
-                )
-            _check_facing(app.facing, what)
+            what = app.checked(f"counter_appliances[{i}]")
             if (app.rect.w, app.rect.h) not in _APPLIANCE_SHAPES[app.type]:
                 raise InvalidLayoutError(
                     f"{what} has size {app.rect.w}x{app.rect.h}, expected one of "
@@ -351,11 +367,8 @@ class KitchenLayout:
             "grid_size": GRID_SIZE,
             "cell_size": CELL_SIZE,
             "counters": [{"rect": c.rect.to_list(), "island": c.island} for c in self.counters],
-            "units": [{"type": u.type, "rect": u.rect.to_list(), "facing": u.facing} for u in self.units],
-            "counter_appliances": [
-                {"type": a.type, "rect": a.rect.to_list(), "facing": a.facing}
-                for a in self.counter_appliances
-            ],
+            "units": [u.to_dict() for u in self.units],
+            "counter_appliances": [a.to_dict() for a in self.counter_appliances],
             "objects": [{"type": o.type, "cell": list(o.cell)} for o in self.objects],
             "agent": {"x": self.agent.x, "y": self.agent.y, "rotation": self.agent.rotation},
         }
@@ -412,19 +425,11 @@ class KitchenLayout:
             for i, e in enumerate(_entries(doc, "counters", {"rect"}, {"island"}))
         )
         units = tuple(
-            FloorUnit(
-                _str(e["type"], f"units[{i}].type"),
-                _rect(e, f"units[{i}]"),
-                _int(e["facing"], f"units[{i}].facing"),
-            )
+            FloorUnit.from_entry(e, f"units[{i}]")
             for i, e in enumerate(_entries(doc, "units", {"type", "rect", "facing"}, set()))
         )
         appliances = tuple(
-            CounterAppliance(
-                _str(e["type"], f"counter_appliances[{i}].type"),
-                _rect(e, f"counter_appliances[{i}]"),
-                _int(e["facing"], f"counter_appliances[{i}].facing"),
-            )
+            CounterAppliance.from_entry(e, f"counter_appliances[{i}]")
             for i, e in enumerate(_entries(doc, "counter_appliances", {"type", "rect", "facing"}, set()))
         )
         objects = tuple(
