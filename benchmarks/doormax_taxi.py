@@ -30,24 +30,26 @@ Prints one line per seed, a summary, and the JSON last line ``{"doormax_taxi_ste
 
 from __future__ import annotations
 
-import argparse
 import json
 import statistics
 import time
 
+from bench_options import parse_options
+
 from factored_skills.adapters.taxi import TaxiOODomain, learn_taxi, taxi_env_id
+
+OPTIONS = {
+    "seeds": (20, "number of seeds (0..seeds-1)"),
+    "steps": (3000, "environment steps per seed"),
+    "k": (3, "DOORMAX's maximum effects per effect type"),
+}
+"""The command line: ``--name`` per entry, ``(default, help)`` (:mod:`bench_options`)."""
 
 GAMMA = 0.95
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, default=20, help="number of seeds (0..seeds-1)")
-    parser.add_argument("--steps", type=int, default=3000, help="environment steps per seed")
-    parser.add_argument("--k", type=int, default=3, help="DOORMAX's maximum effects per effect type")
-    args = parser.parse_args()
-    if args.seeds < 1 or args.steps < 1:
-        parser.error("--seeds and --steps must be positive")
+    args = parse_options(__doc__, OPTIONS)
 
     domain = TaxiOODomain()
     q_star = domain.optimal_q(GAMMA)

@@ -13,15 +13,22 @@ The last line is JSON: ``{"ours_steps_per_s": ..., "farama_steps_per_s": ..., "r
 
 from __future__ import annotations
 
-import argparse
 import json
 import time
 
 import gymnasium as gym
 import minigrid  # noqa: F401  (registers the MiniGrid-* ids)
 import numpy as np
+from bench_options import parse_options
 
 import minigrid_like  # noqa: F401  (registers the FactoredSkills/* ids)
+
+OPTIONS = {
+    "steps": (50_000, "steps per measurement (both envs)"),
+    "repeats": (3, "measurements per env; the best is kept"),
+    "seed": (0, "seed of the action sequences and resets"),
+}
+"""The command line: ``--name`` per entry, ``(default, help)`` (:mod:`bench_options`)."""
 
 OURS = "FactoredSkills/KeyDoor-v0"
 FARAMA = "MiniGrid-DoorKey-8x8-v0"
@@ -40,13 +47,7 @@ def steps_per_second(env: gym.Env, actions: np.ndarray, seed: int) -> float:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=50_000, help="steps per measurement (both envs)")
-    parser.add_argument("--repeats", type=int, default=3, help="measurements per env; the best is kept")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the action sequences and resets")
-    args = parser.parse_args()
-    if args.steps < 1 or args.repeats < 1:
-        parser.error("--steps and --repeats must be positive")
+    args = parse_options(__doc__, OPTIONS)
 
     rng = np.random.default_rng(args.seed)
     ours, farama = gym.make(OURS), gym.make(FARAMA)

@@ -18,18 +18,27 @@ The last line is JSON: per domain ``{"suite", "domain", "states", "tabulate_s", 
 
 from __future__ import annotations
 
-import argparse
 import json
 import statistics
 import time
 from collections.abc import Callable
 from functools import partial
 
+from bench_options import parse_options
+
 from factoring.ground_truth import GroundTruth, ground_truth
 from kitchen_sim.domain import KitchenDomain
 from minigrid_like.domain import GridDomain
 from scenes.grid_sampler import sample_suite
 from scenes.kitchen_dataset import load_kitchen_layout
+
+OPTIONS = {
+    "grid": (3, "grid training layouts of suite seed 0 (0 for none)"),
+    "kitchens": (3, "stored training kitchens (0 for none)"),
+    "repeats": (3, "fresh builds per grid domain; the best is kept"),
+    "kitchen_repeats": (1, "fresh builds per kitchen"),
+}
+"""The command line: ``--name`` per entry, ``(default, help)`` (:mod:`bench_options`)."""
 
 SHOWN = 8
 """Incidental variables listed per option before the rest are counted."""
@@ -74,16 +83,7 @@ def describe(truth: GroundTruth) -> list[str]:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--grid", type=int, default=3, help="grid training layouts of suite seed 0")
-    parser.add_argument("--kitchens", type=int, default=3, help="stored training kitchens")
-    parser.add_argument(
-        "--repeats", type=int, default=3, help="fresh builds per grid domain; the best is kept"
-    )
-    parser.add_argument("--kitchen-repeats", type=int, default=1, help="fresh builds per kitchen")
-    args = parser.parse_args()
-    if min(args.grid, args.kitchens) < 0 or min(args.repeats, args.kitchen_repeats) < 1:
-        parser.error("counts must be non-negative and repeats positive")
+    args = parse_options(__doc__, OPTIONS)
 
     layouts = sample_suite(0).train[: args.grid]
     if layouts:

@@ -21,7 +21,6 @@ The last line is JSON.
 
 from __future__ import annotations
 
-import argparse
 import cProfile
 import io
 import json
@@ -30,6 +29,7 @@ import time
 from dataclasses import replace
 
 import numpy as np
+from bench_options import parse_options
 
 from factored_skills.experiments.common import rng_factory
 from factored_skills.experiments.kitchen_units import (
@@ -47,6 +47,16 @@ from factoring.sweep import Unit
 from kitchen_sim.domain import KitchenDomain
 from kitchen_sim.tabulation import tabulate_kitchen
 from scenes.kitchen_dataset import SPLITS, load_kitchen_layout
+
+OPTIONS = {
+    "preset": (tuple(PRESETS), "the experiment preset profiled"),
+    "seed": (0, "the seed profiled"),
+    "all_layouts": (False, "tabulate all 30 stored layouts"),
+    "any_layout": ("train/1", "layout tabulated with put_pan_on='any'"),
+    "ablation_episodes": (500, "episodes per ablation run"),
+    "ablation_starts": (5, "start poses per ablation"),
+}
+"""The command line: ``--name`` per entry, ``(default, help)`` (:mod:`bench_options`)."""
 
 PARTS = {
     "tabulate_kitchen": "tabulation (PyBullet queries)",
@@ -150,14 +160,7 @@ def bearing_ablation(args: KitchenArgs, seed: int, episodes: int, starts: int) -
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--preset", choices=list(PRESETS), default="quick")
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--all-layouts", action="store_true", help="tabulate all 30 stored layouts")
-    parser.add_argument("--any-layout", default="train/1", help="layout tabulated with put_pan_on='any'")
-    parser.add_argument("--ablation-episodes", type=int, default=500)
-    parser.add_argument("--ablation-starts", type=int, default=5)
-    options = parser.parse_args()
+    options = parse_options(__doc__, OPTIONS)
     args = replace(KitchenArgs(), **PRESETS[options.preset])
     refs = (
         [f"{split}/{i}" for split, n in SPLITS.items() for i in range(n)]

@@ -28,16 +28,26 @@ The last line is JSON.
 
 from __future__ import annotations
 
-import argparse
 import json
 import time
 
 import numpy as np
+from bench_options import parse_options
 
 from kitchen_sim.env import PanToStoveEnv
 from kitchen_sim.tabulation import tabulate_kitchen
 from kitchen_sim.world import KitchenWorld
 from scenes.kitchen_dataset import load_kitchen_layout
+
+OPTIONS = {
+    "layout": ("test/0", "the stored layout stepped and rendered"),
+    "steps": (100_000, "random steps with the metadata cache"),
+    "uncached_steps": (10_000, "random steps without it"),
+    "frames": (500, "agent-view frames rendered"),
+    "seed": (0, "seed of the random actions"),
+    "tabulate": ("AppleInFridge:test/9", "TASK:LAYOUT to tabulate"),
+}
+"""The command line: ``--name`` per entry, ``(default, help)`` (:mod:`bench_options`)."""
 
 THOR_PAPER_ACTIONS_PER_S = 22
 EPISODE_CAP = 500
@@ -100,14 +110,7 @@ def build_ms(layout, repeats: int = 50) -> float:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--layout", default="test/0")
-    parser.add_argument("--steps", type=int, default=100_000)
-    parser.add_argument("--uncached-steps", type=int, default=10_000)
-    parser.add_argument("--frames", type=int, default=500)
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--tabulate", default="AppleInFridge:test/9", help="TASK:LAYOUT to tabulate")
-    args = parser.parse_args()
+    args = parse_options(__doc__, OPTIONS)
     layout = load_kitchen_layout(args.layout)
 
     cached, goals = step_rate(layout, args.steps, args.seed, cache=True)

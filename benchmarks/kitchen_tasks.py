@@ -11,15 +11,20 @@ Run: ``python benchmarks/kitchen_tasks.py [--tasks PanToStove,AppleInFridge]``.
 
 from __future__ import annotations
 
-import argparse
 import json
 import time
 
 import numpy as np
+from bench_options import parse_options
 
 from kitchen_sim.domain import KitchenDomain
 from kitchen_sim.tasks import TASKS
 from scenes.kitchen_dataset import kitchen_task_split, load_kitchen_layout
+
+OPTIONS = {
+    "tasks": (",".join(TASKS), "comma-separated task names"),
+}
+"""The command line: ``--name`` per entry, ``(default, help)`` (:mod:`bench_options`)."""
 
 
 def measure(task: str) -> dict:
@@ -53,9 +58,7 @@ def measure(task: str) -> dict:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--tasks", default=",".join(TASKS), help="comma-separated task names")
-    args = parser.parse_args()
+    args = parse_options(__doc__, OPTIONS)
     rows = [measure(task) for task in args.tasks.split(",")]
     for row in rows:
         print(

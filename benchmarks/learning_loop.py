@@ -18,11 +18,17 @@ Run: ``python benchmarks/learning_loop.py [--repeats N] [--farama-steps N]``
 
 from __future__ import annotations
 
-import argparse
 import json
 import time
 
 import numpy as np
+from bench_options import parse_options
+
+OPTIONS = {
+    "repeats": (5, "learning runs per setting (default 5)"),
+    "farama_steps": (30_000, "Farama env steps (default 30000)"),
+}
+"""The command line: ``--name`` per entry, ``(default, help)`` (:mod:`bench_options`)."""
 
 
 def learner_rate(repeats: int) -> tuple[float, dict[str, float]]:
@@ -67,10 +73,7 @@ def farama_rate(n_steps: int) -> float:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=5, help="learning runs per setting (default 5)")
-    parser.add_argument("--farama-steps", type=int, default=30_000, help="Farama env steps (default 30000)")
-    options = parser.parse_args()
+    options = parse_options(__doc__, OPTIONS)
     learner, detail = learner_rate(options.repeats)
     farama = farama_rate(options.farama_steps)
     for label, rate in detail.items():

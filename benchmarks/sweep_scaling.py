@@ -20,7 +20,6 @@ Run: ``python benchmarks/sweep_scaling.py [--repeats N] [--preset quick|paper]``
 
 from __future__ import annotations
 
-import argparse
 import json
 import tempfile
 import time
@@ -28,6 +27,13 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+from bench_options import parse_options
+
+OPTIONS = {
+    "repeats": (9, "timed sweeps per worker count; the fastest is kept"),
+    "preset": (("quick", "paper"), "the grid initial preset swept"),
+}
+"""The command line: ``--name`` per entry, ``(default, help)`` (:mod:`bench_options`)."""
 
 
 def timed_sweep(args, workers: int, root: Path) -> tuple[float, dict]:
@@ -36,10 +42,10 @@ def timed_sweep(args, workers: int, root: Path) -> tuple[float, dict]:
     from factored_skills.result_types import RESULT_CODEC
     from factoring.sweep import LocalExecutor, ResultStore, run_units
 
-    units = initial.units(args)
+    units = initial.UNITS.units(args)
     store = ResultStore.open(root, initial.EXPERIMENT.name, config_of(args), units, resume=False, codec=RESULT_CODEC)
     started = time.perf_counter()
-    outcome = run_units(initial.run_unit, args, units, store, LocalExecutor(workers), f"{workers} worker(s)")
+    outcome = run_units(initial.UNITS, args, units, store, LocalExecutor(workers), f"{workers} worker(s)")
     return time.perf_counter() - started, outcome.results
 
 
@@ -55,14 +61,11 @@ def same_results(a: dict, b: dict) -> bool:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--repeats", type=int, default=9)
-    parser.add_argument("--preset", choices=["quick", "paper"], default="quick")
-    options = parser.parse_args()
+    options = parse_options(__doc__, OPTIONS)
 
-    from factored_skills.experiments.initial import PRESETS, InitialArgs
+    from factored_skills.experiments.initial import EXPERIMENT, InitialArgs
 
-    args = replace(InitialArgs(), **PRESETS[options.preset])
+    args = replace(InitialArgs(), **EXPERIMENT.presets[options.preset])
     times: dict[int, list[float]] = {1: [], 2: []}
     results: dict[int, dict] = {}
     with tempfile.TemporaryDirectory() as folder:
