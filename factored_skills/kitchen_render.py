@@ -15,45 +15,42 @@ from __future__ import annotations
 
 import argparse
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from typing import TypeVar
 
 from factored_skills.parsing import Parser
 from factored_skills.safe_io import check_out_folder, make_out_folder
 
 __all__ = ["main"]
 
-
-def _size(text: str) -> int:
-    """argparse type for --size: an integer in 16..2048 (argparse turns the error into one line)."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if not 16 <= value <= 2048:
-        raise argparse.ArgumentTypeError(f"must be between 16 and 2048 pixels, not {value}")
-    return value
+T = TypeVar("T")
 
 
-def _fps(text: str) -> float:
-    """argparse type for --fps: a finite number in 1..240 (OpenCV spins forever on an infinite rate)."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not (math.isfinite(value) and 1 <= value <= 240):
-        raise argparse.ArgumentTypeError(f"must be between 1 and 240 frames per second, not {text}")
-    return value
+def _checked(
+    convert: Callable[[str], T], kind: str, ok: Callable[[T], bool], expected: str
+) -> Callable[[str], T]:
+    """An argparse type: the text ``convert``-ed (else "not <kind>"), refused unless ``ok`` ("must be
+    <expected>, not <text>"); argparse turns either into one line naming the flag."""
+
+    def parse(text: str) -> T:
+        try:
+            value = convert(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not {kind}: {text!r}") from None
+        if not ok(value):
+            raise argparse.ArgumentTypeError(f"must be {expected}, not {text}")
+        return value
+
+    return parse
 
 
-def _seed(text: str) -> int:
-    """argparse type for --seed: a non-negative integer (what ``reset(seed=...)`` accepts)."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be a non-negative integer, not {value}")
-    return value
+_size = _checked(int, "an integer", lambda v: 16 <= v <= 2048, "between 16 and 2048 pixels")
+#: Finite: OpenCV spins forever on an infinite rate.
+_fps = _checked(
+    float, "a number", lambda v: math.isfinite(v) and 1 <= v <= 240, "between 1 and 240 frames per second"
+)
+#: What ``reset(seed=...)`` accepts.
+_seed = _checked(int, "an integer", lambda v: v >= 0, "a non-negative integer")
 
 
 def main(argv: Sequence[str]) -> int:

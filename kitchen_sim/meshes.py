@@ -227,14 +227,7 @@ def ring_mesh(major: float, minor: float) -> tuple[np.ndarray, np.ndarray, np.nd
     """A flat torus (burner coil, agent marker): vertices, indices, normals, memoised and read-only."""
     ring = trimesh.creation.torus(major_radius=major, minor_radius=minor, major_sections=20, minor_sections=6)
     ring.apply_scale((1.0, 1.0, 0.4))
-    arrays = (
-        np.asarray(ring.vertices, dtype=float),
-        np.asarray(ring.faces, dtype=np.int32).reshape(-1),
-        np.asarray(ring.vertex_normals, dtype=float),
-    )
-    for array in arrays:
-        array.setflags(write=False)
-    return arrays
+    return _frozen(ring)
 
 
 def _frozen(mesh: trimesh.Trimesh) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -9,6 +9,7 @@ open) and changes nothing. The rules are AI2-THOR's, as listed in :mod:`kitchen_
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 
 import numpy as np
 import pybullet as p
@@ -194,18 +195,21 @@ class WorldQueries:
         """
         if self._held is not None:
             return None
-        visible = self.visibility() if visible is None else visible
-        distances = self.distances() if distances is None else distances
-        best = min(((distances[i], self.names[i]) for i in self._pick if visible[i]), default=None)
-        return None if best is None else best[1]
+        return self._closest_visible(self._pick, visible, distances)
 
     def openable_target(
         self, visible: np.ndarray | None = None, distances: np.ndarray | None = None
     ) -> str | None:
         """What ``OpenObject`` / ``CloseObject`` would act on: the closest visible openable object."""
+        return self._closest_visible(self._opened, visible, distances)
+
+    def _closest_visible(
+        self, candidates: Iterable[int], visible: np.ndarray | None, distances: np.ndarray | None
+    ) -> str | None:
+        """The name of the closest visible object among ``candidates`` (indices; ties by name), or None."""
         visible = self.visibility() if visible is None else visible
         distances = self.distances() if distances is None else distances
-        best = min(((distances[i], self.names[i]) for i in self._opened if visible[i]), default=None)
+        best = min(((distances[i], self.names[i]) for i in candidates if visible[i]), default=None)
         return None if best is None else best[1]
 
     def put_target(
