@@ -10,15 +10,8 @@ from kitchen_sim.domain import KitchenDomain
 from kitchen_sim.dynamics import KitchenDynamics
 from kitchen_sim.world import KitchenWorld
 from scenes.kitchen_dataset import load_kitchen_layout
-from scenes.kitchen_layout import (
-    AgentStart,
-    Counter,
-    CounterAppliance,
-    FloorUnit,
-    KitchenLayout,
-    Rect,
-    SmallObject,
-)
+from scenes.kitchen_layout import KitchenLayout
+from tests.kitchen_layouts import NORTH_COUNTER, kitchen
 
 
 @lru_cache(maxsize=64)
@@ -33,15 +26,14 @@ def north_counter_kitchen(microwave: bool) -> KitchenLayout:
     With ``microwave`` a Microwave stands on the front row right in front of the Apple, so from the
     floor south of it the Apple is hidden behind the Microwave.
     """
-    appliances = (CounterAppliance("Microwave", Rect(7, 14, 2, 1), 2),) if microwave else ()
-    return KitchenLayout(
-        counters=(Counter(Rect(0, 14, 16, 2)),),
-        units=(FloorUnit("Stove", Rect(14, 0, 2, 2), 3),),
-        counter_appliances=appliances,
-        objects=(SmallObject("Apple", (7, 15)), SmallObject("Pan", (12, 14))),
-        agent=AgentStart(7, 10, 0),
+    return kitchen(
+        counters=[NORTH_COUNTER],
+        units=[("Stove", (14, 0, 2, 2), 3)],
+        appliances=[("Microwave", (7, 14, 2, 1), 2)] if microwave else [],
+        objects=[("Apple", (7, 15)), ("Pan", (12, 14))],
+        agent=(7, 10, 0),
         name="north-counter",
-    ).validate()
+    )
 
 
 @pytest.fixture(scope="module")

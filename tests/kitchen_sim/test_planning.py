@@ -10,7 +10,7 @@ from kitchen_sim.regenerate_layouts import regenerate, stored_differences
 from kitchen_sim.state import BASE_ACTIONS, Action
 from scenes.errors import UnsolvableLayoutError
 from scenes.kitchen_dataset import load_kitchen_split
-from scenes.kitchen_layout import AgentStart, Counter, FloorUnit, KitchenLayout, Rect, SmallObject
+from tests.kitchen_layouts import BOX, EAST_STOVE, NORTH_COUNTER, kitchen
 
 
 def pan_on_burner(dyn: KitchenDynamics, state) -> bool:
@@ -35,13 +35,7 @@ def test_every_stored_layout_is_solvable_and_its_plan_works():
 
 def test_plan_is_shortest_for_a_hand_checked_kitchen():
     # Pan on the north counter right above the agent's column; burners on the east wall.
-    layout = KitchenLayout(
-        counters=(Counter(Rect(0, 14, 16, 2)),),
-        units=(FloorUnit("Stove", Rect(14, 6, 2, 2), 3),),
-        counter_appliances=(),
-        objects=(SmallObject("Pan", (7, 14)),),
-        agent=AgentStart(7, 11, 0),
-    ).validate()
+    layout = kitchen([NORTH_COUNTER], [EAST_STOVE], [("Pan", (7, 14))], agent=(7, 11, 0))
     dyn = KitchenDynamics.from_layout(layout)
     try:
         plan = plan_pan_to_stove(dyn)
@@ -60,29 +54,11 @@ def test_plan_is_shortest_for_a_hand_checked_kitchen():
 
 
 def test_unsolvable_layouts_are_named():
-    boxed_in = KitchenLayout(
-        counters=(
-            Counter(Rect(0, 14, 16, 2)),
-            Counter(Rect(2, 2, 4, 1)),
-            Counter(Rect(2, 5, 4, 1)),
-            Counter(Rect(2, 3, 1, 2)),
-            Counter(Rect(5, 3, 1, 2)),
-        ),
-        units=(FloorUnit("Stove", Rect(14, 6, 2, 2), 3),),
-        counter_appliances=(),
-        objects=(SmallObject("Pan", (7, 14)),),
-        agent=AgentStart(3, 3, 0),
-    ).validate()
+    boxed_in = kitchen([NORTH_COUNTER, *BOX], [EAST_STOVE], [("Pan", (7, 14))], agent=(3, 3, 0))
     with pytest.raises(UnsolvableLayoutError, match="cannot be picked up"):
         check_solvable(boxed_in)
-    walled_stove = KitchenLayout(
-        # A 1 m thick block of counter keeps the agent 1.75 m from the nearest burner.
-        counters=(Counter(Rect(0, 14, 16, 2)), Counter(Rect(8, 0, 4, 14))),
-        units=(FloorUnit("Stove", Rect(14, 6, 2, 2), 3),),
-        counter_appliances=(),
-        objects=(SmallObject("Pan", (5, 14)),),
-        agent=AgentStart(5, 11, 0),
-    ).validate()
+    # A 1 m thick block of counter keeps the agent 1.75 m from the nearest burner.
+    walled_stove = kitchen([NORTH_COUNTER, (8, 0, 4, 14)], [EAST_STOVE], [("Pan", (5, 14))], agent=(5, 11, 0))
     with pytest.raises(UnsolvableLayoutError, match="put on no stove burner"):
         check_solvable(walled_stove)
 

@@ -9,32 +9,25 @@ import pytest
 
 from scenes.errors import InvalidLayoutError, LayoutError, UnsolvableLayoutError
 from scenes.kitchen_dataset import load_kitchen_split
-from scenes.kitchen_layout import (
-    AgentStart,
-    Counter,
-    CounterAppliance,
-    FloorUnit,
-    KitchenLayout,
-    Rect,
-    SmallObject,
-    check_reachable,
-    instance_names,
-    load_layout_file,
-)
+from scenes.kitchen_layout import KitchenLayout, check_reachable, instance_names, load_layout_file
+from tests.kitchen_layouts import BOX, kitchen
+
+
+SMALL = {
+    "counters": [(2, 14, 14, 2)],
+    "islands": [(6, 6, 2, 3)],
+    "units": [("Stove", (0, 10, 2, 2), 1), ("Fridge", (0, 14, 2, 2), 1)],
+    "appliances": [("Microwave", (4, 15, 2, 1), 2)],
+    "objects": [("Pan", (8, 14)), ("Apple", (9, 15)), ("Apple", (6, 6))],
+    "agent": (8, 11, 0),
+    "name": "hand-made",
+}
+"""A hand-made kitchen: counter along the north wall, an island, stove and fridge along the west wall."""
 
 
 def small_layout(**changes) -> KitchenLayout:
-    """A hand-made kitchen: counter along the north wall, stove and fridge along the west wall."""
-    fields = {
-        "counters": (Counter(Rect(2, 14, 14, 2)), Counter(Rect(6, 6, 2, 3), island=True)),
-        "units": (FloorUnit("Stove", Rect(0, 10, 2, 2), 1), FloorUnit("Fridge", Rect(0, 14, 2, 2), 1)),
-        "counter_appliances": (CounterAppliance("Microwave", Rect(4, 15, 2, 1), 2),),
-        "objects": (SmallObject("Pan", (8, 14)), SmallObject("Apple", (9, 15)), SmallObject("Apple", (6, 6))),
-        "agent": AgentStart(8, 11, 0),
-        "name": "hand-made",
-    }
-    fields.update(changes)
-    return KitchenLayout(**fields)
+    """:data:`SMALL` with some parts replaced (by the arguments of :func:`tests.kitchen_layouts.kitchen`)."""
+    return kitchen(**{**SMALL, **changes})
 
 
 def test_round_trip_is_exact_for_every_stored_layout():
@@ -138,16 +131,7 @@ def test_bad_files_name_the_file(tmp_path):
 
 def test_reachability_check():
     check_reachable(small_layout())
-    boxed = small_layout(
-        counters=small_layout().counters
-        + (
-            Counter(Rect(2, 2, 4, 1)),
-            Counter(Rect(2, 5, 4, 1)),
-            Counter(Rect(2, 3, 1, 2)),
-            Counter(Rect(5, 3, 1, 2)),
-        ),
-        agent=AgentStart(3, 3, 0),
-    ).validate()
+    boxed = small_layout(counters=[*SMALL["counters"], *BOX], agent=(3, 3, 0))
     with pytest.raises(UnsolvableLayoutError, match="no reachable floor cell within 1.5 m of the Pan"):
         check_reachable(boxed)
     assert issubclass(UnsolvableLayoutError, LayoutError)
@@ -157,7 +141,7 @@ def test_layouts_are_immutable_values():
     layout = small_layout()
     assert hash(layout) == hash(copy.deepcopy(layout))
     with pytest.raises(AttributeError):
-        layout.agent = AgentStart(0, 0, 0)  # type: ignore[misc]
+        layout.agent = layout.agent  # type: ignore[misc]
 
 
 @pytest.mark.parametrize(
