@@ -5,7 +5,8 @@
   structure, JSON and ASCII round trips, breadth-first solvability), or raises :class:`SamplingError`.
 - A layout document broken in one of the documented ways (missing field, wrong type, position outside
   the grid, two objects on one cell) is refused with :class:`InvalidLayoutError` and a one-line message
-  that names the problem; arbitrary edits never raise anything but a :class:`LayoutError`.
+  that names the problem; arbitrary edits never raise anything but a :class:`LayoutError` (that test,
+  shared with the kitchen layouts, is in ``test_layout_file_properties.py``).
 
 Sizes are plain ``int``, the type the sampler documents: a ``numpy`` integer width passes the sampler's
 checks but makes ``sample`` raise the layout's InvalidLayoutError, so it is left out here.
@@ -14,19 +15,18 @@ checks but makes ``sample`` raise the layout's InvalidLayoutError, so it is left
 from __future__ import annotations
 
 import copy
-import json
-from typing import Any
 
 import numpy as np
 import pytest
 from hypothesis import event, given, settings
 from hypothesis import strategies as st
 
-from scenes.errors import InvalidLayoutError, LayoutError, SamplingError
+from scenes.errors import LayoutError, SamplingError
 from scenes.grid_layout import COLOURS, GridLayout
 from scenes.grid_rules import GOAL_REWARD, GridRules, check_solvable, shortest_plan
 from scenes.grid_sampler import ThreeRoomSampler
-from tests.scenes.json_edits import DROP, Path, apply_edits, get, nodes, put
+from tests.scenes.json_edits import Path, get, put
+from tests.scenes.layout_documents import GRID, assert_one_line_layout_error
 
 PROPERTY = settings(max_examples=60, deadline=None, derandomize=True)
 
@@ -143,79 +143,7 @@ def test_every_sampled_grid_layout_is_valid_or_a_named_error(params, seed, draws
 
 # --------------------------------------------------------------------------- layout documents
 
-OPTIONAL = {("format",), ("version",)}  # documented defaults: dropping them changes nothing
-EQUALITY_CHECKED = {("version",)}  # values equal to 1 (true, 1.0) are not drawn as wrong types here
-
-
-
-
-sampled_documents = st.integers(0, 2**32 - 1).map(
-    lambda seed: ThreeRoomSampler().sample(np.random.default_rng(seed)).to_dict()
-)
-
-json_scalars = (
-    st.none() | st.booleans() | st.integers(-3, 30) | st.integers() | st.floats(-3, 30) | st.text(max_size=5)
-)
-json_values = st.recursive(
-    json_scalars,
-    lambda inner: st.lists(inner, max_size=3) | st.dictionaries(st.text(max_size=3), inner, max_size=3),
-    max_leaves=6,
-)
-
-
-def wrong_type(value: Any) -> st.SearchStrategy:
-    """JSON values of another type than ``value`` (booleans and floats count as non-integers)."""
-    others = {
-        "int": st.one_of(st.none(), st.booleans(), st.floats(0.5, 9.5), st.text(max_size=3), st.just([])),
-        "str": st.one_of(st.none(), st.booleans(), st.integers(-3, 9), st.just(["red"]), st.just({})),
-        "list": st.one_of(st.none(), st.integers(-3, 9), st.text(max_size=3), st.just({"x": 1})),
-        "dict": st.one_of(st.none(), st.integers(-3, 9), st.text(max_size=3), st.just([1, 2])),
-    }
-    kind = "int" if isinstance(value, int) else type(value).__name__
-    return others[kind]
-
-
-def assert_one_line_layout_error(exc: BaseException, kind: type[LayoutError] = InvalidLayoutError) -> str:
-    assert isinstance(exc, kind), f"{type(exc).__name__}: {exc}"
-    message = str(exc)
-    assert message and "\n" not in message
-    return message
-
-
-def parse(doc: Any) -> GridLayout:
-    """What reading a layout file does: validate the document, then search for the goal."""
-    layout = GridLayout.from_json(json.dumps(doc))
-    check_solvable(layout)
-    return layout
-
-
-@PROPERTY
-@given(sampled_documents, st.data())
-def test_a_dropped_field_is_named_or_has_its_documented_default(doc, data):
-    """Removing any field is an InvalidLayoutError naming it, except 'format' and 'version', which
-    default to the current ones."""
-    path = data.draw(st.sampled_from([p for p in nodes(doc) if isinstance(p[-1], str)]))
-    broken = put(doc, path, DROP)
-    if path in OPTIONAL:
-        assert parse(broken) == parse(doc)
-        return
-    with pytest.raises(LayoutError) as info:
-        parse(broken)
-    message = assert_one_line_layout_error(info.value)
-    assert "missing field" in message and str(path[-1]) in message
-
-
-@PROPERTY
-@given(sampled_documents, st.data())
-def test_a_field_of_the_wrong_type_is_named(doc, data):
-    """Replacing any field or entry by a value of another JSON type is an InvalidLayoutError that names
-    the top-level field it sits in."""
-    path = data.draw(st.sampled_from(nodes(doc)))
-    original = get(doc, path)
-    value = data.draw(wrong_type(original).filter(lambda v: path not in EQUALITY_CHECKED or v != original))
-    with pytest.raises(LayoutError) as info:
-        parse(put(doc, path, value))
-    assert str(path[0]) in assert_one_line_layout_error(info.value)
+sampled_documents, parse = GRID.documents, GRID.parse
 
 
 def positions(doc: dict) -> dict[str, Path]:
@@ -257,33 +185,6 @@ def test_two_objects_on_one_cell_are_named(doc, data):
         parse(broken)
     message = assert_one_line_layout_error(info.value)
     assert "overlap" in message or "listed twice" in message
-
-
-@PROPERTY
-@given(
-    sampled_documents,
-    st.lists(st.tuples(st.integers(0, 10**6), st.booleans(), json_values), min_size=1, max_size=3),
-)
-def test_arbitrary_edits_give_a_layout_or_a_layout_error(doc, edits):
-    """After any edits (nodes replaced by arbitrary JSON, huge integers included, or removed), the
-    document parses to a layout or is refused with a one-line LayoutError, never another exception."""
-    doc = apply_edits(doc, edits)
-    try:
-        layout = parse(doc)
-    except LayoutError as exc:
-        assert_one_line_layout_error(exc, LayoutError)
-    else:
-        assert GridLayout.from_json(layout.to_json()) == layout
-
-
-@PROPERTY
-@given(sampled_documents, st.integers(0, 10**6))
-def test_truncated_json_text_is_named(doc, cut):
-    """Any proper prefix of a layout's JSON text is an InvalidLayoutError (not valid JSON), one line."""
-    text = json.dumps(doc)
-    with pytest.raises(LayoutError) as info:
-        GridLayout.from_json(text[: cut % len(text)])
-    assert_one_line_layout_error(info.value)
 
 
 @pytest.mark.parametrize("width", [257, 10**9, 10**20])

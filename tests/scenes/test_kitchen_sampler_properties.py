@@ -7,7 +7,7 @@
 - A layout document broken in one of the documented ways (missing or unknown field, wrong type,
   something outside the 16x16 grid, two things on one cell) is refused with
   :class:`InvalidLayoutError` and a one-line message naming the problem; arbitrary edits never raise
-  anything but a :class:`LayoutError`.
+  anything but a :class:`LayoutError` (``test_layout_file_properties.py``, shared with the grid).
 
 The simulator's authoritative solvability check is exercised in ``tests/kitchen_sim``; this package
 must stay importable without PyBullet.
@@ -15,8 +15,6 @@ must stay importable without PyBullet.
 
 from __future__ import annotations
 
-import json
-from typing import Any
 
 import numpy as np
 import pytest
@@ -26,7 +24,8 @@ from hypothesis import strategies as st
 from scenes.errors import InvalidLayoutError, LayoutError, SamplingError, UnsolvableLayoutError
 from scenes.kitchen_layout import DIRECTIONS, GRID_SIZE, KitchenLayout, check_reachable
 from scenes.kitchen_sampler import KitchenLayoutSampler
-from tests.scenes.json_edits import DROP, Path, apply_edits, get, nodes, put
+from tests.scenes.json_edits import Path, get, nodes, put
+from tests.scenes.layout_documents import KITCHEN, assert_one_line_layout_error
 
 PROPERTY = settings(max_examples=50, deadline=None, derandomize=True)
 
@@ -116,43 +115,8 @@ def test_every_sampled_kitchen_layout_is_valid_or_a_named_error(params, seed, na
 
 
 
-def parse(doc: Any) -> KitchenLayout:
-    return KitchenLayout.from_json(json.dumps(doc))
+sampled_documents, parse = KITCHEN.documents, KITCHEN.parse
 
-
-def assert_one_line_layout_error(exc: BaseException, kind: type[LayoutError] = InvalidLayoutError) -> str:
-    assert isinstance(exc, kind), f"{type(exc).__name__}: {exc}"
-    message = str(exc)
-    assert message and "\n" not in message
-    return message
-
-
-#: Documents of the default sampler, always with at least one counter appliance so every kind of entry
-#: is there to break.
-sampled_documents = st.integers(0, 2**32 - 1).map(
-    lambda seed: KitchenLayoutSampler(appliance_probability=1.0).sample(np.random.default_rng(seed)).to_dict()
-)
-
-#: Fields with documented defaults: dropping them gives a valid layout.
-OPTIONAL_KEYS = {"name", "counter_appliances", "island"}
-#: Fields compared with ``==``: ``true`` and ``1.0`` are read as version 1, ``16.0`` as grid size 16.
-EQUALITY_CHECKED = {("version",), ("grid_size",), ("cell_size",)}
-
-
-@PROPERTY
-@given(sampled_documents, st.data())
-def test_a_dropped_field_is_named_or_has_its_documented_default(doc, data):
-    """Removing any field is an InvalidLayoutError naming it, except the optional 'name',
-    'counter_appliances' and 'island', whose removal leaves a valid layout."""
-    path = data.draw(st.sampled_from([p for p in nodes(doc) if isinstance(p[-1], str)]))
-    broken = put(doc, path, DROP)
-    if path[-1] in OPTIONAL_KEYS:
-        parse(broken)
-        return
-    with pytest.raises(LayoutError) as info:
-        parse(broken)
-    message = assert_one_line_layout_error(info.value)
-    assert "missing field" in message and repr(path[-1]) in message
 
 
 @PROPERTY
@@ -167,33 +131,6 @@ def test_an_unknown_field_is_named(doc, data, key):
         parse(put(doc, (*where, key), 1) if where else {**doc, key: 1})
     message = assert_one_line_layout_error(info.value)
     assert "unknown field" in message and repr(key) in message
-
-
-def wrong_type(value: Any) -> st.SearchStrategy:
-    """JSON values of another type than ``value`` (booleans and floats count as non-integers)."""
-    others = {
-        "bool": st.one_of(st.none(), st.integers(0, 1), st.text(max_size=3), st.just([])),
-        "int": st.one_of(st.none(), st.booleans(), st.floats(0.5, 9.5), st.text(max_size=3), st.just([])),
-        "float": st.one_of(st.none(), st.booleans(), st.text(max_size=3), st.just([0.25]), st.just({})),
-        "str": st.one_of(st.none(), st.booleans(), st.integers(-3, 9), st.just(["Pan"]), st.just({})),
-        "list": st.one_of(st.none(), st.integers(-3, 9), st.text(max_size=3), st.just({"x": 1})),
-        "dict": st.one_of(st.none(), st.integers(-3, 9), st.text(max_size=3), st.just([1, 2])),
-    }
-    return others[type(value).__name__]
-
-
-@PROPERTY
-@given(sampled_documents, st.data())
-def test_a_field_of_the_wrong_type_is_named(doc, data):
-    """Replacing any field or entry by a value of another JSON type is an InvalidLayoutError that names
-    the top-level field it sits in."""
-    path = data.draw(st.sampled_from(nodes(doc)))
-    original = get(doc, path)
-    value = data.draw(wrong_type(original).filter(lambda v: path not in EQUALITY_CHECKED or v != original))
-    with pytest.raises(LayoutError) as info:
-        parse(put(doc, path, value))
-    message = assert_one_line_layout_error(info.value)
-    assert str(path[0]) in message or (path[0] in ("grid_size", "cell_size") and "supported" in message)
 
 
 def rect_paths(doc: dict) -> list[Path]:
@@ -265,36 +202,3 @@ def test_two_things_on_one_cell_are_named(doc, data):
     assert expected in assert_one_line_layout_error(info.value)
 
 
-json_scalars = st.none() | st.booleans() | st.integers() | st.floats() | st.text(max_size=5)
-json_values = st.recursive(
-    json_scalars,
-    lambda inner: st.lists(inner, max_size=3) | st.dictionaries(st.text(max_size=3), inner, max_size=3),
-    max_leaves=6,
-)
-
-
-@PROPERTY
-@given(
-    sampled_documents,
-    st.lists(st.tuples(st.integers(0, 10**6), st.booleans(), json_values), min_size=1, max_size=3),
-)
-def test_arbitrary_edits_give_a_layout_or_a_layout_error(doc, edits):
-    """After any edits (nodes replaced by arbitrary JSON, huge integers and NaN included, or removed), the
-    document parses to a layout or is refused with a one-line LayoutError, never another exception."""
-    doc = apply_edits(doc, edits)
-    try:
-        layout = parse(doc)
-    except LayoutError as exc:
-        assert_one_line_layout_error(exc, LayoutError)
-    else:
-        assert KitchenLayout.from_json(layout.to_json()) == layout
-
-
-@PROPERTY
-@given(sampled_documents, st.integers(0, 10**6))
-def test_truncated_json_text_is_named(doc, cut):
-    """Any proper prefix of a layout's JSON text is an InvalidLayoutError naming line and column, one line."""
-    text = KitchenLayout.from_dict(doc).to_json().rstrip()
-    with pytest.raises(LayoutError) as info:
-        KitchenLayout.from_json(text[: cut % len(text)])
-    assert "not valid JSON" in assert_one_line_layout_error(info.value)
