@@ -12,21 +12,20 @@ from __future__ import annotations
 
 import contextlib
 import io
-import json
 import os
 import tempfile
 from pathlib import Path
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from factored_skills.cli import main
 from scenes.errors import LayoutError
 from scenes.grid_files import load_layout
-from scenes.grid_layout import GridLayout
 from scenes.grid_sampler import suite_layout
 from scenes.kitchen_dataset import load_kitchen_layout
-from scenes.kitchen_layout import KitchenLayout, load_layout_file
+from scenes.kitchen_layout import load_layout_file
 
 FUZZ = settings(
     max_examples=60, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
@@ -182,8 +181,11 @@ def _layout_texts(valid: str) -> st.SearchStrategy[str]:
     return st.one_of(cut, spliced, nested, doubled, constants, st.text(max_size=100))
 
 
-GRID_TEXT = json.dumps(suite_layout(0, "train", 0).to_dict())
-KITCHEN_TEXT = load_kitchen_layout("test/0").to_json()
+#: Per layout kind: a valid layout (its class reads the JSON text) and the kind's file reader.
+READERS = {
+    "grid": (suite_layout(0, "train", 0), load_layout),
+    "kitchen": (load_kitchen_layout("test/0"), load_layout_file),
+}
 
 
 def _one_line_or_layout(read, text: str, kind: type) -> None:
@@ -193,21 +195,14 @@ def _one_line_or_layout(read, text: str, kind: type) -> None:
         assert str(exc) and "\n" not in str(exc), str(exc)
 
 
+@pytest.mark.parametrize(("layout", "read_file"), READERS.values(), ids=READERS.keys())
 @settings(max_examples=30, deadline=None, derandomize=True)
-@given(_layout_texts(GRID_TEXT))
-def test_the_grid_layout_reader_gives_a_layout_or_one_layout_error(text):
-    _one_line_or_layout(GridLayout.from_json, text, GridLayout)
+@given(data=st.data())
+def test_each_layout_reader_gives_a_layout_or_one_layout_error(layout, read_file, data):
+    kind = type(layout)
+    text = data.draw(_layout_texts(layout.to_json()))
+    _one_line_or_layout(kind.from_json, text, kind)
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / "layout.json"
         path.write_text(text, encoding="utf-8")
-        _one_line_or_layout(lambda _: load_layout(path), text, GridLayout)
-
-
-@settings(max_examples=30, deadline=None, derandomize=True)
-@given(_layout_texts(KITCHEN_TEXT))
-def test_the_kitchen_layout_reader_gives_a_layout_or_one_layout_error(text):
-    _one_line_or_layout(KitchenLayout.from_json, text, KitchenLayout)
-    with tempfile.TemporaryDirectory() as folder:
-        path = Path(folder) / "layout.json"
-        path.write_text(text, encoding="utf-8")
-        _one_line_or_layout(lambda _: load_layout_file(path), text, KitchenLayout)
+        _one_line_or_layout(lambda _: read_file(path), text, kind)

@@ -41,14 +41,20 @@ def seed_where(predicate) -> int:
     raise AssertionError("no seed found")
 
 
+def option_first(learner, **settings):
+    """``learner`` greedy on the chain domain with a seed whose first decision takes the option: in
+    episode 0, decision 0, primitive and option tie at Q = 0 and u1 >= 0.5 picks the option (index 1).
+    Returns the result and its Q-values by state."""
+    domain = chain_domain()
+    seed = seed_where(lambda u: u[0, 0, 1] >= 0.5)
+    config = SMDPConfig(epsilon=0.0, **settings)
+    result = learner(domain, domain.options(), np.random.default_rng(seed), config)
+    return result, {int(k[0]): v for k, v in result.q_values.items()}
+
+
 @pytest.mark.parametrize("learner", [smdp_q_learning, smdp_q_learning_reference])
 def test_smdp_update_matches_hand_computed_values(learner):
-    domain = chain_domain()
-    config = SMDPConfig(gamma=0.9, alpha=0.15, epsilon=0.0, n_episodes=2, max_steps=4)
-    # Episode 0, decision 0: primitive and option tie at Q = 0; u1 >= 0.5 picks the option (index 1).
-    seed = seed_where(lambda u: u[0, 0, 1] >= 0.5)
-    result = learner(domain, domain.options(), np.random.default_rng(seed), config)
-    q = {int(k[0]): v for k, v in result.q_values.items()}
+    result, q = option_first(learner, gamma=0.9, alpha=0.15, n_episodes=2, max_steps=4)
     # Option from 0: R = -1 + 0.9 * -1 = -1.9, k = 2, ends in 2 with Q(2) = 0 -> Q(0, run) = 0.15 * -1.9.
     assert q[0][1] == pytest.approx(-0.285)
     # Episode 0 then steps 2 -> 3 (+10, done): Q(2, right) = 1.5. Episode 1 is greedy on primitives:
@@ -66,15 +72,11 @@ def test_smdp_update_matches_hand_computed_values(learner):
 
 @pytest.mark.parametrize("learner", [smdp_q_learning, smdp_q_learning_reference])
 def test_episode_cap_cuts_an_option_and_bootstraps(learner):
-    domain = chain_domain()
-    config = SMDPConfig(gamma=0.9, alpha=0.5, epsilon=0.0, n_episodes=1, max_steps=1)
-    seed = seed_where(lambda u: u[0, 0, 1] >= 0.5)
-    result = learner(domain, domain.options(), np.random.default_rng(seed), config)
+    result, q = option_first(learner, gamma=0.9, alpha=0.5, n_episodes=1, max_steps=1)
     assert result.episode_lengths.tolist() == [1]
     assert result.episode_rewards.tolist() == [-1.0]
     assert result.stop_counts[0, StopReason.TRUNCATED] == 1
     assert result.trajectories.end.tolist() == [[1.0]]
-    q = {int(k[0]): v for k, v in result.q_values.items()}
     assert q[0][1] == pytest.approx(0.5 * -1.0)
 
 

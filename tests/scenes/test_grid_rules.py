@@ -127,20 +127,7 @@ def test_use_with_the_wrong_key_changes_nothing() -> None:
 
 def test_both_keys_can_be_held_and_the_goal_ends_the_episode() -> None:
     rules = rules_of(CORRIDOR)
-    plan = [
-        PICK_UP,
-        FORWARD,
-        FORWARD,
-        USE,
-        FORWARD,
-        FORWARD,
-        PICK_UP,
-        FORWARD,
-        FORWARD,
-        USE,
-        FORWARD,
-        FORWARD,
-    ]
+    plan = [PICK_UP, FORWARD, FORWARD, USE, FORWARD, FORWARD] * 2  # per pair: key, walk, door, walk on
     before_goal, total, done = run(rules, plan)
     assert before_goal == (9, 1, 0, 1, 1, 1, 1) and not done and total == len(plan) * STEP_REWARD
     goal_state, reward, done = rules.step(before_goal, FORWARD)
