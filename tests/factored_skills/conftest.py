@@ -19,3 +19,18 @@ def reference(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("reference")
     assert main([*SWEEP, "--workers", "1", "--out", str(out)]) == 0
     return out
+
+
+PRECIOUS = "precious\n"
+
+
+@pytest.fixture
+def planted_probe(tmp_path) -> tuple[Path, Path]:
+    """``(precious, out)``: an existing ``--out`` folder whose write probe ``.write-test`` is planted as a
+    symbolic link to a file outside it holding :data:`PRECIOUS` (a probe must never write through it)."""
+    precious = tmp_path / "precious"
+    precious.write_text(PRECIOUS)
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / ".write-test").symlink_to(precious)
+    return precious, out

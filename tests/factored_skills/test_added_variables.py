@@ -14,6 +14,7 @@ from factored_skills.experiments.added_variables import AddedVariablesArgs, pars
 from factored_skills.experiments.doormax_runs import doormax_curve
 from factored_skills.experiments.grid_transfer import draw_layouts, sample_domains
 from scenes.grid_sampler import sample_suite
+from tests.factored_skills.test_bad_input import help_text, refuses_a_file_as_out
 
 TINY = [
     "--seeds",
@@ -135,34 +136,8 @@ def test_redundant_domains_draw_their_own_wall_cells():
     assert redundant_seed(0, "test", 0) != redundant_seed(0, "test", 1) != redundant_seed(0, "train", 1)
 
 
-@pytest.mark.parametrize(
-    "bad, message",
-    [
-        (["--n-values", "4,0"], "increasing"),
-        (["--n-values", "four"], "comma-separated"),
-        (["--grouping", "most"], "--grouping"),
-        (["--doormax-noisy-steps", "10", "--max-steps", "60"], "--doormax-noisy-steps"),
-        (["--train-domains", "51"], "train-domains"),
-        (["--seeds", "0"], "--seeds"),
-        (["--preset", "huge"], "invalid choice"),
-        (["--episodes", "many"], "invalid"),
-    ],
-)
-@pytest.mark.parametrize("command", ["redundant", "noisy"])
-def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, command, bad, message):
-    code = main(["grid", command, "--out", str(tmp_path / "out"), *bad])
-    err = capsys.readouterr().err.strip()
-    assert code == 2
-    assert err.startswith("error:") and "\n" not in err and message in err
-    assert not (tmp_path / "out" / "summary.json").exists()
-
-
 def test_an_out_path_that_is_a_file_is_refused(tmp_path, capsys):
-    target = tmp_path / "taken"
-    target.write_text("keep me")
-    assert main(["grid", "noisy", *TINY, "--out", str(target)]) == 2
-    assert "not a directory" in capsys.readouterr().err
-    assert target.read_text() == "keep me"
+    refuses_a_file_as_out(["grid", "noisy", *TINY], tmp_path, capsys)
 
 
 def test_n_values_parse():
@@ -175,10 +150,7 @@ def test_n_values_parse():
 
 @pytest.mark.parametrize("command", ["redundant", "noisy"])
 def test_help_lists_the_fields_and_presets(command, capsys):
-    with pytest.raises(SystemExit) as exit_info:
-        main(["grid", command, "--help"])
-    assert exit_info.value.code == 0
-    text = capsys.readouterr().out
+    text = help_text(["grid", command], capsys)
     assert "--n-values" in text and "--doormax-noisy-steps" in text and "--train-episodes" in text
     assert "paper" in text and "quick" in text
 

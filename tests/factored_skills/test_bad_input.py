@@ -38,20 +38,88 @@ def fails_cleanly(argv, message, capsys, folder: Path | None = None) -> None:
         assert snapshot(folder) == before, "a refused command changed files"
 
 
-@pytest.mark.parametrize(
-    "extra,message",
-    [
-        (["--workers", "0"], "argument --workers: invalid worker count (1..256) value: '0'"),
-        (["--workers", "two"], "invalid worker count (1..256) value: 'two'"),
-        (["--seeds", "-3"], "--seeds must be in 1..1000, got -3"),
-    ],
-)
-def test_bad_execution_flags(tmp_path, capsys, extra, message):
-    fails_cleanly([*TINY, *extra, "--out", str(tmp_path)], message, capsys)
+def _rows(command: str, cases: list[tuple[list[str], str]]) -> list:
+    """``command``'s cases as parameters ``(argv, message)`` named by the command and the flags."""
+    return [
+        pytest.param([*command.split(), *flags], message, id=f"{command} {' '.join(flags)}")
+        for flags, message in cases
+    ]
 
 
-def test_a_boolean_flag_names_its_accepted_values(tmp_path, capsys):
-    fails_cleanly(["kitchen", "run", "--bearing", "maybe", "--out", str(tmp_path)], "invalid true/false value: 'maybe'", capsys)
+ADDED_VARIABLES = [
+    (["--n-values", "4,0"], "increasing"),
+    (["--n-values", "four"], "comma-separated"),
+    (["--grouping", "most"], "--grouping"),
+    (["--doormax-noisy-steps", "10", "--max-steps", "60"], "--doormax-noisy-steps"),
+    (["--train-domains", "51"], "train-domains"),
+    (["--seeds", "0"], "--seeds"),
+    (["--preset", "huge"], "invalid choice"),
+    (["--episodes", "many"], "invalid"),
+]
+#: Flags every command refuses with one line and exit 2 before it writes anything, by command.
+BAD_FLAGS = [
+    *_rows(
+        "grid initial",
+        [
+            (["--seeds", "0"], "--seeds must be in 1..1000"),
+            (["--seeds", "-3"], "--seeds must be in 1..1000, got -3"),
+            (["--episodes", "many"], "invalid int value"),
+            (["--train-domains", "41"], "--train-domains must be in 1..40"),
+            (["--branch", "left"], "--branch must be one of"),
+            (["--preset", "huge"], "invalid choice"),
+            (["--workers", "0"], "argument --workers: invalid worker count (1..256) value: '0'"),
+            (["--workers", "two"], "invalid worker count (1..256) value: 'two'"),
+        ],
+    ),
+    *_rows("grid redundant", ADDED_VARIABLES),
+    *_rows("grid noisy", ADDED_VARIABLES),
+    *_rows(
+        "kitchen run",
+        [
+            (["--train-layouts", "0"], "--train-layouts must be in 1..16"),
+            (["--test-layouts", "11"], "--test-layouts must be in 1..10"),
+            (["--grouping", "most"], "--grouping 'most': unknown grouping threshold"),
+            (["--explore", "random"], "--explore must be one of"),
+            (["--epsilon", "2"], "epsilon must be in [0, 1]"),
+            (["--preset", "huge"], "invalid choice"),
+            (["--bearing", "maybe"], "invalid true/false value: 'maybe'"),
+        ],
+    ),
+    *_rows(
+        "kitchen render",
+        [
+            (["--layout", "test/10"], "no layout test/10: the test split has layouts 0-9"),
+            (["--size", "5"], "--size: must be between 16 and 2048 pixels, not 5"),
+            (["--size", "big"], "--size: not an integer: 'big'"),
+            (["--fps", "0"], "--fps: must be between 1 and 240 frames per second, not 0"),
+            (["--fps", "inf"], "--fps: must be between 1 and 240 frames per second, not inf"),
+            (["--fps", "nan"], "--fps: must be between 1 and 240 frames per second, not nan"),
+            (["--seed", "-1"], "--seed: must be a non-negative integer, not -1"),
+            (["--seed", "1.5"], "--seed: not an integer: '1.5'"),
+        ],
+    ),
+]
+
+
+@pytest.mark.parametrize(("argv", "message"), BAD_FLAGS)
+def test_bad_flags_are_one_line_and_write_nothing(tmp_path, capsys, argv, message):
+    fails_cleanly([*argv, "--out", str(tmp_path / "out")], message, capsys, tmp_path)
+    assert not (tmp_path / "out").exists()
+
+
+def refuses_a_file_as_out(argv: list[str], tmp_path: Path, capsys) -> None:
+    """``argv`` with ``--out`` naming an existing file: refused in one line, the file left as it was."""
+    target = tmp_path / "taken"
+    target.write_text("keep me")
+    fails_cleanly([*argv, "--out", str(target)], "not a directory", capsys, tmp_path)
+
+
+def help_text(argv: list[str], capsys) -> str:
+    """What ``argv --help`` prints (it exits 0)."""
+    with pytest.raises(SystemExit) as exit_info:
+        main([*argv, "--help"])
+    assert exit_info.value.code == 0
+    return capsys.readouterr().out
 
 
 @pytest.mark.parametrize(

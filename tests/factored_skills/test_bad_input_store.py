@@ -16,6 +16,7 @@ import pytest
 
 from factored_skills.cli import main
 from factoring.sweep import ResultStore
+from tests.factored_skills.conftest import PRECIOUS
 from tests.factored_skills.test_bad_input import TINY, fails_cleanly, snapshot
 from tests.factoring.test_sweep_store import plant_pickle
 
@@ -63,14 +64,10 @@ def test_a_hard_linked_lock_is_refused_too(tmp_path, capsys):
     assert precious.read_text() == "precious\n"
 
 
-def test_a_planted_write_probe_link_is_left_alone(tmp_path):
-    precious = tmp_path / "v1"
-    precious.write_text("precious\n")
-    out = tmp_path / "s"
-    out.mkdir()
-    (out / ".write-test").symlink_to(precious)
+def test_a_planted_write_probe_link_is_left_alone(planted_probe):
+    precious, out = planted_probe
     assert main([*RUN, "--out", str(out)]) == 0
-    assert precious.read_text() == "precious\n" and (out / ".write-test").is_symlink()
+    assert precious.read_text() == PRECIOUS and (out / ".write-test").is_symlink()
 
 
 def test_an_empty_or_looping_out_is_one_line_and_writes_nothing(tmp_path, capsys, monkeypatch):

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from factored_skills.cli import main
+from tests.factored_skills.test_bad_input import help_text, refuses_a_file_as_out
 
 TINY = [
     "--seeds",
@@ -102,34 +103,11 @@ def test_results_do_not_depend_on_the_number_of_workers(tmp_path):
         np.testing.assert_array_equal(one[key], two[key])
 
 
-@pytest.mark.parametrize(
-    "argv,message",
-    [
-        (["--seeds", "0"], "--seeds must be in 1..1000"),
-        (["--episodes", "many"], "invalid int value"),
-        (["--train-domains", "41"], "--train-domains must be in 1..40"),
-        (["--branch", "left"], "--branch must be one of"),
-        (["--preset", "huge"], "invalid choice"),
-    ],
-)
-def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, argv, message):
-    assert main(["grid", "initial", *argv, "--out", str(tmp_path / "x")]) == 2
-    err = capsys.readouterr().err.strip()
-    assert err.startswith("error:") and message in err and "\n" not in err
-
-
 def test_out_must_be_a_directory(tmp_path, capsys):
-    blocker = tmp_path / "file"
-    blocker.write_text("keep me")
-    assert main(["grid", "grouping", *TINY, "--out", str(blocker)]) == 2
-    assert "not a directory" in capsys.readouterr().err
-    assert blocker.read_text() == "keep me"
+    refuses_a_file_as_out(["grid", "grouping", *TINY], tmp_path, capsys)
 
 
 @pytest.mark.parametrize("command", ["initial", "grouping", "gridsize"])
 def test_help_lists_every_field_with_its_docstring(command, capsys):
-    with pytest.raises(SystemExit) as exit_info:
-        main(["grid", command, "--help"])
-    assert exit_info.value.code == 0
-    text = capsys.readouterr().out
+    text = help_text(["grid", command], capsys)
     assert "--preset" in text and "--seeds" in text and "number of seeds" in text

@@ -22,6 +22,7 @@ from factoring.smdp import SMDPConfig, smdp_q_learning
 from kitchen_sim.domain import KitchenDomain
 from kitchen_sim.video import count_video_frames
 from scenes.kitchen_dataset import load_kitchen_layout
+from tests.factored_skills.test_bad_input import refuses_a_file_as_out
 
 METRICS = {"total_reward", "jumpstart", "asymptotic", "transfer_ratio", "time_to_threshold"}
 TINY = [
@@ -165,29 +166,8 @@ def test_end_to_end_tiny_run_writes_every_output(tmp_path, capsys):
     assert "total reward" in printed and "phi(pickupPan)" in printed and "stuck executions" in printed
 
 
-@pytest.mark.parametrize(
-    ("flags", "message"),
-    [
-        (["--train-layouts", "0"], "--train-layouts must be in 1..16"),
-        (["--test-layouts", "11"], "--test-layouts must be in 1..10"),
-        (["--grouping", "most"], "--grouping 'most': unknown grouping threshold"),
-        (["--explore", "random"], "--explore must be one of"),
-        (["--epsilon", "2"], "epsilon must be in [0, 1]"),
-        (["--preset", "huge"], "invalid choice"),
-    ],
-)
-def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, flags, message):
-    assert main(["kitchen", "run", *flags, "--out", str(tmp_path / "x")]) == 2
-    err = capsys.readouterr().err.strip()
-    assert err.startswith("error:") and message in err and "\n" not in err
-    assert not (tmp_path / "x").exists()  # nothing written
-
-
 def test_out_that_is_a_file_is_refused(tmp_path, capsys):
-    target = tmp_path / "file"
-    target.write_text("keep me")
-    assert main(["kitchen", "run", *TINY, "--out", str(target)]) == 2
-    assert "not a directory" in capsys.readouterr().err and target.read_text() == "keep me"
+    refuses_a_file_as_out(["kitchen", "run", *TINY], tmp_path, capsys)
 
 
 def test_quick_is_the_default_preset():

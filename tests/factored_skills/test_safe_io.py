@@ -12,6 +12,7 @@ import pytest
 from factored_skills.experiments.common import write_json
 from factored_skills.safe_io import check_out_folder, finite_json, make_out_folder
 from scenes.json_input import parse
+from tests.factored_skills.conftest import PRECIOUS
 
 
 @pytest.mark.parametrize(
@@ -48,12 +49,8 @@ def test_a_loop_above_the_folder_is_one_line_too(tmp_path):
         make_out_folder(tmp_path / "loop" / "sub")
 
 
-def test_probes_of_concurrent_runs_do_not_race_and_a_planted_probe_link_is_never_followed(tmp_path):
-    precious = tmp_path / "precious"
-    precious.write_text("keep me")
-    out = tmp_path / "out"
-    out.mkdir()
-    (out / ".write-test").symlink_to(precious)
+def test_probes_of_concurrent_runs_do_not_race_and_a_planted_probe_link_is_never_followed(planted_probe):
+    precious, out = planted_probe
     errors: list[BaseException] = []
 
     def probe_many() -> None:
@@ -69,7 +66,7 @@ def test_probes_of_concurrent_runs_do_not_race_and_a_planted_probe_link_is_never
     for thread in threads:
         thread.join()
     assert errors == []
-    assert precious.read_text() == "keep me" and (out / ".write-test").is_symlink()
+    assert precious.read_text() == PRECIOUS and (out / ".write-test").is_symlink()
     assert sorted(p.name for p in out.iterdir()) == [".write-test"], "a probe was left behind"
 
 
