@@ -48,7 +48,7 @@ from collections.abc import Callable
 import gymnasium as gym
 import numpy as np
 
-from factoring.doormax.oomdp import ObjectClass, OOMDPDescription, OOObject, OOState, Term
+from factoring.doormax.oomdp import EnvOODomain, ObjectClass, OOMDPDescription, OOObject, OOState, Term
 from minigrid_like.key_door_env import KeyDoorEnv
 from scenes.grid_layout import DIRECTION_NAMES, DIRECTIONS, GridLayout
 from scenes.grid_rules import ACTION_NAMES, GOAL_REWARD, LatentState
@@ -191,7 +191,7 @@ def latent_state(state: OOState) -> LatentState:
     return (x, y, d, keys[0].values[3], doors[0].values[3], keys[1].values[3], doors[1].values[3])
 
 
-class GridOODomain:
+class GridOODomain(EnvOODomain):
     """A :class:`~minigrid_like.key_door_env.KeyDoorEnv` seen as an OO-MDP (an ``OODomain`` for DOORMAX).
 
     Give an env (made with ``gymnasium.make`` or directly) or the keyword arguments of ``KeyDoorEnv``.
@@ -247,10 +247,3 @@ class GridOODomain:
         head = 2 + 2 * len(layout.pairs)
         return OOState([*state.objects[:head], *sensors, *state.objects[head:]])
 
-    def reset(self, *, seed: int | None = None) -> OOState:
-        observation, _ = self.env.reset(seed=seed)
-        return self.oo_state(observation)
-
-    def step(self, action: int) -> tuple[OOState, float, bool, bool]:
-        observation, reward, terminated, truncated, _ = self.env.step(int(action))
-        return self.oo_state(observation), float(reward), bool(terminated), bool(truncated)

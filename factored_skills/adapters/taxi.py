@@ -45,7 +45,7 @@ import numpy as np
 
 from factoring.doormax.agent import DoormaxAgent, run_agent
 from factoring.doormax.learner import DoormaxLearner
-from factoring.doormax.oomdp import ObjectClass, OOMDPDescription, OOObject, OOState, Term
+from factoring.doormax.oomdp import EnvOODomain, ObjectClass, OOMDPDescription, OOObject, OOState, Term
 from factoring.doormax.planner import Plan
 
 #: Taxi's actions, in its own order.
@@ -115,7 +115,7 @@ def taxi_description() -> OOMDPDescription:
     )
 
 
-class TaxiOODomain:
+class TaxiOODomain(EnvOODomain):
     """A gymnasium Taxi env seen as an OO-MDP: implements :class:`~factoring.doormax.oomdp.OODomain`."""
 
     def __init__(self, env: gym.Env | None = None):
@@ -196,14 +196,7 @@ class TaxiOODomain:
                 out.append(i)
         return out
 
-    # --------------------------------------------------------------------------------- OODomain API
-    def reset(self, *, seed: int | None = None) -> OOState:
-        index, _ = self.env.reset(seed=seed)
-        return self.encode(index)
-
-    def step(self, action: int) -> tuple[OOState, float, bool, bool]:
-        index, reward, terminated, truncated, _ = self.env.step(int(action))
-        return self.encode(index), float(reward), bool(terminated), bool(truncated)
+    oo_state = encode  # Taxi's observation is its state index; EnvOODomain's reset and step read it so
 
     # ------------------------------------------------------------------------------------ judging
     def optimal_q(self, gamma: float, tolerance: float = 1e-12) -> np.ndarray:

@@ -21,7 +21,15 @@ from factoring.doormax.agent import DoormaxAgent, RunResult, run_agent
 from factoring.doormax.conjunction import Conjunction
 from factoring.doormax.effects import ARITHMETIC, ASSIGNMENT, Arithmetic, Assignment, EffectType
 from factoring.doormax.learner import DoormaxLearner, LearnedEffect, Prediction
-from factoring.doormax.oomdp import ObjectClass, OODomain, OOMDPDescription, OOObject, OOState, Term
+from factoring.doormax.oomdp import (
+    EnvOODomain,
+    ObjectClass,
+    OODomain,
+    OOMDPDescription,
+    OOObject,
+    OOState,
+    Term,
+)
 from factoring.doormax.planner import OptimisticPlanner, Plan
 
 __all__ = [
@@ -33,6 +41,7 @@ __all__ = [
     "DoormaxAgent",
     "DoormaxLearner",
     "EffectType",
+    "EnvOODomain",
     "LearnedEffect",
     "OODomain",
     "OOMDPDescription",

@@ -342,3 +342,27 @@ class OODomain(Protocol):
     def reset(self, *, seed: int | None = None) -> OOState: ...
 
     def step(self, action: int) -> tuple[OOState, float, bool, bool]: ...
+
+
+class EnvOODomain:
+    """An :class:`OODomain` over an episodic env with gymnasium's ``reset`` / ``step`` (held in ``env``).
+
+    ``reset`` and ``step`` pass through to the env and read each observation with :meth:`oo_state`, the
+    one thing an adapter (the grid's, gymnasium's Taxi) says for itself beside its ``description``; the
+    core stays free of env packages, as it only calls the two methods.
+    """
+
+    env: Any
+    description: OOMDPDescription
+
+    def oo_state(self, observation: Any) -> OOState:
+        """The OO state the env is in, given its latest observation."""
+        raise NotImplementedError
+
+    def reset(self, *, seed: int | None = None) -> OOState:
+        observation, _ = self.env.reset(seed=seed)
+        return self.oo_state(observation)
+
+    def step(self, action: int) -> tuple[OOState, float, bool, bool]:
+        observation, reward, terminated, truncated, _ = self.env.step(int(action))
+        return self.oo_state(observation), float(reward), bool(terminated), bool(truncated)

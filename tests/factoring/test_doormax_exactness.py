@@ -12,7 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from factoring.doormax import DoormaxLearner
-from tests.factoring.test_doormax_corridor import ALL_TERMS, Corridor
+from tests.factoring.test_doormax_corridor import ALL_TERMS, Corridor, walk
 
 
 def assert_exact_on_seen(learner: DoormaxLearner, seen: list[tuple]) -> None:
@@ -42,12 +42,5 @@ def test_predictions_on_seen_transitions_are_exact(length, interior, with_goal, 
         return
     corridor.goal = free[-1] if with_goal else None
     learner = DoormaxLearner(corridor.description)
-    seen = []
-    state = corridor.reset(seed=seed)
-    for a in actions:
-        next_state, reward, terminated, _ = corridor.step(a)
-        learner.observe(state, a, next_state, reward, terminated)
-        seen.append((state, a, next_state, reward, terminated))
-        state = corridor.reset() if terminated else next_state
-    assert_exact_on_seen(learner, seen)
+    assert_exact_on_seen(learner, walk(corridor, learner, actions, seed))
 
