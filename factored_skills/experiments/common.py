@@ -2,6 +2,7 @@
 
 - :func:`rng_factory` gives each learning run its own Generator from ``(experiment, seed, key)``;
 - :func:`curve_summary` turns per-seed learning curves into the metrics of :mod:`factoring.metrics`;
+- :func:`phi_per_step` keeps φ after each training domain, sorted and scored, as grid and kitchen runs do;
 - :func:`write_json`, :func:`write_npz` write atomically (temporary file, then rename), so an
   interrupted run never leaves a half-written result behind.
 
@@ -20,9 +21,18 @@ import numpy as np
 
 from factored_skills.safe_io import finite_json, make_out_folder
 from factoring.metrics import summarise
+from factoring.phi_scores import phi_scores
 from factoring.sweep.atomic import atomic_write
 
-__all__ = ["curve_summary", "format_phi", "prepare_out_dir", "rng_factory", "write_json", "write_npz"]
+__all__ = [
+    "curve_summary",
+    "format_phi",
+    "phi_per_step",
+    "prepare_out_dir",
+    "rng_factory",
+    "write_json",
+    "write_npz",
+]
 
 _KEY_CODES = {"train": 1, "test": 2}
 
@@ -42,6 +52,26 @@ def curve_summary(
 ) -> dict[str, dict[str, float]]:
     """Metrics of ``(seeds, episodes)`` curves against the no-options curves of the same seeds."""
     return summarise(curves, baseline, threshold=threshold, window=window)
+
+
+def phi_per_step(steps: Sequence[Any], truths: Mapping[str, Any]) -> dict[str, list]:
+    """φ after each training domain as a run's result keeps it: Algorithm 1's (``raw_factored_sets``) and
+    after grouping (``factored_sets``), each option's variables sorted, and both scored against the
+    options' ground ``truths`` (``phi_scores``, ``phi_scores_grouped``, by
+    :func:`factoring.phi_scores.phi_scores`).
+
+    ``steps`` are a learning loop's (grid transfer or kitchen training), each with both sets of φ.
+    """
+
+    def named(sets: Mapping[str, Iterable[str]]) -> dict[str, list[str]]:
+        return {option: sorted(phi) for option, phi in sets.items()}
+
+    return {
+        "raw_factored_sets": [named(s.raw_factored_sets) for s in steps],
+        "factored_sets": [named(s.factored_sets) for s in steps],
+        "phi_scores": [phi_scores(s.raw_factored_sets, truths) for s in steps],
+        "phi_scores_grouped": [phi_scores(s.factored_sets, truths) for s in steps],
+    }
 
 
 def write_json(path: str | os.PathLike[str], document: Any) -> Path:

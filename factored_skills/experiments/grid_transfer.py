@@ -31,12 +31,19 @@ from typing import Any
 import numpy as np
 from sklearn.tree import DecisionTreeClassifier
 
-from factored_skills.experiments.common import rng_factory
+from factored_skills.experiments.common import phi_per_step, rng_factory
 from factored_skills.experiments.spec import Experiment
 from factoring.diagnostics import merge_profiles
-from factoring.evaluation import BASELINES, PHI_ABLATIONS, TestOptions, ablation_sets, baseline_curves, evaluate, factored_test_options
+from factoring.evaluation import (
+    BASELINES,
+    PHI_ABLATIONS,
+    TestOptions,
+    ablation_sets,
+    baseline_curves,
+    evaluate,
+    factored_test_options,
+)
 from factoring.ground_truth import ground_truth
-from factoring.phi_scores import phi_scores
 from factoring.grouping import GroupThreshold
 from factoring.learning import Exploration
 from factoring.sweep import Unit
@@ -214,8 +221,6 @@ def run_grid_transfer(args: Any, seed: int, setting: GridSetting, experiment_cod
         seed=seed,
         factored=np.vstack([s.test_rewards.mean(axis=0) for s in steps]),
         baselines={},
-        factored_sets=[{k: sorted(v) for k, v in s.factored_sets.items()} for s in steps],
-        raw_factored_sets=[{k: sorted(v) for k, v in s.raw_factored_sets.items()} for s in steps],
         train_colours=[d.colours for d in train],
         test_colours=[d.colours for d in test],
         train_layouts=train_idx,
@@ -228,8 +233,7 @@ def run_grid_transfer(args: Any, seed: int, setting: GridSetting, experiment_cod
         stuck=[int(sum(sum(d.values()) for d in s.test_stuck)) for s in steps],
         trees=trees,
         diagnostics=[merge_profiles(s.test_diagnostics) for s in steps],
-        phi_scores=phi_scores_of(steps, train, grouped=False),
-        phi_scores_grouped=phi_scores_of(steps, train, grouped=True),
+        **phi_per_step(steps, first_truths(train)),
     )
 
 
@@ -259,14 +263,14 @@ def run_grid_baseline(
     return evaluate(test, options_for, args.config(), rng_for).rewards.mean(axis=0)
 
 
-def phi_scores_of(steps: Sequence[Any], train: Sequence[GridDomain], grouped: bool) -> list[dict[str, Any]]:
-    """Per training-domain count, per option: φ scored against the option's ground truth (its first
-    training domain's rules, :mod:`factoring.ground_truth`)."""
+def first_truths(train: Sequence[GridDomain]) -> dict[str, Any]:
+    """Each option's ground truth (:mod:`factoring.ground_truth`) in the first training domain it is in:
+    what φ is scored against."""
     truths: dict[str, Any] = {}
     for domain in train:
         for name, truth in ground_truth(domain).items():
             truths.setdefault(name, truth)
-    return [phi_scores(s.factored_sets if grouped else s.raw_factored_sets, truths) for s in steps]
+    return truths
 
 
 #: The baselines and φ ablations every grid experiment runs beside its settings' transfer loops.
@@ -341,7 +345,9 @@ class GridUnits:
 def grid_experiment(name: str, args: type, units: GridUnits, report: Callable[..., Any]) -> Experiment:
     """A grid experiment of one stage: ``units``' transfer loops and baselines, :data:`GRID_PRESETS`,
     checked domain counts and the suite's split recorded in the manifest."""
-    return Experiment.of_units(name, args, GRID_PRESETS, units.units, units, report, units.check, layout_record)
+    return Experiment.of_units(
+        name, args, GRID_PRESETS, units.units, units, report, units.check, layout_record
+    )
 
 
 def stacked(runs: Sequence[GridRun]) -> tuple[np.ndarray, dict[str, np.ndarray]]:

@@ -31,13 +31,11 @@ from factored_skills.experiments.kitchen_units import (
     EvalUnit,
     KitchenArgs,
     KitchenTraining,
-    eval_units,
     evaluate_unit,
     kitchen_domain,
     layout_record,
     seed_design,
-    train_unit,
-    train_units,
+    train_seed,
 )
 from factored_skills.experiments.outputs import Outputs
 from factored_skills.experiments.spec import Experiment, Stage
@@ -74,6 +72,34 @@ def film_learned_agent(
         **rollout.summary(),
         **written,
     }
+
+
+def train_units(args: KitchenArgs) -> list[Unit]:
+    """Stage 1's units: one per seed."""
+    return [Unit("train", seed) for seed in range(args.seeds)]
+
+
+def train_unit(args: KitchenArgs, unit: Unit) -> KitchenTraining:
+    """Stage 1: one seed's training kitchens (:func:`train_seed`)."""
+    return train_seed(args, unit.seed)
+
+
+def eval_units(args: KitchenArgs, training: Mapping[Unit, KitchenTraining]) -> dict[Unit, EvalUnit]:
+    """Stage 2's units, each a test kitchen of a seed with the φ its training kitchens produced."""
+    evals = {}
+    for seed in range(args.seeds):
+        t = training[Unit("train", seed)]
+        for j, ref in enumerate(t.design.test_refs):
+            evals[Unit("eval", seed, part=j)] = EvalUnit(
+                seed=seed,
+                slot=j,
+                test_ref=ref,
+                starts=t.design.test_starts[j],
+                source_ref=t.design.train_refs[0],
+                factored_sets=t.factored_sets,
+                keep_q=seed == 0 and j == 0,
+            )
+    return evals
 
 
 def _eval_unit_list(args: KitchenArgs) -> list[Unit]:

@@ -55,7 +55,7 @@ Outputs in ``--out`` (default ``results/kitchen``)
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import ClassVar
@@ -64,11 +64,10 @@ import numpy as np
 from sklearn.tree import DecisionTreeClassifier
 
 from factored_skills.experiments.args import GroupArgs, KitchenTreeArgs, LearnerArgs, RunArgs, SplitArgs
-from factored_skills.experiments.common import rng_factory
+from factored_skills.experiments.common import phi_per_step, rng_factory
 from factoring.diagnostics import initiation_precision
 from factoring.evaluation import BASELINES, PHI_ABLATIONS, ablation_sets, baseline_curves, evaluate, factored_test_options
 from factoring.ground_truth import ground_truth
-from factoring.phi_scores import phi_scores
 from factoring.execution import StopReason
 from factoring.learning import LearnSetting, learn_factored_sets
 from factoring.multistart import MultiStartLearner
@@ -270,10 +269,7 @@ def train_seed(args: KitchenArgs, seed: int) -> KitchenTraining:
     }
     return KitchenTraining(
         design=design,
-        raw_factored_sets=[{k: sorted(v) for k, v in s.raw_factored_sets.items()} for s in steps],
-        phi_scores=[phi_scores(s.raw_factored_sets, truths) for s in steps],
-        phi_scores_grouped=[phi_scores(s.factored_sets, truths) for s in steps],
-        factored_sets=[{k: sorted(v) for k, v in s.factored_sets.items()} for s in steps],
+        **phi_per_step(steps, truths),
         train_rewards=np.vstack([s.train_rewards for s in steps]),
         train_log_sizes=[s.train_log_size for s in steps],
         train_stops=[_stops(counts, names) for names, counts in explorer.stop_counts],
@@ -375,32 +371,3 @@ def evaluate_unit(payload: tuple[KitchenArgs, dict[Unit, EvalUnit]], key: Unit) 
         seconds=time.perf_counter() - started,
         initiation=initiation,
     )
-
-
-def train_units(args: KitchenArgs) -> list[Unit]:
-    return [Unit("train", seed) for seed in range(args.seeds)]
-
-
-def train_unit(args: KitchenArgs, unit: Unit) -> KitchenTraining:
-    """Stage 1: one seed's training kitchens (:func:`train_seed`)."""
-    return train_seed(args, unit.seed)
-
-
-def eval_units(args: KitchenArgs, training: Mapping[Unit, KitchenTraining]) -> dict[Unit, EvalUnit]:
-    """Stage 2's units, each a test kitchen of a seed with the φ its training kitchens produced."""
-    evals = {}
-    for seed in range(args.seeds):
-        t = training[Unit("train", seed)]
-        for j, ref in enumerate(t.design.test_refs):
-            evals[Unit("eval", seed, part=j)] = EvalUnit(
-                seed=seed,
-                slot=j,
-                test_ref=ref,
-                starts=t.design.test_starts[j],
-                source_ref=t.design.train_refs[0],
-                factored_sets=t.factored_sets,
-                keep_q=seed == 0 and j == 0,
-            )
-    return evals
-
-
