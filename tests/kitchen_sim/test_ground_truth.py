@@ -6,8 +6,8 @@ import pytest
 
 from factoring.ground_truth import COUPLED, ground_truth
 from kitchen_sim.domain import KitchenDomain
-from kitchen_sim.options import PICKUP_PAN, PLACE_PAN
 from scenes.kitchen_dataset import load_kitchen_layout
+from tests.kitchen_sim.test_options import PICKUP_PAN, PLACE_PAN
 
 PAN_HELD = {"Pan.isPickedUp", "Pan.parentReceptacle", "Pan.distance"}
 """Tied together by the rules: held <=> parentReceptacle -1 <=> distance 0.5 (camera to a held object)."""
