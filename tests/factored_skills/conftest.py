@@ -8,9 +8,9 @@ import pytest
 
 from factored_skills.cli import main
 
-# 3 seeds x (1 transfer + 3 baselines) = 12 units of a few hundred ms each.
+# 3 seeds x (1 transfer + 3 baselines + 2 phi ablations) = 18 units of a few hundred ms each.
 SWEEP = ["grid", "initial", "--seeds", "3", "--train-domains", "2", "--test-domains", "1", "--episodes", "60"]
-N_UNITS = 12
+N_UNITS = 18
 
 
 @pytest.fixture(scope="session")
@@ -19,3 +19,18 @@ def reference(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("reference")
     assert main([*SWEEP, "--workers", "1", "--out", str(out)]) == 0
     return out
+
+
+PRECIOUS = "precious\n"
+
+
+@pytest.fixture
+def planted_probe(tmp_path) -> tuple[Path, Path]:
+    """``(precious, out)``: an existing ``--out`` folder whose write probe ``.write-test`` is planted as a
+    symbolic link to a file outside it holding :data:`PRECIOUS` (a probe must never write through it)."""
+    precious = tmp_path / "precious"
+    precious.write_text(PRECIOUS)
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / ".write-test").symlink_to(precious)
+    return precious, out
