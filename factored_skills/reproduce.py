@@ -60,7 +60,7 @@ def _number(value: Any) -> str:
     if isinstance(value, bool):
         return "yes" if value else "no"
     if isinstance(value, (int, float)):
-        if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        if not math.isfinite(value):
             return "–"
         return f"{value:,.0f}" if abs(value) >= 100 else f"{value:.2f}"
     return "–" if value is None else str(value)

@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from factored_skills.cli import COMMANDS, resolve_spec
+from factored_skills.cli import resolve_spec
 from factored_skills.experiments.args import NOT_CONFIG, config_of
 from factored_skills.experiments.command_line import parse_args
 from factored_skills.experiments.common import prepare_out_dir, write_json

@@ -64,10 +64,17 @@ PHI_ABLATIONS = ("oracle", "random")
 
 
 def ablation_sets(
-    method: str, truth_domain: Domain, options: Sequence[Option], rng: np.random.Generator | None = None
+    method: str,
+    truth_domain: Domain,
+    options: Sequence[Option],
+    rng: np.random.Generator | None = None,
+    oracle: Mapping[str, frozenset[str]] | None = None,
 ) -> dict[str, frozenset[str]]:
-    """φ of an ablation (module docstring) for ``options`` of ``truth_domain``; ``random`` needs ``rng``."""
-    oracle = oracle_sets(ground_truth(truth_domain, options))
+    """φ of an ablation (module docstring) for ``options`` of ``truth_domain``; ``random`` needs ``rng``.
+
+    ``oracle`` is the oracle's sets when already known (the ground truth is then not computed again).
+    """
+    oracle = dict(oracle) if oracle is not None else oracle_sets(ground_truth(truth_domain, options))
     if method == "oracle":
         return oracle
     if method == "random":

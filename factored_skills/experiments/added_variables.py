@@ -30,7 +30,7 @@ Outputs in ``--out``: see :mod:`factored_skills.experiments.added_report`.
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import ClassVar
 

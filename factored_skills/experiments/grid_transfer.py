@@ -255,10 +255,12 @@ def run_grid_baseline(
     source = list(train[0].options())
     if method not in PHI_ABLATIONS:
         return baseline_curves(source, test, args.config(), rng_for, methods=(method,))[method].mean(axis=0)
+    # Transferred options have one truth (the first training domain's); own options one per test domain.
+    shared = ablation_sets("oracle", train[0], source) if test_options == "transferred" else None
     options_for = []
     for j, domain in enumerate(test):
-        truth_domain, options = (domain, domain.optimal_options()) if test_options == "own" else (train[0], source)
-        sets = ablation_sets(method, truth_domain, options, rng_for(("test", j, 2)))
+        truth_domain, options = (domain, domain.optimal_options()) if shared is None else (train[0], source)
+        sets = ablation_sets(method, truth_domain, options, rng_for(("test", j, 2)), oracle=shared)
         options_for.append(factored_test_options(test_options, domain, source, sets)[0])
     return evaluate(test, options_for, args.config(), rng_for).rewards.mean(axis=0)
 

@@ -357,8 +357,9 @@ def evaluate_unit(payload: tuple[KitchenArgs, dict[Unit, EvalUnit]], key: Unit) 
         if keep_q:
             q_values = result.q_values
     baselines = baseline_curves(source, views, config, rng_for, methods=BASELINES)
-    for method in PHI_ABLATIONS:  # φ itself ablated: the source kitchen's ground truth, or random sets of its size
-        sets = ablation_sets(method, source_domain, source, seed_rng(("test", unit.slot, 2)))
+    oracle = ablation_sets("oracle", source_domain, source)  # the source kitchen's ground truth, once
+    for method in PHI_ABLATIONS:  # φ itself ablated: that ground truth, or random sets of its size
+        sets = ablation_sets(method, source_domain, source, seed_rng(("test", unit.slot, 2)), oracle=oracle)
         options, _ = factored_test_options("transferred", test, source, sets)
         baselines[method] = evaluate(views, [options] * len(views), config, rng_for).rewards
     return EvalResult(
