@@ -71,10 +71,15 @@ def _interval(entry: Mapping[str, Any]) -> str:
     return f"{_number(entry['mean'])} [{_number(low)}, {_number(high)}]"
 
 
+def _columns(summary: Mapping[str, Any]) -> list[str]:
+    """The table's columns: numbers of tasks, or of added variables, in increasing order."""
+    return sorted(next(iter(summary["methods"].values())), key=int)
+
+
 def methods_table(summary: Mapping[str, Any]) -> list[str]:
     """Total reward (mean [95 % CI] over seeds) per method and column (tasks, or N added variables)."""
     methods = summary["methods"]
-    columns = sorted(next(iter(methods.values())), key=int)
+    columns = _columns(summary)
     head = "N" if "n_values" in summary else "n"
     lines = [
         "| method | " + " | ".join(f"{head} = {c}" for c in columns) + " |",
@@ -85,18 +90,52 @@ def methods_table(summary: Mapping[str, Any]) -> list[str]:
     return lines
 
 
-def findings_table(findings: Mapping[str, Any]) -> list[str]:
-    """Every finding with a verdict: its name, reproduced?, and the paired difference [95 % CI] if any."""
+MAX_DETAILS = 6
+"""Paired differences shown per finding in the report; the rest are counted and left to ``summary.json``."""
+
+
+def _paired_details(entry: Mapping[str, Any], columns: Sequence[str], path: str = "") -> list[str]:
+    """Every paired difference [95 % CI] inside one finding, labelled by where it sits.
+
+    Two shapes occur: a claim ``{"difference", "ci95", ...}`` (the grid experiments, nested per method, N or
+    comparison), and a pair of keys ``K_ci95`` / ``K...`` holding one value per number of tasks or a single
+    value (the kitchen: ``auc_gain_ci95`` beside ``auc_gain_over_none``).
+    """
+    if "difference" in entry and "ci95" in entry:
+        low, high = entry["ci95"]
+        return [f"{path or 'a - b'}: {_number(entry['difference'])} [{_number(low)}, {_number(high)}]"]
+    details: list[str] = []
+    for key, value in entry.items():
+        if isinstance(value, Mapping):
+            details += _paired_details(value, columns, f"{path}/{key}" if path else key)
+        elif key.endswith("_ci95"):
+            stem = key[: -len("_ci95")]
+            partner = next((k for k in entry if k.startswith(stem) and k != key and not k.endswith("_ci95")), None)
+            if partner is None:
+                continue
+            means, intervals = entry[partner], value
+            if not isinstance(means, list):
+                means, intervals, labels = [means], [intervals], [partner]
+            elif len(columns) == len(means):
+                labels = [f"{partner} n = {c}" for c in columns]
+            else:
+                labels = [f"{partner} [{i}]" for i in range(len(means))]
+            for label, mean, (low, high) in zip(labels, means, intervals):
+                details.append(f"{label}: {_number(mean)} [{_number(low)}, {_number(high)}]")
+    return details
+
+
+def findings_table(findings: Mapping[str, Any], columns: Sequence[str] = ()) -> list[str]:
+    """Every finding with a verdict: its name, reproduced?, and its paired differences [95 % CI]."""
     lines = ["| finding | reproduced? | paired difference [95 % CI] |", "|---|---|---|"]
     for name, entry in findings.items():
         if not isinstance(entry, Mapping) or "reproduced" not in entry:
             continue
-        if "difference" in entry:
-            low, high = entry["ci95"]
-            detail = f"{_number(entry['difference'])} [{_number(low)}, {_number(high)}]"
-        else:
-            detail = "see summary.json"
-        lines.append(f"| {name} | {_number(entry['reproduced'])} | {detail} |")
+        details = _paired_details(entry, columns)
+        shown = details[:MAX_DETAILS]
+        if len(details) > MAX_DETAILS:
+            shown.append(f"{len(details) - MAX_DETAILS} more in summary.json")
+        lines.append(f"| {name} | {_number(entry['reproduced'])} | {'; '.join(shown) or '–'} |")
     return lines
 
 
@@ -104,7 +143,7 @@ def block(name: str, preset: str, runs: Mapping[str, Mapping[str, Any]], figures
     """The report's block for one experiment: tables of every run (chosen settings, dissertation's)."""
     lines = [f"<!-- reproduce:{name} -->", f"*{name}, preset `{preset}`*", ""]
     for label, summary in runs.items():
-        lines += [f"**{label}** (`{summary['_out']}`)", "", *methods_table(summary), "", *findings_table(summary["findings"]), ""]
+        lines += [f"**{label}** (`{summary['_out']}`)", "", *methods_table(summary), "", *findings_table(summary["findings"], _columns(summary)), ""]
     lines += [f"![{Path(f).stem}]({f})" for f in figures]
     lines.append(f"<!-- /reproduce:{name} -->")
     return lines

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 
 from factored_skills.cli import main
-from factored_skills.reproduce import unreproduced
+from factored_skills.reproduce import MAX_DETAILS, findings_table, unreproduced
 
 
 def test_reproduce_one_experiment_with_the_dissertation_beside(tmp_path, monkeypatch):
@@ -34,3 +34,25 @@ def test_unknown_experiments_are_one_line(tmp_path, capsys):
     assert main(["reproduce", "--only", "grid-everything", "--out", str(tmp_path / "o")]) == 2
     assert "unknown experiments ['grid-everything']" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
+
+
+def test_every_verdict_shows_its_paired_differences():
+    claim = {"claim": "a > b", "difference": 1234.0, "ci95": [200.0, 2500.0], "reproduced": True, "seeds": 5}
+    findings = {
+        "grid_style": {"reproduced": True, "per_n": {"3": claim}},
+        "kitchen_style": {
+            "reproduced": False,
+            "auc_gain_over_none": [10.5, -300.0],
+            "auc_gain_ci95": [[-1.0, 20.0], [-500.0, -100.0]],
+            "auc_rise_last_minus_first": 7.0,
+            "auc_rise_ci95": [1.0, 9.0],
+        },
+        "many": {"reproduced": False, **{f"m{i}": claim for i in range(MAX_DETAILS + 2)}},
+        "not_a_verdict": {"note": "no reproduced key"},
+    }
+    rows = findings_table(findings, ["1", "4"])
+    assert rows[2] == "| grid_style | yes | per_n/3: 1,234 [200, 2,500] |"
+    assert "auc_gain_over_none n = 4: -300 [-500, -100]" in rows[3]
+    assert "auc_rise_last_minus_first: 7.00 [1.00, 9.00]" in rows[3]
+    assert rows[4].endswith("; 2 more in summary.json |")
+    assert len(rows) == 5
