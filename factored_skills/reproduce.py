@@ -15,7 +15,6 @@ should be empty; with ``quick`` it lists everything, as the budgets differ).
 
 from __future__ import annotations
 
-import math
 import os
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
@@ -25,6 +24,7 @@ from typing import Any
 from factored_skills.cli import resolve_spec
 from factored_skills.experiments.command_line import parse_args
 from factored_skills.experiments.common import prepare_out_dir, write_json
+from factored_skills.experiments.outputs import number, paired_differences
 from factored_skills.experiments.spec import run_parsed
 from factored_skills.parsing import Parser
 from factoring.statistics import RULE
@@ -56,19 +56,9 @@ def _name(suite: str, command: str) -> str:
     return f"{suite}-{command}"
 
 
-def _number(value: Any) -> str:
-    if isinstance(value, bool):
-        return "yes" if value else "no"
-    if isinstance(value, (int, float)):
-        if not math.isfinite(value):
-            return "–"
-        return f"{value:,.0f}" if abs(value) >= 100 else f"{value:.2f}"
-    return "–" if value is None else str(value)
-
-
 def _interval(entry: Mapping[str, Any]) -> str:
     low, high = entry.get("ci95", [None, None])
-    return f"{_number(entry['mean'])} [{_number(low)}, {_number(high)}]"
+    return f"{number(entry['mean'])} [{number(low)}, {number(high)}]"
 
 
 def _columns(summary: Mapping[str, Any]) -> list[str]:
@@ -94,48 +84,17 @@ MAX_DETAILS = 6
 """Paired differences shown per finding in the report; the rest are counted and left to ``summary.json``."""
 
 
-def _paired_details(entry: Mapping[str, Any], columns: Sequence[str], path: str = "") -> list[str]:
-    """Every paired difference [95 % CI] inside one finding, labelled by where it sits.
-
-    Two shapes occur: a claim ``{"difference", "ci95", ...}`` (the grid experiments, nested per method, N or
-    comparison), and a pair of keys ``K_ci95`` / ``K...`` holding one value per number of tasks or a single
-    value (the kitchen: ``auc_gain_ci95`` beside ``auc_gain_over_none``).
-    """
-    if "difference" in entry and "ci95" in entry:
-        low, high = entry["ci95"]
-        return [f"{path or 'a - b'}: {_number(entry['difference'])} [{_number(low)}, {_number(high)}]"]
-    details: list[str] = []
-    for key, value in entry.items():
-        if isinstance(value, Mapping):
-            details += _paired_details(value, columns, f"{path}/{key}" if path else key)
-        elif key.endswith("_ci95"):
-            stem = key[: -len("_ci95")]
-            partner = next((k for k in entry if k.startswith(stem) and k != key and not k.endswith("_ci95")), None)
-            if partner is None:
-                continue
-            means, intervals = entry[partner], value
-            if not isinstance(means, list):
-                means, intervals, labels = [means], [intervals], [partner]
-            elif len(columns) == len(means):
-                labels = [f"{partner} n = {c}" for c in columns]
-            else:
-                labels = [f"{partner} [{i}]" for i in range(len(means))]
-            for label, mean, (low, high) in zip(labels, means, intervals):
-                details.append(f"{label}: {_number(mean)} [{_number(low)}, {_number(high)}]")
-    return details
-
-
 def findings_table(findings: Mapping[str, Any], columns: Sequence[str] = ()) -> list[str]:
     """Every finding with a verdict: its name, reproduced?, and its paired differences [95 % CI]."""
     lines = ["| finding | reproduced? | paired difference [95 % CI] |", "|---|---|---|"]
     for name, entry in findings.items():
         if not isinstance(entry, Mapping) or "reproduced" not in entry:
             continue
-        details = _paired_details(entry, columns)
+        details = paired_differences(entry, columns)
         shown = details[:MAX_DETAILS]
         if len(details) > MAX_DETAILS:
             shown.append(f"{len(details) - MAX_DETAILS} more in summary.json")
-        lines.append(f"| {name} | {_number(entry['reproduced'])} | {'; '.join(shown) or '–'} |")
+        lines.append(f"| {name} | {number(entry['reproduced'])} | {'; '.join(shown) or '–'} |")
     return lines
 
 

@@ -10,6 +10,8 @@ are shared by every experiment so their tables read alike.
 
 from __future__ import annotations
 
+import math
+
 import sys
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -23,7 +25,7 @@ from factored_skills.experiments.definitions import readme_for
 from factored_skills.experiments.markdown import summary_markdown
 from factoring.sweep.atomic import write_bytes
 
-__all__ = ["Outputs", "consensus_lines", "findings_lines", "phi_lines", "table_lines", "write_outputs"]
+__all__ = ["Outputs", "consensus_lines", "findings_lines", "number", "paired_differences", "phi_lines", "table_lines", "write_outputs"]
 
 Figure = Callable[[], "Path | Sequence[Path]"]
 
@@ -124,16 +126,63 @@ def _rounded(value: Any) -> Any:
     return value
 
 
+def number(value: Any) -> str:
+    """A table cell: yes/no, thousands separated above 100, 2 decimals below, – for none or non-finite."""
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, (int, float)):
+        if not math.isfinite(value):
+            return "–"
+        return f"{value:,.0f}" if abs(value) >= 100 else f"{value:.2f}"
+    return "–" if value is None else str(value)
+
+
+def paired_differences(entry: Mapping[str, Any], columns: Sequence[str] = (), path: str = "") -> list[str]:
+    """Every paired difference [95 % CI] inside one finding, labelled by where it sits.
+
+    Two shapes occur: a claim ``{"difference", "ci95", ...}`` (the grid experiments, nested per method, N or
+    comparison), and a pair of keys ``K_ci95`` / ``K...`` holding one value per number of tasks or a single
+    value (the kitchen: ``auc_gain_ci95`` beside ``auc_gain_over_none``).
+    """
+    if "difference" in entry and "ci95" in entry:
+        low, high = entry["ci95"]
+        return [f"{path or 'a - b'}: {number(entry['difference'])} [{number(low)}, {number(high)}]"]
+    details: list[str] = []
+    for key, value in entry.items():
+        if isinstance(value, Mapping):
+            details += paired_differences(value, columns, f"{path}/{key}" if path else key)
+        elif key.endswith("_ci95"):
+            stem = key[: -len("_ci95")]
+            partner = next((k for k in entry if k.startswith(stem) and k != key and not k.endswith("_ci95")), None)
+            if partner is None:
+                continue
+            means, intervals = entry[partner], value
+            if not isinstance(means, list):
+                means, intervals, labels = [means], [intervals], [partner]
+            elif len(columns) == len(means):
+                labels = [f"{partner} n = {c}" for c in columns]
+            else:
+                labels = [f"{partner} [{i}]" for i in range(len(means))]
+            for label, mean, (low, high) in zip(labels, means, intervals):
+                details.append(f"{label}: {number(mean)} [{number(low)}, {number(high)}]")
+    return details
+
+
 def findings_lines(findings: Mapping[str, Any], skip: Sequence[str] = ()) -> list[str]:
-    """Each finding on a line: ``name: reproduced? yes/no`` and its numbers, rounded to 4 digits."""
+    """Each finding: ``name: reproduced? yes/no``, then one line per paired difference [95 % CI] inside it.
+
+    Findings without a verdict (counts, notes) are one line of their numbers, rounded to 4 digits.
+    """
     lines = ["", "findings:"]
     for name, value in findings.items():
         if name in skip:
             continue
         if isinstance(value, Mapping) and "reproduced" in value:
-            rest = {k: v for k, v in value.items() if k != "reproduced"}
-            verdict = "yes" if value["reproduced"] else "no"
-            lines.append(f"  {name}: reproduced? {verdict}; {_rounded(rest)}")
+            lines.append(f"  {name}: reproduced? {number(value['reproduced'])}")
+            lines += [f"    {detail}" for detail in paired_differences(value)]
+            facts = {k: v for k, v in value.items() if k != "reproduced" and not isinstance(v, Mapping | list)}
+            if facts:
+                lines.append("    " + ", ".join(f"{k} = {_rounded(v)}" for k, v in facts.items()))
         else:
             lines.append(f"  {name}: {_rounded(value)}")
     return lines
