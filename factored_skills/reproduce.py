@@ -16,6 +16,7 @@ should be empty; with ``quick`` it lists everything, as the budgets differ).
 from __future__ import annotations
 
 import os
+import time
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from pathlib import Path
@@ -30,7 +31,7 @@ from factored_skills.parsing import Parser
 from factoring.statistics import RULE
 from factoring.sweep.atomic import atomic_write
 
-__all__ = ["DISSERTATION", "EXPERIMENTS", "block", "main", "unreproduced"]
+__all__ = ["DISSERTATION", "EXPERIMENTS", "block", "main", "paste_blocks", "unreproduced"]
 
 EXPERIMENTS: tuple[tuple[str, str], ...] = (
     ("kitchen", "run"),
@@ -122,6 +123,34 @@ def _blocks(text: str) -> dict[str, list[str]]:
     return found
 
 
+def paste_blocks(report: str, target: str) -> tuple[str, list[str]]:
+    """``target`` with each of its reproduce blocks replaced by the report's block of the same name.
+
+    Figure lines are left out (the README shows its own figures). Returns the new text and the names pasted;
+    blocks the report does not have are kept as they are.
+    """
+    ours = _blocks(report)
+    out: list[str] = []
+    pasted: list[str] = []
+    skipping: str | None = None
+    for line in target.splitlines():
+        if skipping is not None:
+            if line.startswith(f"<!-- /reproduce:{skipping}"):
+                out += [kept for kept in ours[skipping] if not kept.startswith("![")]
+                out.append(line)
+                skipping = None
+            continue
+        out.append(line)
+        if line.startswith("<!-- reproduce:") and line.endswith("-->"):
+            name = line[len("<!-- reproduce:") : -len("-->")].strip()
+            if name in ours:
+                skipping = name
+                pasted.append(name)
+    if skipping is not None:
+        raise ValueError(f"--paste-into: block {skipping!r} has no closing '<!-- /reproduce:{skipping} -->'")
+    return "\n".join(out) + ("\n" if target.endswith("\n") else ""), pasted
+
+
 def unreproduced(readme: str, report: str) -> list[str]:
     """Lines of the README's reproduce blocks that the report's blocks do not contain."""
     ours = _blocks(report)
@@ -142,7 +171,14 @@ def main(argv: Sequence[str]) -> int:
     parser.add_argument("--workers", default=None, help="local worker processes (default: one per core)")
     parser.add_argument("--ray", default=None, metavar="ADDRESS")
     parser.add_argument("--resume", action="store_true")
+    parser.add_argument(
+        "--paste-into", default=None, metavar="FILE", help="after the report, replace the reproduce blocks of FILE (e.g. README.md) by the report's"
+    )
     options = parser.parse_args(list(argv))
+    if options.paste_into is not None:
+        target = Path(options.paste_into)
+        if target.is_symlink() or not target.is_file():
+            raise ValueError(f"--paste-into {target}: not a regular file")
     chosen = [(s, c) for s, c in EXPERIMENTS if not options.only or _name(s, c) in options.only.split(",")]
     unknown = set(filter(None, options.only.split(","))) - {_name(s, c) for s, c in EXPERIMENTS}
     if unknown:
@@ -162,6 +198,7 @@ def main(argv: Sequence[str]) -> int:
             spec.check(run_args)
         plans.append((suite, command, spec, execution, runs))
     root = prepare_out_dir(options.out)
+    seconds: dict[str, float] = {}  # wall time per run, figures and report included
     lines = [f"# factored-skills reproduce --preset {options.preset}", "", f"Statistics rule: {RULE}.", ""]
     for suite, command, spec, execution, runs in plans:
         name = _name(suite, command)
@@ -170,7 +207,9 @@ def main(argv: Sequence[str]) -> int:
         for i, (label, run_args) in enumerate(runs):
             folder = name if i == 0 else f"{name}-dissertation"
             print(f"\nreproduce: {name} ({label}) -> {root / folder}", flush=True)
+            started = time.perf_counter()
             outputs = run_parsed(spec, replace(run_args, out=str(root / folder)), execution)
+            seconds[folder] = round(time.perf_counter() - started, 1)
             summaries[label] = {**outputs.summary, "_out": folder}
             if i == 0:
                 figures = sorted(os.path.relpath(p, root) for p in (root / folder).glob("*.png"))[:4]
@@ -178,10 +217,17 @@ def main(argv: Sequence[str]) -> int:
     report = "\n".join(lines)
     readme = Path(options.readme)
     missing = unreproduced(readme.read_text(encoding="utf-8"), report) if readme.is_file() else []
+    lines += ["## Wall time", "", "| run | seconds |", "|---|---|"]
+    lines += [f"| {folder} | {s:,.0f} |" for folder, s in seconds.items()] + [f"| all | {sum(seconds.values()):,.0f} |", ""]
     lines += ["## README numbers this run does not reproduce", ""]
     lines += [f"- {m}" for m in missing] or ["(none)"]
     text = "\n".join(lines) + "\n"
     atomic_write(root / "REPORT.md", lambda tmp: Path(tmp).write_text(text, encoding="utf-8"), ".md")
-    write_json(root / "reproduce.json", {"preset": options.preset, "unreproduced": missing})
+    write_json(root / "reproduce.json", {"preset": options.preset, "seconds": seconds, "unreproduced": missing})
     print(f"\nwrote {root / 'REPORT.md'}: {len(missing)} README line(s) not reproduced by this run")
+    if options.paste_into is not None:
+        target = Path(options.paste_into)
+        new_text, pasted = paste_blocks(report, target.read_text(encoding="utf-8"))
+        atomic_write(target, lambda tmp: Path(tmp).write_text(new_text, encoding="utf-8"), target.suffix or ".md")
+        print(f"pasted {len(pasted)} block(s) into {target}: {', '.join(pasted) or '(none)'}")
     return 0

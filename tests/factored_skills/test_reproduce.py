@@ -5,7 +5,9 @@ from __future__ import annotations
 import json
 
 from factored_skills.cli import main
-from factored_skills.reproduce import MAX_DETAILS, findings_table, unreproduced
+import pytest
+
+from factored_skills.reproduce import MAX_DETAILS, findings_table, paste_blocks, unreproduced
 
 
 def test_reproduce_one_experiment_with_the_dissertation_beside(tmp_path, monkeypatch):
@@ -21,7 +23,13 @@ def test_reproduce_one_experiment_with_the_dissertation_beside(tmp_path, monkeyp
     report = (out / "REPORT.md").read_text()
     assert "<!-- reproduce:grid-initial -->" in report and "dissertation's settings: min_impurity_decrease=0.0" in report
     assert (out / "grid-initial" / "summary.json").exists() and (out / "grid-initial-dissertation" / "summary.json").exists()
-    assert json.loads((out / "reproduce.json").read_text())["unreproduced"] == ["grid-initial: | factored | 1 |"]
+    record = json.loads((out / "reproduce.json").read_text())
+    assert record["unreproduced"] == ["grid-initial: | factored | 1 |"]
+    assert set(record["seconds"]) == {"grid-initial", "grid-initial-dissertation"} and "## Wall time" in report
+    # pasting the report's blocks into the README makes every line reproduced
+    assert main([*argv, "--out", str(out), "--resume", "--paste-into", str(readme)]) == 0
+    assert "| factored | 1 |" not in readme.read_text()
+    assert unreproduced(readme.read_text(), (out / "REPORT.md").read_text()) == []
 
 
 def test_a_line_present_in_both_is_reproduced():
@@ -56,3 +64,21 @@ def test_every_verdict_shows_its_paired_differences():
     assert "auc_rise_last_minus_first: 7.00 [1.00, 9.00]" in rows[3]
     assert rows[4].endswith("; 2 more in summary.json |")
     assert len(rows) == 5
+
+
+def test_paste_replaces_blocks_keeps_the_rest_and_drops_figures():
+    report = "<!-- reproduce:x -->\n| a | 2 |\n![f](x/f.png)\n<!-- /reproduce:x -->\n"
+    target = "intro\n<!-- reproduce:x -->\n| a | 1 |\n<!-- /reproduce:x -->\n<!-- reproduce:y -->\nold\n<!-- /reproduce:y -->\nend\n"
+    text, pasted = paste_blocks(report, target)
+    assert pasted == ["x"]
+    assert text == "intro\n<!-- reproduce:x -->\n| a | 2 |\n<!-- /reproduce:x -->\n<!-- reproduce:y -->\nold\n<!-- /reproduce:y -->\nend\n"
+    with pytest.raises(ValueError, match="no closing"):
+        paste_blocks(report, "<!-- reproduce:x -->\n| a | 1 |\n")
+
+
+def test_paste_into_a_link_is_refused_before_anything_runs(tmp_path, capsys):
+    (tmp_path / "real.md").write_text("x\n")
+    (tmp_path / "link.md").symlink_to(tmp_path / "real.md")
+    out = tmp_path / "out"
+    code = main(["reproduce", "--only", "grid-initial", "--out", str(out), "--paste-into", str(tmp_path / "link.md")])
+    assert code != 0 and "not a regular file" in capsys.readouterr().err and not out.exists()
