@@ -6,6 +6,9 @@
   :func:`make_out_folder` then creates the folder and proves it writable with a probe file of a unique
   name (``mkstemp``: created exclusively, never through a link, so two runs started at the same moment
   do not race and a planted ``.write-test`` link is never followed).
+- :func:`input_files` lists the JSON files a user names as input (one file, or a folder of them): in
+  sorted order, at most a bounded number, never through a symbolic link (a link planted in a folder of
+  layouts could point anywhere), each a regular file — all checked before anything is read.
 - :func:`finite_json` is what every results JSON file goes through: JSON has no NaN or Infinity, so a
   non-finite number (a standard error over one seed is infinite) is written as ``null``, and the file is
   standard JSON that any reader parses.
@@ -19,7 +22,10 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-__all__ = ["check_out_folder", "finite_json", "make_out_folder"]
+__all__ = ["MAX_INPUT_FILES", "check_out_folder", "finite_json", "input_files", "make_out_folder"]
+
+MAX_INPUT_FILES = 200
+"""Most files one input folder may hold (the benchmark's whole kitchen dataset is 30 layouts)."""
 
 
 def check_out_folder(out: str | os.PathLike[str], flag: str = "--out") -> Path:
@@ -51,6 +57,43 @@ def make_out_folder(out: str | os.PathLike[str], flag: str = "--out") -> Path:
     except OSError as exc:
         raise OSError(f"cannot write to {flag} {os.fspath(out)!r}: {exc.strerror or exc}") from None
     return path
+
+
+def input_files(
+    path: str | os.PathLike[str], flag: str, suffix: str = ".json", limit: int = MAX_INPUT_FILES
+) -> tuple[Path, ...]:
+    """The input files ``path`` names: itself if it is a file, else its ``*suffix`` entries, sorted by name.
+
+    ``ValueError`` (one line naming ``flag``) if ``path`` is missing, is a symbolic link or holds one among
+    its ``*suffix`` entries, is neither a file nor a folder, or is a folder without such files or with more
+    than ``limit``. Other entries of a folder (a README, subfolders) are left alone.
+    """
+    text = os.fspath(path)
+    if not text:
+        raise ValueError(f"{flag} is empty; name a layout file or a folder of them")
+    given = Path(text)
+    if given.is_symlink():
+        raise ValueError(f"{flag} {text}: is a symbolic link; name the file or folder itself")
+    if given.is_file():
+        return (given,)
+    if not given.exists():
+        raise ValueError(f"{flag} {text}: no such file or folder")
+    if not given.is_dir():
+        raise ValueError(f"{flag} {text}: neither a file nor a folder")
+    try:
+        entries = sorted(entry for entry in given.iterdir() if entry.name.endswith(suffix))
+    except OSError as exc:
+        raise ValueError(f"{flag} {text}: cannot list the folder ({exc.strerror or exc})") from None
+    if not entries:
+        raise ValueError(f"{flag} {text}: the folder holds no {suffix} files")
+    if len(entries) > limit:
+        raise ValueError(f"{flag} {text}: the folder holds {len(entries)} {suffix} files, at most {limit}")
+    for entry in entries:
+        if entry.is_symlink():
+            raise ValueError(f"{flag} {entry}: is a symbolic link, which is never followed")
+        if not entry.is_file():
+            raise ValueError(f"{flag} {entry}: not a regular file")
+    return tuple(entries)
 
 
 def finite_json(document: Any) -> Any:

@@ -15,12 +15,11 @@ from typing import Any, Literal
 
 import numpy as np
 
-from factored_skills.experiments.grid_transfer import draw_layouts, evaluation_layouts
+from factored_skills.experiments.grid_transfer import seed_layouts
 from factoring.smdp import LearningResult, SMDPConfig, smdp_q_learning
 from factoring.smdp_observed import smdp_q_learning_observed
 from minigrid_like.domain import GridDomain
 from scenes.grid_layout import GridLayout
-from scenes.grid_sampler import sample_suite
 
 __all__ = ["EXPERIMENT_CODE", "Kind", "NoisyGridDomain", "build_domain", "redundant_seed", "seed_layouts", "smdp_learner"]
 
@@ -74,14 +73,6 @@ class NoisyGridDomain:
         noise = self.domain.noise
         draws = rng.normal(noise.mean, noise.std, (rows, noise.n))
         return np.round(np.clip(draws, noise.low, noise.high), noise.decimals)
-
-
-def seed_layouts(args: Any, seed: int) -> tuple[list[int], list[int], list[GridLayout], list[GridLayout]]:
-    """The seed's training and test layout indices and layouts (the draw of every grid experiment)."""
-    suite = sample_suite(args.suite_seed)
-    train_idx, test_idx = draw_layouts(args.suite_seed, seed, args.train_domains, args.test_domains, args.split)
-    held_out = evaluation_layouts(args.suite_seed, args.split)
-    return train_idx, test_idx, [suite.train[i] for i in train_idx], [held_out[i] for i in test_idx]
 
 
 def redundant_seed(seed: int, split: str, index: int) -> int:

@@ -142,7 +142,7 @@ def _added_share(runs: Sequence[AddedRun], i: int, prefix: str, raw: bool) -> di
 def summarise_runs(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun]) -> dict:
     """The ``summary.json`` document (see the module docstring)."""
     ns = args.ns
-    n_max = args.train_domains
+    n_max = args.n_train
     curves = _curves(runs)
     none = curves["none"]
     methods: dict[str, dict[str, dict[str, dict[str, float]]]] = {}
@@ -180,7 +180,7 @@ def summarise_runs(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun
         "total_reward": total,
         "total_reward_readme": (
             "area under the learning curve (sum of episode rewards over all episodes), mean and std over "
-            f"seeds; each seed's curve is the mean over its {args.test_domains} test domains; factored = "
+            f"seeds; each seed's curve is the mean over its {args.n_test} test domains; factored = "
             f"after {n_max} training tasks"
         ),
         "methods": methods,
@@ -250,7 +250,7 @@ def _plots(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun], summa
         if shown < args.episodes:
             doormax_label += f": {shown}+ episode{'s' * (shown > 1)} run, rest filled (dashed)"
         labelled = {
-            f"{LABELS['factored']} ({args.train_domains} tasks)": curves["factored"][:, i],
+            f"{LABELS['factored']} ({args.n_train} tasks)": curves["factored"][:, i],
             LABELS["perfect"]: curves["perfect"][:, i],
             LABELS["none"]: curves["none"][:, i],
             LABELS["unfactored"]: curves["unfactored"][:, i],
@@ -260,7 +260,7 @@ def _plots(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun], summa
         }
         styles = {
             **PLOT_STYLES,
-            f"{LABELS['factored']} ({args.train_domains} tasks)": PLOT_STYLES["factored options"],
+            f"{LABELS['factored']} ({args.n_train} tasks)": PLOT_STYLES["factored options"],
             doormax_label: {
                 **PLOT_STYLES["DOORMAX (OO-MDP)"],
                 **({"linestyle": "--"} if shown < args.episodes else {}),
@@ -293,15 +293,15 @@ def report(kind: Kind, args: AddedVariablesArgs, results: Mapping[Unit, object],
         for run in runs
     }
     lines = [
-        f"grid {kind}: {args.seeds} seeds x N in {list(ns)}, {args.train_domains} training x "
-        f"{args.test_domains} test domains, {args.view_size}x{args.view_size} view, {args.episodes} episodes "
+        f"grid {kind}: {args.seeds} seeds x N in {list(ns)}, {args.n_train} training x "
+        f"{args.n_test} test domains, {args.view_size}x{args.view_size} view, {args.episodes} episodes "
         f"of at most {args.max_steps} steps",
         "\ntotal reward (area under the curve), mean ± std over seeds; N = number of added variables:",
         *table_lines(summary["methods"], ns, column="N", methods=METHODS),
     ]
     compact = ("v", "wallDist", "noise")
     for i, n in enumerate(ns):
-        title = f"\nN = {n}: phi after {args.train_domains} task(s), seed 0 (Algorithm 1 -> after grouping):"
+        title = f"\nN = {n}: phi after {args.n_train} task(s), seed 0 (Algorithm 1 -> after grouping):"
         lines += phi_lines(title, runs[0].factored_sets[i][-1], before=runs[0].raw_factored_sets[i][-1], compact=compact)
     measured = summary["doormax"]["measured_episodes"]
     lines.append(

@@ -139,8 +139,9 @@ class AddedRun:
     """Per N: why options got no factored version after the last task."""
     stuck: list[int]
     """Per N: option executions ended by a stuck rule after the last task, summed over test domains."""
-    train_layouts: list[int]
-    test_layouts: list[int]
+    train_layouts: list[int | str]
+    """Index in the suite's training layouts, or the file read (``--train-domains PATH``)."""
+    test_layouts: list[int | str]
     train_colours: list[tuple[str, str]] = field(default_factory=list)
     diagnostics: list[dict[str, dict[str, float]]] = field(default_factory=list)
     """Per N: the factored options' diagnostics after the last task (:mod:`factoring.diagnostics`)."""

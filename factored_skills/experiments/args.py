@@ -22,6 +22,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
+from factored_skills.experiments.layout_files import COUNT_OR_PATH, file_record, layout_count, overlap
 from factoring.factorer import OptionFactorer
 from factoring.grouping import GroupThreshold
 from factoring.smdp import SMDPConfig
@@ -43,6 +44,9 @@ __all__ = [
 
 #: Arguments that say where results go, not what they are: left out of the manifest's config.
 NOT_CONFIG = ("out",)
+#: Arguments left out of the config while they hold their default (``""``: no files of one's own), so
+#: that runs on the stored layouts keep the config, and summary, they always had.
+OMITTED_WHEN_EMPTY = ("validation_layouts",)
 #: The most primitive steps one learning run may plan for: the learner draws 16 bytes of random numbers
 #: per step up front, so this caps that buffer at 400 MB.
 MAX_RUN_STEPS = 25_000_000
@@ -67,6 +71,8 @@ class Arguments:
                 raise ValueError(f"{flag(f.name)} {value}: settings must be finite numbers")
         for cls in reversed(type(self).__mro__):
             for name, (low, high) in cls.__dict__.get("BOUNDS", {}).items():
+                if name in COUNT_OR_PATH and isinstance(getattr(self, name), str):
+                    continue  # a path: SplitArgs.check lists its files
                 if not low <= getattr(self, name) <= high:
                     raise ValueError(f"{flag(name)} must be in {low:g}..{high:g}, got {getattr(self, name)}")
             for name, allowed in cls.__dict__.get("CHOICES", {}).items():
@@ -135,9 +141,52 @@ class SplitArgs(Arguments):
     """
 
     CHOICES: ClassVar = {"split": ("test", "validation")}
+    #: The fields giving the training and the evaluated layouts: each a count or a path
+    #: (:mod:`factored_skills.experiments.layout_files`).
+    COUNTS: ClassVar[tuple[str, str]] = ("train_domains", "test_domains")
 
     split: str = "test"
     """evaluate on the 'test' layouts, or on the 'validation' layouts held out of training (to choose settings)"""
+    validation_layouts: str = ""
+    """your validation layouts (a layout JSON file or a folder of them) that --split validation evaluates on
+    instead of the stored ones; empty: the stored ones"""
+
+    def check(self) -> None:
+        train, test = self.COUNTS
+        if self.split == "validation" and isinstance(getattr(self, test), str):
+            raise ValueError(
+                f"{flag(test)} {getattr(self, test)}: names test layouts, which --split validation does not "
+                "evaluate; give your validation layouts with --validation-layouts PATH"
+            )
+        files = self.layout_files()  # lists and reads every path: a bad one fails here
+        evaluated = files.get(self.evaluated_field(), [])
+        shared = overlap(files.get(train, []), evaluated)
+        if shared:
+            raise ValueError(f"{flag(self.evaluated_field())} {shared[0]}: is also a training layout (same contents)")
+
+    def evaluated_field(self) -> str:
+        """The field naming the layouts evaluated on: the validation files, or the test count or path."""
+        return "validation_layouts" if self.split == "validation" and self.validation_layouts else self.COUNTS[1]
+
+    @property
+    def n_train(self) -> int:
+        """The number of training layouts (tasks): the count, or the files of the path."""
+        return layout_count(getattr(self, self.COUNTS[0]), flag(self.COUNTS[0]))
+
+    @property
+    def n_test(self) -> int:
+        """The number of layouts evaluated on, per seed."""
+        name = self.evaluated_field()
+        return layout_count(getattr(self, name), flag(name))
+
+    def layout_files(self) -> dict[str, list[dict[str, str]]]:
+        """Per field given a path: its files with their SHA-256 (empty for runs on the stored layouts)."""
+        names = (*self.COUNTS, "validation_layouts")
+        return {
+            name: file_record(getattr(self, name), flag(name))
+            for name in names
+            if isinstance(getattr(self, name), str) and getattr(self, name)
+        }
 
 
 @dataclass(frozen=True)
@@ -147,10 +196,11 @@ class GridSuiteArgs(SplitArgs):
     BOUNDS: ClassVar = {"train_domains": (1, 40), "test_domains": (1, 20), "suite_seed": (0, 2**31 - 1)}
     CHOICES: ClassVar = {"policy_scope": ("reachable", "stage")}
 
-    train_domains: int = 6
-    """training domains solved one after another (the number of tasks)"""
-    test_domains: int = 5
-    """test domains the factored options are evaluated on"""
+    train_domains: int | str = 6
+    """training domains solved one after another (the number of tasks): a count drawn per seed from the
+    suite, or a layout JSON file or folder of them (all used, in file-name order)"""
+    test_domains: int | str = 5
+    """test domains the factored options are evaluated on: a count drawn per seed, or a layout file or folder"""
     suite_seed: int = 0
     """seed of the 50 + 20 layout suite the domains are drawn from"""
     policy_scope: str = "reachable"
@@ -233,5 +283,15 @@ class GroupArgs(Arguments):
 
 
 def config_of(args: Any) -> dict[str, Any]:
-    """The settings that decide an experiment's results (everything but :data:`NOT_CONFIG`)."""
-    return {k: v for k, v in dataclasses.asdict(args).items() if k not in NOT_CONFIG}
+    """The settings that decide an experiment's results (everything but :data:`NOT_CONFIG` and empty
+    :data:`OMITTED_WHEN_EMPTY`), and under ``layout_files`` the layout files given, with their SHA-256:
+    a resumed run must use the same files, contents included."""
+    config = {
+        k: v
+        for k, v in dataclasses.asdict(args).items()
+        if k not in NOT_CONFIG and not (k in OMITTED_WHEN_EMPTY and v == "")
+    }
+    files = args.layout_files() if isinstance(args, SplitArgs) else {}
+    if files:
+        config["layout_files"] = files
+    return config

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from typing import Any, TypeVar
 
 from factored_skills.experiments.args import NOT_CONFIG, flag
+from factored_skills.experiments.layout_files import COUNT_OR_PATH, count_or_path
 from factored_skills.parsing import Parser
 from factoring.sweep.executors import default_workers
 from scenes.json_input import JSONInputError, read_capped
@@ -89,7 +90,9 @@ def _boolean(text: str) -> bool:
 _boolean.__name__ = "true/false"  # argparse names the type in its message: "invalid true/false value"
 
 
-def _flag_type(default: Any) -> Callable[[str], Any]:
+def _flag_type(name: str, default: Any) -> Callable[[str], Any]:
+    if name in COUNT_OR_PATH:
+        return count_or_path
     return _boolean if isinstance(default, bool) else type(default)
 
 
@@ -127,6 +130,8 @@ def _read_config(path: str, defaults: Mapping[str, Any]) -> dict[str, Any]:
             raise ValueError(f"--config {path}: unknown setting {key!r} (known: {known})")
         expected = type(defaults[name])
         ok = isinstance(value, expected) and not (isinstance(value, bool) and expected is not bool)
+        if name in COUNT_OR_PATH and isinstance(value, str):
+            ok = True  # a layout file or folder instead of a count
         if expected is float and isinstance(value, int) and not isinstance(value, bool):
             value, ok = float(value), True
         if not ok:
@@ -158,7 +163,7 @@ def parse_args(
     defaults = {f.name: f.default for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
     for name, default in defaults.items():
         parser.add_argument(
-            flag(name), dest=name, type=_flag_type(default), default=argparse.SUPPRESS, help=_escape(docs.get(name, ""))
+            flag(name), dest=name, type=_flag_type(name, default), default=argparse.SUPPRESS, help=_escape(docs.get(name, ""))
         )
     execution = parser.add_argument_group("execution (never changes results)")
     execution.add_argument(

@@ -26,12 +26,14 @@ from __future__ import annotations
 from collections import Counter
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
 from sklearn.tree import DecisionTreeClassifier
 
 from factored_skills.experiments.common import phi_per_step, rng_factory
+from factored_skills.experiments.layout_files import layout_paths
 from factored_skills.experiments.spec import Experiment
 from factoring.diagnostics import merge_profiles
 from factoring.evaluation import (
@@ -49,6 +51,8 @@ from factoring.learning import Exploration
 from factoring.sweep import Unit
 from factoring.transfer import TransferSetting, sequential_transfer
 from minigrid_like.domain import GridDomain
+from scenes.errors import LayoutError
+from scenes.grid_files import load_layout
 from scenes.grid_layout import GridLayout
 from scenes.grid_sampler import sample_suite
 
@@ -61,14 +65,20 @@ __all__ = [
     "check_domain_counts",
     "draw_layouts",
     "figure_variable",
+    "grid_layout_files",
     "grid_experiment",
     "layout_record",
     "run_grid_baseline",
     "run_grid_transfer",
     "sample_domains",
     "seed_domains",
+    "seed_layouts",
     "stacked",
 ]
+
+
+LayoutId = int | str
+"""A layout of a seed: its index in the suite's list, or the path of the user's file it was read from."""
 
 
 @dataclass
@@ -86,8 +96,9 @@ class GridRun:
     """Algorithm 1's φ per option after each training domain (before grouping)."""
     train_colours: list[tuple[str, str]]
     test_colours: list[tuple[str, str]]
-    train_layouts: list[int]
-    test_layouts: list[int]
+    train_layouts: list[LayoutId]
+    """Index in the suite's training layouts, or the file read (``--train-domains PATH``)."""
+    test_layouts: list[LayoutId]
     train_log_sizes: list[int]
     skipped: list[dict[str, int]]
     """Per training-domain count: how often each reason left a test option out."""
@@ -103,6 +114,17 @@ class GridRun:
     """Per training-domain count, per test option: :func:`factoring.diagnostics.merge_profiles` over test domains."""
 
 
+def _pick(rng: np.random.Generator, count: int, pool: Sequence[int], flag: str, where: str = "") -> list[int]:
+    """``count`` of ``pool``'s indices, drawn without replacement; a count the pool cannot give fails."""
+    if not 1 <= count <= len(pool):
+        raise ValueError(f"{flag} must be in 1..{len(pool)}{where}, got {count}")
+    return [pool[int(i)] for i in rng.choice(len(pool), count, replace=False)]
+
+
+def _held_out(suite: Any, split: str) -> tuple[int, ...]:
+    return suite.validation_indices if split == "validation" else tuple(range(len(suite.test)))
+
+
 def draw_layouts(
     suite_seed: int, seed: int, n_train: int, n_test: int, split: str = "test"
 ) -> tuple[list[int], list[int]]:
@@ -111,22 +133,53 @@ def draw_layouts(
     ones), evaluation layouts from its test layouts or, with ``split="validation"``, its validation ones.
     Indices are into ``suite.train`` (training, validation) and ``suite.test`` (test)."""
     suite = sample_suite(suite_seed)
-    fit = suite.fit_indices
-    held_out = suite.validation_indices if split == "validation" else tuple(range(len(suite.test)))
-    if not 1 <= n_train <= len(fit):
-        raise ValueError(f"--train-domains must be in 1..{len(fit)}, got {n_train}")
-    if not 1 <= n_test <= len(held_out):
-        raise ValueError(f"--test-domains must be in 1..{len(held_out)} for the {split} split, got {n_test}")
     rng = np.random.default_rng([suite_seed, seed])
-    train_idx = [fit[int(i)] for i in rng.choice(len(fit), n_train, replace=False)]
-    test_idx = [held_out[int(i)] for i in rng.choice(len(held_out), n_test, replace=False)]
-    return train_idx, test_idx
+    train = _pick(rng, n_train, suite.fit_indices, "--train-domains")
+    return train, _pick(rng, n_test, _held_out(suite, split), "--test-domains", f" for the {split} split")
 
 
 def evaluation_layouts(suite_seed: int, split: str) -> tuple[GridLayout, ...]:
     """The list :func:`draw_layouts`' evaluation indices point into."""
     suite = sample_suite(suite_seed)
     return suite.train if split == "validation" else suite.test
+
+
+@lru_cache(maxsize=16)
+def grid_layout_files(value: str, flag: str) -> tuple[GridLayout, ...]:
+    """The grid layouts of a path (:mod:`~factored_skills.experiments.layout_files`), each read and checked
+    solvable by :func:`scenes.grid_files.load_layout`; one ``ValueError`` line naming the flag otherwise."""
+    layouts = []
+    for path in layout_paths(value, flag):
+        try:
+            layouts.append(load_layout(path))
+        except (LayoutError, OSError) as exc:
+            raise ValueError(f"{flag} {exc}" if isinstance(exc, LayoutError) else f"{flag} {path}: {exc}") from None
+    return tuple(layouts)
+
+
+def seed_layouts(args: Any, seed: int) -> tuple[list[LayoutId], list[LayoutId], list[GridLayout], list[GridLayout]]:
+    """The seed's training and evaluated layouts, as ids and layouts: the draw of every grid experiment.
+
+    A count draws from the suite as :func:`draw_layouts` does (the same layouts for a seed in every
+    experiment); a path's layouts are used as they are, in file-name order, by every seed.
+    """
+    suite = sample_suite(args.suite_seed)
+    rng = np.random.default_rng([args.suite_seed, seed])
+    roles = (
+        ("train_domains", suite.fit_indices, suite.train, ""),
+        (args.evaluated_field(), _held_out(suite, args.split), evaluation_layouts(args.suite_seed, args.split),
+         f" for the {args.split} split"),
+    )
+    drawn: list[tuple[list[LayoutId], list[GridLayout]]] = []
+    for name, pool, layouts, where in roles:
+        value, flag = getattr(args, name), "--" + name.replace("_", "-")
+        if isinstance(value, str):
+            drawn.append(([str(p) for p in layout_paths(value, flag)], list(grid_layout_files(value, flag))))
+        else:
+            indices = _pick(rng, value, pool, flag, where)
+            drawn.append((list(indices), [layouts[i] for i in indices]))
+    (train_ids, train), (test_ids, test) = drawn
+    return train_ids, test_ids, train, test
 
 
 def sample_domains(
@@ -148,28 +201,39 @@ def sample_domains(
 
 
 def layout_record(args: Any) -> dict[str, Any]:
-    """The manifest's record of the grid split: layouts by their index in the suite's lists."""
+    """The manifest's record of the grid split: layouts by their index in the suite's lists, and in place
+    of a role's suite layouts the user's files that replaced them (with their SHA-256)."""
     suite = sample_suite(args.suite_seed)
-    return {
+    record: dict[str, Any] = {
         "suite_seed": args.suite_seed,
         "training": [f"train/{i}" for i in suite.fit_indices],
         "validation": [f"train/{i}" for i in suite.validation_indices],
         "test": [f"test/{i}" for i in range(len(suite.test))],
         "evaluated_on": args.split,
     }
+    roles = {"train_domains": "training", "test_domains": "test", "validation_layouts": "validation"}
+    for name, files in args.layout_files().items():
+        record[roles[name]] = files
+    return record
 
 
 def seed_domains(
     args: Any, seed: int, view_size: int | None
-) -> tuple[list[int], list[int], list[GridDomain], list[GridDomain]]:
-    """:func:`sample_domains` as an experiment's grid suite block (``args``) asks for them."""
-    return sample_domains(
-        args.suite_seed, seed, args.train_domains, args.test_domains, view_size, args.policy_scope, args.split
+) -> tuple[list[LayoutId], list[LayoutId], list[GridDomain], list[GridDomain]]:
+    """:func:`seed_layouts` as domains, in the view an experiment's setting asks for."""
+    train_ids, test_ids, train, test = seed_layouts(args, seed)
+    scope = args.policy_scope
+    return (
+        train_ids,
+        test_ids,
+        [GridDomain(layout, view_size=view_size, policy_scope=scope) for layout in train],
+        [GridDomain(layout, view_size=view_size, policy_scope=scope) for layout in test],
     )
 
 
 def check_domain_counts(args: Any, view_size: int | None) -> None:
-    """Fail before any work if the domain counts do not fit the suite (draws seed 0's domains)."""
+    """Fail before any work if the domain counts do not fit the suite, or a layout file is bad (draws
+    seed 0's domains; a path's layouts are read and checked solvable)."""
     seed_domains(args, 0, view_size)
 
 
@@ -205,7 +269,7 @@ def run_grid_transfer(args: Any, seed: int, setting: GridSetting, experiment_cod
     :class:`~factored_skills.experiments.args.LearnerArgs` and
     :class:`~factored_skills.experiments.args.GridTreeArgs` blocks, as every grid experiment's do.
     """
-    tree_after = (1, args.train_domains) if seed == 0 and setting.trees else ()
+    tree_after = (1, args.n_train) if seed == 0 and setting.trees else ()
     train_idx, test_idx, train, test = seed_domains(args, seed, setting.view_size)
     rng_for = rng_factory(experiment_code, seed)
     transfer = TransferSetting(

@@ -106,7 +106,7 @@ def report(args: GridsizeArgs, results: Mapping[Unit, object], out: Path) -> Out
     """The outputs of the module docstring from the units' results."""
     by_name = UNITS.runs(args, results)
     runs = {k: by_name[f"k{k}"] for k in VIEW_SIZES}
-    n_max = args.train_domains
+    n_max = args.n_train
     label = {k: f"factored {k}x{k}" for k in VIEW_SIZES}
     factored = {k: stacked(runs[k])[0] for k in VIEW_SIZES}
     baselines = {k: stacked(runs[k])[1] for k in VIEW_SIZES}

@@ -121,7 +121,7 @@ def _comparison(out: Path, title: str, factored: Mapping[str, np.ndarray], shown
 def report(args: GroupingArgs, results: Mapping[Unit, object], out: Path) -> Outputs:
     """The outputs of the module docstring from the units' results."""
     runs = UNITS.runs(args, results)
-    n_max = args.train_domains
+    n_max = args.n_train
     shown = tasks_shown(n_max)
     factored = {key: stacked(runs[key])[0] for key in THRESHOLDS}
     baselines = stacked(runs["t1"])[1]

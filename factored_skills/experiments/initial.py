@@ -96,7 +96,7 @@ def findings(factored: np.ndarray, baselines: Mapping[str, np.ndarray], table: M
 def report(args: InitialArgs, results: Mapping[Unit, object], out: Path) -> Outputs:
     """The outputs of the module docstring from the units' results."""
     runs = UNITS.runs(args, results)["factored"]
-    n_max = args.train_domains
+    n_max = args.n_train
     factored, baselines = stacked(runs)
     table = method_table({"factored": factored}, baselines, args.threshold)
     found = findings(factored, baselines, table, runs)
@@ -107,7 +107,7 @@ def report(args: InitialArgs, results: Mapping[Unit, object], out: Path) -> Outp
         title = f"\nphi after {n} task(s), seed {first.seed}, training colours {first.train_colours[:n]}:"
         lines += phi_lines(title, first.factored_sets[n - 1])
     lines += consensus_lines(f"\nphi after {n_max} tasks, most common over seeds:", summary["factored_sets"][str(n_max)])
-    title = f"grid initial ({len(runs)} seeds, {args.test_domains} test domains each)"
+    title = f"grid initial ({len(runs)} seeds, {args.n_test} test domains each)"
     return grid_outputs(
         args,
         summary,

@@ -151,8 +151,8 @@ def _per_seed(units, results: Sequence[EvalResult], seeds: Sequence[int]):
 
 def _figures(args: KitchenArgs, factored, baselines, training: KitchenTraining, out: Path) -> list:
     """Fig. 4.12 and the curves after every number of kitchens; the trees of seed 0 (drawn later)."""
-    n_max = args.train_layouts
-    title = f"kitchen ({args.seeds} seeds, {args.test_layouts} test kitchens x {args.test_starts} starts)"
+    n_max = args.n_train
+    title = f"kitchen ({args.seeds} seeds, {args.n_test} test kitchens x {args.test_starts} starts)"
     figures = [
         lambda: plot_learning_curves(
             {
@@ -192,7 +192,7 @@ def kitchen_outputs(
 ) -> Outputs:
     """The run's outputs: ``curves.npz``, ``summary.json``, ``factored_sets.json``, figures, summary lines."""
     seeds = [t.design.seed for t in training]
-    n_max = args.train_layouts
+    n_max = args.n_train
     factored, baselines = _per_seed(units, results, seeds)
     table = method_table({"factored": factored}, baselines, args.threshold)
     stuck = stuck_table(results, n_max)
@@ -260,12 +260,12 @@ def _ci(bounds: Sequence[float]) -> str:
 
 def summary_lines(args: KitchenArgs, summary: Mapping[str, Any]) -> list[str]:
     """The one-screen summary at the end of a run."""
-    n_max = args.train_layouts
+    n_max = args.n_train
     shown = tasks_shown(n_max)
     rises = summary["findings"]["factored_rises_toward_perfect"]
     beats = summary["findings"]["factored_beats_none"]
     lines = [
-        f"\nkitchen run: {args.seeds} seeds x {args.train_layouts} training kitchens, {args.test_layouts} "
+        f"\nkitchen run: {args.seeds} seeds x {args.n_train} training kitchens, {args.n_test} "
         f"test kitchens x {args.test_starts} starts, {args.episodes} episodes",
         "total reward (area under the curve), mean ± std over seeds; n = number of training kitchens:",
         *table_lines(summary["methods"], shown),

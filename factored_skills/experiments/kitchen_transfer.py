@@ -31,6 +31,7 @@ from factored_skills.experiments.kitchen_units import (
     EvalUnit,
     KitchenArgs,
     KitchenTraining,
+    check_kitchen_files,
     evaluate_unit,
     kitchen_domain,
     layout_record,
@@ -103,7 +104,7 @@ def eval_units(args: KitchenArgs, training: Mapping[Unit, KitchenTraining]) -> d
 
 
 def _eval_unit_list(args: KitchenArgs) -> list[Unit]:
-    return [Unit("eval", seed, part=j) for seed in range(args.seeds) for j in range(args.test_layouts)]
+    return [Unit("eval", seed, part=j) for seed in range(args.seeds) for j in range(args.n_test)]
 
 
 def _eval_payload(args: KitchenArgs, earlier: Mapping[Unit, object]) -> tuple[KitchenArgs, dict[Unit, EvalUnit]]:
@@ -111,6 +112,7 @@ def _eval_payload(args: KitchenArgs, earlier: Mapping[Unit, object]) -> tuple[Ki
 
 
 def _check(args: KitchenArgs) -> None:
+    check_kitchen_files(args)  # layout files are read, and planned on, before any work
     for seed in range(args.seeds):
         seed_design(args, seed)  # bad sizes fail here, before any work
 

@@ -65,6 +65,7 @@ from sklearn.tree import DecisionTreeClassifier
 
 from factored_skills.experiments.args import GroupArgs, KitchenTreeArgs, LearnerArgs, RunArgs, SplitArgs
 from factored_skills.experiments.common import phi_per_step, rng_factory
+from factored_skills.experiments.layout_files import layout_paths
 from factoring.diagnostics import initiation_precision
 from factoring.evaluation import BASELINES, PHI_ABLATIONS, ablation_sets, baseline_curves, evaluate, factored_test_options
 from factoring.ground_truth import ground_truth
@@ -74,6 +75,7 @@ from factoring.multistart import MultiStartLearner
 from factoring.options import missing_variables
 from factoring.sweep import Unit
 from kitchen_sim.domain import KitchenDomain
+from scenes.errors import InvalidLayoutError
 from scenes.kitchen_dataset import SPLITS, load_kitchen_layout
 
 EXPERIMENT_CODE = 46  # dissertation section 4.6: keeps this experiment's random streams apart
@@ -98,13 +100,16 @@ class KitchenArgs(SplitArgs, GroupArgs, KitchenTreeArgs, LearnerArgs, RunArgs):
         "frame_size": (16, 2048),
     }
     CHOICES: ClassVar = {"explore": ("own", "transferred")}
+    COUNTS: ClassVar = ("train_layouts", "test_layouts")
 
     seeds: int = 20
     """number of seeds (runs); seed i draws its own training and test kitchens and start poses"""
-    train_layouts: int = 6
-    """training kitchens explored one after another (of the 16 stored training kitchens not kept for validation)"""
-    test_layouts: int = 3
-    """held-out test kitchens evaluated after each training kitchen (of the 10 stored)"""
+    train_layouts: int | str = 6
+    """training kitchens explored one after another: a count drawn per seed from the 16 stored training
+    kitchens not kept for validation, or a kitchen layout JSON file or folder of them (all, in file-name order)"""
+    test_layouts: int | str = 3
+    """held-out test kitchens evaluated after each training kitchen: a count drawn per seed from the 10
+    stored, or a kitchen layout file or folder"""
     test_starts: int = 10
     """random start poses per test kitchen (one learning run each)"""
     train_starts: int = 10
@@ -170,22 +175,64 @@ def kitchen_pools(split: str) -> tuple[list[str], list[str]]:
 
 
 def layout_record(args: KitchenArgs) -> dict[str, object]:
-    """The manifest's record of the kitchen split."""
+    """The manifest's record of the kitchen split; a role given files records them (with SHA-256)."""
     fit, validation = kitchen_pools("validation")
-    return {"training": fit, "validation": validation, "test": kitchen_pools("test")[1], "evaluated_on": args.split}
+    record: dict[str, object] = {
+        "training": fit, "validation": validation, "test": kitchen_pools("test")[1], "evaluated_on": args.split
+    }
+    roles = {"train_layouts": "training", "test_layouts": "test", "validation_layouts": "validation"}
+    for name, files in args.layout_files().items():
+        record[roles[name]] = files
+    return record
+
+
+KITCHEN_TASK = "PanToStove"
+"""The task of the kitchen run (:class:`kitchen_sim.domain.KitchenDomain`'s default): the pan on a burner."""
+
+
+def check_kitchen_files(args: KitchenArgs) -> None:
+    """Read every kitchen layout file the arguments name (:func:`scenes.kitchen_dataset.load_kitchen_layout`)
+    and check by planning (:func:`kitchen_sim.tasks.hosting.hosting_problem`) that it hosts the pan task;
+    one ``ValueError`` line naming the flag and the file otherwise."""
+    from kitchen_sim.tasks.hosting import hosting_problem  # PyBullet: only when there are files to check
+
+    for name in args.layout_files():
+        flag = "--" + name.replace("_", "-")
+        for path in layout_paths(getattr(args, name), flag):
+            try:
+                layout = load_kitchen_layout(str(path))
+            except InvalidLayoutError as exc:
+                raise ValueError(f"{flag} {exc}") from None
+            problem = hosting_problem(KITCHEN_TASK, layout)
+            if problem is not None:
+                raise ValueError(f"{flag} {path}: cannot host the kitchen task {KITCHEN_TASK} ({problem})")
+
+
+def _refs(args: KitchenArgs, name: str, pool: list[str], rng: np.random.Generator) -> list[str]:
+    """A role's kitchens: every file of a path (in file-name order), or a count drawn from ``pool``."""
+    value = getattr(args, name)
+    if isinstance(value, str):
+        return [str(path) for path in layout_paths(value, "--" + name.replace("_", "-"))]
+    return [pool[int(i)] for i in rng.choice(len(pool), value, replace=False)]
 
 
 def seed_design(args: KitchenArgs, seed: int) -> SeedDesign:
-    """Draw the seed's kitchens and start poses from ``default_rng([46, seed])``, without PyBullet."""
+    """Draw the seed's kitchens and start poses from ``default_rng([46, seed])``, without PyBullet.
+
+    A role given a path uses its files as they are and draws nothing (the start poses are still drawn)."""
     fit, held_out = kitchen_pools(args.split)
-    if args.train_layouts > len(fit) or args.test_layouts > len(held_out):
-        raise ValueError(
-            f"--train-layouts must be in 1..{len(fit)} and --test-layouts in 1..{len(held_out)} for the "
-            f"{args.split} split, got {args.train_layouts} and {args.test_layouts}"
-        )
+    evaluated = args.evaluated_field()
+    counts = {"train_layouts": len(fit), evaluated: len(held_out)}
+    for name, most in counts.items():
+        value = getattr(args, name)
+        if not isinstance(value, str) and value > most:
+            raise ValueError(
+                f"--train-layouts must be in 1..{len(fit)} and --test-layouts in 1..{len(held_out)} for the "
+                f"{args.split} split, got {args.train_layouts} and {args.test_layouts}"
+            )
     rng = np.random.default_rng([EXPERIMENT_CODE, seed])
-    train = [fit[int(i)] for i in rng.choice(len(fit), args.train_layouts, replace=False)]
-    test = [held_out[int(i)] for i in rng.choice(len(held_out), args.test_layouts, replace=False)]
+    train = _refs(args, "train_layouts", fit, rng)
+    test = _refs(args, evaluated, held_out, rng)
     starts = []
     for ref in test:
         n_starts = 4 * len(load_kitchen_layout(ref).reachable_cells())

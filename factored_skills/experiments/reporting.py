@@ -325,7 +325,7 @@ def grid_summary(
     Every grid experiment writes these entries, in this order; with labelled ``runs`` the per-run entries
     (φ, stuck and skipped counts, option diagnostics, φ recovery) are given per label.
     """
-    n_max = args.train_domains
+    n_max = args.n_train
     return {
         "experiment": experiment,
         "dissertation": dissertation,
@@ -356,10 +356,10 @@ def grid_outputs(
     open with the run's size (``setting`` adds what the experiment varies) and the metric table, then the
     experiment's own ``lines``, then the findings; ``factored_sets.json`` is :func:`per_seed_sets`."""
     head = [
-        f"{summary['experiment']}: {args.seeds} seeds x {args.train_domains} training x {args.test_domains} "
+        f"{summary['experiment']}: {args.seeds} seeds x {args.n_train} training x {args.n_test} "
         f"test domains, {setting}{args.episodes} episodes",
         "\ntotal reward (area under the curve), mean ± std over seeds; n = number of training tasks:",
-        *table_lines(summary["methods"], tasks_shown(args.train_domains)),
+        *table_lines(summary["methods"], tasks_shown(args.n_train)),
     ]
     return Outputs(
         summary=summary,
