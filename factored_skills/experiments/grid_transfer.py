@@ -33,7 +33,7 @@ import numpy as np
 from sklearn.tree import DecisionTreeClassifier
 
 from factored_skills.experiments.common import phi_per_step, rng_factory
-from factored_skills.experiments.layout_files import layout_paths
+from factored_skills.experiments.layout_files import file_record, layout_paths
 from factored_skills.experiments.spec import Experiment
 from factoring.diagnostics import merge_profiles
 from factoring.evaluation import (
@@ -144,17 +144,22 @@ def evaluation_layouts(suite_seed: int, split: str) -> tuple[GridLayout, ...]:
     return suite.train if split == "validation" else suite.test
 
 
-@lru_cache(maxsize=16)
 def grid_layout_files(value: str, flag: str) -> tuple[GridLayout, ...]:
     """The grid layouts of a path (:mod:`~factored_skills.experiments.layout_files`), each read and checked
     solvable by :func:`scenes.grid_files.load_layout`; one ``ValueError`` line naming the flag otherwise."""
-    layouts = []
-    for path in layout_paths(value, flag):
-        try:
-            layouts.append(load_layout(path))
-        except (LayoutError, OSError) as exc:
-            raise ValueError(f"{flag} {exc}" if isinstance(exc, LayoutError) else f"{flag} {path}: {exc}") from None
-    return tuple(layouts)
+    return tuple(_grid_layout(entry["file"], entry["sha256"], flag) for entry in file_record(value, flag))
+
+
+@lru_cache(maxsize=256)
+def _grid_layout(path: str, sha256: str, flag: str) -> GridLayout:
+    """One layout file, read once per process and contents (``sha256`` keys the cache, so an edited file
+    is read again)."""
+    try:
+        return load_layout(path)
+    except LayoutError as exc:
+        raise ValueError(f"{flag} {exc}") from None
+    except OSError as exc:
+        raise ValueError(f"{flag} {path}: cannot read it ({exc.strerror or exc})") from None
 
 
 def seed_layouts(args: Any, seed: int) -> tuple[list[LayoutId], list[LayoutId], list[GridLayout], list[GridLayout]]:

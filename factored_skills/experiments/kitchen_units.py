@@ -54,10 +54,12 @@ Outputs in ``--out`` (default ``results/kitchen``)
 
 from __future__ import annotations
 
+import hashlib
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
+from pathlib import Path
 from typing import ClassVar
 
 import numpy as np
@@ -250,11 +252,19 @@ def kitchen_domain(ref: str, args: KitchenArgs) -> KitchenDomain:
     kitchen with its source kitchen — so each is tabulated once per process. Domains are immutable and
     tabulation is deterministic, so sharing one changes no number.
     """
-    return _tabulated(ref, args.bearing)
+    return _tabulated(ref, args.bearing, content_key(ref))
+
+
+def content_key(ref: str) -> str:
+    """``""`` for a stored kitchen, the SHA-256 of a layout file's bytes otherwise: part of the cache key,
+    so a kitchen file edited between two runs in one process is tabulated again."""
+    if ref.endswith(".json"):
+        return hashlib.sha256(Path(ref).read_bytes()).hexdigest()
+    return ""
 
 
 @lru_cache(maxsize=40)  # the 30 stored kitchens, with room to spare
-def _tabulated(ref: str, bearing: bool) -> KitchenDomain:
+def _tabulated(ref: str, bearing: bool, content: str) -> KitchenDomain:
     return KitchenDomain.from_layout(load_kitchen_layout(ref), name=ref, bearing=bearing)
 
 

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import hashlib
 import os
-from functools import lru_cache
 from pathlib import Path
 
 from factored_skills.safe_io import input_files
@@ -41,9 +40,10 @@ def count_or_path(text: str) -> int | str:
 count_or_path.__name__ = "count or layout path"  # argparse names the type in its messages
 
 
-@lru_cache(maxsize=64)
 def layout_paths(value: str, flag: str) -> tuple[Path, ...]:
-    """The layout files ``value`` names, absolute (workers may run elsewhere), in file-name order."""
+    """The layout files ``value`` names, absolute (workers may run elsewhere), in file-name order.
+
+    Listed afresh on every call (a folder is cheap to list): a cache could outlive an edit of the folder."""
     return tuple(Path(os.path.abspath(path)) for path in input_files(value, flag))
 
 
