@@ -144,6 +144,9 @@ def main(argv: Sequence[str]) -> int:
     parser.add_argument("--workers", default=None, help="local worker processes (default: one per core)")
     parser.add_argument("--ray", default=None, metavar="ADDRESS")
     parser.add_argument("--resume", action="store_true")
+    parser.add_argument(
+        "--quiet", action="store_true", help="no progress or summaries: each experiment runs with --quiet"
+    )
     options = parser.parse_args(list(argv))
     chosen = [(s, c) for s, c in EXPERIMENTS if not options.only or _name(s, c) in options.only.split(",")]
     unknown = set(filter(None, options.only.split(","))) - {_name(s, c) for s, c in EXPERIMENTS}
@@ -152,6 +155,7 @@ def main(argv: Sequence[str]) -> int:
     execution_flags = ["--workers", options.workers] if options.workers else []
     execution_flags += ["--ray", options.ray] if options.ray else []
     execution_flags += ["--resume"] if options.resume else []
+    execution_flags += ["--quiet"] if options.quiet else []
     plans = []  # every run is parsed and checked before anything is written
     for suite, command in chosen:
         spec = resolve_spec(suite, command)
@@ -171,7 +175,8 @@ def main(argv: Sequence[str]) -> int:
         figures: list[str] = []
         for i, (label, run_args) in enumerate(runs):
             folder = name if i == 0 else f"{name}-dissertation"
-            print(f"\nreproduce: {name} ({label}) -> {root / folder}", flush=True)
+            if not options.quiet:
+                print(f"\nreproduce: {name} ({label}) -> {root / folder}", flush=True)
             outputs = run_parsed(spec, replace(run_args, out=str(root / folder)), execution)
             summaries[label] = {**outputs.summary, "_out": folder}
             if i == 0:

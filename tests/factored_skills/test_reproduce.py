@@ -34,3 +34,28 @@ def test_unknown_experiments_are_one_line(tmp_path, capsys):
     assert main(["reproduce", "--only", "grid-everything", "--out", str(tmp_path / "o")]) == 2
     assert "unknown experiments ['grid-everything']" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
+
+
+def test_quiet_reaches_every_experiment(tmp_path, monkeypatch, capsys):
+    from factored_skills import reproduce
+    from factored_skills.experiments import initial
+
+    tiny = {"seeds": 1, "train_domains": 1, "test_domains": 1, "episodes": 8}
+    monkeypatch.setitem(initial.EXPERIMENT.presets, "quick", tiny)
+    seen = []
+    real = reproduce.run_parsed
+
+    def recording(spec, args, execution):
+        seen.append(execution.quiet)
+        return real(spec, args, execution)
+
+    monkeypatch.setattr(reproduce, "run_parsed", recording)
+    argv = ["reproduce", "--only", "grid-initial", "--dissertation", "false", "--workers", "1", "--readme", "none"]
+    assert main([*argv, "--out", str(tmp_path / "loud")]) == 0
+    loud = capsys.readouterr().out
+    assert main([*argv, "--quiet", "--out", str(tmp_path / "quiet")]) == 0
+    quiet = capsys.readouterr()
+    assert seen == [False, True]
+    assert "reproduce: grid-initial" in loud and "reproduce: grid-initial" not in quiet.out
+    assert "grid initial: 1 seeds" in loud and "grid initial: 1 seeds" not in quiet.out
+    assert quiet.err == "" and "REPORT.md" in quiet.out
