@@ -17,6 +17,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from factored_skills.cli import COMMANDS
+from factored_skills.experiments.args import LAYOUT_FILES, config_of
+from factored_skills.experiments.layout_files import COUNT_OR_PATH
 from factored_skills.experiments.spec import Experiment, rebuild
 from factored_skills.parsing import Parser
 from factored_skills.result_types import RESULT_CODEC
@@ -39,6 +41,8 @@ def _check_types(store: ResultStore, args_class: type) -> None:
     """Every config setting has its field's type (a manifest edited by hand, checksum and all, may not)."""
     defaults = {f.name: f.default for f in dataclasses.fields(args_class)}
     for key, value in store.config.items():
+        if key == LAYOUT_FILES or (key in COUNT_OR_PATH and isinstance(value, str)):
+            continue  # the files' record; a layout path in place of a count
         default = defaults[key]
         if default is dataclasses.MISSING or default is None:
             continue
@@ -61,17 +65,22 @@ def main(argv: Sequence[str]) -> int:
     store = ResultStore.read(options.out, RESULT_CODEC)
     spec = experiment_spec(store.experiment)
     fields = {f.name for f in dataclasses.fields(spec.args)}
-    unknown = sorted(set(store.config) - fields)
+    settings = {k: v for k, v in store.config.items() if k != LAYOUT_FILES}  # derived from the paths
+    unknown = sorted(set(settings) - fields)
     if unknown:
         raise StoreError(f"{store.manifest_path}: config has settings '{store.experiment}' does not know: {unknown}")
     _check_types(store, spec.args)
     try:
-        args = spec.args(**{**store.config, "out": options.out})
+        args = spec.args(**{**settings, "out": options.out})
         same_units = set(spec.units(args)) == set(store.units)
     except (TypeError, AttributeError, KeyError, IndexError) as exc:
         raise StoreError(f"{store.manifest_path}: its config does not make valid settings ({exc})") from None
     if not same_units:
         raise StoreError(f"{store.manifest_path}: its unit list does not match its config")
+    if config_of(args).get(LAYOUT_FILES) != store.config.get(LAYOUT_FILES):
+        raise StoreError(
+            f"{store.manifest_path}: the layout files are not those the run used (see {LAYOUT_FILES} there)"
+        )
     with lock_store(options.out):  # not while a run is rewriting the store
         results = store.load_all()
         return rebuild(spec, args, results, Path(options.out), quiet=options.quiet)

@@ -128,10 +128,13 @@ def plot_metric_versus(
     xlabel: str,
     ylabel: str,
 ) -> Path:
-    """A metric (mean with std bars) against a setting, one line per method (e.g. Fig. 4.9)."""
+    """A metric against a setting, one line per method (e.g. Fig. 4.9): ``series`` maps a label to
+    ``(means, bars)``, bars symmetric (one value per point: a std) or ``(2, points)`` (below, above: an
+    asymmetric interval such as a bootstrap CI)."""
     figure, axes = plt.subplots(figsize=(6.5, 4.2))
     for label, (mean, std) in series.items():
         axes.errorbar(x, mean, yerr=std, marker="o", capsize=3, label=label)
+    axes.set_xticks(list(x))  # counts (tasks, variables): no tick between two of them
     axes.set_xlabel(xlabel)
     axes.set_ylabel(ylabel)
     axes.set_title(title)

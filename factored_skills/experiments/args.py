@@ -32,6 +32,7 @@ __all__ = [
     "Arguments",
     "GridSuiteArgs",
     "GridTreeArgs",
+    "LAYOUT_FILES",
     "GroupArgs",
     "KitchenTreeArgs",
     "LearnerArgs",
@@ -47,6 +48,8 @@ NOT_CONFIG = ("out",)
 #: Arguments left out of the config while they hold their default (``""``: no files of one's own), so
 #: that runs on the stored layouts keep the config, and summary, they always had.
 OMITTED_WHEN_EMPTY = ("validation_layouts",)
+#: The config's record of the layout files given (:meth:`SplitArgs.layout_files`): derived, not a setting.
+LAYOUT_FILES = "layout_files"
 #: The most primitive steps one learning run may plan for: the learner draws 16 bytes of random numbers
 #: per step up front, so this caps that buffer at 400 MB.
 MAX_RUN_STEPS = 25_000_000
@@ -293,5 +296,5 @@ def config_of(args: Any) -> dict[str, Any]:
     }
     files = args.layout_files() if isinstance(args, SplitArgs) else {}
     if files:
-        config["layout_files"] = files
+        config[LAYOUT_FILES] = files
     return config

@@ -160,6 +160,7 @@ def report(args: GridsizeArgs, results: Mapping[Unit, object], out: Path) -> Out
         curves_readme="factored_view<k>: (seeds, training tasks, episodes) with a k x k view; <baseline>_view<k>: "
         "(seeds, episodes); averaged over each seed's test domains",
         figures=figures,
+        out=out,
     )
 
 

@@ -156,6 +156,7 @@ def report(args: GroupingArgs, results: Mapping[Unit, object], out: Path) -> Out
         curves_readme="factored_t1 / factored_half: (seeds, training tasks, episodes) for grouping thresholds t=1 "
         "and t=50%; perfect/none/unfactored: (seeds, episodes); averaged over each seed's test domains",
         figures=figures,
+        out=out,
     )
 
 

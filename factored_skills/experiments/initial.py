@@ -119,6 +119,7 @@ def report(args: InitialArgs, results: Mapping[Unit, object], out: Path) -> Outp
         "episode rewards averaged over each seed's test domains",
         figures=grid_figures(out, title, "factored", factored, baselines, first)
         + [recovery_figure(out, "phi_recovery", summary["phi_recovery"]["algorithm_1"], title + ": phi recovery")],
+        out=out,
     )
 
 

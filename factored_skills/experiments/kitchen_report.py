@@ -38,6 +38,7 @@ from factored_skills.experiments.reporting import (
     recovery_figure,
     task_curves,
     tasks_shown,
+    total_reward_figure,
 )
 from factoring.diagnostics import merge_profiles, with_totals
 from factoring.evaluation import BASELINES, PHI_ABLATIONS
@@ -248,7 +249,8 @@ def kitchen_outputs(
         + [
             recovery_figure(
                 out, "phi_recovery", summary["phi_recovery"]["after_grouping"], "kitchen: phi recovery", "training kitchens"
-            )
+            ),
+            total_reward_figure(out, summary["methods"], "kitchen run", "number of training kitchens"),
         ],
         lines=summary_lines(args, summary),
     )

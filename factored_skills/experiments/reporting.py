@@ -41,6 +41,7 @@ __all__ = [
     "phi_recovery",
     "recovery_figure",
     "recovery_of",
+    "total_reward_figure",
     "phi_by_task",
     "phi_consensus",
     "skipped_per_task",
@@ -303,6 +304,37 @@ def recovery_figure(out, name: str, recovery: Mapping[str, Any], title: str, xla
     )
 
 
+TOTAL_REWARD_FIGURE = "total_reward_vs_tasks.png"
+"""Total reward against the number of training tasks, per method (every grid transfer experiment, kitchen)."""
+
+
+def total_reward_figure(out, table: Mapping[str, Mapping[str, Any]], title: str, xlabel: str) -> Figure:
+    """The finding in one picture, drawn later: per method, the total reward (area under the learning
+    curve) against the number of training tasks — the mean over seeds with its 95 % bootstrap interval
+    (:func:`factoring.statistics.mean_ci`, as ``summary.json``'s ``ci95``) as error bars. The baselines do
+    not depend on the number of tasks and are flat; methods whose points coincide are named in a note,
+    and the legend sits beside the axes (:func:`factoring.plots.plot_metric_versus`)."""
+    counts = sorted(next(iter(table.values())), key=int)
+    series = {}
+    single = False
+    for method, per_count in table.items():
+        entries = [per_count[n]["total_reward"] for n in counts]
+        means = np.array([e["mean"] for e in entries], dtype=np.float64)
+        bounds = np.array([e["ci95"] for e in entries], dtype=np.float64)  # None (one seed) -> NaN
+        single |= bool(np.isnan(bounds).any())
+        below, above = np.nan_to_num(means - bounds[:, 0]), np.nan_to_num(bounds[:, 1] - means)
+        series[method] = (means, np.vstack([below, above]))
+    note = "no interval from a single seed" if single else "bars: 95 % CI over seeds"
+    return lambda: plot_metric_versus(
+        [int(n) for n in counts],
+        series,
+        out / TOTAL_REWARD_FIGURE,
+        f"{title}: total reward vs training tasks ({note})",
+        xlabel,
+        "total reward (area under the curve), mean over seeds",
+    )
+
+
 # -- the common part of a grid experiment's report ------------------------------------------------------
 
 GridRuns = Sequence[GridRun] | Mapping[str, Sequence[GridRun]]
@@ -351,10 +383,12 @@ def grid_outputs(
     curves: dict[str, np.ndarray],
     curves_readme: str,
     figures: list[Figure],
+    out: Any,
 ) -> Outputs:
     """A grid experiment's :class:`Outputs` from its ``summary`` (:func:`grid_summary`): the printed lines
     open with the run's size (``setting`` adds what the experiment varies) and the metric table, then the
-    experiment's own ``lines``, then the findings; ``factored_sets.json`` is :func:`per_seed_sets`."""
+    experiment's own ``lines``, then the findings; ``factored_sets.json`` is :func:`per_seed_sets`; the
+    figures are the experiment's and, last, :func:`total_reward_figure` into ``out``."""
     head = [
         f"{summary['experiment']}: {args.seeds} seeds x {args.n_train} training x {args.n_test} "
         f"test domains, {setting}{args.episodes} episodes",
@@ -366,6 +400,9 @@ def grid_outputs(
         factored_sets=_per_setting(runs, per_seed_sets),
         curves={**curves, "seeds": np.arange(args.seeds)},
         curves_readme=curves_readme,
-        figures=figures,
+        figures=[
+            *figures,
+            total_reward_figure(out, summary["methods"], summary["experiment"], "number of training tasks (domains)"),
+        ],
         lines=head + lines + findings_lines(summary["findings"]),
     )

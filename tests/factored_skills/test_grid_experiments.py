@@ -53,6 +53,7 @@ def test_initial_end_to_end(tmp_path, capsys):
         "factored_sets.json",
         "learning_curves.png",
         "learning_curves_all.png",
+        "total_reward_vs_tasks.png",
     } <= names
     assert sum(name.startswith("tree_has") for name in names) == 2  # after 1 and after 2 domains
     curves = np.load(out / "curves.npz")
