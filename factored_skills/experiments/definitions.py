@@ -143,8 +143,8 @@ FACTORED_SETS_DEFINITIONS: dict[str, str] = {
     "train_colours": "per training domain, the colours of its two key-door pairs (first, second)",
     "test_colours": "per test domain, the colours of its two key-door pairs",
     "train_layouts": "the training layouts, in the order they were explored (grid: index in the suite; "
-    "kitchen: split/index of the stored kitchens)",
-    "test_layouts": "the test layouts evaluated",
+    "kitchen: split/index of the stored kitchens; the file's path for layouts given as files)",
+    "test_layouts": "the test layouts evaluated (the same kinds of names)",
     "test_starts": "per test kitchen, the start poses learned from (positions in its list of start states)",
     "train_log_sizes": "per training kitchen, the option executions (s, o, s') logged there",
     "tree_node_counts": "per training kitchen, the node count of the drawn variables' decision trees",
