@@ -79,18 +79,27 @@ def coinciding(data: Mapping[str, object]) -> list[list[str]]:
     return [group for group in groups if len(group) > 1]
 
 
+LEGEND_ROOM = 8
+"""Legend entries that leave room under them, beside the axes, for the note on coinciding curves."""
+
+
 def _legend_outside(axes: plt.Axes, data: Mapping[str, object]) -> None:
-    """The legend right of the axes, and under it a note naming every group of identical curves."""
+    """The legend right of the axes, and a note naming every group of identical curves: under the legend,
+    or under the axes when the legend is too long to leave room beside them (:data:`LEGEND_ROOM`)."""
     axes.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, frameon=False)
     groups = coinciding(data)
-    if groups:
-        lines = ["identical, drawn on top of each other:"]
+    if not groups:
+        return
+    heading = "identical, drawn on top of each other:"
+    style = {"xycoords": "axes fraction", "ha": "left", "fontsize": 7.5, "color": "dimgray"}
+    if len(data) <= LEGEND_ROOM:
+        lines = [heading]
         for group in groups:
             lines += [group[0], *(f"  = {label}" for label in group[1:])]
-        axes.annotate(
-            "\n".join(lines), xy=(1.02, 0.0), xycoords="axes fraction", ha="left", va="bottom", fontsize=7.5,
-            color="dimgray",
-        )  # fmt: skip
+        axes.annotate("\n".join(lines), xy=(1.02, 0.0), va="bottom", **style)
+    else:
+        text = f"{heading} " + "; ".join(" = ".join(group) for group in groups)
+        axes.annotate(text, xy=(0.0, -0.14), va="top", wrap=True, **style)
 
 
 def plot_learning_curves(
@@ -132,8 +141,8 @@ def plot_metric_versus(
     ``(means, bars)``, bars symmetric (one value per point: a std) or ``(2, points)`` (below, above: an
     asymmetric interval such as a bootstrap CI)."""
     figure, axes = plt.subplots(figsize=(6.5, 4.2))
-    for label, (mean, std) in series.items():
-        axes.errorbar(x, mean, yerr=std, marker="o", capsize=3, label=label)
+    for i, (label, (mean, std)) in enumerate(series.items()):  # past the 10 colours, another marker
+        axes.errorbar(x, mean, yerr=std, marker="osD^v"[i // 10 % 5], capsize=3, label=label)
     axes.set_xticks(list(x))  # counts (tasks, variables): no tick between two of them
     axes.set_xlabel(xlabel)
     axes.set_ylabel(ylabel)

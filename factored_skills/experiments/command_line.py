@@ -163,7 +163,12 @@ def parse_args(
     defaults = {f.name: f.default for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
     for name, default in defaults.items():
         parser.add_argument(
-            flag(name), dest=name, type=_flag_type(name, default), default=argparse.SUPPRESS, help=_escape(docs.get(name, ""))
+            flag(name),
+            dest=name,
+            type=_flag_type(name, default),
+            default=argparse.SUPPRESS,
+            help=_escape(docs.get(name, "")),
+            **({"metavar": "N|PATH"} if name in COUNT_OR_PATH else {"metavar": "PATH"} if name == "validation_layouts" else {}),
         )
     execution = parser.add_argument_group("execution (never changes results)")
     execution.add_argument(

@@ -156,6 +156,16 @@ def test_a_tiny_grid_run_from_folders_records_its_files_and_refuses_other_files_
     assert "another config" in err and "layout_files" in err
 
 
+def test_the_added_variable_experiments_run_from_files_too(grids, tmp_path):
+    out = tmp_path / "out"
+    argv = ["grid", "redundant", "--seeds", "1", "--episodes", "10", "--n-values", "0,1", "--workers", "1", "--quiet"]
+    files = ["--train-domains", str(grids / "train"), "--test-domains", str(grids / "test" / "00.json")]
+    assert main([*argv, *files, "--out", str(out)]) == 0
+    sets = json.loads((out / "factored_sets.json").read_text())
+    assert sets["0"]["test_layouts"] == [str(grids / "test" / "00.json")]
+    assert json.loads((out / "manifest.json").read_text())["layouts"]["test"][0]["file"] == str(grids / "test" / "00.json")
+
+
 # -- kitchen ------------------------------------------------------------------------------------------
 
 

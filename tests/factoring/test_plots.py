@@ -100,3 +100,20 @@ def test_a_single_leaf_tree_picture_names_its_class(monkeypatch, tmp_path):
     plot_decision_tree(log_tree, ["o1", "o2"], tmp_path / "u.png", "x")
     boxes = [text for text in drawn.texts() if "samples =" in text]
     assert len(boxes) == log_tree.tree_.node_count and all("class = " in text for text in boxes)
+
+
+def test_a_long_legend_puts_the_note_under_the_axes_and_bars_may_be_asymmetric(monkeypatch, tmp_path):
+    drawn = Drawn(monkeypatch)
+    series = {f"m{i}": ([float(i), float(i)], [[0.5, 0.5], [1.0, 2.0]]) for i in range(plots.LEGEND_ROOM)}
+    series["copy"] = series["m0"]
+    plot_metric_versus([1, 2], series, tmp_path / "v.png", "t", "tasks", "AUC")
+    figure = drawn.figures[-1]
+    figure.canvas.draw()
+    axes = figure.axes[0]
+    note = next(c for c in axes.get_children() if hasattr(c, "get_text") and c.get_text().startswith("identical"))
+    assert "m0 = copy" in note.get_text()
+    assert note.get_window_extent().y1 < axes.get_window_extent().y0  # below the axes, clear of the legend
+    assert [tick for tick in axes.get_xticks()] == [1, 2]  # counts: no ticks between them
+    bars = axes.containers[1].lines[2][0].get_segments()  # m1's vertical bars, one per point
+    np.testing.assert_allclose([segment[:, 1] for segment in bars], [[0.5, 2.0], [0.5, 3.0]])  # 0.5 below, 1 / 2 above
+    assert drawn.legend_is_right_of_the_axes()
