@@ -7,8 +7,9 @@ the Agg backend (no display needed); figures are written atomically (temporary f
 So that a figure tells its finding on its own: the legend sits outside the data area (right of the axes),
 never over a curve; when two methods' data are identical (``unfactored`` = ``none`` when no option is
 ever initiable, or φ unchanged between two numbers of training tasks) one line hides the other, so the
-plot says so in a note under the legend, or under the axes when the legend is long (:func:`coinciding`); and every node of a tree picture carries
-its class, including the single leaf of a tree fitted on one class, which scikit-learn draws without one.
+plot says so in a note under the legend, or under the axes when the legend is long (:func:`coinciding`);
+and every node of a tree picture carries its class, including the single leaf of a tree fitted on one
+class, which scikit-learn draws without one.
 """
 
 from __future__ import annotations
