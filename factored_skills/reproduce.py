@@ -172,6 +172,9 @@ def main(argv: Sequence[str]) -> int:
     parser.add_argument("--ray", default=None, metavar="ADDRESS")
     parser.add_argument("--resume", action="store_true")
     parser.add_argument(
+        "--quiet", action="store_true", help="no progress or summaries: each experiment runs with --quiet"
+    )
+    parser.add_argument(
         "--paste-into", default=None, metavar="FILE", help="after the report, replace the reproduce blocks of FILE (e.g. README.md) by the report's"
     )
     options = parser.parse_args(list(argv))
@@ -186,6 +189,7 @@ def main(argv: Sequence[str]) -> int:
     execution_flags = ["--workers", options.workers] if options.workers else []
     execution_flags += ["--ray", options.ray] if options.ray else []
     execution_flags += ["--resume"] if options.resume else []
+    execution_flags += ["--quiet"] if options.quiet else []
     plans = []  # every run is parsed and checked before anything is written
     for suite, command in chosen:
         spec = resolve_spec(suite, command)
@@ -206,7 +210,8 @@ def main(argv: Sequence[str]) -> int:
         figures: list[str] = []
         for i, (label, run_args) in enumerate(runs):
             folder = name if i == 0 else f"{name}-dissertation"
-            print(f"\nreproduce: {name} ({label}) -> {root / folder}", flush=True)
+            if not options.quiet:
+                print(f"\nreproduce: {name} ({label}) -> {root / folder}", flush=True)
             started = time.perf_counter()
             outputs = run_parsed(spec, replace(run_args, out=str(root / folder)), execution)
             seconds[folder] = round(time.perf_counter() - started, 1)

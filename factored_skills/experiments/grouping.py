@@ -121,7 +121,7 @@ def _comparison(out: Path, title: str, factored: Mapping[str, np.ndarray], shown
 def report(args: GroupingArgs, results: Mapping[Unit, object], out: Path) -> Outputs:
     """The outputs of the module docstring from the units' results."""
     runs = UNITS.runs(args, results)
-    n_max = args.train_domains
+    n_max = args.n_train
     shown = tasks_shown(n_max)
     factored = {key: stacked(runs[key])[0] for key in THRESHOLDS}
     baselines = stacked(runs["t1"])[1]
@@ -156,6 +156,7 @@ def report(args: GroupingArgs, results: Mapping[Unit, object], out: Path) -> Out
         curves_readme="factored_t1 / factored_half: (seeds, training tasks, episodes) for grouping thresholds t=1 "
         "and t=50%; perfect/none/unfactored: (seeds, episodes); averaged over each seed's test domains",
         figures=figures,
+        out=out,
     )
 
 
