@@ -31,7 +31,8 @@ COMMANDS: dict[tuple[str, str], tuple[str, str]] = {
     ("grid", "redundant"): ("factored_skills.experiments.redundant:EXPERIMENT", "section 4.5: N redundant variables, all methods"),
     ("grid", "noisy"): ("factored_skills.experiments.noisy:EXPERIMENT", "section 4.5: N noisy variables, all methods"),
     ("kitchen", "render"): ("factored_skills.kitchen_render:main", "PNG + MP4 of a pan-to-stove rollout"),
-    ("kitchen", "run"): ("factored_skills.experiments.kitchen_transfer:EXPERIMENT", "section 4.6: pan skills transferred to held-out kitchens"),
+    ("kitchen", "run"): ("factored_skills.experiments.kitchen_transfer:EXPERIMENT", "section 4.6: a task's skills (--task, default the pan's) transferred to held-out kitchens"),
+    ("kitchen", "cross-task"): ("factored_skills.experiments.kitchen_cross_task:EXPERIMENT", "skills factored on one task (--source), carried by role to another (--target)"),
 }
 
 #: Commands that belong to no suite: name -> "module:function" and a one-line help text.

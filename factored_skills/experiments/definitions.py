@@ -81,6 +81,10 @@ DEFINITIONS: dict[str, str] = {
     "Algorithm 1's phi (algorithm_1) and phi after grouping (after_grouping)",
     "phi_recovery_after_grouping": "per N, per number of training tasks: phi after grouping scored as in "
     "phi_recovery",
+    "roles": "kitchen cross-task: how the source task's skills were carried to the target task by role "
+    "(kitchen_sim.tasks.roles): skills (source name -> target name; pick-up -> pick-up, place -> place), "
+    "types (object and receptacle types that trade places when variables are renamed, e.g. Pan <-> Mug) "
+    "and receptacle_codes (parentReceptacle type codes that trade places, e.g. 1 StoveBurner <-> 2 Sink)",
     "state_counts": "the number of reachable discrete states of every kitchen the run tabulated",
     "video": "the learned agent filmed in seed 0's first test kitchen: paths relative to the output folder, "
     "the start pose (x, y, rotation; rotation 0 = north, 1 = east, 2 = south, 3 = west), steps taken, the "

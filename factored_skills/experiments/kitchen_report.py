@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from factored_skills.experiments.args import config_of
-from factored_skills.experiments.kitchen_units import STOP_NAMES, EvalResult, EvalUnit, KitchenArgs, KitchenTraining
+from factored_skills.experiments.kitchen_units import DEFAULT_TASK, STOP_NAMES, EvalResult, EvalUnit, KitchenArgs, KitchenTraining
 from factored_skills.experiments.outputs import Outputs, consensus_lines, table_lines
 from factored_skills.experiments.reporting import (
     STYLES,
@@ -139,6 +139,15 @@ def findings(table: MetricTable, factored: np.ndarray, none: np.ndarray) -> dict
     }
 
 
+def task_config(args: KitchenArgs) -> dict[str, Any]:
+    """The run's settings for ``summary.json``; the default task (``PanToStove``) is left out, so the
+    dissertation's run writes the summary it wrote before ``--task`` existed (the manifest names it)."""
+    config = config_of(args)
+    if config.get("task") == DEFAULT_TASK:
+        del config["task"]
+    return config
+
+
 def _per_seed(units, results: Sequence[EvalResult], seeds: Sequence[int]):
     by_seed = [[r for u, r in zip(units, results) if u.seed == seed] for seed in seeds]
     factored = np.stack([np.mean([r.factored for r in rs], axis=0) for rs in by_seed])
@@ -152,7 +161,7 @@ def _per_seed(units, results: Sequence[EvalResult], seeds: Sequence[int]):
 def _figures(args: KitchenArgs, factored, baselines, training: KitchenTraining, out: Path) -> list:
     """Fig. 4.12 and the curves after every number of kitchens; the trees of seed 0 (drawn later)."""
     n_max = args.train_layouts
-    title = f"kitchen ({args.seeds} seeds, {args.test_layouts} test kitchens x {args.test_starts} starts)"
+    title = f"kitchen {args.task_label} ({args.seeds} seeds, {args.test_layouts} test kitchens x {args.test_starts} starts)"
     figures = [
         lambda: plot_learning_curves(
             {
@@ -189,17 +198,25 @@ def kitchen_outputs(
     results: Sequence[EvalResult],
     video: Mapping[str, Any],
     out: Path,
+    experiment: str = "kitchen run",
+    dissertation: str = "section 4.6, Fig. 4.12",
+    extra: Mapping[str, Any] | None = None,
 ) -> Outputs:
-    """The run's outputs: ``curves.npz``, ``summary.json``, ``factored_sets.json``, figures, summary lines."""
+    """The run's outputs: ``curves.npz``, ``summary.json``, ``factored_sets.json``, figures, summary lines.
+
+    ``experiment`` and ``dissertation`` head ``summary.json``; ``extra`` adds top-level keys after
+    ``args`` (the cross-task experiment's role mapping).
+    """
     seeds = [t.design.seed for t in training]
     n_max = args.train_layouts
     factored, baselines = _per_seed(units, results, seeds)
     table = method_table({"factored": factored}, baselines, args.threshold)
     stuck = stuck_table(results, n_max)
     summary = {
-        "experiment": "kitchen run",
-        "dissertation": "section 4.6, Fig. 4.12",
-        "args": config_of(args),
+        "experiment": experiment,
+        "dissertation": dissertation,
+        "args": task_config(args),
+        **(extra or {}),
         "seeds": seeds,
         "n_tasks": list(range(1, n_max + 1)),
         "methods": table,
@@ -250,7 +267,7 @@ def kitchen_outputs(
                 out, "phi_recovery", summary["phi_recovery"]["after_grouping"], "kitchen: phi recovery", "training kitchens"
             )
         ],
-        lines=summary_lines(args, summary),
+        lines=summary_lines(args, summary, experiment),
     )
 
 
@@ -258,14 +275,14 @@ def _ci(bounds: Sequence[float]) -> str:
     return f"{bounds[0]:+.0f}, {bounds[1]:+.0f}"
 
 
-def summary_lines(args: KitchenArgs, summary: Mapping[str, Any]) -> list[str]:
+def summary_lines(args: KitchenArgs, summary: Mapping[str, Any], experiment: str = "kitchen run") -> list[str]:
     """The one-screen summary at the end of a run."""
     n_max = args.train_layouts
     shown = tasks_shown(n_max)
     rises = summary["findings"]["factored_rises_toward_perfect"]
     beats = summary["findings"]["factored_beats_none"]
     lines = [
-        f"\nkitchen run: {args.seeds} seeds x {args.train_layouts} training kitchens, {args.test_layouts} "
+        f"\n{experiment}, {args.task_label}: {args.seeds} seeds x {args.train_layouts} training kitchens, {args.test_layouts} "
         f"test kitchens x {args.test_starts} starts, {args.episodes} episodes",
         "total reward (area under the curve), mean ± std over seeds; n = number of training kitchens:",
         *table_lines(summary["methods"], shown),

@@ -1,6 +1,7 @@
-"""`factored-skills kitchen run`: pan skills learned in training kitchens, transferred to held-out ones.
+"""`factored-skills kitchen run`: a task's skills learned in training kitchens, transferred to held-out ones.
 
-The kitchen experiment of dissertation §4.6 (Fig. 4.12) on the PyBullet kitchen, as an experiment spec:
+The kitchen experiment of dissertation §4.6 (Fig. 4.12) on the PyBullet kitchen, for ``--task`` (default
+the dissertation's ``PanToStove``; layouts drawn from those hosting the task), as an experiment spec:
 stage 1 runs each seed's training kitchens, stage 2 each of its test kitchens with the φ its training
 produced (:mod:`factored_skills.experiments.kitchen_units` has the protocol). The report films the learned
 agent — a greedy rollout in seed 0's first test kitchen, factored options after the last training kitchen
@@ -20,6 +21,7 @@ from __future__ import annotations
 import os
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -30,24 +32,25 @@ from factored_skills.experiments.kitchen_units import (
     EvalResult,
     EvalUnit,
     KitchenArgs,
+    KitchenSettings,
     KitchenTraining,
     evaluate_unit,
     kitchen_domain,
     layout_record,
     seed_design,
     train_seed,
+    transferred_options,
 )
 from factored_skills.experiments.outputs import Outputs
 from factored_skills.experiments.spec import Experiment, Stage
-from factoring.evaluation import factored_test_options
 from factoring.sweep import Unit
 from scenes.kitchen_dataset import load_kitchen_layout
 
-__all__ = ["EXPERIMENT", "film_learned_agent", "report"]
+__all__ = ["EXPERIMENT", "STAGES", "film_learned_agent", "report"]
 
 
 def film_learned_agent(
-    args: KitchenArgs, training: KitchenTraining, result: EvalResult, folder: Path
+    args: KitchenSettings, training: KitchenTraining, result: EvalResult, folder: Path
 ) -> dict[str, object]:
     """Greedy rollout of seed 0's agent in its first test kitchen (factored options, last φ), filmed.
 
@@ -60,8 +63,8 @@ def film_learned_agent(
     distances = [shortest_steps(view) for view in views]
     k = int(np.argmax(distances))
     view = views[k]
-    source = kitchen_domain(design.train_refs[0], args).options()
-    options, _ = factored_test_options("transferred", view, source, training.factored_sets[-1])
+    source = kitchen_domain(design.train_refs[0], args, args.train_task).options()
+    options, _ = transferred_options(args, view, source, training.factored_sets[-1])
     rollout = greedy_rollout(view, options, result.q_values[k], args.max_steps, view.tables.actions)
     written = film_rollout(load_kitchen_layout(design.test_refs[0]), view, rollout, folder, args.frame_size)
     return {
@@ -74,17 +77,17 @@ def film_learned_agent(
     }
 
 
-def train_units(args: KitchenArgs) -> list[Unit]:
+def train_units(args: KitchenSettings) -> list[Unit]:
     """Stage 1's units: one per seed."""
     return [Unit("train", seed) for seed in range(args.seeds)]
 
 
-def train_unit(args: KitchenArgs, unit: Unit) -> KitchenTraining:
+def train_unit(args: KitchenSettings, unit: Unit) -> KitchenTraining:
     """Stage 1: one seed's training kitchens (:func:`train_seed`)."""
     return train_seed(args, unit.seed)
 
 
-def eval_units(args: KitchenArgs, training: Mapping[Unit, KitchenTraining]) -> dict[Unit, EvalUnit]:
+def eval_units(args: KitchenSettings, training: Mapping[Unit, KitchenTraining]) -> dict[Unit, EvalUnit]:
     """Stage 2's units, each a test kitchen of a seed with the φ its training kitchens produced."""
     evals = {}
     for seed in range(args.seeds):
@@ -102,21 +105,26 @@ def eval_units(args: KitchenArgs, training: Mapping[Unit, KitchenTraining]) -> d
     return evals
 
 
-def _eval_unit_list(args: KitchenArgs) -> list[Unit]:
+def _eval_unit_list(args: KitchenSettings) -> list[Unit]:
     return [Unit("eval", seed, part=j) for seed in range(args.seeds) for j in range(args.test_layouts)]
 
 
-def _eval_payload(args: KitchenArgs, earlier: Mapping[Unit, object]) -> tuple[KitchenArgs, dict[Unit, EvalUnit]]:
+def _eval_payload(args: KitchenSettings, earlier: Mapping[Unit, object]) -> tuple[KitchenSettings, dict[Unit, EvalUnit]]:
     return args, eval_units(args, earlier)  # type: ignore[arg-type]
 
 
-def _check(args: KitchenArgs) -> None:
+def check_designs(args: KitchenSettings) -> None:
+    """Draw every seed's design, so bad layout or start counts fail before any work (and before ``--out``)."""
     for seed in range(args.seeds):
         seed_design(args, seed)  # bad sizes fail here, before any work
 
 
-def report(args: KitchenArgs, results: Mapping[Unit, object], out: Path) -> Outputs:
-    """Film the learned agent, then the outputs of the module docstring."""
+def report(args: KitchenSettings, results: Mapping[Unit, object], out: Path, **summary: Any) -> Outputs:
+    """Film the learned agent, then the outputs of the module docstring.
+
+    ``summary`` goes to :func:`~factored_skills.experiments.kitchen_report.kitchen_outputs` (the
+    cross-task experiment's name, reference and role mapping).
+    """
     training: list[KitchenTraining] = [results[unit] for unit in train_units(args)]  # type: ignore[misc]
     evals = eval_units(args, dict(zip(train_units(args), training)))
     outcomes: list[EvalResult] = [results[unit] for unit in evals]  # type: ignore[misc]
@@ -128,18 +136,21 @@ def report(args: KitchenArgs, results: Mapping[Unit, object], out: Path) -> Outp
             video[key] = [os.path.relpath(v, out) for v in value]
         elif isinstance(value, str):
             video[key] = os.path.relpath(value, out)
-    return kitchen_outputs(args, training, list(evals.values()), outcomes, video, out)
+    return kitchen_outputs(args, training, list(evals.values()), outcomes, video, out, **summary)
 
+
+STAGES = [
+    Stage("kitchen: training kitchens", train_units, train_unit),
+    Stage("kitchen: test kitchens", _eval_unit_list, evaluate_unit, _eval_payload),
+]
+"""The two stages, shared with the cross-task experiment (whose arguments name two tasks)."""
 
 EXPERIMENT = Experiment(
     name="kitchen run",
     args=KitchenArgs,
     presets=PRESETS,
-    stages=[
-        Stage("kitchen: training kitchens", train_units, train_unit),
-        Stage("kitchen: test kitchens", _eval_unit_list, evaluate_unit, _eval_payload),
-    ],
+    stages=STAGES,
     report=report,
-    check=_check,
+    check=check_designs,
     layouts=layout_record,
 )

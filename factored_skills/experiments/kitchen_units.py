@@ -1,12 +1,21 @@
-"""The units of `factored-skills kitchen run`: pan skills learned in training kitchens, tested on held-out ones.
+"""The units of `factored-skills kitchen run`: a task's skills learned in training kitchens, tested on held-out ones.
 
-The kitchen experiment of dissertation §4.6 (Fig. 4.12), on the PyBullet kitchen (:mod:`kitchen_sim`).
+The kitchen experiment of dissertation §4.6 (Fig. 4.12), on the PyBullet kitchen (:mod:`kitchen_sim`),
+for any kitchen task (``--task``, :mod:`kitchen_sim.tasks`; the dissertation's is ``PanToStove``).
+
+Layouts per task (:func:`kitchen_pools`)
+    Only stored layouts that host the task are drawn (``scenes/data/kitchen/v1/tasks.json``, read by
+    :func:`scenes.kitchen_dataset.kitchen_task_split`; the layouts it excludes, and why, are recorded in
+    the manifest). Of the task's hosting *training* layouts, the last ``max(1, round(n / 5))`` (about
+    20 %) are validation kitchens, never trained on; the rest are the training pool. For ``PanToStove``
+    (all 20 host it) that is train/16..19, as before; ``MugToSink`` keeps train/15, ``BreadToToaster``
+    train/18, ``AppleInFridge`` train/17 and train/18. A task needs at least two hosting training layouts.
 
 Protocol (per seed)
-    The seed draws ``train_layouts`` training kitchens from the 20 stored ones and ``test_layouts`` test
-    kitchens from the 10 held out, and ``test_starts`` random start poses in each test kitchen. The agent
-    starts with ``pickupPan`` and ``placePan`` of the first training kitchen (NetworkX shortest paths,
-    :mod:`kitchen_sim.options`). Training kitchens are explored one after another (SMDP Q-learning from
+    The seed draws ``train_layouts`` training kitchens from the task's training pool and ``test_layouts``
+    test kitchens from its hosting test layouts, and ``test_starts`` random start poses in each test
+    kitchen. The agent starts with the task's skills (``pickupPan`` and ``placePan`` for ``PanToStove``)
+    of the first training kitchen (NetworkX shortest paths, :mod:`kitchen_sim.options`). Training kitchens are explored one after another (SMDP Q-learning from
     ``train_starts`` random starts each, ``train_episodes`` episodes per start); every option execution
     ``(s, o, s')`` is logged, the per-variable trees are refitted on all logs so far, Algorithm 1 gives φ
     and Algorithm 2 groups it by object (:func:`factoring.learning.learn_factored_sets`). After each
@@ -55,7 +64,7 @@ Outputs in ``--out`` (default ``results/kitchen``)
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import ClassVar
@@ -71,14 +80,35 @@ from factoring.ground_truth import ground_truth
 from factoring.execution import StopReason
 from factoring.learning import LearnSetting, learn_factored_sets
 from factoring.multistart import MultiStartLearner
-from factoring.options import missing_variables
+from factoring.options import FactoredOption, Option, missing_variables, unfactored
 from factoring.sweep import Unit
 from kitchen_sim.domain import KitchenDomain
-from scenes.kitchen_dataset import SPLITS, load_kitchen_layout
+from kitchen_sim.tasks import TASKS, get_task
+from kitchen_sim.tasks.roles import role_map
+from scenes.kitchen_dataset import kitchen_task_splits, load_kitchen_layout
 
 EXPERIMENT_CODE = 46  # dissertation section 4.6: keeps this experiment's random streams apart
-TREE_VARIABLES = ("Pan.isPickedUp", "Pan.visible", "Pan.bearing", "StoveBurner_1.visible")
-"""Variables whose trees are drawn (seed 0, after the first and the last training kitchen)."""
+DEFAULT_TASK = "PanToStove"
+"""The dissertation's task; its ``summary.json`` does not name it, so it stays as it was before ``--task``."""
+
+
+def tree_variables(task: str, variable_names: Sequence[str]) -> tuple[str, ...]:
+    """Variables whose trees are drawn (seed 0, after the first and the last training kitchen).
+
+    The first stage's object — ``isPickedUp``, ``visible``, ``bearing`` — and its target's ``visible``,
+    each of the first instance of its type in the kitchen (``Pan``, ``Mug_1``, ``StoveBurner_1``, ``Sink``);
+    for ``PanToStove`` ``("Pan.isPickedUp", "Pan.visible", "Pan.bearing", "StoveBurner_1.visible")``.
+    """
+    stage = get_task(task).stages[0]
+
+    def first(kind: str, attribute: str) -> list[str]:
+        found = [v for v in variable_names if v.split(".")[0].split("_")[0] == kind and v.endswith("." + attribute)]
+        return found[:1]
+
+    return tuple(
+        first(stage.obj, "isPickedUp") + first(stage.obj, "visible") + first(stage.obj, "bearing")
+        + first(stage.target, "visible")
+    )
 
 
 STOP_NAMES = tuple(reason.name.lower() for reason in StopReason)
@@ -86,8 +116,14 @@ STOP_NAMES = tuple(reason.name.lower() for reason in StopReason)
 
 
 @dataclass(frozen=True)
-class KitchenArgs(SplitArgs, GroupArgs, KitchenTreeArgs, LearnerArgs, RunArgs):
-    """Kitchen transfer (§4.6, Fig. 4.12): pan options of one kitchen, factored, on held-out kitchens."""
+class KitchenSettings(SplitArgs, GroupArgs, KitchenTreeArgs, LearnerArgs, RunArgs):
+    """What every kitchen transfer experiment sets: kitchens, starts, learning, trees, grouping, frames.
+
+    :class:`KitchenArgs` adds the task; the cross-task experiment a source and a target task. Each
+    subclass names ``train_task`` (whose skills are factored), ``test_task`` (of the test or validation
+    kitchens) and ``task_label`` (for titles). The layout counts are bounded here by the stored split;
+    :func:`seed_design` checks them against the tasks' pools.
+    """
 
     BOUNDS: ClassVar = {
         "train_layouts": (1, 16),
@@ -102,9 +138,9 @@ class KitchenArgs(SplitArgs, GroupArgs, KitchenTreeArgs, LearnerArgs, RunArgs):
     seeds: int = 20
     """number of seeds (runs); seed i draws its own training and test kitchens and start poses"""
     train_layouts: int = 6
-    """training kitchens explored one after another (of the 16 stored training kitchens not kept for validation)"""
+    """training kitchens explored one after another (of the task's hosting training kitchens not kept for validation)"""
     test_layouts: int = 3
-    """held-out test kitchens evaluated after each training kitchen (of the 10 stored)"""
+    """held-out test kitchens evaluated after each training kitchen (of the task's hosting test kitchens)"""
     test_starts: int = 10
     """random start poses per test kitchen (one learning run each)"""
     train_starts: int = 10
@@ -129,6 +165,28 @@ class KitchenArgs(SplitArgs, GroupArgs, KitchenTreeArgs, LearnerArgs, RunArgs):
         self.config(self.train_episodes)
 
 
+@dataclass(frozen=True)
+class KitchenArgs(KitchenSettings):
+    """Kitchen transfer (§4.6, Fig. 4.12): a task's options of one kitchen, factored, on held-out kitchens."""
+
+    CHOICES: ClassVar = {"task": tuple(TASKS)}
+
+    task: str = DEFAULT_TASK
+    """the kitchen task (kitchen_sim.tasks): training, validation and test kitchens are drawn from the layouts hosting it"""
+
+    @property
+    def train_task(self) -> str:
+        return self.task
+
+    @property
+    def test_task(self) -> str:
+        return self.task
+
+    @property
+    def task_label(self) -> str:
+        return self.task
+
+
 PRESETS: dict[str, dict[str, object]] = {
     "quick": {
         "seeds": 10,
@@ -139,8 +197,19 @@ PRESETS: dict[str, dict[str, object]] = {
         "episodes": 1000,
         "train_episodes": 150,
     },
+    "tasks": {
+        "seeds": 6,
+        "train_layouts": 2,
+        "test_layouts": 1,
+        "test_starts": 3,
+        "train_starts": 3,
+        "episodes": 500,
+        "train_episodes": 100,
+    },
     "paper": {},
 }
+"""``tasks`` is small enough to run every task (AppleInFridge has one hosting test layout) and the cross-task
+transfer in minutes: the README's tasks table."""
 
 
 # -- the design of one seed ------------------------------------------------------------------------------
@@ -157,30 +226,57 @@ class SeedDesign:
     """Per test kitchen: positions in its list of start states (:attr:`KitchenTables.start_indices`)."""
 
 
-VALIDATION_KITCHENS = 4
-"""The last 4 stored training kitchens (train/16..19) are validation kitchens: never trained on."""
+def validation_count(hosting: int) -> int:
+    """How many of a task's ``hosting`` training layouts are validation kitchens: about 20 %, at least 1."""
+    return max(1, round(hosting / 5))
 
 
-def kitchen_pools(split: str) -> tuple[list[str], list[str]]:
-    """The training kitchens a seed may draw, and the kitchens it is evaluated on for ``split``."""
-    fit = [f"train/{i}" for i in range(SPLITS["train"] - VALIDATION_KITCHENS)]
-    if split == "validation":
-        return fit, [f"train/{i}" for i in range(SPLITS["train"] - VALIDATION_KITCHENS, SPLITS["train"])]
-    return fit, [f"test/{i}" for i in range(SPLITS["test"])]
+def task_pools(task: str) -> dict[str, list[str]]:
+    """The task's ``training``, ``validation`` and ``test`` kitchens (module docstring), as layout refs."""
+    split = kitchen_task_splits()[task]
+    hosting = [f"train/{i}" for i in split["train"]]
+    held = validation_count(len(hosting))
+    if len(hosting) <= held:
+        raise ValueError(f"kitchen task {task!r} is hosted by {len(hosting)} training layouts; it needs at least 2")
+    return {"training": hosting[:-held], "validation": hosting[-held:], "test": [f"test/{i}" for i in split["test"]]}
 
 
-def layout_record(args: KitchenArgs) -> dict[str, object]:
-    """The manifest's record of the kitchen split."""
-    fit, validation = kitchen_pools("validation")
-    return {"training": fit, "validation": validation, "test": kitchen_pools("test")[1], "evaluated_on": args.split}
+def kitchen_pools(split: str, task: str = DEFAULT_TASK) -> tuple[list[str], list[str]]:
+    """The training kitchens a seed may draw for ``task``, and the kitchens it is evaluated on for ``split``."""
+    pools = task_pools(task)
+    return pools["training"], pools["validation" if split == "validation" else "test"]
 
 
-def seed_design(args: KitchenArgs, seed: int) -> SeedDesign:
-    """Draw the seed's kitchens and start poses from ``default_rng([46, seed])``, without PyBullet."""
-    fit, held_out = kitchen_pools(args.split)
+def layout_record(args: KitchenSettings) -> dict[str, object]:
+    """The manifest's record of the kitchen split: per task, its pools and the stored layouts it excludes."""
+    tasks = dict.fromkeys((args.train_task, args.test_task))
+    splits = kitchen_task_splits()
+    record: dict[str, object] = {
+        "tasks": {
+            task: {**task_pools(task), "excluded": splits[task]["excluded"]} for task in tasks
+        },
+        "training_task": args.train_task,
+        "evaluated_task": args.test_task,
+        "training": task_pools(args.train_task)["training"],
+        "validation": task_pools(args.test_task)["validation"],
+        "test": task_pools(args.test_task)["test"],
+        "evaluated_on": args.split,
+    }
+    return record
+
+
+def seed_design(args: KitchenSettings, seed: int) -> SeedDesign:
+    """Draw the seed's kitchens and start poses from ``default_rng([46, seed])``, without PyBullet.
+
+    Training kitchens come from the training task's pool, test kitchens from the test task's hosting
+    test (or validation) layouts; too many of either is one ``ValueError`` naming what the task holds.
+    """
+    fit = kitchen_pools(args.split, args.train_task)[0]
+    held_out = kitchen_pools(args.split, args.test_task)[1]
     if args.train_layouts > len(fit) or args.test_layouts > len(held_out):
         raise ValueError(
-            f"--train-layouts must be in 1..{len(fit)} and --test-layouts in 1..{len(held_out)} for the "
+            f"--train-layouts must be in 1..{len(fit)} (training kitchens hosting {args.train_task}) and "
+            f"--test-layouts in 1..{len(held_out)} ({args.split} kitchens hosting {args.test_task}) for the "
             f"{args.split} split, got {args.train_layouts} and {args.test_layouts}"
         )
     rng = np.random.default_rng([EXPERIMENT_CODE, seed])
@@ -195,20 +291,21 @@ def seed_design(args: KitchenArgs, seed: int) -> SeedDesign:
     return SeedDesign(seed, train, test, starts)
 
 
-def kitchen_domain(ref: str, args: KitchenArgs) -> KitchenDomain:
-    """The tabulated :class:`kitchen_sim.domain.KitchenDomain` of a stored layout.
+def kitchen_domain(ref: str, args: KitchenSettings, task: str | None = None) -> KitchenDomain:
+    """The tabulated :class:`kitchen_sim.domain.KitchenDomain` of a stored layout with ``task``
+    (default: the test task).
 
     Tabulating a kitchen steps PyBullet through every reachable state (about half a second), and a
     worker meets the same 30 stored kitchens again and again — each seed's training kitchens, each test
     kitchen with its source kitchen — so each is tabulated once per process. Domains are immutable and
     tabulation is deterministic, so sharing one changes no number.
     """
-    return _tabulated(ref, args.bearing)
+    return _tabulated(ref, args.bearing, task or args.test_task)
 
 
 @lru_cache(maxsize=40)  # the 30 stored kitchens, with room to spare
-def _tabulated(ref: str, bearing: bool) -> KitchenDomain:
-    return KitchenDomain.from_layout(load_kitchen_layout(ref), name=ref, bearing=bearing)
+def _tabulated(ref: str, bearing: bool, task: str) -> KitchenDomain:
+    return KitchenDomain.from_layout(load_kitchen_layout(ref), name=ref, bearing=bearing, task=task)
 
 
 # -- phase 1: the training kitchens of one seed (sequential) ----------------------------------------------
@@ -229,7 +326,7 @@ class KitchenTraining:
     train_stops: list[dict[str, dict[str, int]]]
     """Per kitchen, per option: how its executions ended."""
     tree_sizes: list[dict[str, int]]
-    """Per kitchen: node count of the trees of :data:`TREE_VARIABLES` (those the logs have)."""
+    """Per kitchen: node count of the trees of :func:`tree_variables` (those the logs have)."""
     tables: dict[str, dict[str, float]]
     """Per training kitchen: latent states and tabulation seconds."""
     trees: dict[int, dict[str, tuple[DecisionTreeClassifier, tuple[str, ...]]]] = field(default_factory=dict)
@@ -244,11 +341,12 @@ def _stops(counts: np.ndarray, names: Sequence[str]) -> dict[str, dict[str, int]
     return {name: dict(zip(STOP_NAMES, map(int, row))) for name, row in zip(names, counts)}
 
 
-def train_seed(args: KitchenArgs, seed: int) -> KitchenTraining:
+def train_seed(args: KitchenSettings, seed: int) -> KitchenTraining:
     """The training loop of one seed (module docstring), via :func:`factoring.learning.learn_factored_sets`."""
     started = time.perf_counter()
     design = seed_design(args, seed)
-    domains = [kitchen_domain(ref, args) for ref in design.train_refs]
+    domains = [kitchen_domain(ref, args, args.train_task) for ref in design.train_refs]
+    drawn = tree_variables(args.train_task, domains[0].variable_names)
     explorer = MultiStartLearner(args.train_starts)
     setting = LearnSetting(
         "own" if args.explore == "own" else "transferred",
@@ -262,7 +360,7 @@ def train_seed(args: KitchenArgs, seed: int) -> KitchenTraining:
     trees = {
         n: {
             v: (steps[n - 1].factorer.trees_[v], steps[n - 1].factorer.feature_names_)
-            for v in TREE_VARIABLES
+            for v in drawn
             if v in steps[n - 1].factorer.trees_
         }
         for n in draw
@@ -274,7 +372,7 @@ def train_seed(args: KitchenArgs, seed: int) -> KitchenTraining:
         train_log_sizes=[s.train_log_size for s in steps],
         train_stops=[_stops(counts, names) for names, counts in explorer.stop_counts],
         tree_sizes=[
-            {v: int(s.factorer.trees_[v].tree_.node_count) for v in TREE_VARIABLES if v in s.factorer.trees_}
+            {v: int(s.factorer.trees_[v].tree_.node_count) for v in drawn if v in s.factorer.trees_}
             for s in steps
         ],
         tables={
@@ -323,14 +421,42 @@ class EvalResult:
     """Per number of training kitchens, per option: initiable states and how many it completes from."""
 
 
-def evaluate_unit(payload: tuple[KitchenArgs, dict[Unit, EvalUnit]], key: Unit) -> EvalResult:
+def transferred_options(
+    args: KitchenSettings, test: KitchenDomain, source: Sequence[Option], sets: Mapping[str, Iterable[str]]
+) -> tuple[list[FactoredOption], dict[str, str]]:
+    """The source kitchen's options factored with ``sets``, for ``test``, and those left out (why).
+
+    Across tasks (training task ≠ test task) they are then carried to the test task by role
+    (:mod:`kitchen_sim.tasks.roles`: ``pickupPan`` → ``pickupMug``, ``Pan.*`` → ``Mug.*``).
+    """
+    options, skips = factored_test_options("transferred", test, source, sets)
+    reasons = {skip.option: skip.reason for skip in skips}
+    if args.train_task != args.test_task:
+        options, dropped = role_map(args.train_task, args.test_task).carry(options, test.variable_names)
+        reasons.update(dropped)
+    return options, reasons
+
+
+def _baselines(
+    args: KitchenSettings, source: Sequence[Option], views: Sequence[KitchenDomain], config, rng_for
+) -> dict[str, np.ndarray]:
+    """perfect (the test kitchen's own options), none and unfactored (the source options carried over)."""
+    if args.train_task == args.test_task:
+        return baseline_curves(source, views, config, rng_for, methods=BASELINES)
+    curves = baseline_curves(source, views, config, rng_for, methods=[m for m in BASELINES if m != "unfactored"])
+    carried, _ = role_map(args.train_task, args.test_task).carry([unfactored(o) for o in source], views[0].variable_names)
+    curves["unfactored"] = evaluate(views, [carried] * len(views), config, rng_for).rewards
+    return {method: curves[method] for method in BASELINES}
+
+
+def evaluate_unit(payload: tuple[KitchenSettings, dict[Unit, EvalUnit]], key: Unit) -> EvalResult:
     """Run every method in one test kitchen (module docstring); ``key`` picks the kitchen."""
     args, units = payload
     unit = units[key]
     started = time.perf_counter()
     config = args.config()
     test = kitchen_domain(unit.test_ref, args)
-    source_domain = kitchen_domain(unit.source_ref, args)
+    source_domain = kitchen_domain(unit.source_ref, args, args.train_task)
     source = source_domain.options()
     views = [test.with_start(int(test.tables.start_indices[k])) for k in unit.starts]
     seed_rng = rng_factory(EXPERIMENT_CODE, unit.seed)
@@ -341,13 +467,12 @@ def evaluate_unit(payload: tuple[KitchenArgs, dict[Unit, EvalUnit]], key: Unit) 
 
     curves, stops, skipped, q_values, initiation = [], [], [], [], []
     for n, sets in enumerate(unit.factored_sets):
-        options, skips = factored_test_options("transferred", test, source, sets)
+        options, reasons = transferred_options(args, test, source, sets)
         keep_q = unit.keep_q and n == len(unit.factored_sets) - 1
         result = evaluate(views, [options] * len(views), config, rng_for, keep_q=keep_q)
         curves.append(result.rewards.mean(axis=0))
         names = [o.name for o in options]
         stops.append(_stops(np.sum(result.stop_counts, axis=0), names) if names else {})
-        reasons = {skip.option: skip.reason for skip in skips}
         for option in options:  # φ is checked against the source kitchen; the test kitchen may lack some
             absent = missing_variables(option, test.variable_names)
             if absent:
@@ -356,11 +481,11 @@ def evaluate_unit(payload: tuple[KitchenArgs, dict[Unit, EvalUnit]], key: Unit) 
         initiation.append(initiation_precision(test, options, config.gamma))
         if keep_q:
             q_values = result.q_values
-    baselines = baseline_curves(source, views, config, rng_for, methods=BASELINES)
+    baselines = _baselines(args, source, views, config, rng_for)
     oracle = ablation_sets("oracle", source_domain, source)  # the source kitchen's ground truth, once
     for method in PHI_ABLATIONS:  # φ itself ablated: that ground truth, or random sets of its size
         sets = ablation_sets(method, source_domain, source, seed_rng(("test", unit.slot, 2)), oracle=oracle)
-        options, _ = factored_test_options("transferred", test, source, sets)
+        options, _ = transferred_options(args, test, source, sets)
         baselines[method] = evaluate(views, [options] * len(views), config, rng_for).rewards
     return EvalResult(
         factored=np.vstack(curves),

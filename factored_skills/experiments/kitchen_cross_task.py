@@ -1,0 +1,103 @@
+"""`factored-skills kitchen cross-task`: one task's skills, factored, transferred to another task.
+
+Not in the dissertation: §4.6's protocol (:mod:`factored_skills.experiments.kitchen_units`) with the
+training and the test kitchens running different tasks.
+
+Protocol (per seed)
+    The seed draws ``train_layouts`` training kitchens hosting the **source** task (its training pool:
+    validation kitchens left out) and ``test_layouts`` held-out test kitchens hosting the **target** task
+    (``--split validation``: the target's validation kitchens), and ``test_starts`` start poses in each.
+    φ is learned on the source task exactly as in `kitchen run` — the source's skills explored, logged,
+    the per-variable trees refitted, Algorithms 1 and 2 — after each training kitchen. The first
+    training kitchen's source skills, factored with φ, are then carried to the target task by role and
+    learned with in the target's test kitchens (SMDP Q-learning from every start).
+
+How source skills map to target skills (:mod:`kitchen_sim.tasks.roles`)
+    By role: a pick-up skill becomes the target's pick-up skill, a place skill its place skill, an open
+    skill its open skill (``pickupPan`` → ``pickupMug``, ``placePan`` → ``placeMug``); a target skill
+    with no source counterpart (``openFridge`` from ``PanToStove``) is not offered. φ's variables are
+    renamed by role — the source's object and receptacle types trade places with the target's
+    (``Pan.visible`` → ``Mug.visible``, ``StoveBurner_1.visible`` → ``Sink.visible``), matched to the
+    instances of the target kitchen — and ``parentReceptacle`` codes trade places likewise (burner ↔
+    sink), so "the pan on a burner" becomes "the mug in the sink".
+
+Baselines, from the same starts with the same random numbers
+    ``perfect``: the target test kitchen's own optimal options (the target task's skills); ``none``: no
+    options; ``unfactored``: the first training kitchen's source skills carried by role without
+    factoring (their full source state, renamed); ``oracle`` / ``random``: φ replaced by the source
+    kitchen's ground truth or random sets of its size, then carried the same way.
+
+Outputs in ``--out`` (default ``results/kitchen_cross_task``)
+    Those of `kitchen run` (``summary.json`` — with ``roles``, the mapping used — ``curves.npz``,
+    ``factored_sets.json``, the figures, ``frames/``; ``manifest.json`` records both tasks' layout pools
+    and excluded layouts).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import ClassVar
+
+from factored_skills.experiments.kitchen_transfer import STAGES, check_designs, report
+from factored_skills.experiments.kitchen_units import PRESETS, KitchenSettings, layout_record
+from factored_skills.experiments.outputs import Outputs
+from factored_skills.experiments.spec import Experiment
+from factoring.sweep import Unit
+from kitchen_sim.tasks import TASKS
+from kitchen_sim.tasks.roles import role_map
+
+__all__ = ["EXPERIMENT", "CrossTaskArgs"]
+
+
+@dataclass(frozen=True)
+class CrossTaskArgs(KitchenSettings):
+    """Cross-task kitchen transfer: skills factored on the source task, carried by role to the target."""
+
+    CHOICES: ClassVar = {"source": tuple(TASKS), "target": tuple(TASKS)}
+
+    source: str = "PanToStove"
+    """task of the training kitchens, whose skills are factored (kitchen_sim.tasks)"""
+    target: str = "MugToSink"
+    """task of the held-out test (or validation) kitchens the skills are carried to"""
+    out: str = "results/kitchen_cross_task"
+
+    def check(self) -> None:
+        if self.source == self.target:
+            raise ValueError(f"--source and --target are both {self.source}; use `kitchen run --task` for one task")
+
+    @property
+    def train_task(self) -> str:
+        return self.source
+
+    @property
+    def test_task(self) -> str:
+        return self.target
+
+    @property
+    def task_label(self) -> str:
+        return f"{self.source} -> {self.target}"
+
+
+def cross_task_report(args: CrossTaskArgs, results: Mapping[Unit, object], out: Path) -> Outputs:
+    """`kitchen run`'s outputs, named for this experiment, with the role mapping in ``summary.json``."""
+    return report(
+        args,
+        results,
+        out,
+        experiment="kitchen cross-task",
+        dissertation="not in the dissertation: section 4.6's protocol, skills carried to another task",
+        extra={"roles": role_map(args.source, args.target).record()},
+    )
+
+
+EXPERIMENT = Experiment(
+    name="kitchen cross-task",
+    args=CrossTaskArgs,
+    presets=PRESETS,
+    stages=STAGES,
+    report=cross_task_report,
+    check=check_designs,
+    layouts=layout_record,
+)
