@@ -1,6 +1,7 @@
 """`summary.json` and `factored_sets.json` explain themselves (`readme`); `summary.md` beside them.
 
-One tiny run of each kind of summary (grid initial, grid grouping, grid redundant, the kitchen run): every
+One tiny run of each kind of summary (grid initial, grid grouping, grid redundant, the kitchen run and
+cross-task): every
 top-level key has a definition, the readme defines only keys the file holds, and the readme is the only
 thing it adds (removing it gives what `report` would have written without it).
 """
@@ -24,6 +25,7 @@ RUNS = {
     "grid grouping": ["grid", "grouping", *GRID],
     "grid redundant": ["grid", "redundant", *ADDED_TINY],
     "kitchen run": ["kitchen", "run", *KITCHEN_TINY],
+    "kitchen cross-task": ["kitchen", "cross-task", *KITCHEN_TINY],
 }
 METRICS = (
     "total_reward",
