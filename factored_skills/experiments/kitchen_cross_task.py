@@ -58,7 +58,7 @@ class CrossTaskArgs(KitchenSettings):
     CHOICES: ClassVar = {"source": tuple(TASKS), "target": tuple(TASKS)}
 
     source: str = "PanToStove"
-    """task of the training kitchens, whose skills are factored (kitchen_sim.tasks)"""
+    """task of the training kitchens, whose skills are factored: PanToStove, MugToSink, BreadToToaster or AppleInFridge"""
     target: str = "MugToSink"
     """task of the held-out test (or validation) kitchens the skills are carried to"""
     out: str = "results/kitchen_cross_task"

@@ -38,14 +38,17 @@ def film_rollout(
 ) -> dict[str, object]:
     """Write ``agent_NNN.png``, ``topdown_NNN.png`` per visited state and ``rollout.mp4`` into ``out_dir``.
 
-    Returns the paths written (first and last PNG of each view, the MP4) and the frame count.
+    The world is built with the receptacles the domain's task needs (the Sink for ``MugToSink``), so
+    its states can be configured. Returns the paths written (first and last PNG of each view, the MP4)
+    and the frame count.
     """
     from kitchen_sim.dynamics import KitchenDynamics
+    from kitchen_sim.tasks import get_task
     from kitchen_sim.video import side_by_side, write_mp4, write_png
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    dynamics = KitchenDynamics.from_layout(layout)
+    dynamics = KitchenDynamics.from_layout(layout, receptacles=get_task(domain.task).receptacles)
     frames, agent_paths, top_paths = [], [], []
     try:
         for step, latent in enumerate(rollout.states):

@@ -172,7 +172,8 @@ class KitchenArgs(KitchenSettings):
     CHOICES: ClassVar = {"task": tuple(TASKS)}
 
     task: str = DEFAULT_TASK
-    """the kitchen task (kitchen_sim.tasks): training, validation and test kitchens are drawn from the layouts hosting it"""
+    """the kitchen task: PanToStove, MugToSink, BreadToToaster or AppleInFridge (kitchen_sim.tasks); training,
+    validation and test kitchens are drawn from the layouts hosting it (scenes/data/kitchen/v1/tasks.json)"""
 
     @property
     def train_task(self) -> str:

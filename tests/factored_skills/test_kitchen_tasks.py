@@ -92,3 +92,19 @@ def test_tree_variables_name_the_tasks_object_and_target():
     assert tree_variables("PanToStove", names) == ("Pan.isPickedUp", "Pan.visible", "Pan.bearing", "StoveBurner_1.visible")
     mugs = ("Mug_1.visible", "Mug_2.visible", "Mug_1.isPickedUp", "Mug_1.bearing", "Sink.visible")
     assert tree_variables("MugToSink", mugs) == ("Mug_1.isPickedUp", "Mug_1.visible", "Mug_1.bearing", "Sink.visible")
+
+
+def test_a_task_with_its_own_receptacle_is_filmed_in_the_goal_state(tmp_path):
+    """The film's world must hold the task's receptacles: the mug in the sink needs the Sink built."""
+    import numpy as np
+
+    from factored_skills.experiments.kitchen_rollout import Rollout, film_rollout
+    from kitchen_sim.domain import KitchenDomain
+    from scenes.kitchen_dataset import load_kitchen_layout
+
+    layout = load_kitchen_layout("train/0")
+    domain = KitchenDomain.from_layout(layout, name="train/0", task="MugToSink")
+    goal = int(np.flatnonzero(domain.tables.success)[0])
+    rollout = Rollout([domain.start, goal], [0], ["placeMug"], 100.0, True, 0)
+    written = film_rollout(layout, domain, rollout, tmp_path, size=32)
+    assert written["frames"] == 2 and (tmp_path / "agent_001.png").exists()

@@ -1,9 +1,8 @@
 """`summary.json` and `factored_sets.json` explain themselves (`readme`); `summary.md` beside them.
 
 One tiny run of each kind of summary (grid initial, grid grouping, grid redundant, the kitchen run and
-cross-task): every
-top-level key has a definition, the readme defines only keys the file holds, and the readme is the only
-thing it adds (removing it gives what `report` would have written without it).
+cross-task): every top-level key has a definition, the readme defines only keys the file holds, and the
+readme is the only thing it adds (removing it gives what `report` would have written without it).
 """
 
 from __future__ import annotations
