@@ -58,14 +58,17 @@ class CrossTaskArgs(KitchenSettings):
     CHOICES: ClassVar = {"source": tuple(TASKS), "target": tuple(TASKS)}
 
     source: str = "PanToStove"
-    """task of the training kitchens, whose skills are factored: PanToStove, MugToSink, BreadToToaster or AppleInFridge"""
+    """task of the training kitchens, whose skills are factored: PanToStove, MugToSink, BreadToToaster or
+    AppleInFridge"""
     target: str = "MugToSink"
     """task of the held-out test (or validation) kitchens the skills are carried to"""
     out: str = "results/kitchen_cross_task"
 
     def check(self) -> None:
         if self.source == self.target:
-            raise ValueError(f"--source and --target are both {self.source}; use `kitchen run --task` for one task")
+            raise ValueError(
+                f"--source and --target are both {self.source}; use `kitchen run --task` for one task"
+            )
 
     @property
     def train_task(self) -> str:

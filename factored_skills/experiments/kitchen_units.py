@@ -15,10 +15,11 @@ Protocol (per seed)
     The seed draws ``train_layouts`` training kitchens from the task's training pool and ``test_layouts``
     test kitchens from its hosting test layouts, and ``test_starts`` random start poses in each test
     kitchen. The agent starts with the task's skills (``pickupPan`` and ``placePan`` for ``PanToStove``)
-    of the first training kitchen (NetworkX shortest paths, :mod:`kitchen_sim.options`). Training kitchens are explored one after another (SMDP Q-learning from
-    ``train_starts`` random starts each, ``train_episodes`` episodes per start); every option execution
-    ``(s, o, s')`` is logged, the per-variable trees are refitted on all logs so far, Algorithm 1 gives φ
-    and Algorithm 2 groups it by object (:func:`factoring.learning.learn_factored_sets`). After each
+    of the first training kitchen (NetworkX shortest paths, :mod:`kitchen_sim.options`). Training
+    kitchens are explored one after another (SMDP Q-learning from ``train_starts`` random starts each,
+    ``train_episodes`` episodes per start); every option execution ``(s, o, s')`` is logged, the
+    per-variable trees are refitted on all logs so far, Algorithm 1 gives φ and Algorithm 2 groups it
+    by object (:func:`factoring.learning.learn_factored_sets`). After each
     training kitchen the *first* kitchen's options are factored with φ — initiation and termination sets
     projected onto φ, policies acting on the projected state — and SMDP Q-learning (γ = 0.9, α = 0.1,
     ε = 0.1, ``episodes`` episodes of at most 500 steps) runs from every test start with them. Baselines

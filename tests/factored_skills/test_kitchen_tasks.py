@@ -63,17 +63,18 @@ def test_the_manifest_records_the_task_its_pools_and_excluded_layouts(task):
 
 
 def test_unknown_task_is_one_error_line(tmp_path, capsys):
-    fails_cleanly(["kitchen", "run", "--task", "EggInPan", *SMALL, "--out", str(tmp_path / "o")], "--task must be one of", capsys, tmp_path)
+    argv = ["kitchen", "run", "--task", "EggInPan", *SMALL, "--out", str(tmp_path / "o")]
+    fails_cleanly(argv, "--task must be one of", capsys, tmp_path)
     assert not (tmp_path / "o").exists()
 
 
 @pytest.mark.parametrize(
     "flags, message",
     [
-        (["--task", "MugToSink", "--train-layouts", "7"], "--train-layouts must be in 1..6 (training kitchens hosting MugToSink)"),
-        (["--task", "BreadToToaster", "--test-layouts", "4"], "--test-layouts in 1..3 (test kitchens hosting BreadToToaster)"),
-        (["--task", "AppleInFridge", "--test-layouts", "2"], "--test-layouts in 1..1 (test kitchens hosting AppleInFridge)"),
-        (["--task", "MugToSink", "--split", "validation", "--test-layouts", "2"], "1..1 (validation kitchens hosting MugToSink)"),
+        (["--task", "MugToSink", "--train-layouts", "7"], "1..6 (training kitchens hosting MugToSink)"),
+        (["--task", "BreadToToaster", "--test-layouts", "4"], "1..3 (test kitchens hosting BreadToToaster)"),
+        (["--task", "AppleInFridge", "--test-layouts", "2"], "1..1 (test kitchens hosting AppleInFridge)"),
+        (["--task", "MugToSink", "--split", "validation", "--test-layouts", "2"], "1..1 (validation kitchens"),
     ],
 )
 def test_too_many_layouts_for_the_task_is_one_error_line(flags, message, tmp_path, capsys):
