@@ -3,7 +3,9 @@
 Every experiment of the README runs through the sweep machinery (resumable with ``--resume``, in parallel
 with ``--workers``, on a cluster with ``--ray``) into ``DIR/<suite>-<command>/`` with the chosen preset —
 the settings chosen on validation layouts — and, where that preset departs from the dissertation, once more
-with the dissertation's own settings into ``DIR/<suite>-<command>-dissertation/``. ``DIR/REPORT.md`` then
+with the dissertation's own settings into ``DIR/<suite>-<command>-dissertation/``, and under every other
+reading of :data:`READINGS` (e.g. which options are tested) into ``DIR/<suite>-<command>-<setting>-<value>/``.
+``DIR/REPORT.md`` then
 holds, per experiment, the table of total reward per method and number of tasks (mean and 95 % CI over
 seeds), every finding with its verdict by the stated rule, and the figures.
 
@@ -30,7 +32,7 @@ from factored_skills.parsing import Parser
 from factoring.statistics import RULE
 from factoring.sweep.atomic import atomic_write
 
-__all__ = ["DISSERTATION", "EXPERIMENTS", "block", "main", "unreproduced"]
+__all__ = ["DISSERTATION", "EXPERIMENTS", "READINGS", "block", "main", "unreproduced"]
 
 EXPERIMENTS: tuple[tuple[str, str], ...] = (
     ("kitchen", "run"),
@@ -50,6 +52,21 @@ DISSERTATION: dict[tuple[str, str], dict[str, Any]] = {
     ("grid", "redundant"): {"min_impurity_decrease": 0.0},
     ("grid", "noisy"): {"min_impurity_decrease": 0.0},
 }
+
+
+#: Readings beside the chosen settings that the README reports too: per experiment, settings that change
+#: what is measured (not budgets), each run on its own with the preset's other settings.
+READINGS: dict[tuple[str, str], tuple[dict[str, Any], ...]] = {
+    ("grid", "grouping"): ({"test_options": "own"},),
+    ("grid", "gridsize"): ({"test_options": "own"},),
+    ("grid", "redundant"): ({"test_options": "own"},),
+    ("grid", "noisy"): ({"test_options": "own"}, {"top_level": "abstraction"}),
+}
+
+
+def _reading_folder(name: str, reading: Mapping[str, Any]) -> str:
+    """``grid-noisy-top-level-abstraction`` for the reading ``{"top_level": "abstraction"}``."""
+    return "-".join([name, *(f"{k.replace('_', '-')}-{v}" for k, v in reading.items())])
 
 
 def _name(suite: str, command: str) -> str:
@@ -140,6 +157,7 @@ def main(argv: Sequence[str]) -> int:
     parser.add_argument("--out", default="results/reproduce", help="output folder (one subfolder per run)")
     parser.add_argument("--only", default="", help="comma-separated experiments to run, e.g. 'grid-initial,kitchen-run'")
     parser.add_argument("--dissertation", choices=["true", "false"], default="true", help="also run the dissertation's settings")
+    parser.add_argument("--readings", choices=["true", "false"], default="true", help="also run every other reading (READINGS)")
     parser.add_argument("--readme", default=str(Path(__file__).resolve().parents[1] / "README.md"), help="README to compare with")
     parser.add_argument("--workers", default=None, help="local worker processes (default: one per core)")
     parser.add_argument("--ray", default=None, metavar="ADDRESS")
@@ -156,11 +174,16 @@ def main(argv: Sequence[str]) -> int:
     for suite, command in chosen:
         spec = resolve_spec(suite, command)
         args, execution = parse_args(spec.args, ["--preset", options.preset, *execution_flags], f"reproduce {suite} {command}", spec.presets)
-        runs = [("chosen settings (validation)", args)]
+        name = _name(suite, command)
+        runs = [("chosen settings (validation)", name, args)]
         departs = {k: v for k, v in DISSERTATION[(suite, command)].items() if getattr(args, k) != v}
         if options.dissertation == "true" and departs:
-            runs.append(("dissertation's settings: " + ", ".join(f"{k}={v}" for k, v in departs.items()), replace(args, **departs)))
-        for _, run_args in runs:
+            label = "dissertation's settings: " + ", ".join(f"{k}={v}" for k, v in departs.items())
+            runs.append((label, f"{name}-dissertation", replace(args, **departs)))
+        for reading in READINGS.get((suite, command), ()) if options.readings == "true" else ():
+            label = "reading: " + ", ".join(f"{k}={v}" for k, v in reading.items())
+            runs.append((label, _reading_folder(name, reading), replace(args, **reading)))
+        for _, _, run_args in runs:
             spec.check(run_args)
         plans.append((suite, command, spec, execution, runs))
     root = prepare_out_dir(options.out)
@@ -169,8 +192,7 @@ def main(argv: Sequence[str]) -> int:
         name = _name(suite, command)
         summaries: dict[str, dict[str, Any]] = {}
         figures: list[str] = []
-        for i, (label, run_args) in enumerate(runs):
-            folder = name if i == 0 else f"{name}-dissertation"
+        for i, (label, folder, run_args) in enumerate(runs):
             print(f"\nreproduce: {name} ({label}) -> {root / folder}", flush=True)
             outputs = run_parsed(spec, replace(run_args, out=str(root / folder)), execution)
             summaries[label] = {**outputs.summary, "_out": folder}

@@ -8,7 +8,9 @@ for ``k`` primitive steps with rewards ``r_0..r_{k-1}`` and ends in ``s'`` updat
 
 with the bootstrap term dropped when the episode ended (goal reached). A primitive is the case ``k = 1``.
 An option cut short by the episode cap bootstraps from where it was cut (truncation is not termination).
-The Q-table is keyed by the full **observed** state, initialised to 0.
+The Q-table is keyed by the full **observed** state, initialised to 0 — or, given ``key_variables``, by
+the observed values of those variables only (the top level over a state abstraction,
+:mod:`factoring.abstraction`; options still read the whole observation).
 
 Action selection is ε-greedy over the available choices, ties among the greedy ones broken at random.
 Randomness comes only from the passed Generator, drawn up front as two uniforms per decision
@@ -41,7 +43,18 @@ from factoring.options import ExecutableOption, missing_variables
 from factoring.stops import CONTINUE, N_STOP_REASONS, StopReason, first_stop
 from factoring.trajectories import Trajectories
 
-__all__ = ["LearningResult", "SMDPConfig", "smdp_q_learning", "smdp_q_learning_reference"]
+__all__ = ["LearningResult", "SMDPConfig", "key_columns", "smdp_q_learning", "smdp_q_learning_reference"]
+
+
+def key_columns(names: Sequence[str], key_variables: Sequence[str] | None) -> np.ndarray:
+    """The columns of ``names`` that key the Q-table: all, or those of ``key_variables`` in ``names`` order."""
+    if key_variables is None:
+        return np.arange(len(names), dtype=np.int64)
+    unknown = sorted(set(key_variables) - set(names))
+    if unknown:
+        raise ValueError(f"key variables not in the observation: {unknown}")
+    wanted = set(key_variables)
+    return np.array([i for i, name in enumerate(names) if name in wanted], dtype=np.int64)
 
 
 @dataclass(frozen=True)
@@ -113,16 +126,19 @@ def smdp_q_learning(
     options: Sequence[ExecutableOption],
     rng: np.random.Generator,
     config: SMDPConfig = SMDPConfig(),
+    key_variables: Sequence[str] | None = None,
 ) -> LearningResult:
     """Learn in ``domain`` with its primitives plus ``options`` (the fast learner; see the module docstring).
 
-    Needs observations that are a function of the latent state (``domain.observation_table()``).
+    Needs observations that are a function of the latent state (``domain.observation_table()``). The
+    Q-table is keyed by ``key_variables`` (default: every variable); ``q_values`` by their values.
     """
     table = domain.transition_table()
     observations = observation_matrix(domain)
     names = tuple(domain.variable_names)
     compiled, outcomes = compiled_outcomes(options, names, observations, table, config.gamma)
-    unique_obs, obs_index = np.unique(observations, axis=0, return_inverse=True)
+    keyed = observations if key_variables is None else observations[:, key_columns(names, key_variables)]
+    unique_obs, obs_index = np.unique(keyed, axis=0, return_inverse=True)
     obs_index = np.ascontiguousarray(obs_index.reshape(-1), dtype=np.int64)
     q = np.zeros((unique_obs.shape[0], table.n_actions + compiled.n_options), dtype=np.float64)
     totals = episode_totals(config.n_episodes, compiled.n_options)

@@ -48,7 +48,7 @@ from factoring.execution import (
     option_tables,
 )
 from factoring.options import ExecutableOption
-from factoring.smdp import LearningResult, SMDPConfig, draw_uniforms
+from factoring.smdp import LearningResult, SMDPConfig, draw_uniforms, key_columns
 from factoring.trajectories import Trajectories
 
 __all__ = ["NoisyDomain", "NoisyOptionError", "ObservedQTable", "smdp_q_learning_observed"]
@@ -181,13 +181,16 @@ def smdp_q_learning_observed(
     *,
     observation_rng: np.random.Generator,
     episodes_per_block: int = 64,
+    key_variables: Sequence[str] | None = None,
 ) -> LearningResult:
     """SMDP Q-learning keyed by the observed state; the same run as the reference learner, fast.
 
     ``rng`` drives action selection, ``observation_rng`` the noise (see the module docstring; required,
     unlike the reference learner's, since every domain here has noise); noise is drawn
     ``episodes_per_block`` episodes' worth at a time. Raises :class:`NoisyOptionError` if an option reads
-    a noisy variable.
+    a noisy variable. ``key_variables`` (default: every variable) restricts the deterministic part of the
+    Q-table's key to those variables; every noisy variable of the domain stays in the key (abstract them
+    away in the domain, :class:`factoring.abstraction.AbstractedDomain`).
     """
     if episodes_per_block < 1:
         raise ValueError(f"episodes_per_block must be >= 1, got {episodes_per_block}")
@@ -197,7 +200,14 @@ def smdp_q_learning_observed(
     names = tuple(domain.variable_names)
     n_noise = len(names) - len(domain.deterministic_names)
     det_table = np.asarray(domain.deterministic_table)
-    det_rows, det_index = np.unique(det_table, axis=0, return_inverse=True)
+    keyed = det_table
+    if key_variables is not None:
+        noise_names = set(names[len(domain.deterministic_names) :])
+        if not noise_names <= set(key_variables):
+            raise ValueError(f"every noisy variable keys the Q-table; missing {sorted(noise_names - set(key_variables))}")
+        det_names = tuple(domain.deterministic_names)
+        keyed = det_table[:, key_columns(det_names, [n for n in key_variables if n not in noise_names])]
+    det_rows, det_index = np.unique(keyed, axis=0, return_inverse=True)
     det_float = det_table.astype(np.float64)
     uniforms = draw_uniforms(rng, config)
     settings = config.loop_settings()

@@ -61,6 +61,8 @@ class GridDomain:
         :meth:`observe`.
     policy_scope : "reachable" or "stage"
         Where the optimal options' policies are defined (:func:`minigrid_like.options.optimal_options`).
+    door_initiation : "key_held" or "key_stage"
+        When the door options are initiable (:func:`minigrid_like.options.optimal_options`).
     """
 
     def __init__(
@@ -71,9 +73,11 @@ class GridDomain:
         redundant_rng: np.random.Generator | None = None,
         n_noise: int = 0,
         policy_scope: str = "reachable",
+        door_initiation: str = "key_held",
     ) -> None:
         self.layout = layout
         self.policy_scope = policy_scope
+        self.door_initiation = door_initiation
         self.world = KeyDoorWorld(layout)
         parts: list[ObservationPart] = [global_state(self.world)]
         if view_size is not None:
@@ -135,7 +139,12 @@ class GridDomain:
     @cached_property
     def _optimal(self) -> tuple[Option, ...]:
         return optimal_options(
-            self.world, self._transitions, self._table, self.deterministic_names, self.policy_scope
+            self.world,
+            self._transitions,
+            self._table,
+            self.deterministic_names,
+            self.policy_scope,
+            self.door_initiation,
         )
 
     @property

@@ -23,6 +23,15 @@ in the dissertation (the agent walks to the goal with primitives). Where the pol
   policy matters once a factored option's initiation set ``I*`` is wider than ``I``.
 - ``"stage"``: only the initiation set (the option cannot run outside its own task).
 
+When door options become initiable is the ``door_initiation``:
+
+- ``"key_held"`` (default): as above, ``open<C>Door`` of task ``i`` is initiable once the first ``i``
+  tasks are done (its key held);
+- ``"key_stage"``: one stage earlier as well — also while its key is still to be fetched (dissertation
+  p. 20, the ``(0, 0)`` row), so that executions start both with and without the key and the trees can
+  learn ``has<C>Key`` as the door's precondition. The policy is then defined there too (the shortest
+  path fetches the key on its way), whatever the ``policy_scope`` (a policy always covers its initiation set).
+
 Options are keyed by the domain's observed state (global state plus any local view or redundant
 variables), so they can be projected onto any φ of those names.
 """
@@ -38,10 +47,12 @@ from factoring.options import Option
 from factoring.shortest_paths import shortest_path_option
 from minigrid_like.core import KeyDoorWorld
 
-__all__ = ["TASK_COUNT", "optimal_options", "task_names", "task_stage"]
+__all__ = ["DOOR_INITIATIONS", "TASK_COUNT", "optimal_options", "task_names", "task_stage"]
 
 TASK_COUNT = 4
 """Tasks before the goal: get key A, open door A, get key B, open door B."""
+DOOR_INITIATIONS = ("key_held", "key_stage")
+"""When door options are initiable (module docstring)."""
 
 
 def task_names(colour_a: str, colour_b: str) -> tuple[str, str, str, str]:
@@ -70,18 +81,24 @@ def optimal_options(
     observations: np.ndarray,
     variable_names: Sequence[str],
     policy_scope: str = "reachable",
+    door_initiation: str = "key_held",
 ) -> tuple[Option, ...]:
     """The four task-ordered shortest-path options of ``world`` over the observed ``variable_names``."""
     if policy_scope not in ("reachable", "stage"):
         raise ValueError(f"policy_scope must be 'reachable' or 'stage', got {policy_scope!r}")
+    if door_initiation not in DOOR_INITIATIONS:
+        raise ValueError(f"door_initiation must be one of {DOOR_INITIATIONS}, got {door_initiation!r}")
     stage = task_stage(world)
     names = task_names(*world.layout.colours)
     options = []
     for i in range(TASK_COUNT):
+        initiation = stage == i
+        if door_initiation == "key_stage" and i % 2 == 1:  # open-door tasks: also from the key's stage
+            initiation = initiation | (stage == i - 1)
         scope = (stage >= 0) & (stage <= i) if policy_scope == "reachable" else None
         options.append(
             shortest_path_option(
-                names[i], table, observations, variable_names, stage == i, stage == i + 1, scope
+                names[i], table, observations, variable_names, initiation, stage == i + 1, scope
             )
         )
     return tuple(options)

@@ -16,6 +16,7 @@ from typing import Any, Literal
 import numpy as np
 
 from factored_skills.experiments.grid_transfer import draw_layouts, evaluation_layouts
+from factoring.abstraction import AbstractedDomain
 from factoring.smdp import LearningResult, SMDPConfig, smdp_q_learning
 from factoring.smdp_observed import smdp_q_learning_observed
 from minigrid_like.domain import GridDomain
@@ -113,9 +114,11 @@ def smdp_learner(
 
     The noise of a run is drawn from a child of the run's generator (``rng.spawn``, which leaves the
     generator's own stream, and so the action-selection uniforms, untouched): every method learning in
-    one test domain sees the same action and noise random numbers.
+    one test domain sees the same action and noise random numbers. An
+    :class:`~factoring.abstraction.AbstractedDomain` keys the Q-table by its ``key_variables``.
     """
+    key = domain.key_variables if isinstance(domain, AbstractedDomain) else None
     if domain.observation_table() is not None:
-        return smdp_q_learning(domain, options, rng, config)
+        return smdp_q_learning(domain, options, rng, config, key_variables=key)
     (observation_rng,) = rng.spawn(1)
-    return smdp_q_learning_observed(domain, options, rng, config, observation_rng=observation_rng)
+    return smdp_q_learning_observed(domain, options, rng, config, observation_rng=observation_rng, key_variables=key)

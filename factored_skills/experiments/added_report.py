@@ -72,9 +72,11 @@ def _trend(totals: np.ndarray, ns: Sequence[int], first: int, last: int) -> dict
     }
 
 
-def findings(kind: Kind, totals: Mapping[str, np.ndarray], ns: Sequence[int]) -> dict:
+def findings(kind: Kind, totals: Mapping[str, np.ndarray], ns: Sequence[int], top_level: str = "full") -> dict:
     """The dissertation's findings for ``kind`` by the rule of :mod:`factoring.statistics`; ``totals`` maps a
-    method to its per-seed total rewards ``(seeds, N values)``."""
+    method to its per-seed total rewards ``(seeds, N values)``. With the ``abstraction`` top level, also the
+    claim that reading is for (issue 13): factored options hold while Q-learning and unfactored options
+    fall."""
     ns = list(ns)
     first, last = ns[0], ns[-1]
     trend = {method: _trend(totals[method], ns, first, last) for method in METHODS}
@@ -112,6 +114,15 @@ def findings(kind: Kind, totals: Mapping[str, np.ndarray], ns: Sequence[int]) ->
                 "reproduced": all(falls(m) for m in ("doormax", "unfactored", "none")),
                 **{m: trend[m] for m in ("doormax", "unfactored", "none")},
             },
+        }
+    if top_level == "abstraction":
+        result["abstraction_factored_holds_while_none_and_unfactored_fall"] = {
+            "reproduced": trend["factored"]["holds"]["reproduced"] and falls("none") and falls("unfactored"),
+            "factored_holds": trend["factored"]["holds"]["reproduced"],
+            "none_falls": falls("none"),
+            "unfactored_falls": falls("unfactored"),
+            "claim": "the factored options over the abstraction they imply hold their total reward as N grows "
+            "while Q-learning without options and unfactored options (full observation) fall",
         }
     result["criterion"] = (
         f"'falls': total reward at N={last} below N={first}, paired over seeds, the 95 % bootstrap CI of the "
@@ -218,7 +229,7 @@ def summarise_runs(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun
             "run_once_for_every_n": reused,
             "unlearnable_test_domains": unlearnable,
         },
-        "findings": findings(kind, {m: curves[m].sum(axis=-1) for m in METHODS}, ns),
+        "findings": findings(kind, {m: curves[m].sum(axis=-1) for m in METHODS}, ns, args.top_level),
     }
 
 

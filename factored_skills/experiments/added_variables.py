@@ -13,6 +13,12 @@ Per seed, and for every number ``N`` of added variables (``--n-values``):
    after the last training domain — the point of Fig. 4.9 / 4.10 — learn in every test domain.
 3. **Baselines** in the same test domains with the same random numbers: perfect, none and unfactored
    (:mod:`factoring.evaluation`).
+   Two settings change what the factored options (and the φ ablations, tested like them) learn with:
+   ``--test-options`` (``transferred``: the first training domain's options, as above; ``own``: φ applied
+   to each test domain's own optimal options, §4.3's rule) and ``--top-level`` (``full``: the top-level
+   Q-table keyed by the whole observation, noise included, SPEC step 1; ``abstraction``: keyed by the
+   abstraction the factoring implies, the agent's variables and the union of φ, :mod:`factoring.
+   abstraction`). The baselines always learn over the full observation.
 4. **DOORMAX** learns every test domain from scratch through the grid OO-MDP
    (:mod:`factored_skills.experiments.doormax_runs`).
 
@@ -44,9 +50,18 @@ from factored_skills.experiments.added_domains import (
     seed_layouts,
     smdp_learner,
 )
-from factored_skills.experiments.args import GridSuiteArgs, GridTreeArgs, GroupArgs, LearnerArgs, RunArgs, ViewArgs
+from factored_skills.experiments.args import (
+    GridSuiteArgs,
+    GridTreeArgs,
+    GroupArgs,
+    LearnerArgs,
+    RunArgs,
+    TestOptionsArgs,
+    ViewArgs,
+)
 from factored_skills.experiments.common import rng_factory
 from factored_skills.experiments.doormax_runs import DoormaxCurve, doormax_n, doormax_unit
+from factoring.abstraction import AbstractedDomain, implied_variables
 from factoring.diagnostics import diagnose, merge_profiles
 from factoring.evaluation import PHI_ABLATIONS, ablation_sets, baseline_curves, evaluate, factored_test_options
 from factoring.learning import LearnSetting, learn_factored_sets
@@ -62,10 +77,12 @@ MAX_N_VALUES = 16
 
 
 @dataclass(frozen=True)
-class AddedVariablesArgs(GroupArgs, GridTreeArgs, ViewArgs, GridSuiteArgs, LearnerArgs, RunArgs):
+class AddedVariablesArgs(TestOptionsArgs, GroupArgs, GridTreeArgs, ViewArgs, GridSuiteArgs, LearnerArgs, RunArgs):
     """Redundant / noisy variables (§4.5): 5x5 view plus N added variables, all five methods, cap 1000."""
 
     BOUNDS: ClassVar = {"train_episodes": (0, 100_000), "doormax_gamma": (0.0, 0.999999), "doormax_k": (1, 100)}
+    CHOICES: ClassVar = {"top_level": ("full", "abstraction")}
+    RECORDED_WHEN_SET: ClassVar = ("top_level",)
 
     seeds: int = 10
     n_values: str = "0,4,8,16,32"
@@ -82,6 +99,9 @@ class AddedVariablesArgs(GroupArgs, GridTreeArgs, ViewArgs, GridSuiteArgs, Learn
     """DOORMAX's maximum number of effects per effect type"""
     doormax_include_redundant: bool = False
     """describe redundant variables as WallDistance objects in DOORMAX's OO-MDP (run for every N)"""
+    top_level: str = "full"
+    """the factored options' top-level Q-table is keyed by the 'full' observation (SPEC step 1), or by the
+    'abstraction' the factoring implies: agent variables and the union of phi (baselines keep the full one)"""
     out: str = "results/grid-added-variables"
 
     def check(self) -> None:
@@ -164,28 +184,70 @@ def run_unit(payload: tuple[Kind, AddedVariablesArgs], unit: Unit) -> dict | lis
     return smdp_unit(kind, args, unit.seed, n)
 
 
-def _truth_domain(kind: Kind, args: AddedVariablesArgs, seed: int, n: int, train, first_layout):
-    """The first training domain, or with noise the same layout without it (ground truth needs a
-    deterministic observation)."""
-    if kind == "redundant" or n == 0:
-        return train[0]
-    return build_domain(kind, first_layout, 0, args.view_size, args.policy_scope, redundant_seed(seed, "train", 0))
+def _truth_domain(kind: Kind, args: AddedVariablesArgs, seed: int, domain, layout, split: str, index: int):
+    """The domain whose rules give the ground truth: ``domain`` itself, or with noise the same layout
+    without it (ground truth needs a deterministic observation; noise is never relevant)."""
+    if kind == "redundant" or not getattr(domain, "noise_block", None):
+        return domain
+    return build_domain(kind, layout, 0, args.view_size, args.policy_scope, redundant_seed(seed, split, index))
 
 
-def ablation_curves(kind: Kind, args: AddedVariablesArgs, seed: int, n: int, train, test, first_layout, rng_for) -> dict:
-    """The φ ablations (:data:`factoring.evaluation.PHI_ABLATIONS`) in the test domains, the first training
-    domain's options factored with them. The ground truth comes from that domain's rules; with noise, from
-    the same layout without it (noise is never relevant, and its observations are not a function of the
-    state), while random sets draw from every variable of the noisy domain."""
-    truth_domain = _truth_domain(kind, args, seed, n, train, first_layout)
-    oracle = ablation_sets("oracle", truth_domain, truth_domain.options())
-    sets = {"oracle": oracle, "random": random_sets(oracle, train[0].variable_names, rng_for(("test", 0, 2)))}
+def tested_options(args: AddedVariablesArgs, test, source, sets_for) -> tuple[list[list], list]:
+    """Per test domain, the factored options of ``--test-options`` with the φ ``sets_for(j)`` (the same
+    options in every domain for transferred ones), and the first test domain's skipped options."""
+    if args.test_options == "transferred":
+        options, skips = factored_test_options("transferred", test[0], source, sets_for(0))
+        return [options] * len(test), skips
+    chosen = [factored_test_options("own", domain, source, sets_for(j)) for j, domain in enumerate(test)]
+    return [options for options, _ in chosen], chosen[0][1]
+
+
+def top_level_domains(args: AddedVariablesArgs, test, sets_for) -> list:
+    """The test domains as the factored options' top-level learner sees them (``--top-level``)."""
+    if args.top_level == "full":
+        return list(test)
+    return [
+        AbstractedDomain(d, implied_variables(d.variable_names, d.variable_groups, sets_for(j)))
+        for j, d in enumerate(test)
+    ]
+
+
+def evaluate_factored(args: AddedVariablesArgs, test, source, sets_for, rng_for):
+    """The factored options of ``sets_for(j)`` learning in every test domain ``j`` (module docstring, 2):
+    the evaluation, the options per test domain and the first test domain's skipped options."""
+    options_for, skips = tested_options(args, test, source, sets_for)
+    domains = top_level_domains(args, test, sets_for)
+    return evaluate(domains, options_for, args.config(), rng_for, learner=smdp_learner), options_for, skips
+
+
+def ablation_curves(kind: Kind, args: AddedVariablesArgs, seed: int, train, test, layouts, rng_for) -> dict:
+    """The φ ablations (:data:`factoring.evaluation.PHI_ABLATIONS`) in the test domains, tested like the
+    learned φ. The oracle is the ground truth of the rules of the domain the tested options come from (the
+    first training domain for transferred options, each test domain for their own); with noise, of the
+    same layout without it (noise is never relevant, and its observations are not a function of the
+    state), while random sets draw from every variable of the noisy domain. ``layouts`` are the seed's
+    training and test layouts."""
+    train_layouts, test_layouts = layouts
+    if args.test_options == "transferred":
+        truth_domain = _truth_domain(kind, args, seed, train[0], train_layouts[0], "train", 0)
+        oracles = [ablation_sets("oracle", truth_domain, truth_domain.options())] * len(test)
+        pool = [train[0].variable_names] * len(test)
+    else:
+        oracles = []
+        for j, (domain, layout) in enumerate(zip(test, test_layouts)):
+            truth_domain = _truth_domain(kind, args, seed, domain, layout, "test", j)
+            oracles.append(ablation_sets("oracle", truth_domain, truth_domain.optimal_options()))
+        pool = [domain.variable_names for domain in test]
+    if args.test_options == "transferred":
+        drawn = random_sets(oracles[0], pool[0], rng_for(("test", 0, 2)))
+        randoms = [drawn] * len(test)
+    else:
+        randoms = [random_sets(oracles[j], pool[j], rng_for(("test", j, 2))) for j in range(len(test))]
     source = list(train[0].options())
-    curves = {}
-    for method, phi in sets.items():
-        options, _ = factored_test_options("transferred", test[0], source, phi)
-        curves[method] = evaluate(test, [options] * len(test), args.config(), rng_for, learner=smdp_learner).rewards.mean(axis=0)
-    return curves
+    return {
+        method: evaluate_factored(args, test, source, sets.__getitem__, rng_for)[0].rewards.mean(axis=0)
+        for method, sets in (("oracle", oracles), ("random", randoms))
+    }
 
 
 def smdp_unit(kind: Kind, args: AddedVariablesArgs, seed: int, n: int) -> dict:
@@ -206,22 +268,23 @@ def smdp_unit(kind: Kind, args: AddedVariablesArgs, seed: int, n: int) -> dict:
     setting = LearnSetting("transferred", train_config, args.factorer(seed), args.group_threshold())
     loop = learn_factored_sets(train, setting, rng_for, learner=smdp_learner)
     source = list(train[0].options())
-    truths = ground_truth(_truth_domain(kind, args, seed, n, train, train_layouts[0]))
-    options, skips = factored_test_options("transferred", test[0], source, loop[-1].factored_sets)
-    factored = evaluate(test, [options] * len(test), args.config(), rng_for, learner=smdp_learner)
+    truths = ground_truth(_truth_domain(kind, args, seed, train[0], train_layouts[0], "train", 0))
+    learned = loop[-1].factored_sets
+    factored, options_for, skips = evaluate_factored(args, test, source, lambda j: learned, rng_for)
     base = baseline_curves(source, test, args.config(), rng_for, learner=smdp_learner)
     return {
         "factored": factored.rewards.mean(axis=0),
         "training": np.stack([step.train_rewards for step in loop]),
         **{name: base[name].mean(axis=0) for name in ("perfect", "none", "unfactored")},
-        **ablation_curves(kind, args, seed, n, train, test, train_layouts[0], rng_for),
+        **ablation_curves(kind, args, seed, train, test, (train_layouts, test_layouts), rng_for),
         "phi_scores": [phi_scores(step.factored_sets, truths) for step in loop],
         "factored_sets": [{k: sorted(v) for k, v in step.factored_sets.items()} for step in loop],
         "raw_factored_sets": [{k: sorted(v) for k, v in step.raw_factored_sets.items()} for step in loop],
         "skipped": dict(Counter(skip.reason.split(":")[0] for skip in skips)),
         "stuck": int(sum(sum(counts.values()) for counts in factored.stuck)),
         "diagnostics": merge_profiles(
-            diagnose(domain, options, counts, args.config().gamma) for domain, counts in zip(test, factored.stop_counts)
+            diagnose(domain, options, counts, args.config().gamma)
+            for domain, options, counts in zip(test, options_for, factored.stop_counts)
         ),
     }
 

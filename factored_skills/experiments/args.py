@@ -7,7 +7,13 @@ blocks, each a dataclass of its own with its fields, their bounds and choices, a
 - :class:`LearnerArgs` — SMDP Q-learning (γ, α, ε, episodes, episode cap) → :meth:`LearnerArgs.config`;
 - :class:`GridSuiteArgs` — the grid suite and its domain counts; :class:`ViewArgs` — the local view;
 - :class:`GridTreeArgs`, :class:`KitchenTreeArgs` — the per-variable trees → ``factorer(seed)``;
-- :class:`GroupArgs` — Algorithm 2's threshold → :meth:`GroupArgs.group_threshold`.
+- :class:`GroupArgs` — Algorithm 2's threshold → :meth:`GroupArgs.group_threshold`;
+- :class:`TestOptionsArgs` — which options are factored and tested in the test domains.
+
+A setting added after an experiment's results were published is listed in its block's ``RECORDED_WHEN_SET``:
+:func:`config_of` records it only when it departs from its default, so a run at the defaults has the
+configuration (``summary.json``'s ``args``, the sweep manifest that ``--resume`` checks) it had before the
+setting existed.
 
 An experiment inherits the blocks it needs and redeclares a field only to change its default. Checks run
 in ``__post_init__``, so a bad value fails when the arguments are built — before any output folder is
@@ -36,6 +42,7 @@ __all__ = [
     "LearnerArgs",
     "RunArgs",
     "SplitArgs",
+    "TestOptionsArgs",
     "ViewArgs",
     "config_of",
     "flag",
@@ -59,6 +66,7 @@ class Arguments:
 
     BOUNDS: ClassVar[dict[str, tuple[float, float]]] = {}
     CHOICES: ClassVar[dict[str, tuple[str, ...]]] = {}
+    RECORDED_WHEN_SET: ClassVar[tuple[str, ...]] = ()
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):  # type: ignore[arg-type]
@@ -232,6 +240,30 @@ class GroupArgs(Arguments):
             raise ValueError(f"--grouping {self.grouping!r}: {exc}") from None
 
 
+@dataclass(frozen=True)
+class TestOptionsArgs(Arguments):
+    """Which options learn in the test domains (:mod:`factoring.evaluation`), φ ablations' included."""
+
+    CHOICES: ClassVar = {"test_options": ("own", "transferred")}
+    RECORDED_WHEN_SET: ClassVar = ("test_options",)
+
+    test_options: str = "transferred"
+    """'transferred': phi applied to the first training domain's options, their policies on the projected
+    state (the dissertation's reading of §4.4-4.5); 'own': phi applied to each test domain's own optimal
+    options (§4.3's rule)"""
+
+
+def _recorded_when_set(args: Any) -> set[str]:
+    return {name for cls in type(args).__mro__ for name in cls.__dict__.get("RECORDED_WHEN_SET", ())}
+
+
 def config_of(args: Any) -> dict[str, Any]:
-    """The settings that decide an experiment's results (everything but :data:`NOT_CONFIG`)."""
-    return {k: v for k, v in dataclasses.asdict(args).items() if k not in NOT_CONFIG}
+    """The settings that decide an experiment's results: everything but :data:`NOT_CONFIG`, and the
+    ``RECORDED_WHEN_SET`` settings only where they depart from their default (module docstring)."""
+    defaults = {f.name: f.default for f in dataclasses.fields(args)}
+    later = _recorded_when_set(args)
+    return {
+        k: v
+        for k, v in dataclasses.asdict(args).items()
+        if k not in NOT_CONFIG and not (k in later and v == defaults[k])
+    }

@@ -137,13 +137,16 @@ def sample_domains(
     view_size: int | None,
     policy_scope: str = "reachable",
     split: str = "test",
+    door_initiation: str = "key_held",
 ) -> tuple[list[int], list[int], list[GridDomain], list[GridDomain]]:
-    """The seed's training and evaluation layouts (see :func:`draw_layouts`) and their domains."""
+    """The seed's training and evaluation layouts (see :func:`draw_layouts`) and their domains, whose
+    options have the given policy scope and door initiation (:mod:`minigrid_like.options`)."""
     suite = sample_suite(suite_seed)
     train_idx, test_idx = draw_layouts(suite_seed, seed, n_train, n_test, split)
     held_out = evaluation_layouts(suite_seed, split)
-    train = [GridDomain(suite.train[i], view_size=view_size, policy_scope=policy_scope) for i in train_idx]
-    test = [GridDomain(held_out[i], view_size=view_size, policy_scope=policy_scope) for i in test_idx]
+    kwargs = {"view_size": view_size, "policy_scope": policy_scope, "door_initiation": door_initiation}
+    train = [GridDomain(suite.train[i], **kwargs) for i in train_idx]  # type: ignore[arg-type]
+    test = [GridDomain(held_out[i], **kwargs) for i in test_idx]  # type: ignore[arg-type]
     return train_idx, test_idx, train, test
 
 
@@ -160,11 +163,18 @@ def layout_record(args: Any) -> dict[str, Any]:
 
 
 def seed_domains(
-    args: Any, seed: int, view_size: int | None
+    args: Any, seed: int, view_size: int | None, door_initiation: str = "key_held"
 ) -> tuple[list[int], list[int], list[GridDomain], list[GridDomain]]:
     """:func:`sample_domains` as an experiment's grid suite block (``args``) asks for them."""
     return sample_domains(
-        args.suite_seed, seed, args.train_domains, args.test_domains, view_size, args.policy_scope, args.split
+        args.suite_seed,
+        seed,
+        args.train_domains,
+        args.test_domains,
+        view_size,
+        args.policy_scope,
+        args.split,
+        door_initiation,
     )
 
 
@@ -196,6 +206,8 @@ class GridSetting:
     """Algorithm 2's grouping threshold, or None for Algorithm 1's φ as it is"""
     trees: bool = True
     """keep seed 0's trees of :func:`figure_variable` after the first and the last training domain"""
+    door_initiation: str = "key_held"
+    """when the domains' door options are initiable (:mod:`minigrid_like.options`)"""
 
 
 def run_grid_transfer(args: Any, seed: int, setting: GridSetting, experiment_code: int) -> GridRun:
@@ -206,7 +218,7 @@ def run_grid_transfer(args: Any, seed: int, setting: GridSetting, experiment_cod
     :class:`~factored_skills.experiments.args.GridTreeArgs` blocks, as every grid experiment's do.
     """
     tree_after = (1, args.train_domains) if seed == 0 and setting.trees else ()
-    train_idx, test_idx, train, test = seed_domains(args, seed, setting.view_size)
+    train_idx, test_idx, train, test = seed_domains(args, seed, setting.view_size, setting.door_initiation)
     rng_for = rng_factory(experiment_code, seed)
     transfer = TransferSetting(
         setting.explore, setting.test_options, args.config(), args.factorer(seed), setting.threshold
@@ -244,13 +256,14 @@ def run_grid_baseline(
     view_size: int | None,
     experiment_code: int,
     test_options: TestOptions = "own",
+    door_initiation: str = "key_held",
 ) -> np.ndarray:
     """One baseline's (or φ ablation's) learning curve for one seed, averaged over its test domains.
 
     ``args`` holds the grid suite and learner blocks (:func:`run_grid_transfer`). The φ ablations
     (:data:`factoring.evaluation.PHI_ABLATIONS`) are tested like the learned φ, with ``test_options``.
     """
-    _, _, train, test = seed_domains(args, seed, view_size)
+    _, _, train, test = seed_domains(args, seed, view_size, door_initiation)
     rng_for = rng_factory(experiment_code, seed)
     source = list(train[0].options())
     if method not in PHI_ABLATIONS:
@@ -324,7 +337,13 @@ class GridUnits:
             method, name = unit.method.split("_", 1)
         setting = settings[name]
         return run_grid_baseline(
-            args, unit.seed, method, setting.view_size, self.experiment_code, setting.test_options
+            args,
+            unit.seed,
+            method,
+            setting.view_size,
+            self.experiment_code,
+            setting.test_options,
+            setting.door_initiation,
         )
 
     def runs(self, args: Any, results: Mapping[Unit, object]) -> dict[str, list[GridRun]]:

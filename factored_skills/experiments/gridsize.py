@@ -3,7 +3,8 @@
 Protocol (per seed): the grouping experiment's loop (options learned once in the first training domain,
 φ refined and grouped after each domain, policies acting on the projected state) for egocentric views of
 3 x 3, 5 x 5 and 7 x 7 cells, with one grouping threshold (t = 50 % by default; the dissertation does not
-say which one Appendix B used). Baselines are learned per view size (the observation differs, so the
+say which one Appendix B used), testing the options ``--test-options`` names (the first domain's by default,
+or each test domain's own with ``own``). Baselines are learned per view size (the observation differs, so the
 unfactored options do). γ = 0.9, α = 0.15, ε = 0.05, 500 episodes of at most 500 steps, 20 seeds.
 
 Expected (§4.4.1, App. B): the 5 x 5 view transfers best — a smaller view matches across domains more
@@ -23,7 +24,14 @@ from pathlib import Path
 
 import numpy as np
 
-from factored_skills.experiments.args import GridSuiteArgs, GridTreeArgs, GroupArgs, LearnerArgs, RunArgs
+from factored_skills.experiments.args import (
+    GridSuiteArgs,
+    GridTreeArgs,
+    GroupArgs,
+    LearnerArgs,
+    RunArgs,
+    TestOptionsArgs,
+)
 from factored_skills.experiments.grid_transfer import GridSetting, GridUnits, grid_experiment, stacked
 from factored_skills.experiments.outputs import Outputs, consensus_lines
 from factored_skills.experiments.reporting import (
@@ -45,7 +53,7 @@ VIEW_SIZES = (3, 5, 7)
 
 
 @dataclass(frozen=True)
-class GridsizeArgs(GridTreeArgs, GroupArgs, GridSuiteArgs, LearnerArgs, RunArgs):
+class GridsizeArgs(TestOptionsArgs, GridTreeArgs, GroupArgs, GridSuiteArgs, LearnerArgs, RunArgs):
     """Local view size (App. B): the grouping loop with 3x3, 5x5 and 7x7 egocentric views."""
 
     out: str = "results/grid-gridsize"
@@ -53,9 +61,10 @@ class GridsizeArgs(GridTreeArgs, GroupArgs, GridSuiteArgs, LearnerArgs, RunArgs)
 
 def settings(args: GridsizeArgs) -> dict[str, GridSetting]:
     """One setting per view size (``k3``, ``k5``, ``k7``), each with its own baselines (``none_k5``, ...):
-    the baselines see the local view too, so they differ by size."""
+    the baselines see the local view too, so they differ by size. Test domains learn with the options
+    ``--test-options`` names."""
     threshold = args.group_threshold()
-    return {f"k{k}": GridSetting(k, "transferred", "transferred", threshold) for k in VIEW_SIZES}
+    return {f"k{k}": GridSetting(k, "transferred", args.test_options, threshold) for k in VIEW_SIZES}  # type: ignore[arg-type]
 
 
 UNITS = GridUnits(EXPERIMENT_CODE, settings, baselines_per_setting=True)

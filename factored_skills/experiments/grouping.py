@@ -6,7 +6,8 @@ Protocol (per seed): the domains of the initial experiment, observed with the 5 
 gives φ, and Algorithm 2 groups it — handcrafted groups: agent (x, y, direction), one per key-door pair,
 all vision cells — with threshold t = 1 variable or t = 50 % of the group. The factored options (the
 first domain's options with I, β projected onto φ and their policies acting on the projected state) are
-used in the next training domain and evaluated on the test domains. Each threshold runs its own loop;
+used in the next training domain and evaluated on the test domains (``--test-options own`` tests φ applied
+to each test domain's own optimal options instead, §4.3's rule; the φ ablations follow the same setting). Each threshold runs its own loop;
 baselines (perfect, none, unfactored) are shared. γ = 0.9, α = 0.15, ε = 0.05, 500 episodes of at most
 500 steps, 20 seeds.
 
@@ -26,7 +27,14 @@ from pathlib import Path
 
 import numpy as np
 
-from factored_skills.experiments.args import GridSuiteArgs, GridTreeArgs, LearnerArgs, RunArgs, ViewArgs
+from factored_skills.experiments.args import (
+    GridSuiteArgs,
+    GridTreeArgs,
+    LearnerArgs,
+    RunArgs,
+    TestOptionsArgs,
+    ViewArgs,
+)
 from factored_skills.experiments.grid_transfer import GridSetting, GridUnits, grid_experiment, stacked
 from factored_skills.experiments.outputs import Outputs, phi_lines
 from factored_skills.experiments.reporting import (
@@ -50,7 +58,7 @@ LABELS = {"t1": "factored t=1", "half": "factored t=50%"}
 
 
 @dataclass(frozen=True)
-class GroupingArgs(GridTreeArgs, ViewArgs, GridSuiteArgs, LearnerArgs, RunArgs):
+class GroupingArgs(TestOptionsArgs, GridTreeArgs, ViewArgs, GridSuiteArgs, LearnerArgs, RunArgs):
     """Variable grouping (§4.4.1): local-view options learned once, grouping threshold t = 1 vs t = 50 %."""
 
     out: str = "results/grid-grouping"
@@ -58,9 +66,10 @@ class GroupingArgs(GridTreeArgs, ViewArgs, GridSuiteArgs, LearnerArgs, RunArgs):
 
 def settings(args: GroupingArgs) -> dict[str, GridSetting]:
     """One setting per threshold, run per seed beside each baseline (learned once per seed, in the same
-    view, testing the first domain's options): the local view, the first domain's options transferred."""
+    view): the local view, the first domain's options carried through training, and in the test domains
+    the options ``--test-options`` names (the first domain's by default)."""
     return {
-        key: GridSetting(args.view_size, "transferred", "transferred", threshold, trees=key == "half")
+        key: GridSetting(args.view_size, "transferred", args.test_options, threshold, trees=key == "half")  # type: ignore[arg-type]
         for key, threshold in THRESHOLDS.items()
     }
 

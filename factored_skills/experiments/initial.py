@@ -8,7 +8,9 @@ domains'* optimal options (projected initiation and termination sets, the test o
 SMDP Q-learning runs in every test domain; curves are averaged over the test domains. Baselines in the same
 test domains: perfect (the test domain's optimal options), none (primitives only) and unfactored (the
 first training domain's options, unchanged — executable only where the full named state matches).
-γ = 0.9, α = 0.15, ε = 0.05, 500 episodes of at most 500 steps, 20 seeds.
+γ = 0.9, α = 0.15, ε = 0.05, 500 episodes of at most 500 steps, 20 seeds. With ``--door-initiation
+key_stage`` every domain's door options are also initiable before their key is held (p. 20's "(0, 0)"), so
+executions from both sides of hasKey reach the trees.
 
 Expected (§4.3): factored beats no options after 1 task and approaches the optimal options by 6;
 φ(getBlueKey) converges to {hasBlueKey}; φ(openBlueDoor) = {hasBlueKey, blueDoorOpen}.
@@ -43,6 +45,7 @@ from factored_skills.experiments.reporting import (
 )
 from factoring.statistics import RULE, paired_claim
 from factoring.sweep import Unit
+from minigrid_like.options import DOOR_INITIATIONS
 
 EXPERIMENT_CODE = 43  # dissertation section 4.3: keeps each experiment's random streams apart
 
@@ -51,17 +54,24 @@ EXPERIMENT_CODE = 43  # dissertation section 4.3: keeps each experiment's random
 class InitialArgs(GridTreeArgs, GridSuiteArgs, LearnerArgs, RunArgs):
     """Initial experiments (§4.3): learn φ on training domains, apply it to test domains' optimal options."""
 
-    CHOICES: ClassVar = {"explore_with": ("factored", "own")}
+    CHOICES: ClassVar = {"explore_with": ("factored", "own"), "door_initiation": DOOR_INITIATIONS}
+    RECORDED_WHEN_SET: ClassVar = ("door_initiation",)
 
     explore_with: str = "factored"
     """training domains after the first are explored with 'factored' options (§3.2) or their 'own' options"""
+    door_initiation: str = "key_held"
+    """door options initiable once their key is 'key_held', or from the 'key_stage' on (p. 20's (0, 0)), so
+    that the trees can learn hasKey as the door's precondition"""
     out: str = "results/grid-initial"
 
 
 def settings(args: InitialArgs) -> dict[str, GridSetting]:
     """One setting, run per seed beside each baseline (perfect, none, unfactored) and φ ablation (oracle,
-    random): the global state, the test domains' own options factored."""
-    return {"factored": GridSetting(None, args.explore_with, "own", None)}  # type: ignore[arg-type]
+    random): the global state, the test domains' own options factored, door options initiable as
+    ``--door-initiation`` says (in training and test domains, and for the baselines' options)."""
+    return {
+        "factored": GridSetting(None, args.explore_with, "own", None, door_initiation=args.door_initiation)  # type: ignore[arg-type]
+    }
 
 
 UNITS = GridUnits(EXPERIMENT_CODE, settings)
