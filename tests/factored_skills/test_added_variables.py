@@ -173,3 +173,31 @@ def test_the_fast_learner_is_the_reference_in_a_noisy_grid_domain():
     np.testing.assert_array_equal(fast.trajectories.end, reference.trajectories.end)
     assert set(fast.q_values) == set(reference.q_values)
     assert len(fast.trajectories) > 0
+
+
+def test_own_options_over_the_abstraction_are_recorded_and_judged(tmp_path, both_runs):
+    """--test-options own --top-level abstraction: recorded in args (the defaults are not, so default
+    summaries keep their bytes), the abstraction's finding is judged, and the baselines are untouched."""
+    _, summary = run(tmp_path, "noisy", "--test-options", "own", "--top-level", "abstraction")
+    _, default = both_runs["noisy"]
+    assert summary["args"]["test_options"] == "own" and summary["args"]["top_level"] == "abstraction"
+    assert "test_options" not in default["args"] and "top_level" not in default["args"]
+    claim = summary["findings"]["abstraction_factored_holds_while_none_and_unfactored_fall"]
+    assert isinstance(claim["reproduced"], bool) and "abstraction_factored_holds_while_none_and_unfactored_fall" not in default["findings"]
+    for method in ("perfect", "none", "unfactored", "doormax"):
+        assert summary["total_reward"][method] == default["total_reward"][method]
+
+
+def test_the_abstraction_keys_the_factored_top_level_only():
+    from factored_skills.experiments.added_variables import top_level_domains
+    from factoring.abstraction import AbstractedDomain
+
+    domain = build_domain("noisy", sample_suite(0).test[3], 4, 5, "reachable", 0)
+    sets = {"o": {"noise3", "v2"}}
+    full = AddedVariablesArgs(seeds=1)
+    (same,) = top_level_domains(full, [domain], lambda j: sets)
+    (abstracted,) = top_level_domains(AddedVariablesArgs(seeds=1, top_level="abstraction"), [domain], lambda j: sets)
+    assert same is domain and isinstance(abstracted, AbstractedDomain)
+    assert abstracted.key_variables == ("x", "y", "direction", "v2", "noise3")
+    with pytest.raises(ValueError, match="--top-level"):
+        AddedVariablesArgs(top_level="some")

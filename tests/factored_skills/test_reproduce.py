@@ -34,3 +34,27 @@ def test_unknown_experiments_are_one_line(tmp_path, capsys):
     assert main(["reproduce", "--only", "grid-everything", "--out", str(tmp_path / "o")]) == 2
     assert "unknown experiments ['grid-everything']" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
+
+
+def test_every_reading_is_a_valid_setting_of_its_experiment_and_has_its_folder():
+    from dataclasses import replace
+
+    from factored_skills.cli import resolve_spec
+    from factored_skills.experiments.args import config_of
+    from factored_skills.reproduce import READINGS, _reading_folder
+
+    for (suite, command), readings in READINGS.items():
+        spec = resolve_spec(suite, command)
+        base = spec.args(**spec.presets["quick"])
+        for reading in readings:
+            args = replace(base, **reading)
+            assert all(config_of(args)[k] == v for k, v in reading.items())  # departs, so it is recorded
+    assert _reading_folder("grid-noisy", {"top_level": "abstraction"}) == "grid-noisy-top-level-abstraction"
+
+
+def test_grouping_and_gridsize_test_the_options_they_are_told_to():
+    from factored_skills.experiments import gridsize, grouping
+
+    for module, args_type in ((grouping, grouping.GroupingArgs), (gridsize, gridsize.GridsizeArgs)):
+        assert {s.test_options for s in module.settings(args_type()).values()} == {"transferred"}
+        assert {s.test_options for s in module.settings(args_type(test_options="own")).values()} == {"own"}

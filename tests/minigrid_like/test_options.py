@@ -78,3 +78,26 @@ def test_options_are_deterministic():
     two = GridDomain(suite_layout(0, "train", 3)).options()
     for a, b in zip(one, two):
         assert a.policy == b.policy and a.initiation_set == b.initiation_set
+
+
+def test_door_options_initiable_a_stage_earlier_learn_the_key_as_a_precondition():
+    """door_initiation='key_stage': open<C>Door also starts before its key is held (p. 20's (0, 0)), and
+    its policy fetches the key on the way; the key options are unchanged."""
+    layout = suite_layout(0, "train", 7)
+    early = GridDomain(layout, policy_scope="stage", door_initiation="key_stage")
+    held = GridDomain(layout, policy_scope="stage")
+    flags = [early.variable_names.index(n) for n in early.variable_names[3:7]]
+    for i, (option, usual) in enumerate(zip(early.options(), held.options())):
+        stages = {tuple(s[j] for j in flags) for s in option.initiation_set}
+        if i % 2 == 0:
+            assert option.initiation_set == usual.initiation_set
+            continue
+        before = tuple([1] * (i - 1) + [0] * (5 - i))
+        assert stages == {before, tuple([1] * i + [0] * (4 - i))}
+        assert option.termination_set == usual.termination_set
+        compiled = compile_options([option], early.variable_names, early.observation_table())
+        outcomes = option_outcomes(early.transition_table(), compiled, 0.9)
+        starts = np.flatnonzero(compiled.available[0] & (task_stage(early.world) == i - 1))
+        assert starts.size and (outcomes.reason[0, starts] == StopReason.TERMINATED).all()
+    with pytest.raises(ValueError, match="door_initiation"):
+        GridDomain(layout, door_initiation="soon").options()
