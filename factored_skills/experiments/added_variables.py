@@ -66,7 +66,7 @@ from factoring.diagnostics import diagnose, merge_profiles
 from factoring.evaluation import PHI_ABLATIONS, ablation_sets, baseline_curves, evaluate, factored_test_options
 from factoring.learning import LearnSetting, learn_factored_sets
 from factoring.ground_truth import ground_truth
-from factoring.phi_scores import phi_scores, random_sets
+from factoring.phi_scores import oracle_sets, phi_scores, random_sets
 from factoring.sweep import Unit
 
 __all__ = ["AddedRun", "AddedVariablesArgs", "assemble", "parse_n_values", "run_unit", "units"]
@@ -220,17 +220,19 @@ def evaluate_factored(args: AddedVariablesArgs, test, source, sets_for, rng_for)
     return evaluate(domains, options_for, args.config(), rng_for, learner=smdp_learner), options_for, skips
 
 
-def ablation_curves(kind: Kind, args: AddedVariablesArgs, seed: int, train, test, layouts, rng_for) -> dict:
+def ablation_curves(
+    kind: Kind, args: AddedVariablesArgs, seed: int, train, test, layouts, rng_for, first_truths
+) -> dict:
     """The φ ablations (:data:`factoring.evaluation.PHI_ABLATIONS`) in the test domains, tested like the
     learned φ. The oracle is the ground truth of the rules of the domain the tested options come from (the
     first training domain for transferred options, each test domain for their own); with noise, of the
     same layout without it (noise is never relevant, and its observations are not a function of the
     state), while random sets draw from every variable of the noisy domain. ``layouts`` are the seed's
-    training and test layouts."""
-    train_layouts, test_layouts = layouts
+    training and test layouts; ``first_truths`` the ground truth of the first training domain's options
+    (computed once per unit: φ is scored against it too)."""
+    _, test_layouts = layouts
     if args.test_options == "transferred":
-        truth_domain = _truth_domain(kind, args, seed, train[0], train_layouts[0], "train", 0)
-        oracles = [ablation_sets("oracle", truth_domain, truth_domain.options())] * len(test)
+        oracles = [oracle_sets(first_truths)] * len(test)
         pool = [train[0].variable_names] * len(test)
     else:
         oracles = []
@@ -268,7 +270,7 @@ def smdp_unit(kind: Kind, args: AddedVariablesArgs, seed: int, n: int) -> dict:
     setting = LearnSetting("transferred", train_config, args.factorer(seed), args.group_threshold())
     loop = learn_factored_sets(train, setting, rng_for, learner=smdp_learner)
     source = list(train[0].options())
-    truths = ground_truth(_truth_domain(kind, args, seed, train[0], train_layouts[0], "train", 0))
+    truths = ground_truth(_truth_domain(kind, args, seed, train[0], train_layouts[0], "train", 0))  # its options
     learned = loop[-1].factored_sets
     factored, options_for, skips = evaluate_factored(args, test, source, lambda j: learned, rng_for)
     base = baseline_curves(source, test, args.config(), rng_for, learner=smdp_learner)
@@ -276,7 +278,7 @@ def smdp_unit(kind: Kind, args: AddedVariablesArgs, seed: int, n: int) -> dict:
         "factored": factored.rewards.mean(axis=0),
         "training": np.stack([step.train_rewards for step in loop]),
         **{name: base[name].mean(axis=0) for name in ("perfect", "none", "unfactored")},
-        **ablation_curves(kind, args, seed, train, test, (train_layouts, test_layouts), rng_for),
+        **ablation_curves(kind, args, seed, train, test, (train_layouts, test_layouts), rng_for, truths),
         "phi_scores": [phi_scores(step.factored_sets, truths) for step in loop],
         "factored_sets": [{k: sorted(v) for k, v in step.factored_sets.items()} for step in loop],
         "raw_factored_sets": [{k: sorted(v) for k, v in step.raw_factored_sets.items()} for step in loop],
