@@ -121,6 +121,18 @@ def _noise_bits(block: np.ndarray, rows: int, n_noise: int) -> np.ndarray:
     return (values + 0.0).view(np.int64)  # + 0.0 folds -0.0 onto 0.0
 
 
+PRESIZED_ROWS = 1 << 20
+"""Q-rows reserved up front (at most the run's bound, ``episodes x (max_steps + 1)``): a run that keys a new
+row at nearly every step (noise) then never grows and rehashes its table — measured as a fifth of a noisy
+paper-preset unit — while a run with a huge bound still starts small and grows by blocks."""
+
+
+def _initial_capacity(n_episodes: int, per_episode: int, episodes_per_block: int) -> int:
+    """Room for the first block, or for every row the run can key if that is at most :data:`PRESIZED_ROWS`."""
+    bound = n_episodes * per_episode
+    return bound if bound <= PRESIZED_ROWS else min(n_episodes, episodes_per_block) * per_episode
+
+
 def _table_size(capacity: int) -> int:
     return 1 << max(4, int(2 * capacity - 1).bit_length())
 
@@ -213,7 +225,7 @@ def smdp_q_learning_observed(
     settings = config.loop_settings()
 
     per_episode = config.max_steps + 1  # observations one episode can draw (and Q-rows it can add)
-    capacity = min(config.n_episodes, episodes_per_block) * per_episode
+    capacity = _initial_capacity(config.n_episodes, per_episode, episodes_per_block)
     keys = _empty_keys(np.ascontiguousarray(det_index.reshape(-1), dtype=np.int64), n_noise, capacity)
     q = np.zeros((capacity, table.n_actions + compiled.n_options), dtype=np.float64)
     totals = episode_totals(config.n_episodes, compiled.n_options)

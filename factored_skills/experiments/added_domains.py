@@ -74,7 +74,8 @@ class NoisyGridDomain:
     def noise_block(self, rng: np.random.Generator, rows: int) -> np.ndarray:
         noise = self.domain.noise
         draws = rng.normal(noise.mean, noise.std, (rows, noise.n))
-        return np.round(np.clip(draws, noise.low, noise.high), noise.decimals)
+        np.clip(draws, noise.low, noise.high, out=draws)  # in place: the same values, no temporaries
+        return np.round(draws, noise.decimals, out=draws)
 
 
 def seed_layouts(args: Any, seed: int) -> tuple[list[int], list[int], list[GridLayout], list[GridLayout]]:

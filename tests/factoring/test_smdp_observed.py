@@ -124,13 +124,20 @@ def test_repeated_observations_share_q_rows():
     assert len(fast.q_values) <= 6 * 2 * 2 * 2  # at most (x, key, door) states times the coin
 
 
-def test_small_blocks_grow_the_table_and_keep_the_stream():
-    """One episode per block forces table growth, rehashing and leftover noise rows between blocks."""
+def test_small_blocks_grow_the_table_and_keep_the_stream(monkeypatch):
+    """One episode per block forces table growth, rehashing and leftover noise rows between blocks (with
+    no rows reserved up front); reserving them gives the same run."""
+    from factoring import smdp_observed
+
+    monkeypatch.setattr(smdp_observed, "PRESIZED_ROWS", 0)
     domain = NoisyCorridor(corridor(length=8, key=2, door=4), n_noise=3)
     config = SMDPConfig(n_episodes=25, max_steps=30, epsilon=0.3)
     for block in (1, 3, 7):
         fast, reference = both(domain, domain.options(), 4, config, block=block)
         assert_same(fast, reference)
+    monkeypatch.undo()
+    presized, reference = both(domain, domain.options(), 4, config, block=1)
+    assert_same(presized, reference)
 
 
 def test_episode_cap_cuts_options_the_same_way():
