@@ -58,3 +58,34 @@ def test_grouping_and_gridsize_test_the_options_they_are_told_to():
     for module, args_type in ((grouping, grouping.GroupingArgs), (gridsize, gridsize.GridsizeArgs)):
         assert {s.test_options for s in module.settings(args_type()).values()} == {"transferred"}
         assert {s.test_options for s in module.settings(args_type(test_options="own")).values()} == {"own"}
+
+
+def test_every_reading_runs_into_its_own_folder_and_report_table(tmp_path, monkeypatch):
+    """The readings of grid noisy (test options own, the abstraction) run beside the chosen settings, each
+    with its own settings, folder and table (the runs themselves stubbed: this checks the plan)."""
+    from types import SimpleNamespace
+
+    from factored_skills import reproduce
+
+    ran = []
+
+    def fake_run(spec, args, execution):
+        ran.append((args.out.rsplit("/", 1)[-1], args.test_options, args.top_level))
+        total = {"mean": 1.0, "ci95": [0.0, 2.0]}
+        return SimpleNamespace(summary={"methods": {"factored": {"0": {"total_reward": total}}}, "findings": {}})
+
+    monkeypatch.setattr(reproduce, "run_parsed", fake_run)
+    out = tmp_path / "out"
+    argv = ["reproduce", "--preset", "quick", "--only", "grid-noisy", "--readme", str(tmp_path / "none.md")]
+    assert main([*argv, "--out", str(out)]) == 0
+    assert ran == [
+        ("grid-noisy", "transferred", "full"),
+        ("grid-noisy-test-options-own", "own", "full"),
+        ("grid-noisy-top-level-abstraction", "transferred", "abstraction"),
+    ]
+    report = (out / "REPORT.md").read_text()
+    assert "**reading: test_options=own** (`grid-noisy-test-options-own`)" in report
+    assert "**reading: top_level=abstraction** (`grid-noisy-top-level-abstraction`)" in report
+    ran.clear()
+    assert main([*argv, "--out", str(tmp_path / "only"), "--readings", "false"]) == 0
+    assert [folder for folder, _, _ in ran] == ["grid-noisy"]
