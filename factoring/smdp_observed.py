@@ -48,7 +48,7 @@ from factoring.execution import (
     option_tables,
 )
 from factoring.options import ExecutableOption
-from factoring.smdp import LearningResult, SMDPConfig, draw_uniforms
+from factoring.smdp import LearningResult, SMDPConfig, draw_uniforms, key_columns
 from factoring.trajectories import Trajectories
 
 __all__ = ["NoisyDomain", "NoisyOptionError", "ObservedQTable", "smdp_q_learning_observed"]
@@ -121,6 +121,18 @@ def _noise_bits(block: np.ndarray, rows: int, n_noise: int) -> np.ndarray:
     return (values + 0.0).view(np.int64)  # + 0.0 folds -0.0 onto 0.0
 
 
+PRESIZED_ROWS = 1 << 20
+"""Q-rows reserved up front (at most the run's bound, ``episodes x (max_steps + 1)``): a run that keys a new
+row at nearly every step (noise) then never grows and rehashes its table — measured as a fifth of a noisy
+paper-preset unit — while a run with a huge bound still starts small and grows by blocks."""
+
+
+def _initial_capacity(n_episodes: int, per_episode: int, episodes_per_block: int) -> int:
+    """Room for the first block, or for every row the run can key if that is at most :data:`PRESIZED_ROWS`."""
+    bound = n_episodes * per_episode
+    return bound if bound <= PRESIZED_ROWS else min(n_episodes, episodes_per_block) * per_episode
+
+
 def _table_size(capacity: int) -> int:
     return 1 << max(4, int(2 * capacity - 1).bit_length())
 
@@ -181,13 +193,16 @@ def smdp_q_learning_observed(
     *,
     observation_rng: np.random.Generator,
     episodes_per_block: int = 64,
+    key_variables: Sequence[str] | None = None,
 ) -> LearningResult:
     """SMDP Q-learning keyed by the observed state; the same run as the reference learner, fast.
 
     ``rng`` drives action selection, ``observation_rng`` the noise (see the module docstring; required,
     unlike the reference learner's, since every domain here has noise); noise is drawn
     ``episodes_per_block`` episodes' worth at a time. Raises :class:`NoisyOptionError` if an option reads
-    a noisy variable.
+    a noisy variable. ``key_variables`` (default: every variable) restricts the deterministic part of the
+    Q-table's key to those variables; every noisy variable of the domain stays in the key (abstract them
+    away in the domain, :class:`factoring.abstraction.AbstractedDomain`).
     """
     if episodes_per_block < 1:
         raise ValueError(f"episodes_per_block must be >= 1, got {episodes_per_block}")
@@ -197,13 +212,20 @@ def smdp_q_learning_observed(
     names = tuple(domain.variable_names)
     n_noise = len(names) - len(domain.deterministic_names)
     det_table = np.asarray(domain.deterministic_table)
-    det_rows, det_index = np.unique(det_table, axis=0, return_inverse=True)
+    keyed = det_table
+    if key_variables is not None:
+        noise_names = set(names[len(domain.deterministic_names) :])
+        if not noise_names <= set(key_variables):
+            raise ValueError(f"every noisy variable keys the Q-table; missing {sorted(noise_names - set(key_variables))}")
+        det_names = tuple(domain.deterministic_names)
+        keyed = det_table[:, key_columns(det_names, [n for n in key_variables if n not in noise_names])]
+    det_rows, det_index = np.unique(keyed, axis=0, return_inverse=True)
     det_float = det_table.astype(np.float64)
     uniforms = draw_uniforms(rng, config)
     settings = config.loop_settings()
 
     per_episode = config.max_steps + 1  # observations one episode can draw (and Q-rows it can add)
-    capacity = min(config.n_episodes, episodes_per_block) * per_episode
+    capacity = _initial_capacity(config.n_episodes, per_episode, episodes_per_block)
     keys = _empty_keys(np.ascontiguousarray(det_index.reshape(-1), dtype=np.int64), n_noise, capacity)
     q = np.zeros((capacity, table.n_actions + compiled.n_options), dtype=np.float64)
     totals = episode_totals(config.n_episodes, compiled.n_options)

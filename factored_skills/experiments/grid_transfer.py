@@ -195,13 +195,16 @@ def sample_domains(
     view_size: int | None,
     policy_scope: str = "reachable",
     split: str = "test",
+    door_initiation: str = "key_held",
 ) -> tuple[list[int], list[int], list[GridDomain], list[GridDomain]]:
-    """The seed's training and evaluation layouts (see :func:`draw_layouts`) and their domains."""
+    """The seed's training and evaluation layouts (see :func:`draw_layouts`) and their domains, whose
+    options have the given policy scope and door initiation (:mod:`minigrid_like.options`)."""
     suite = sample_suite(suite_seed)
     train_idx, test_idx = draw_layouts(suite_seed, seed, n_train, n_test, split)
     held_out = evaluation_layouts(suite_seed, split)
-    train = [GridDomain(suite.train[i], view_size=view_size, policy_scope=policy_scope) for i in train_idx]
-    test = [GridDomain(held_out[i], view_size=view_size, policy_scope=policy_scope) for i in test_idx]
+    kwargs = {"view_size": view_size, "policy_scope": policy_scope, "door_initiation": door_initiation}
+    train = [GridDomain(suite.train[i], **kwargs) for i in train_idx]  # type: ignore[arg-type]
+    test = [GridDomain(held_out[i], **kwargs) for i in test_idx]  # type: ignore[arg-type]
     return train_idx, test_idx, train, test
 
 
@@ -223,16 +226,16 @@ def layout_record(args: Any) -> dict[str, Any]:
 
 
 def seed_domains(
-    args: Any, seed: int, view_size: int | None
+    args: Any, seed: int, view_size: int | None, door_initiation: str = "key_held"
 ) -> tuple[list[LayoutId], list[LayoutId], list[GridDomain], list[GridDomain]]:
-    """:func:`seed_layouts` as domains, in the view an experiment's setting asks for."""
+    """:func:`seed_layouts` as domains, in the view and door initiation an experiment's setting asks for."""
     train_ids, test_ids, train, test = seed_layouts(args, seed)
-    scope = args.policy_scope
+    kwargs = {"view_size": view_size, "policy_scope": args.policy_scope, "door_initiation": door_initiation}
     return (
         train_ids,
         test_ids,
-        [GridDomain(layout, view_size=view_size, policy_scope=scope) for layout in train],
-        [GridDomain(layout, view_size=view_size, policy_scope=scope) for layout in test],
+        [GridDomain(layout, **kwargs) for layout in train],  # type: ignore[arg-type]
+        [GridDomain(layout, **kwargs) for layout in test],  # type: ignore[arg-type]
     )
 
 
@@ -265,6 +268,8 @@ class GridSetting:
     """Algorithm 2's grouping threshold, or None for Algorithm 1's φ as it is"""
     trees: bool = True
     """keep seed 0's trees of :func:`figure_variable` after the first and the last training domain"""
+    door_initiation: str = "key_held"
+    """when the domains' door options are initiable (:mod:`minigrid_like.options`)"""
 
 
 def run_grid_transfer(args: Any, seed: int, setting: GridSetting, experiment_code: int) -> GridRun:
@@ -275,7 +280,7 @@ def run_grid_transfer(args: Any, seed: int, setting: GridSetting, experiment_cod
     :class:`~factored_skills.experiments.args.GridTreeArgs` blocks, as every grid experiment's do.
     """
     tree_after = (1, args.n_train) if seed == 0 and setting.trees else ()
-    train_idx, test_idx, train, test = seed_domains(args, seed, setting.view_size)
+    train_idx, test_idx, train, test = seed_domains(args, seed, setting.view_size, setting.door_initiation)
     rng_for = rng_factory(experiment_code, seed)
     transfer = TransferSetting(
         setting.explore, setting.test_options, args.config(), args.factorer(seed), setting.threshold
@@ -313,13 +318,14 @@ def run_grid_baseline(
     view_size: int | None,
     experiment_code: int,
     test_options: TestOptions = "own",
+    door_initiation: str = "key_held",
 ) -> np.ndarray:
     """One baseline's (or φ ablation's) learning curve for one seed, averaged over its test domains.
 
     ``args`` holds the grid suite and learner blocks (:func:`run_grid_transfer`). The φ ablations
     (:data:`factoring.evaluation.PHI_ABLATIONS`) are tested like the learned φ, with ``test_options``.
     """
-    _, _, train, test = seed_domains(args, seed, view_size)
+    _, _, train, test = seed_domains(args, seed, view_size, door_initiation)
     rng_for = rng_factory(experiment_code, seed)
     source = list(train[0].options())
     if method not in PHI_ABLATIONS:
@@ -393,7 +399,13 @@ class GridUnits:
             method, name = unit.method.split("_", 1)
         setting = settings[name]
         return run_grid_baseline(
-            args, unit.seed, method, setting.view_size, self.experiment_code, setting.test_options
+            args,
+            unit.seed,
+            method,
+            setting.view_size,
+            self.experiment_code,
+            setting.test_options,
+            setting.door_initiation,
         )
 
     def runs(self, args: Any, results: Mapping[Unit, object]) -> dict[str, list[GridRun]]:
