@@ -34,6 +34,7 @@ from factoring.grouping import GroupThreshold, group_factored_sets
 from factoring.options import ExecutableOption, Option, apply_factoring
 from factoring.refinement import Refinement
 from factoring.smdp import LearningResult, SMDPConfig, smdp_q_learning
+from factoring.trajectories import Trajectories
 
 __all__ = [
     "EXPLORATIONS",
@@ -85,6 +86,8 @@ class LearnedStep:
     """Learning curve in this training domain."""
     train_log_size: int
     """Option executions logged in this training domain."""
+    trajectories: Trajectories | None = None
+    """This training domain's log itself (read by :func:`factoring.portable.target_groups`)."""
 
 
 def merged_groups(domains: Sequence[Domain]) -> dict[str, str]:
@@ -156,6 +159,7 @@ def learn_factored_sets(
             factorer=factorer,
             train_rewards=trained.episode_rewards,
             train_log_size=len(trained.trajectories),
+            trajectories=trained.trajectories,
         )
         steps.append(step)
         if on_step is not None:

@@ -34,7 +34,11 @@ from kitchen_sim.tabulation import KitchenTables, tabulate_kitchen
 from kitchen_sim.tasks import KitchenTask
 from scenes.kitchen_layout import KitchenLayout
 
-__all__ = ["KitchenDomain"]
+__all__ = ["EGOCENTRIC_ATTRIBUTES", "KitchenDomain"]
+
+EGOCENTRIC_ATTRIBUTES = ("distance", "visible", "bearing")
+"""Object attributes whose value is relative to the agent (alike in any kitchen for the same view);
+``distance`` first, since the portable reading ranks objects by it (:mod:`factoring.portable`)."""
 
 
 class KitchenDomain:
@@ -129,6 +133,19 @@ class KitchenDomain:
     def optimal_options(self) -> Sequence[Option]:
         """This layout's own shortest-path options of the task (optimal for it)."""
         return self._task_options
+
+    # -- what the portable-option reading reads (factoring.portable.ObjectReferences) ----------------
+
+    @property
+    def egocentric_attributes(self) -> tuple[str, ...]:
+        """The object attributes seen from the agent, nearness (``distance``) first (no ``bearing`` when
+        the kitchen was tabulated without it)."""
+        with_bearing = any(v.endswith(".bearing") for v in self.variable_names)
+        return EGOCENTRIC_ATTRIBUTES if with_bearing else EGOCENTRIC_ATTRIBUTES[:2]
+
+    def value_referents(self) -> Mapping[str, Mapping[float, tuple[str, ...]]]:
+        """Per ``parentReceptacle`` variable, per value: the receptacle objects it names in this kitchen."""
+        return self.tables.referents
 
     # -- extras ----------------------------------------------------------------------------------------
 

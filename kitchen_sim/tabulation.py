@@ -63,6 +63,9 @@ class KitchenTables:
     """Bool mask: the task is done (terminal, absorbing)."""
     seconds: float
     """Wall time of the tabulation (PyBullet queries included)."""
+    referents: dict[str, dict[float, tuple[str, ...]]] = dataclasses.field(default_factory=dict)
+    """Per ``parentReceptacle`` variable, per value: the receptacles it names
+    (:meth:`TaskModel.value_referents`)."""
 
 
 def tabulate_kitchen(
@@ -110,6 +113,7 @@ def tabulate_kitchen(
         success = np.array([model.success(s) for s in states])
         success.setflags(write=False)
         names, groups = model.variable_names, dict(model.variable_groups)
+        referents = model.value_referents()
     finally:
         model.close()
     start_indices = np.array([index[s] for s in starts], dtype=np.int64)
@@ -127,4 +131,5 @@ def tabulate_kitchen(
         skills=skills,
         success=success,
         seconds=time.perf_counter() - started,
+        referents=referents,
     )

@@ -233,5 +233,16 @@ class GroupArgs(Arguments):
 
 
 def config_of(args: Any) -> dict[str, Any]:
-    """The settings that decide an experiment's results (everything but :data:`NOT_CONFIG`)."""
-    return {k: v for k, v in dataclasses.asdict(args).items() if k not in NOT_CONFIG}
+    """The settings that decide an experiment's results (everything but :data:`NOT_CONFIG`).
+
+    A setting an experiment lists in its ``LATER_SETTINGS`` (added after its results were first published)
+    is left out while it has its default, so the summaries and stores of the default run stay byte for
+    byte what they were.
+    """
+    later = getattr(args, "LATER_SETTINGS", ())
+    defaults = {f.name: f.default for f in dataclasses.fields(args)}
+    return {
+        k: v
+        for k, v in dataclasses.asdict(args).items()
+        if k not in NOT_CONFIG and not (k in later and v == defaults[k])
+    }

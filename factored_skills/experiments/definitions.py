@@ -57,6 +57,10 @@ DEFINITIONS: dict[str, str] = {
     "kitchens ended, summed over seeds, test kitchens and starts (see executions, terminated, episode_end, "
     "truncated, unknown_state, loop). Inside it: the executions that ended by a stuck rule (unknown_state "
     "+ loop)",
+    "portable_targets": "kitchen with --policy-inputs portable: per number of training kitchens, per "
+    "option, the most common (over seeds) objects its effects name, found from the logged executions (the "
+    "value each effect variable most often takes at the end, and the objects that value names in that "
+    "kitchen); the option's policy also reads those objects' visible, distance and bearing",
     "stuck_rate": "the share of an option's executions in the test domains that ended by a stuck rule "
     "(unknown_state or loop); at the top level stuck_rate[n][option], rounded to 4 digits",
     "stuck_executions_per_task": "per number of training tasks (1, 2, ...), the mean over seeds of the "

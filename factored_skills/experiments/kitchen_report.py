@@ -33,6 +33,7 @@ from factored_skills.experiments.reporting import (
     STYLES,
     baseline_labelled,
     method_table,
+    consensus_of,
     phi_consensus,
     phi_recovery,
     recovery_figure,
@@ -220,6 +221,10 @@ def kitchen_outputs(
         },
         "video": dict(video),
     }
+    if args.policy_inputs != "phi":  # a later setting: the default run's summary keeps its keys
+        summary["portable_targets"] = {
+            str(n): consensus_of([t.policy_targets[n - 1] for t in training]) for n in range(1, n_max + 1)
+        }
     factored_sets = {
         str(t.design.seed): {
             "train_layouts": t.design.train_refs,

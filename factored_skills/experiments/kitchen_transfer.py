@@ -35,11 +35,12 @@ from factored_skills.experiments.kitchen_units import (
     kitchen_domain,
     layout_record,
     seed_design,
+    evaluated_views,
     train_seed,
+    transferred_options,
 )
 from factored_skills.experiments.outputs import Outputs
 from factored_skills.experiments.spec import Experiment, Stage
-from factoring.evaluation import factored_test_options
 from factoring.sweep import Unit
 from scenes.kitchen_dataset import load_kitchen_layout
 
@@ -47,7 +48,7 @@ __all__ = ["EXPERIMENT", "film_learned_agent", "report"]
 
 
 def film_learned_agent(
-    args: KitchenArgs, training: KitchenTraining, result: EvalResult, folder: Path
+    args: KitchenArgs, training: KitchenTraining, unit: EvalUnit, result: EvalResult, folder: Path
 ) -> dict[str, object]:
     """Greedy rollout of seed 0's agent in its first test kitchen (factored options, last φ), filmed.
 
@@ -60,9 +61,11 @@ def film_learned_agent(
     distances = [shortest_steps(view) for view in views]
     k = int(np.argmax(distances))
     view = views[k]
-    source = kitchen_domain(design.train_refs[0], args).options()
-    options, _ = factored_test_options("transferred", view, source, training.factored_sets[-1])
-    rollout = greedy_rollout(view, options, result.q_values[k], args.max_steps, view.tables.actions)
+    source = kitchen_domain(design.train_refs[0], args)
+    last = len(training.factored_sets) - 1
+    options, _ = transferred_options(args, source, training.factored_sets[last], last, unit)
+    seen = evaluated_views(args, [view], unit, last)[0]
+    rollout = greedy_rollout(seen, options, result.q_values[k], args.max_steps, view.tables.actions)
     written = film_rollout(load_kitchen_layout(design.test_refs[0]), view, rollout, folder, args.frame_size)
     return {
         "layout": design.test_refs[0],
@@ -98,6 +101,8 @@ def eval_units(args: KitchenArgs, training: Mapping[Unit, KitchenTraining]) -> d
                 source_ref=t.design.train_refs[0],
                 factored_sets=t.factored_sets,
                 keep_q=seed == 0 and j == 0,
+                train_refs=tuple(t.design.train_refs),
+                policy_targets=t.policy_targets,
             )
     return evals
 
@@ -121,7 +126,7 @@ def report(args: KitchenArgs, results: Mapping[Unit, object], out: Path) -> Outp
     evals = eval_units(args, dict(zip(train_units(args), training)))
     outcomes: list[EvalResult] = [results[unit] for unit in evals]  # type: ignore[misc]
     print("filming the learned agent and drawing the figures ...", flush=True)
-    video = film_learned_agent(args, training[0], outcomes[0], out / "frames")
+    video = film_learned_agent(args, training[0], next(iter(evals.values())), outcomes[0], out / "frames")
     for key in ("agent_view", "top_down", "mp4"):  # paths relative to --out: the summary names no folder
         value = video.get(key)
         if isinstance(value, list):

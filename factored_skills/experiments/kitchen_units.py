@@ -41,6 +41,13 @@ Choices this experiment makes, all flags
     - ``--explore own``: training kitchens after the first are explored with their own options;
       ``transferred`` explores them with the factored options instead (as §4.4 does in the grid), whose
       stuck executions then teach the trees that the options change nothing.
+    - ``--policy-inputs phi`` (default): a transferred option's policy reads φ, built from the first
+      kitchen's option. ``portable`` (:mod:`factoring.portable`, issue 13): it also reads the egocentric
+      variables (``visible``, ``distance``, ``bearing``) of the objects its effects name — found from the
+      logged executions: ``placePan`` ends with ``Pan.parentReceptacle`` = the StoveBurner code, which
+      names both burners — and is fitted by majority vote over that option in every training kitchen so
+      far. ``I*`` and ``β*`` stay over φ. With ``explore=own`` the agent has those options while it
+      explores the training kitchens, so no test kitchen is read.
 
 Outputs in ``--out`` (default ``results/kitchen``)
     ``summary.json`` (metrics per method and number of training kitchens, φ, stuck counts, findings),
@@ -71,7 +78,8 @@ from factoring.ground_truth import ground_truth
 from factoring.execution import StopReason
 from factoring.learning import LearnSetting, learn_factored_sets
 from factoring.multistart import MultiStartLearner
-from factoring.options import missing_variables
+from factoring.options import ExecutableOption, FactoringSkip, missing_variables
+from factoring.portable import apply_portable, target_groups, with_target_view
 from factoring.sweep import Unit
 from kitchen_sim.domain import KitchenDomain
 from scenes.kitchen_dataset import SPLITS, load_kitchen_layout
@@ -97,7 +105,8 @@ class KitchenArgs(SplitArgs, GroupArgs, KitchenTreeArgs, LearnerArgs, RunArgs):
         "train_episodes": (1, 100_000),
         "frame_size": (16, 2048),
     }
-    CHOICES: ClassVar = {"explore": ("own", "transferred")}
+    CHOICES: ClassVar = {"explore": ("own", "transferred"), "policy_inputs": ("phi", "portable")}
+    LATER_SETTINGS: ClassVar = ("policy_inputs",)
 
     seeds: int = 20
     """number of seeds (runs); seed i draws its own training and test kitchens and start poses"""
@@ -121,6 +130,10 @@ class KitchenArgs(SplitArgs, GroupArgs, KitchenTreeArgs, LearnerArgs, RunArgs):
     """training kitchens after the first are explored with their 'own' options or the 'transferred' ones"""
     bearing: bool = True
     """give the kitchen state each object's bearing from the agent (<Name>.bearing)"""
+    policy_inputs: str = "phi"
+    """what a transferred option's policy reads: 'phi' (the projected state, fitted in the first kitchen) or
+    'portable' (also the egocentric variables of the objects its effects name, fitted in every training
+    kitchen so far)"""
     frame_size: int = 256
     """pixels (square) of the agent-view and top-down frames of the learned agent"""
     out: str = "results/kitchen"
@@ -238,6 +251,9 @@ class KitchenTraining:
     phi_scores_grouped: list[dict[str, dict[str, dict[str, float]]]] = field(default_factory=list)
     """The same for φ after grouping."""
     seconds: float = 0.0
+    policy_targets: list[dict[str, list[str]]] = field(default_factory=list)
+    """With ``--policy-inputs portable``, per training kitchen count, per option: the objects its effects
+    name (:func:`factoring.portable.target_groups`); empty otherwise."""
 
 
 def _stops(counts: np.ndarray, names: Sequence[str]) -> dict[str, dict[str, int]]:
@@ -258,6 +274,13 @@ def train_seed(args: KitchenArgs, seed: int) -> KitchenTraining:
     )
     steps = learn_factored_sets(domains, setting, rng_factory(EXPERIMENT_CODE, seed), explorer)
     truths = ground_truth(domains[0], domains[0].options())  # the options' own kitchen's rules
+    targets = []
+    if args.policy_inputs == "portable":
+        logs = [(s.trajectories, d.value_referents()) for s, d in zip(steps, domains)]
+        targets = [
+            {name: list(target_groups(logs[:n], name, phi)) for name, phi in steps[n - 1].factored_sets.items()}
+            for n in range(1, len(steps) + 1)
+        ]
     draw = (1, len(steps)) if seed == 0 else ()
     trees = {
         n: {
@@ -283,6 +306,7 @@ def train_seed(args: KitchenArgs, seed: int) -> KitchenTraining:
         },
         trees=trees,
         seconds=time.perf_counter() - started,
+        policy_targets=targets,
     )
 
 
@@ -302,6 +326,32 @@ class EvalUnit:
     factored_sets: list[dict[str, list[str]]]
     keep_q: bool
     """Keep the Q-values of every start after the last training kitchen (for the video)."""
+    train_refs: tuple[str, ...] = ()
+    """The seed's training kitchens, in order (their options vote on portable policies)."""
+    policy_targets: list[dict[str, list[str]]] = field(default_factory=list)
+    """:attr:`KitchenTraining.policy_targets` (portable policies only)."""
+
+
+def transferred_options(
+    args: KitchenArgs, source: KitchenDomain, sets: dict[str, list[str]], n: int, unit: EvalUnit
+) -> tuple[list[ExecutableOption], list[FactoringSkip]]:
+    """The factored options tested after ``n + 1`` training kitchens, by ``--policy-inputs``."""
+    if args.policy_inputs == "phi":
+        return factored_test_options("transferred", source, source.options(), sets)  # type: ignore[arg-type]
+    peers = [kitchen_domain(ref, args).options() for ref in unit.train_refs[: n + 1]]
+    targets, attributes = unit.policy_targets[n], source.egocentric_attributes
+    options, skips = apply_portable(source.options(), sets, targets, attributes, peers)
+    return options, skips  # type: ignore[return-value]
+
+
+def evaluated_views(args: KitchenArgs, views: list[KitchenDomain], unit: EvalUnit, n: int) -> list:
+    """The test kitchens as the options tested after ``n + 1`` training kitchens see them.
+
+    ``portable``: with the target view of :func:`factoring.portable.with_target_view` appended.
+    """
+    if args.policy_inputs == "phi":
+        return views
+    return [with_target_view(v, unit.policy_targets[n], v.egocentric_attributes) for v in views]
 
 
 @dataclass
@@ -341,19 +391,21 @@ def evaluate_unit(payload: tuple[KitchenArgs, dict[Unit, EvalUnit]], key: Unit) 
 
     curves, stops, skipped, q_values, initiation = [], [], [], [], []
     for n, sets in enumerate(unit.factored_sets):
-        options, skips = factored_test_options("transferred", test, source, sets)
+        options, skips = transferred_options(args, source_domain, sets, n, unit)
         keep_q = unit.keep_q and n == len(unit.factored_sets) - 1
-        result = evaluate(views, [options] * len(views), config, rng_for, keep_q=keep_q)
+        seen = evaluated_views(args, views, unit, n)
+        result = evaluate(seen, [options] * len(views), config, rng_for, keep_q=keep_q)
         curves.append(result.rewards.mean(axis=0))
         names = [o.name for o in options]
         stops.append(_stops(np.sum(result.stop_counts, axis=0), names) if names else {})
         reasons = {skip.option: skip.reason for skip in skips}
+        seen_test = evaluated_views(args, [test], unit, n)[0]
         for option in options:  # φ is checked against the source kitchen; the test kitchen may lack some
-            absent = missing_variables(option, test.variable_names)
+            absent = missing_variables(option, seen_test.variable_names)
             if absent:
                 reasons[option.name] = f"test kitchen lacks variables of phi: {list(absent)}"
         skipped.append(reasons)
-        initiation.append(initiation_precision(test, options, config.gamma))
+        initiation.append(initiation_precision(seen_test, options, config.gamma))
         if keep_q:
             q_values = result.q_values
     baselines = baseline_curves(source, views, config, rng_for, methods=BASELINES)

@@ -190,6 +190,23 @@ class TaskModel:
         done = self.success(successor)
         return successor, self.task.goal_reward if done else self.task.step_reward, done
 
+    def value_referents(self) -> dict[str, dict[float, tuple[str, ...]]]:
+        """Per ``<Name>.parentReceptacle`` variable, per value: the receptacle objects that value names.
+
+        Under ``receptacle_code="type"`` a code names every receptacle of that type in this kitchen
+        (``1`` → both ``StoveBurner`` s), under ``"index"`` the one receptacle at that index; ``-1``
+        (held) names none. The portable-option reading (:mod:`factoring.portable`) reads it.
+        """
+        receptacles = self.dynamics.receptacles
+        if self.receptacle_code == "type":
+            named: dict[float, tuple[str, ...]] = {}
+            for name, kind in zip(receptacles, self.receptacle_types):
+                code = float(RECEPTACLE_TYPES.index(kind))
+                named[code] = (*named.get(code, ()), name)
+        else:
+            named = {float(k): (name,) for k, name in enumerate(receptacles)}
+        return {self.variable_names[j]: dict(named) for j in self._parent_columns}
+
     # ---------------------------------------------------------------------------- observation
     def observation(self, state: KitchenState) -> np.ndarray:
         """The named vector of ``state`` (float64, read-only; see the module docstring)."""

@@ -165,3 +165,14 @@ def test_bad_arguments_and_the_state_cap():
     # Letting the pan go back onto counters multiplies the states: the cap stops the enumeration.
     with pytest.raises(ValueError, match="more than 2500 reachable states"):
         tabulate_kitchen(layout, put_pan_on="any", max_states=2500)
+
+
+def test_receptacle_codes_name_the_receptacles_of_that_type(domain):
+    referents = domain.value_referents()
+    assert set(referents) == {v for v in domain.variable_names if v.endswith(".parentReceptacle")}
+    pan = referents["Pan.parentReceptacle"]
+    assert pan[1.0] and all(name.startswith("StoveBurner_") for name in pan[1.0])  # code 1: StoveBurner
+    assert all(name.startswith("CounterTop_") for name in pan[0.0]) and -1.0 not in pan  # held names none
+    assert domain.egocentric_attributes == ("distance", "visible", "bearing")
+    for name in (*pan[0.0], *pan[1.0]):
+        assert all(f"{name}.{a}" in domain.variable_names for a in domain.egocentric_attributes)

@@ -1,0 +1,73 @@
+"""`kitchen run --policy-inputs portable`: placePan's targets from the logs, its target view, the default kept."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from factored_skills.experiments.args import config_of
+from factored_skills.experiments.kitchen_units import (
+    EvalUnit,
+    KitchenArgs,
+    kitchen_domain,
+    evaluated_views,
+    train_seed,
+    transferred_options,
+)
+from factoring.domain import observation_matrix
+from factoring.execution import compiled_outcomes
+from factoring.ground_truth import completable
+from factoring.options import missing_variables
+
+PORTABLE = replace(
+    KitchenArgs(), policy_inputs="portable", train_layouts=2, train_starts=2, train_episodes=20, seeds=1
+)
+
+
+def test_the_new_setting_is_left_out_of_the_default_config_only():
+    assert "policy_inputs" not in config_of(KitchenArgs())
+    assert config_of(PORTABLE)["policy_inputs"] == "portable"
+
+
+def test_place_pan_targets_are_the_burners_and_pick_up_pan_has_none():
+    training = train_seed(PORTABLE, 0)
+    assert len(training.policy_targets) == 2
+    for targets in training.policy_targets:
+        assert targets["pickupPan"] == []  # it ends with the pan held: parentReceptacle -1 names nothing
+        assert targets["placePan"] and all(name.startswith("StoveBurner_") for name in targets["placePan"])
+    assert train_seed(replace(PORTABLE, policy_inputs="phi"), 0).policy_targets == []
+
+
+def completion_from_held_states(args: KitchenArgs, unit: EvalUnit, test_ref: str) -> float:
+    """Share of the test kitchen's pan-held states from which the transferred placePan completes."""
+    source = kitchen_domain(unit.source_ref, args)
+    test = kitchen_domain(test_ref, args)
+    options, _ = transferred_options(args, source, unit.factored_sets[-1], len(unit.factored_sets) - 1, unit)
+    view = evaluated_views(args, [test], unit, len(unit.factored_sets) - 1)[0]
+    place = [o for o in options if o.name == "placePan"]
+    assert not missing_variables(place[0], view.variable_names)
+    observations = observation_matrix(view)
+    compiled, outcomes = compiled_outcomes(place, view.variable_names, observations, view.transition_table(), 0.9)
+    held = observations[:, list(view.variable_names).index("Pan.isPickedUp")] == 1
+    done = completable(compiled.available, compiled.terminates, outcomes.end)[0]
+    return float((done & held).sum() / held.sum())
+
+
+def test_the_target_view_lets_place_pan_reach_a_burner_in_a_held_out_kitchen():
+    training = train_seed(PORTABLE, 0)
+    unit = EvalUnit(
+        seed=0,
+        slot=0,
+        test_ref="test/2",
+        starts=[0],
+        source_ref=training.design.train_refs[0],
+        factored_sets=training.factored_sets,
+        keep_q=False,
+        train_refs=tuple(training.design.train_refs),
+        policy_targets=training.policy_targets,
+    )
+    portable = completion_from_held_states(PORTABLE, unit, "test/2")
+    projected = completion_from_held_states(replace(PORTABLE, policy_inputs="phi"), unit, "test/2")
+    assert portable > 0.3 and portable > projected + 0.2
+    assert np.isfinite(portable)
