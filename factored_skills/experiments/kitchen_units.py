@@ -51,6 +51,13 @@ Choices this experiment makes, all flags
     - ``--explore own``: training kitchens after the first are explored with their own options;
       ``transferred`` explores them with the factored options instead (as §4.4 does in the grid), whose
       stuck executions then teach the trees that the options change nothing.
+    - ``--policy-inputs phi`` (default): a transferred option's policy reads φ, built from the first
+      kitchen's option. ``portable`` (:mod:`factoring.target_view`, issue 13): it also reads the egocentric
+      variables (``visible``, ``distance``, ``bearing``) of the objects its effects name — found from the
+      logged executions: ``placePan`` ends with ``Pan.parentReceptacle`` = the StoveBurner code, which
+      names both burners — and is fitted by majority vote over that option in every training kitchen so
+      far. ``I*`` and ``β*`` stay over φ. With ``explore=own`` the agent has those options while it
+      explores the training kitchens, so no test kitchen is read.
 
 Outputs in ``--out`` (default ``results/kitchen``)
     ``summary.json`` (metrics per method and number of training kitchens, φ, stuck counts, findings),
@@ -84,7 +91,8 @@ from factoring.ground_truth import ground_truth
 from factoring.execution import StopReason
 from factoring.learning import LearnSetting, learn_factored_sets
 from factoring.multistart import MultiStartLearner
-from factoring.options import FactoredOption, Option, missing_variables, unfactored
+from factoring.options import ExecutableOption, FactoredOption, FactoringSkip, Option, missing_variables, unfactored
+from factoring.target_view import apply_portable, target_groups, with_target_view
 from factoring.sweep import Unit
 from kitchen_sim.domain import KitchenDomain
 from kitchen_sim.tasks import TASKS, get_task
@@ -138,8 +146,9 @@ class KitchenSettings(SplitArgs, GroupArgs, KitchenTreeArgs, LearnerArgs, RunArg
         "train_episodes": (1, 100_000),
         "frame_size": (16, 2048),
     }
-    CHOICES: ClassVar = {"explore": ("own", "transferred")}
+    CHOICES: ClassVar = {"explore": ("own", "transferred"), "policy_inputs": ("phi", "portable")}
     COUNTS: ClassVar = ("train_layouts", "test_layouts")
+    RECORDED_WHEN_SET: ClassVar = ("policy_inputs",)
 
     seeds: int = 20
     """number of seeds (runs); seed i draws its own training and test kitchens and start poses"""
@@ -165,12 +174,21 @@ class KitchenSettings(SplitArgs, GroupArgs, KitchenTreeArgs, LearnerArgs, RunArg
     """training kitchens after the first are explored with their 'own' options or the 'transferred' ones"""
     bearing: bool = True
     """give the kitchen state each object's bearing from the agent (<Name>.bearing)"""
+    policy_inputs: str = "phi"
+    """what a transferred option's policy reads: 'phi' (the projected state, fitted in the first kitchen) or
+    'portable' (also the egocentric variables of the objects its effects name, fitted in every training
+    kitchen so far)"""
     frame_size: int = 256
     """pixels (square) of the agent-view and top-down frames of the learned agent"""
     out: str = "results/kitchen"
 
     def check(self) -> None:
         self.config(self.train_episodes)
+        if self.policy_inputs == "portable" and self.train_task != self.test_task:  # type: ignore[attr-defined]
+            raise ValueError(
+                "--policy-inputs portable works within one task: its target view names the training task's "
+                "receptacles, which role mapping does not carry"
+            )
 
 
 @dataclass(frozen=True)
@@ -386,6 +404,9 @@ class KitchenTraining:
     phi_scores_grouped: list[dict[str, dict[str, dict[str, float]]]] = field(default_factory=list)
     """The same for φ after grouping."""
     seconds: float = 0.0
+    policy_targets: list[dict[str, list[str]]] = field(default_factory=list)
+    """With ``--policy-inputs portable``, per training kitchen count, per option: the objects its effects
+    name (:func:`factoring.target_view.target_groups`); empty otherwise."""
 
 
 def _stops(counts: np.ndarray, names: Sequence[str]) -> dict[str, dict[str, int]]:
@@ -407,6 +428,13 @@ def train_seed(args: KitchenSettings, seed: int) -> KitchenTraining:
     )
     steps = learn_factored_sets(domains, setting, rng_factory(EXPERIMENT_CODE, seed), explorer)
     truths = ground_truth(domains[0], domains[0].options())  # the options' own kitchen's rules
+    targets = []
+    if args.policy_inputs == "portable":
+        logs = [(s.trajectories, d.value_referents()) for s, d in zip(steps, domains)]
+        targets = [
+            {name: list(target_groups(logs[:n], name, phi)) for name, phi in steps[n - 1].factored_sets.items()}
+            for n in range(1, len(steps) + 1)
+        ]
     draw = (1, len(steps)) if seed == 0 else ()
     trees = {
         n: {
@@ -432,6 +460,7 @@ def train_seed(args: KitchenSettings, seed: int) -> KitchenTraining:
         },
         trees=trees,
         seconds=time.perf_counter() - started,
+        policy_targets=targets,
     )
 
 
@@ -451,6 +480,38 @@ class EvalUnit:
     factored_sets: list[dict[str, list[str]]]
     keep_q: bool
     """Keep the Q-values of every start after the last training kitchen (for the video)."""
+    train_refs: tuple[str, ...] = ()
+    """The seed's training kitchens, in order (their options vote on portable policies)."""
+    policy_targets: list[dict[str, list[str]]] = field(default_factory=list)
+    """:attr:`KitchenTraining.policy_targets` (portable policies only)."""
+
+
+def transferred_options(
+    args: KitchenSettings, test: KitchenDomain, source: KitchenDomain, sets: Mapping[str, Iterable[str]], n: int, unit: EvalUnit
+) -> tuple[list[ExecutableOption], dict[str, str]]:
+    """The factored options tested after ``n + 1`` training kitchens, by ``--policy-inputs``, and those left
+    out (why).
+
+    ``phi``: :func:`factored_options`. ``portable``: their policies also read the nearest target's egocentric
+    view, voted over the training kitchens so far (:func:`factoring.target_view.apply_portable`); the test
+    kitchens are then seen through :func:`evaluated_views`.
+    """
+    if args.policy_inputs == "phi":
+        return factored_options(args, test, source.options(), sets)
+    peers = [kitchen_domain(ref, args, args.train_task).options() for ref in unit.train_refs[: n + 1]]
+    targets, attributes = unit.policy_targets[n], source.egocentric_attributes
+    options, skips = apply_portable(source.options(), sets, targets, attributes, peers)
+    return options, {skip.option: skip.reason for skip in skips}  # type: ignore[return-value]
+
+
+def evaluated_views(args: KitchenSettings, views: list[KitchenDomain], unit: EvalUnit, n: int) -> list:
+    """The test kitchens as the options tested after ``n + 1`` training kitchens see them.
+
+    ``portable``: with the target view of :func:`factoring.target_view.with_target_view` appended.
+    """
+    if args.policy_inputs == "phi":
+        return views
+    return [with_target_view(v, unit.policy_targets[n], v.egocentric_attributes) for v in views]
 
 
 @dataclass
@@ -472,7 +533,7 @@ class EvalResult:
     """Per number of training kitchens, per option: initiable states and how many it completes from."""
 
 
-def transferred_options(
+def factored_options(
     args: KitchenSettings, test: KitchenDomain, source: Sequence[Option], sets: Mapping[str, Iterable[str]]
 ) -> tuple[list[FactoredOption], dict[str, str]]:
     """The source kitchen's options factored with ``sets``, for ``test``, and those left out (why).
@@ -518,25 +579,27 @@ def evaluate_unit(payload: tuple[KitchenSettings, dict[Unit, EvalUnit]], key: Un
 
     curves, stops, skipped, q_values, initiation = [], [], [], [], []
     for n, sets in enumerate(unit.factored_sets):
-        options, reasons = transferred_options(args, test, source, sets)
+        options, reasons = transferred_options(args, test, source_domain, sets, n, unit)
         keep_q = unit.keep_q and n == len(unit.factored_sets) - 1
-        result = evaluate(views, [options] * len(views), config, rng_for, keep_q=keep_q)
+        seen = evaluated_views(args, views, unit, n)
+        result = evaluate(seen, [options] * len(views), config, rng_for, keep_q=keep_q)
         curves.append(result.rewards.mean(axis=0))
         names = [o.name for o in options]
         stops.append(_stops(np.sum(result.stop_counts, axis=0), names) if names else {})
+        seen_test = evaluated_views(args, [test], unit, n)[0]
         for option in options:  # φ is checked against the source kitchen; the test kitchen may lack some
-            absent = missing_variables(option, test.variable_names)
+            absent = missing_variables(option, seen_test.variable_names)
             if absent:
                 reasons[option.name] = f"test kitchen lacks variables of phi: {list(absent)}"
         skipped.append(reasons)
-        initiation.append(initiation_precision(test, options, config.gamma))
+        initiation.append(initiation_precision(seen_test, options, config.gamma))
         if keep_q:
             q_values = result.q_values
     baselines = _baselines(args, source, views, config, rng_for)
     oracle = ablation_sets("oracle", source_domain, source)  # the source kitchen's ground truth, once
     for method in PHI_ABLATIONS:  # φ itself ablated: that ground truth, or random sets of its size
         sets = ablation_sets(method, source_domain, source, seed_rng(("test", unit.slot, 2)), oracle=oracle)
-        options, _ = transferred_options(args, test, source, sets)
+        options, _ = factored_options(args, test, source, sets)  # projected policies, whatever --policy-inputs
         baselines[method] = evaluate(views, [options] * len(views), config, rng_for).rewards
     return EvalResult(
         factored=np.vstack(curves),
