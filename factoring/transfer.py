@@ -6,7 +6,10 @@ learn_factored_sets` (how training domains are explored) and :func:`factoring.ev
 domain, the factored options learn in every test domain. The two settings are independent:
 
 - §4.3 (initial): ``explore="factored"``, ``test_options="own"``;
-- §4.4 (local view): ``explore="transferred"``, ``test_options="transferred"``.
+- §4.4 (local view): ``explore="transferred"``, ``test_options="transferred"``;
+- portable options (:mod:`factoring.portable`): ``portable`` set, the source options carried to each
+  test domain through both domains' :class:`~factoring.portable.PortableFrame` instead of
+  ``test_options``.
 """
 
 from __future__ import annotations
@@ -31,6 +34,7 @@ from factoring.learning import (
     merged_groups,
 )
 from factoring.options import FactoringSkip
+from factoring.portable import PortableSetting, portable_options
 from factoring.smdp import SMDPConfig, smdp_q_learning
 
 __all__ = [
@@ -57,6 +61,9 @@ class TransferSetting:
     """Parameters of the per-variable trees (cloned for every refit)."""
     threshold: GroupThreshold | None = None
     """Algorithm 2 threshold, or None for no grouping."""
+    portable: PortableSetting | None = None
+    """Test portable options (:mod:`factoring.portable`; every domain a ``PortableDomain``) instead of
+    ``test_options``, or None."""
 
     def learning(self) -> LearnSetting:
         return LearnSetting(self.explore, self.config, self.factorer, self.threshold)
@@ -96,11 +103,14 @@ def sequential_transfer(
     source_options = list(train_domains[0].options())
     steps: list[TransferStep] = []
 
+    def chosen_in(domain: Domain, factored_sets: dict[str, frozenset[str]]) -> tuple[list, list[FactoringSkip]]:
+        if setting.portable is None:
+            return factored_test_options(setting.test_options, domain, source_options, factored_sets)
+        frames = (train_domains[0].portable_frame(), domain.portable_frame())  # type: ignore[attr-defined]
+        return portable_options(source_options, factored_sets, *frames, setting.portable)
+
     def test(learned: LearnedStep) -> None:
-        chosen = [
-            factored_test_options(setting.test_options, domain, source_options, learned.factored_sets)
-            for domain in test_domains
-        ]
+        chosen = [chosen_in(domain, learned.factored_sets) for domain in test_domains]
         options_for = [options for options, _ in chosen]
         result = evaluate(test_domains, options_for, setting.config, rng_for, learner)
         diagnostics = [

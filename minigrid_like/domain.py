@@ -1,7 +1,8 @@
 """The grid suite's implementation of the factoring domain protocol (:class:`factoring.domain.Domain`).
 
 A :class:`GridDomain` is one layout seen through one observation variant: the global named state, plus
-optionally the ``k x k`` local view (§4.4), ``N`` redundant wall distances and ``M`` noisy variables (§4.5)
+optionally the ``k x k`` local view (§4.4) and the egocentric object variables (where each key and door
+sits in the agent's frame, for portable options), ``N`` redundant wall distances and ``M`` noisy variables (§4.5)
 — the same columns, names and groups as :class:`minigrid_like.key_door_env.KeyDoorEnv`. The dynamics are
 the layout's latent transition table (:class:`minigrid_like.core.KeyDoorWorld`).
 
@@ -29,15 +30,19 @@ import numpy as np
 
 from factoring.domain import TransitionTable
 from factoring.options import Option
+from factoring.portable import PortableFrame
 from minigrid_like.core import KeyDoorWorld
 from minigrid_like.observations import (
+    CARRIED,
+    OUT_OF_VIEW,
     NoiseVariables,
     ObservationPart,
+    egocentric_objects,
     global_state,
     local_view,
     wall_distances,
 )
-from minigrid_like.options import optimal_options
+from minigrid_like.options import optimal_options, task_names
 from scenes.grid_layout import GridLayout
 
 __all__ = ["GridDomain"]
@@ -61,6 +66,9 @@ class GridDomain:
         :meth:`observe`.
     policy_scope : "reachable" or "stage"
         Where the optimal options' policies are defined (:func:`minigrid_like.options.optimal_options`).
+    egocentric : bool
+        Append the egocentric object variables ``<colour>KeyCell``, ``<colour>DoorCell`` after the view
+        (:func:`minigrid_like.observations.egocentric_objects`; needs ``view_size``).
     """
 
     def __init__(
@@ -71,13 +79,21 @@ class GridDomain:
         redundant_rng: np.random.Generator | None = None,
         n_noise: int = 0,
         policy_scope: str = "reachable",
+        egocentric: bool = False,
     ) -> None:
+        if egocentric and view_size is None:
+            raise ValueError("egocentric object variables locate objects in the local view: give view_size")
         self.layout = layout
         self.policy_scope = policy_scope
         self.world = KeyDoorWorld(layout)
         parts: list[ObservationPart] = [global_state(self.world)]
         if view_size is not None:
             parts.append(local_view(self.world, view_size))
+        self.objects: dict[str, str] = {}
+        if egocentric:
+            part = egocentric_objects(self.world, view_size)  # type: ignore[arg-type]
+            self.objects = dict(part.info["objects"])
+            parts.append(part)
         if n_redundant:
             parts.append(wall_distances(self.world, n_redundant, redundant_rng))
         self.view_size = view_size
@@ -136,6 +152,31 @@ class GridDomain:
     def _optimal(self) -> tuple[Option, ...]:
         return optimal_options(
             self.world, self._transitions, self._table, self.deterministic_names, self.policy_scope
+        )
+
+    def portable_frame(self) -> PortableFrame:
+        """The variables that mean the same in every layout (the four flags and the egocentric object
+        variables), which flag each egocentric variable locates, and the roles by pair: pair A's names
+        map to ``hasKeyA``, ``doorAOpen``, ``keyACell``, ``doorACell``, ``getKeyA``, ``openDoorA``."""
+        roles: dict[str, str] = {}
+        for pair, colour in zip("AB", self.colours, strict=True):
+            c = colour.capitalize()
+            roles.update(
+                {
+                    f"has{c}Key": f"hasKey{pair}",
+                    f"{colour}DoorOpen": f"door{pair}Open",
+                    f"{colour}KeyCell": f"key{pair}Cell",
+                    f"{colour}DoorCell": f"door{pair}Cell",
+                }
+            )
+        own = task_names(*self.colours)
+        roles.update(zip(own, ("getKeyA", "openDoorA", "getKeyB", "openDoorB"), strict=True))
+        flags = self.world.variable_names[3:]
+        return PortableFrame(
+            portable=frozenset((*flags, *self.objects)),
+            egocentric=dict(self.objects),
+            unseen=frozenset({OUT_OF_VIEW, CARRIED}),
+            roles=roles,
         )
 
     @property

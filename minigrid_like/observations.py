@@ -6,6 +6,10 @@ Every observation is the concatenation, in this order, of
    the two pairs, groups ``'agent'`` and one per pair colour (:func:`global_state`);
 2. optionally the **local egocentric view** of ``k x k`` cells (k = 3, 5, 7), named ``v1 .. v(k*k)``,
    group ``'vision'`` (:func:`local_view`);
+   optionally the **egocentric object variables** ``<colour>KeyCell`` and ``<colour>DoorCell`` of each
+   pair, in the pair's group: which view cell the object is in (the numbering of ``v1 .. v(k*k)``), 0
+   when it is out of view and -1 for a carried key (:func:`egocentric_objects`; the grid analogue of
+   the kitchen's ``<Name>.bearing``, for portable options);
 3. optionally **N redundant variables** ``wallDist1 .. wallDistN``, group ``'redundant'``: the
    Manhattan distance from the agent to N wall cells chosen once per domain (:func:`wall_distances`);
 4. optionally **N noisy variables** ``noise1 .. noiseN``, group ``'noise'``: each a fresh draw from
@@ -58,7 +62,10 @@ __all__ = [
     "WALL",
     "NoiseVariables",
     "ObservationPart",
+    "OUT_OF_VIEW",
+    "CARRIED",
     "cell_code_name",
+    "egocentric_objects",
     "global_state",
     "local_view",
     "view_offsets",
@@ -67,6 +74,7 @@ __all__ = [
 
 EMPTY, AGENT, GOAL, WALL = 0, 1, 2, 10
 KEY, LOCKED_DOOR, OPEN_DOOR = 20, 30, 40  # + colour index
+OUT_OF_VIEW, CARRIED = 0, -1  # egocentric object values that are no view cell
 MAX_CELL_CODE = OPEN_DOOR + len(COLOURS) - 1
 VIEW_SIZES = (3, 5, 7)
 
@@ -167,6 +175,45 @@ def local_view(world: KeyDoorWorld, k: int) -> ObservationPart:
         low=np.zeros(k * k, dtype=np.int64),
         high=np.full(k * k, MAX_CELL_CODE, dtype=np.int64),
         info={"view_size": k},
+    )
+
+
+def egocentric_objects(world: KeyDoorWorld, k: int) -> ObservationPart:
+    """Where each pair's key and door sit in the agent's frame: ``<colour>KeyCell``, ``<colour>DoorCell``.
+
+    The value is the number of the view cell the object occupies (1 .. k*k, row by row from the far
+    left as ``v1 .. v(k*k)``, so it is rotated into the agent's heading), :data:`OUT_OF_VIEW` when the
+    object lies outside the ``k x k`` window and :data:`CARRIED` for a key the agent holds. Unlike the
+    view cells, the value names one object whatever else the window shows, so a policy keyed on it
+    recurs in a new layout. Each variable is in its pair's group (Algorithm 2 groups it with the
+    object's flag); ``info['objects']`` maps each variable to the flag of its object.
+    """
+    offsets = view_offsets(k)
+    states = world.state_array
+    xs, ys, ds = states[:, 0], states[:, 1], states[:, 2]
+    columns, names, groups, objects = [], [], {}, {}
+    for p, pair in enumerate(world.layout.pairs):
+        colour = pair.colour
+        for what, (ox, oy), flag in (
+            ("Key", pair.key, f"has{colour.capitalize()}Key"),
+            ("Door", pair.door, f"{colour}DoorOpen"),
+        ):
+            hit = (xs[:, None] + offsets[ds, :, 0] == ox) & (ys[:, None] + offsets[ds, :, 1] == oy)
+            column = np.where(hit.any(axis=1), hit.argmax(axis=1) + 1, OUT_OF_VIEW)
+            if what == "Key":
+                column = np.where(states[:, 3 + 2 * p] == 1, CARRIED, column)
+            name = f"{colour}{what}Cell"
+            columns.append(column)
+            names.append(name)
+            groups[name] = colour
+            objects[name] = flag
+    return ObservationPart(
+        names=tuple(names),
+        groups=groups,
+        table=np.ascontiguousarray(np.stack(columns, axis=1).astype(np.int64)),
+        low=np.full(len(names), CARRIED, dtype=np.int64),
+        high=np.full(len(names), k * k, dtype=np.int64),
+        info={"view_size": k, "objects": objects},
     )
 
 

@@ -7,7 +7,9 @@ blocks, each a dataclass of its own with its fields, their bounds and choices, a
 - :class:`LearnerArgs` — SMDP Q-learning (γ, α, ε, episodes, episode cap) → :meth:`LearnerArgs.config`;
 - :class:`GridSuiteArgs` — the grid suite and its domain counts; :class:`ViewArgs` — the local view;
 - :class:`GridTreeArgs`, :class:`KitchenTreeArgs` — the per-variable trees → ``factorer(seed)``;
-- :class:`GroupArgs` — Algorithm 2's threshold → :meth:`GroupArgs.group_threshold`.
+- :class:`GroupArgs` — Algorithm 2's threshold → :meth:`GroupArgs.group_threshold`;
+- :class:`PortableArgs` — which options the local-view experiments transfer (§4.4's factored options or
+  portable ones, :mod:`factoring.portable`) → :meth:`PortableArgs.portable_setting`.
 
 An experiment inherits the blocks it needs and redeclares a field only to change its default. Checks run
 in ``__post_init__``, so a bad value fails when the arguments are built — before any output folder is
@@ -24,6 +26,8 @@ from typing import Any, ClassVar
 
 from factoring.factorer import OptionFactorer
 from factoring.grouping import GroupThreshold
+from factoring.learning import Exploration
+from factoring.portable import INITIATIONS, MAPPINGS, PortableSetting
 from factoring.smdp import SMDPConfig
 
 __all__ = [
@@ -34,6 +38,7 @@ __all__ = [
     "GroupArgs",
     "KitchenTreeArgs",
     "LearnerArgs",
+    "PortableArgs",
     "RunArgs",
     "SplitArgs",
     "ViewArgs",
@@ -59,6 +64,9 @@ class Arguments:
 
     BOUNDS: ClassVar[dict[str, tuple[float, float]]] = {}
     CHOICES: ClassVar[dict[str, tuple[str, ...]]] = {}
+    #: Settings added after the dissertation, left out of the recorded config (:func:`config_of`) while
+    #: they hold their default, so earlier runs' records stay as they were.
+    SILENT_AT_DEFAULT: ClassVar[tuple[str, ...]] = ()
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):  # type: ignore[arg-type]
@@ -232,6 +240,56 @@ class GroupArgs(Arguments):
             raise ValueError(f"--grouping {self.grouping!r}: {exc}") from None
 
 
+@dataclass(frozen=True)
+class PortableArgs(Arguments):
+    """Which options the local-view experiments carry to new domains (issue 13; default: §4.4's).
+
+    ``factored``: the first domain's options with φ applied, policies on the projected state (§4.4).
+    ``portable``: the state gains egocentric object variables (where each key and door sits in the
+    agent's frame) and the options read φ's portable part only (:mod:`factoring.portable`). These
+    settings are left out of the recorded config while at their defaults
+    (:data:`Arguments.SILENT_AT_DEFAULT`), so runs of §4.4's reading are recorded as before.
+    """
+
+    CHOICES: ClassVar = {
+        "options": ("factored", "portable"),
+        "egocentric": ("off", "on"),
+        "initiation": INITIATIONS,
+        "mapping": MAPPINGS,
+        "explore": ("transferred", "own"),
+    }
+    SILENT_AT_DEFAULT: ClassVar = ("options", "egocentric", "initiation", "mapping", "explore")
+
+    options: str = "factored"
+    """options carried to new domains: §4.4's 'factored' options, or 'portable' ones (egocentric variables)"""
+    egocentric: str = "off"
+    """'on' appends the egocentric object variables <colour>KeyCell/<colour>DoorCell to the state (always on
+    with --options portable)"""
+    initiation: str = "gate"
+    """portable options' I*: the 'projected' I, or that projection gated on the target being in view ('gate')"""
+    mapping: str = "name"
+    """portable options apply to a domain by variable 'name' (§4.4), or by 'role' (key of the first / second pair)"""
+    explore: str = "transferred"
+    """options exploring training domains after the first: the first domain's 'transferred' ones (§4.4) or each
+    domain's 'own' optimal options"""
+
+    def egocentric_state(self) -> bool:
+        """Whether the domains' state carries the egocentric object variables."""
+        return self.options == "portable" or self.egocentric == "on"
+
+    def exploration(self) -> Exploration:
+        return self.explore  # type: ignore[return-value]
+
+    def portable_setting(self) -> PortableSetting | None:
+        """The portable options' setting, or None for §4.4's factored options."""
+        if self.options != "portable":
+            return None
+        return PortableSetting(self.initiation, self.mapping)  # type: ignore[arg-type]
+
+
 def config_of(args: Any) -> dict[str, Any]:
-    """The settings that decide an experiment's results (everything but :data:`NOT_CONFIG`)."""
-    return {k: v for k, v in dataclasses.asdict(args).items() if k not in NOT_CONFIG}
+    """The settings that decide an experiment's results (everything but :data:`NOT_CONFIG`, and the
+    fields a block lists in ``SILENT_AT_DEFAULT`` while they hold their default)."""
+    listed = {name for cls in type(args).__mro__ for name in cls.__dict__.get("SILENT_AT_DEFAULT", ())}
+    silent = {f.name for f in dataclasses.fields(args) if f.name in listed and getattr(args, f.name) == f.default}
+    return {k: v for k, v in dataclasses.asdict(args).items() if k not in NOT_CONFIG and k not in silent}

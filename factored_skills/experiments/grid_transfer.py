@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 from sklearn.tree import DecisionTreeClassifier
 
+from factored_skills.experiments.args import PortableArgs
 from factored_skills.experiments.common import phi_per_step, rng_factory
 from factored_skills.experiments.spec import Experiment
 from factoring.diagnostics import merge_profiles
@@ -46,6 +47,7 @@ from factoring.evaluation import (
 from factoring.ground_truth import ground_truth
 from factoring.grouping import GroupThreshold
 from factoring.learning import Exploration
+from factoring.portable import PortableSetting
 from factoring.sweep import Unit
 from factoring.transfer import TransferSetting, sequential_transfer
 from minigrid_like.domain import GridDomain
@@ -137,13 +139,19 @@ def sample_domains(
     view_size: int | None,
     policy_scope: str = "reachable",
     split: str = "test",
+    egocentric: bool = False,
 ) -> tuple[list[int], list[int], list[GridDomain], list[GridDomain]]:
-    """The seed's training and evaluation layouts (see :func:`draw_layouts`) and their domains."""
+    """The seed's training and evaluation layouts (see :func:`draw_layouts`) and their domains, whose
+    state carries the egocentric object variables with ``egocentric``."""
     suite = sample_suite(suite_seed)
     train_idx, test_idx = draw_layouts(suite_seed, seed, n_train, n_test, split)
     held_out = evaluation_layouts(suite_seed, split)
-    train = [GridDomain(suite.train[i], view_size=view_size, policy_scope=policy_scope) for i in train_idx]
-    test = [GridDomain(held_out[i], view_size=view_size, policy_scope=policy_scope) for i in test_idx]
+
+    def domain(layout: GridLayout) -> GridDomain:
+        return GridDomain(layout, view_size=view_size, policy_scope=policy_scope, egocentric=egocentric)
+
+    train = [domain(suite.train[i]) for i in train_idx]
+    test = [domain(held_out[i]) for i in test_idx]
     return train_idx, test_idx, train, test
 
 
@@ -162,9 +170,18 @@ def layout_record(args: Any) -> dict[str, Any]:
 def seed_domains(
     args: Any, seed: int, view_size: int | None
 ) -> tuple[list[int], list[int], list[GridDomain], list[GridDomain]]:
-    """:func:`sample_domains` as an experiment's grid suite block (``args``) asks for them."""
+    """:func:`sample_domains` as an experiment's grid suite block (``args``) asks for them; with a local
+    view and a :class:`PortableArgs` block that asks for it, the state carries the egocentric variables."""
+    egocentric = view_size is not None and isinstance(args, PortableArgs) and args.egocentric_state()
     return sample_domains(
-        args.suite_seed, seed, args.train_domains, args.test_domains, view_size, args.policy_scope, args.split
+        args.suite_seed,
+        seed,
+        args.train_domains,
+        args.test_domains,
+        view_size,
+        args.policy_scope,
+        args.split,
+        egocentric,
     )
 
 
@@ -196,6 +213,8 @@ class GridSetting:
     """Algorithm 2's grouping threshold, or None for Algorithm 1's φ as it is"""
     trees: bool = True
     """keep seed 0's trees of :func:`figure_variable` after the first and the last training domain"""
+    portable: PortableSetting | None = None
+    """test portable options (:mod:`factoring.portable`) instead of ``test_options``, or None"""
 
 
 def run_grid_transfer(args: Any, seed: int, setting: GridSetting, experiment_code: int) -> GridRun:
@@ -209,7 +228,8 @@ def run_grid_transfer(args: Any, seed: int, setting: GridSetting, experiment_cod
     train_idx, test_idx, train, test = seed_domains(args, seed, setting.view_size)
     rng_for = rng_factory(experiment_code, seed)
     transfer = TransferSetting(
-        setting.explore, setting.test_options, args.config(), args.factorer(seed), setting.threshold
+        setting.explore, setting.test_options, args.config(), args.factorer(seed), setting.threshold,
+        setting.portable,
     )
     steps = sequential_transfer(train, test, transfer, rng_for)
     variable = figure_variable([d.colours for d in train])

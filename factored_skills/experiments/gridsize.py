@@ -23,7 +23,14 @@ from pathlib import Path
 
 import numpy as np
 
-from factored_skills.experiments.args import GridSuiteArgs, GridTreeArgs, GroupArgs, LearnerArgs, RunArgs
+from factored_skills.experiments.args import (
+    GridSuiteArgs,
+    GridTreeArgs,
+    GroupArgs,
+    LearnerArgs,
+    PortableArgs,
+    RunArgs,
+)
 from factored_skills.experiments.grid_transfer import GridSetting, GridUnits, grid_experiment, stacked
 from factored_skills.experiments.outputs import Outputs, consensus_lines
 from factored_skills.experiments.reporting import (
@@ -45,7 +52,7 @@ VIEW_SIZES = (3, 5, 7)
 
 
 @dataclass(frozen=True)
-class GridsizeArgs(GridTreeArgs, GroupArgs, GridSuiteArgs, LearnerArgs, RunArgs):
+class GridsizeArgs(PortableArgs, GridTreeArgs, GroupArgs, GridSuiteArgs, LearnerArgs, RunArgs):
     """Local view size (App. B): the grouping loop with 3x3, 5x5 and 7x7 egocentric views."""
 
     out: str = "results/grid-gridsize"
@@ -55,7 +62,10 @@ def settings(args: GridsizeArgs) -> dict[str, GridSetting]:
     """One setting per view size (``k3``, ``k5``, ``k7``), each with its own baselines (``none_k5``, ...):
     the baselines see the local view too, so they differ by size."""
     threshold = args.group_threshold()
-    return {f"k{k}": GridSetting(k, "transferred", "transferred", threshold) for k in VIEW_SIZES}
+    return {
+        f"k{k}": GridSetting(k, args.exploration(), "transferred", threshold, portable=args.portable_setting())
+        for k in VIEW_SIZES
+    }
 
 
 UNITS = GridUnits(EXPERIMENT_CODE, settings, baselines_per_setting=True)

@@ -26,7 +26,14 @@ from pathlib import Path
 
 import numpy as np
 
-from factored_skills.experiments.args import GridSuiteArgs, GridTreeArgs, LearnerArgs, RunArgs, ViewArgs
+from factored_skills.experiments.args import (
+    GridSuiteArgs,
+    GridTreeArgs,
+    LearnerArgs,
+    PortableArgs,
+    RunArgs,
+    ViewArgs,
+)
 from factored_skills.experiments.grid_transfer import GridSetting, GridUnits, grid_experiment, stacked
 from factored_skills.experiments.outputs import Outputs, phi_lines
 from factored_skills.experiments.reporting import (
@@ -50,7 +57,7 @@ LABELS = {"t1": "factored t=1", "half": "factored t=50%"}
 
 
 @dataclass(frozen=True)
-class GroupingArgs(GridTreeArgs, ViewArgs, GridSuiteArgs, LearnerArgs, RunArgs):
+class GroupingArgs(PortableArgs, GridTreeArgs, ViewArgs, GridSuiteArgs, LearnerArgs, RunArgs):
     """Variable grouping (§4.4.1): local-view options learned once, grouping threshold t = 1 vs t = 50 %."""
 
     out: str = "results/grid-grouping"
@@ -58,9 +65,13 @@ class GroupingArgs(GridTreeArgs, ViewArgs, GridSuiteArgs, LearnerArgs, RunArgs):
 
 def settings(args: GroupingArgs) -> dict[str, GridSetting]:
     """One setting per threshold, run per seed beside each baseline (learned once per seed, in the same
-    view, testing the first domain's options): the local view, the first domain's options transferred."""
+    view, testing the first domain's options): the local view, the first domain's options transferred
+    (``--options``: §4.4's factored options or portable ones)."""
     return {
-        key: GridSetting(args.view_size, "transferred", "transferred", threshold, trees=key == "half")
+        key: GridSetting(
+            args.view_size, args.exploration(), "transferred", threshold, trees=key == "half",
+            portable=args.portable_setting(),
+        )
         for key, threshold in THRESHOLDS.items()
     }
 
