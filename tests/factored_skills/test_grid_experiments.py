@@ -75,6 +75,20 @@ def test_grouping_end_to_end(tmp_path):
         assert len(cells) in (0, 9)
 
 
+def test_grouping_with_portable_options(tmp_path):
+    out, summary = run(tmp_path, "grouping", "--options", "portable", "--mapping", "role", "--explore", "own")
+    assert summary["args"]["options"] == "portable" and summary["args"]["mapping"] == "role"
+    assert "initiation" not in summary["args"]  # at its default: left out of the record
+    sets = json.loads((out / "factored_sets.json").read_text())
+    phi = sets["factored t=1"]["0"]["after_tasks"]["1"]
+    assert any(name.endswith("Cell") for names in phi.values() for name in names)
+
+
+def test_default_reading_records_no_portable_settings(tmp_path):
+    _, summary = run(tmp_path, "grouping", "--view-size", "3")
+    assert not {"options", "egocentric", "initiation", "mapping", "explore"} & set(summary["args"])
+
+
 def test_gridsize_end_to_end(tmp_path):
     out, summary = run(tmp_path, "gridsize")
     methods = ["perfect", "none"] + [f"{m} {k}x{k}" for k in (3, 5, 7) for m in ("factored", "unfactored", "oracle", "random")]

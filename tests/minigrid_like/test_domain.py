@@ -53,3 +53,19 @@ def test_optimal_options_speed_up_learning_over_primitives():
     assert with_options.episode_rewards.sum() > none.episode_rewards.sum()
     assert with_options.episode_rewards[-20:].mean() > 0  # reaches the goal quickly by the end
     assert len(with_options.trajectories) > 0 and len(none.trajectories) == 0
+
+
+def test_egocentric_state_and_its_portable_frame():
+    plain = GridDomain(suite_layout(0, "train", 0), view_size=5)
+    domain = GridDomain(suite_layout(0, "train", 0), view_size=5, egocentric=True)
+    a, b = domain.colours
+    assert domain.variable_names[: len(plain.variable_names)] == plain.variable_names
+    assert domain.variable_names[len(plain.variable_names) :] == (
+        f"{a}KeyCell", f"{a}DoorCell", f"{b}KeyCell", f"{b}DoorCell",
+    )
+    frame = domain.portable_frame()
+    assert "x" not in frame.portable and "v1" not in frame.portable and f"{b}KeyCell" in frame.portable
+    assert frame.egocentric[f"{b}DoorCell"] == f"{b}DoorOpen"
+    assert frame.roles[f"get{b.capitalize()}Key"] == "getKeyB" and frame.roles[f"{a}DoorCell"] == "doorACell"
+    with pytest.raises(ValueError, match="view_size"):
+        GridDomain(suite_layout(0, "train", 0), egocentric=True)

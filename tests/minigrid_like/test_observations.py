@@ -192,3 +192,26 @@ def test_cell_code_names() -> None:
     assert cell_code_name(MAX_CELL_CODE) == "open grey door"
     with pytest.raises(ValueError):
         cell_code_name(7)
+
+
+def test_egocentric_objects_locate_each_key_and_door_in_the_view():
+    from minigrid_like.observations import CARRIED, OUT_OF_VIEW, egocentric_objects
+
+    world = KeyDoorWorld(sample_suite(0).train[0])
+    for k in (3, 5):
+        view = local_view(world, k).table
+        part = egocentric_objects(world, k)
+        assert part.names[0].endswith("KeyCell") and part.names[1].endswith("DoorCell")
+        for p, pair in enumerate(world.layout.pairs):
+            c = COLOURS.index(pair.colour)
+            key, door = part.table[:, 2 * p], part.table[:, 2 * p + 1]
+            carried = world.state_array[:, 3 + 2 * p] == 1
+            assert (key[carried] == CARRIED).all()
+            seen = ~carried & (key != OUT_OF_VIEW)
+            # the key's view cell shows that key; a key out of view shows nowhere in the window
+            assert (view[seen, key[seen] - 1] == KEY + c).all()
+            assert not (view[~carried & (key == OUT_OF_VIEW)] == KEY + c).any()
+            door_codes = view[door > 0, door[door > 0] - 1]
+            assert np.isin(door_codes, [LOCKED_DOOR + c, OPEN_DOOR + c, AGENT]).all()
+            assert part.info["objects"][part.names[2 * p]] == f"has{pair.colour.capitalize()}Key"
+            assert part.groups[part.names[2 * p + 1]] == pair.colour
