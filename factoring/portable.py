@@ -13,7 +13,10 @@ knows in a new layout. A *portable* option reads φ through the domain's :class:
   project_policy`), ``β*`` the projection of ``β``;
 - ``I*`` is the projection of ``I`` (``initiation="projected"``), or that projection *gated* on the
   target being in view (``initiation="gate"``): a policy keyed on where the target is can only act
-  when the target is seen;
+  when the target is seen; or *learned from where executions succeed* (``initiation="classifier"``):
+  the portable option is executed from every latent state of the source domain where its projected
+  ``I`` holds, and a CART classifier over the projected state, fitted on whether each execution
+  reached ``β*``, keeps the projected states it predicts to succeed (:func:`classified_initiation`);
 - with ``mapping="role"`` the option is carried to a domain by *role* instead of by name: every name of
   the source domain with a role (``hasBlueKey`` → the key of the second pair) is renamed to the test
   domain's name of that role, so an option learned on one colour applies to whatever colour plays its
@@ -26,9 +29,14 @@ FactoringSkip`. Nothing here knows a particular environment: a domain states its
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Literal, Protocol, runtime_checkable
 
+import numpy as np
+from sklearn.tree import DecisionTreeClassifier
+
+from factoring.domain import Domain, observation_matrix
+from factoring.execution import compile_options, option_outcomes
 from factoring.options import (
     FactoredOption,
     FactoringSkip,
@@ -37,6 +45,7 @@ from factoring.options import (
     project_policy,
     project_states,
 )
+from factoring.stops import TERMINATED
 
 __all__ = [
     "INITIATIONS",
@@ -44,15 +53,17 @@ __all__ = [
     "PortableDomain",
     "PortableFrame",
     "PortableSetting",
+    "carried",
+    "classified_initiation",
     "effects",
     "map_by_role",
     "portable_option",
     "portable_options",
 ]
 
-Initiation = Literal["projected", "gate"]
+Initiation = Literal["projected", "gate", "classifier"]
 Mapping_ = Literal["name", "role"]
-INITIATIONS: tuple[str, ...] = ("projected", "gate")
+INITIATIONS: tuple[str, ...] = ("projected", "gate", "classifier")
 MAPPINGS: tuple[str, ...] = ("name", "role")
 
 
@@ -82,7 +93,8 @@ class PortableSetting:
     """How portable options are formed and carried (module docstring)."""
 
     initiation: Initiation = "gate"
-    """I* as the projection of I ('projected') or that projection gated on the target being in view ('gate')"""
+    """I* as the projection of I ('projected'), that projection gated on the target being in view ('gate'),
+    or the projected states a classifier of the source domain's executions predicts to succeed ('classifier')"""
     mapping: Mapping_ = "name"
     """carry options to a domain by variable 'name' (§4.4) or by 'role'"""
 
@@ -120,7 +132,7 @@ def portable_option(
         initiation_set = frozenset(
             s for s in initiation_set if all(s[i] not in frame.unseen for i in watched)
         )
-    elif initiation != "projected":
+    elif initiation not in INITIATIONS:
         raise ValueError(f"initiation must be one of {INITIATIONS}, got {initiation!r}")
     return FactoredOption(
         name=option.name,
@@ -131,6 +143,31 @@ def portable_option(
         policy_variables=variables,
         source_variables=option.variables,
     )
+
+
+def classified_initiation(option: FactoredOption, domain: Domain, gamma: float) -> FactoredOption:
+    """``option`` with ``I*`` learned from where its executions succeed in ``domain`` (module docstring).
+
+    Every latent state where the option may start is one execution (the domains are deterministic, so
+    each is run once); the classifier is a fully grown CART tree (``random_state=0``) over the projected
+    state, labelled by whether the execution stopped in ``β*``. With no execution that succeeds, or none
+    that fails, ``I*`` is all or nothing accordingly.
+    """
+    observations = observation_matrix(domain)
+    compiled = compile_options([option], domain.variable_names, observations)
+    starts = np.flatnonzero(compiled.available[0])
+    if starts.size == 0:
+        return replace(option, initiation_set=frozenset())
+    outcomes = option_outcomes(domain.transition_table(), compiled, gamma)
+    succeeded = outcomes.reason[0, starts] == TERMINATED
+    position = {name: i for i, name in enumerate(domain.variable_names)}
+    features = observations[np.ix_(starts, [position[v] for v in option.set_variables])]
+    candidates = sorted(option.initiation_set)
+    if succeeded.all() or not succeeded.any():
+        return replace(option, initiation_set=frozenset(candidates if succeeded.all() else ()))
+    tree = DecisionTreeClassifier(random_state=0).fit(features, succeeded)
+    kept = tree.predict(np.asarray(candidates, dtype=np.float64))
+    return replace(option, initiation_set=frozenset(c for c, keep in zip(candidates, kept) if keep))
 
 
 def map_by_role(option: FactoredOption, source: PortableFrame, target: PortableFrame) -> FactoredOption:
@@ -166,14 +203,17 @@ def map_by_role(option: FactoredOption, source: PortableFrame, target: PortableF
 def portable_options(
     source_options: Sequence[Option],
     factored_sets: Mapping[str, frozenset[str]],
-    source: PortableFrame,
-    target: PortableFrame,
+    source: Domain,
     setting: PortableSetting,
+    gamma: float,
 ) -> tuple[list[FactoredOption], list[FactoringSkip]]:
-    """The portable options tested in a domain with frame ``target``, and those left out and why.
+    """The portable versions of ``source_options`` (from the ``source`` domain, a :class:`PortableDomain`),
+    and the options left out and why; :func:`carried` takes them to each test domain.
 
-    An option without a φ is left out as :func:`~factoring.options.apply_factoring` leaves it.
+    An option without a φ is left out as :func:`~factoring.options.apply_factoring` leaves it; ``gamma``
+    is the learner's discount (the classifier's executions are the learner's option outcomes).
     """
+    frame = source.portable_frame()  # type: ignore[attr-defined]
     options: list[FactoredOption] = []
     skips: list[FactoringSkip] = []
     for option in source_options:
@@ -181,9 +221,20 @@ def portable_options(
         if phi is None:
             skips.append(FactoringSkip(option.name, "no factored state set learned for this option"))
             continue
-        made = portable_option(option, frozenset(phi), source, setting.initiation)
-        if isinstance(made, FactoringSkip):
-            skips.append(made)
-            continue
-        options.append(map_by_role(made, source, target) if setting.mapping == "role" else made)
+        if setting.initiation == "classifier":
+            made = portable_option(option, frozenset(phi), frame, "projected")
+            if isinstance(made, FactoredOption):
+                made = classified_initiation(made, source, gamma)
+        else:
+            made = portable_option(option, frozenset(phi), frame, setting.initiation)
+        (skips if isinstance(made, FactoringSkip) else options).append(made)  # type: ignore[arg-type]
     return options, skips
+
+
+def carried(
+    options: Sequence[FactoredOption], source: PortableFrame, target: PortableFrame, setting: PortableSetting
+) -> list[FactoredOption]:
+    """Portable options as a domain with frame ``target`` gets them: by name, or mapped by role."""
+    if setting.mapping == "role":
+        return [map_by_role(option, source, target) for option in options]
+    return list(options)

@@ -34,7 +34,7 @@ from factoring.learning import (
     merged_groups,
 )
 from factoring.options import FactoringSkip
-from factoring.portable import PortableSetting, portable_options
+from factoring.portable import PortableSetting, carried, portable_options
 from factoring.smdp import SMDPConfig, smdp_q_learning
 
 __all__ = [
@@ -103,14 +103,24 @@ def sequential_transfer(
     source_options = list(train_domains[0].options())
     steps: list[TransferStep] = []
 
-    def chosen_in(domain: Domain, factored_sets: dict[str, frozenset[str]]) -> tuple[list, list[FactoringSkip]]:
-        if setting.portable is None:
-            return factored_test_options(setting.test_options, domain, source_options, factored_sets)
-        frames = (train_domains[0].portable_frame(), domain.portable_frame())  # type: ignore[attr-defined]
-        return portable_options(source_options, factored_sets, *frames, setting.portable)
+    def portable_in(factored_sets: dict[str, frozenset[str]]) -> list[tuple[list, list[FactoringSkip]]]:
+        assert setting.portable is not None
+        source = train_domains[0]
+        options, skips = portable_options(source_options, factored_sets, source, setting.portable, setting.config.gamma)
+        frame = source.portable_frame()  # type: ignore[attr-defined]
+        return [
+            (carried(options, frame, domain.portable_frame(), setting.portable), skips)  # type: ignore[attr-defined]
+            for domain in test_domains
+        ]
 
     def test(learned: LearnedStep) -> None:
-        chosen = [chosen_in(domain, learned.factored_sets) for domain in test_domains]
+        if setting.portable is None:
+            chosen = [
+                factored_test_options(setting.test_options, domain, source_options, learned.factored_sets)
+                for domain in test_domains
+            ]
+        else:
+            chosen = portable_in(learned.factored_sets)
         options_for = [options for options, _ in chosen]
         result = evaluate(test_domains, options_for, setting.config, rng_for, learner)
         diagnostics = [

@@ -266,7 +266,8 @@ class PortableArgs(Arguments):
     """'on' appends the egocentric object variables <colour>KeyCell/<colour>DoorCell to the state (always on
     with --options portable)"""
     initiation: str = "gate"
-    """portable options' I*: the 'projected' I, or that projection gated on the target being in view ('gate')"""
+    """portable options' I*: the 'projected' I, that projection gated on the target being in view ('gate'), or
+    the projected states a CART classifier of the first domain's executions predicts to succeed ('classifier')"""
     mapping: str = "name"
     """portable options apply to a domain by variable 'name' (§4.4), or by 'role' (key of the first / second pair)"""
     explore: str = "transferred"

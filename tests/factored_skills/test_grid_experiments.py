@@ -76,9 +76,11 @@ def test_grouping_end_to_end(tmp_path):
 
 
 def test_grouping_with_portable_options(tmp_path):
-    out, summary = run(tmp_path, "grouping", "--options", "portable", "--mapping", "role", "--explore", "own")
+    out, summary = run(
+        tmp_path, "grouping", "--options", "portable", "--mapping", "role", "--explore", "own", "--initiation", "classifier"
+    )
     assert summary["args"]["options"] == "portable" and summary["args"]["mapping"] == "role"
-    assert "initiation" not in summary["args"]  # at its default: left out of the record
+    assert summary["args"]["initiation"] == "classifier" and "egocentric" not in summary["args"]  # default: unrecorded
     sets = json.loads((out / "factored_sets.json").read_text())
     phi = sets["factored t=1"]["0"]["after_tasks"]["1"]
     assert any(name.endswith("Cell") for names in phi.values() for name in names)

@@ -2,10 +2,22 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
+import numpy as np
 import pytest
 
+from factoring.domain import TabularDomain, TransitionTable
 from factoring.options import FactoredOption, FactoringSkip, Option
-from factoring.portable import PortableFrame, PortableSetting, effects, portable_option, portable_options
+from factoring.portable import (
+    PortableFrame,
+    PortableSetting,
+    carried,
+    classified_initiation,
+    effects,
+    portable_option,
+    portable_options,
+)
 
 VARIABLES = ("x", "hasBlueKey", "blueKeyCell", "blueDoorCell")
 HIDDEN = 0
@@ -59,12 +71,10 @@ def test_no_target_in_phi_is_a_skip():
 
 
 def test_mapping_by_role_renames_the_option_for_another_colour():
-    phi = {"getBlueKey": frozenset(VARIABLES)}
-    by_name, _ = portable_options([blue_key_option()], phi, frame("blue"), frame("red"), PortableSetting())
-    by_role, skips = portable_options(
-        [blue_key_option()], phi, frame("blue"), frame("red"), PortableSetting(mapping="role")
-    )
-    assert not skips
+    made = portable_option(blue_key_option(), frozenset(VARIABLES), frame("blue"))
+    assert isinstance(made, FactoredOption)
+    by_name = carried([made], frame("blue"), frame("red"), PortableSetting())
+    by_role = carried([made], frame("blue"), frame("red"), PortableSetting(mapping="role"))
     assert by_name[0].name == "getBlueKey" and by_name[0].factored_state_set == ("blueKeyCell", "hasBlueKey")
     assert by_role[0].name == "getRedKey"
     assert by_role[0].factored_state_set == ("hasRedKey", "redKeyCell")
@@ -73,8 +83,44 @@ def test_mapping_by_role_renames_the_option_for_another_colour():
     assert by_role[0].policy[(0, 2)] == 3
 
 
+@dataclass(frozen=True, eq=False)
+class FramedDomain(TabularDomain):
+    """A tabular domain that states its portable frame."""
+
+    def portable_frame(self) -> PortableFrame:
+        return frame("blue")
+
+
+def corridor_to_a_key() -> tuple[FramedDomain, Option]:
+    """x = 0..3, the key right of x = 3; moving right from x = 2 is blocked. The key is seen two cells
+    ahead (cell 2) from x = 2 and one ahead (cell 1) from x = 3; from x < 2 it is out of view (0)."""
+    right = [1, 2, 2, 4, 4]
+    left = [0, 0, 1, 2, 4]
+    table = TransitionTable(np.array([right, left]).T, np.full((5, 2), -1.0), np.zeros((5, 2), bool), 0)
+    observations = np.array([[0, 0, 0, 0], [1, 0, 0, 0], [2, 0, 2, 0], [3, 0, 1, 0], [3, 1, -1, 0]])
+    groups = {"x": "agent", "hasBlueKey": "blue", "blueKeyCell": "blue", "blueDoorCell": "blue"}
+    start, end = [tuple(o) for o in observations[:4]], [tuple(observations[4])]
+    option = Option("getBlueKey", VARIABLES, frozenset(start), {s: 0 for s in start}, frozenset(end))
+    domain = FramedDomain(VARIABLES, groups, table, observations, (option,), (option,))
+    return domain, option
+
+
+def test_classifier_keeps_the_projected_states_whose_executions_succeed():
+    domain, option = corridor_to_a_key()
+    made = portable_option(option, frozenset(VARIABLES), frame("blue"), "projected")
+    assert isinstance(made, FactoredOption) and made.initiation_set == {(0, 0), (1, 0), (2, 0)}
+    # from x = 0, 1 (key unseen) and x = 2 (seen, but blocked) the execution loops; from x = 3 it succeeds
+    assert classified_initiation(made, domain, 0.9).initiation_set == {(1, 0)}
+    gated = portable_option(option, frozenset(VARIABLES), frame("blue"), "gate")
+    assert gated.initiation_set == {(1, 0), (2, 0)}  # type: ignore[union-attr]
+    options, skips = portable_options([option], {"getBlueKey": frozenset(VARIABLES)}, domain,
+                                      PortableSetting(initiation="classifier"), 0.9)
+    assert not skips and options[0].initiation_set == {(1, 0)}
+
+
 def test_options_without_phi_are_skipped_and_bad_settings_fail():
-    options, skips = portable_options([blue_key_option()], {}, frame("blue"), frame("blue"), PortableSetting())
+    domain, option = corridor_to_a_key()
+    options, skips = portable_options([option], {}, domain, PortableSetting(), 0.9)
     assert options == [] and skips[0].reason.startswith("no factored state set")
     with pytest.raises(ValueError, match="initiation"):
-        PortableSetting(initiation="classifier")  # type: ignore[arg-type]
+        PortableSetting(initiation="learned")  # type: ignore[arg-type]
