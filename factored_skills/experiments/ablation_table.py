@@ -7,8 +7,8 @@ grouping threshold, the *gap closed* after ``n`` training tasks,
     (AUC of the factored options − AUC of no options) / (AUC of perfect options − AUC of no options),
 
 with AUCs averaged over seeds (0 = no better than primitives, 1 = as good as the test domain's own optimal
-options), and the paired difference to no options after 1 task with its 95 % bootstrap CI
-(:func:`factoring.statistics.paired_claim`, seeds paired). It runs nothing; a missing or foreign file is
+options), the paired difference to no options after 1 task and the rise from 1 task to the last, each
+with its 95 % bootstrap CI (:func:`factoring.statistics.paired_claim`, seeds paired). It runs nothing; a missing or foreign file is
 one error line and exit status 2.
 """
 
@@ -37,31 +37,38 @@ def gap_closed(factored_auc: np.ndarray, none_auc: np.ndarray, perfect_auc: np.n
 
 
 def gap_row(curves: Mapping[str, np.ndarray], key: str, tasks: Sequence[int] = TASKS) -> dict[str, object]:
-    """Gap closed after each of ``tasks`` (those the run has) and the paired difference to none after 1."""
+    """Gap closed after each of ``tasks`` (those the run has), the paired difference to none after 1 task
+    and the paired rise of the AUC from 1 task to the last."""
     auc = np.asarray(curves[key]).sum(axis=2)  # (seeds, tasks)
     none, perfect = np.asarray(curves["none"]).sum(axis=1), np.asarray(curves["perfect"]).sum(axis=1)
     shown = [n for n in tasks if n <= auc.shape[1]]
     return {
         "gap_closed": {n: gap_closed(auc[:, n - 1], none, perfect) for n in shown},
         "vs_none_after_1": paired_claim(auc[:, 0], none, "greater"),
+        "rise_to_last": paired_claim(auc[:, -1], auc[:, 0], "greater"),
     }
 
 
 def markdown(runs: Mapping[str, Mapping[str, np.ndarray]], tasks: Sequence[int] = TASKS) -> str:
-    """One row per run and threshold: gap closed after ``tasks``, AUC − none after 1 task [95 % CI]."""
+    """One row per run and threshold: gap closed after ``tasks``, AUC − none after 1 task and AUC after the
+    last task − after 1 [95 % CI]."""
     lines = [
         "| reading | threshold | gap closed after " + " / ".join(map(str, tasks)) + " tasks "
-        "| AUC − none after 1 task [95 % CI] | seeds |",
-        "|---|---|---|---|---|",
+        "| AUC − none after 1 task [95 % CI] | AUC last − 1 task [95 % CI] | seeds |",
+        "|---|---|---|---|---|---|",
     ]
+
+    def with_ci(claim: Mapping[str, object]) -> str:
+        low, high = claim["ci95"]  # type: ignore[misc]
+        return f"{claim['difference']:+,.0f} [{low:+,.0f}, {high:+,.0f}]"
+
     for label, curves in runs.items():
         for threshold, key in THRESHOLD_CURVES.items():
             row = gap_row(curves, key, tasks)
             gaps = " / ".join(f"{g:.2f}" for g in row["gap_closed"].values())  # type: ignore[union-attr]
-            claim = row["vs_none_after_1"]
-            low, high = claim["ci95"]  # type: ignore[index]
-            diff = f"{claim['difference']:+,.0f} [{low:+,.0f}, {high:+,.0f}]"  # type: ignore[index]
-            lines.append(f"| {label} | {threshold} | {gaps} | {diff} | {claim['seeds']} |")  # type: ignore[index]
+            first, rise = row["vs_none_after_1"], row["rise_to_last"]
+            seeds = first["seeds"]  # type: ignore[index]
+            lines.append(f"| {label} | {threshold} | {gaps} | {with_ci(first)} | {with_ci(rise)} | {seeds} |")  # type: ignore[arg-type]
     return "\n".join(lines)
 
 

@@ -32,6 +32,7 @@ def test_gap_row_rises_with_tasks_and_compares_with_none():
     assert row["gap_closed"][1] == pytest.approx(0.2, abs=0.01)
     assert row["gap_closed"][3] == pytest.approx(0.6, abs=0.01)
     assert row["vs_none_after_1"]["reproduced"] and row["vs_none_after_1"]["difference"] > 0
+    assert row["rise_to_last"]["reproduced"] and row["rise_to_last"]["difference"] == pytest.approx(16.0)
     assert not gap_row(curves(-1.0), "factored_t1")["vs_none_after_1"]["reproduced"]
 
 
