@@ -94,7 +94,8 @@ class PortableSetting:
 
     initiation: Initiation = "gate"
     """I* as the projection of I ('projected'), that projection gated on the target being in view ('gate'),
-    or the projected states a classifier of the source domain's executions predicts to succeed ('classifier')"""
+    or the projected states a classifier of the source domain's executions predicts to succeed
+    ('classifier')"""
     mapping: Mapping_ = "name"
     """carry options to a domain by variable 'name' (§4.4) or by 'role'"""
 
@@ -123,7 +124,7 @@ def portable_option(
     changed = set(effects(option))
     targets = {v for v, flag in frame.egocentric.items() if flag in changed and v in phi}
     if not targets:
-        return FactoringSkip(option.name, "no target: phi holds no egocentric variable of the option's object")
+        return FactoringSkip(option.name, "no target: no variable of phi locates the option's object")
     keep = {v for v in phi if v in frame.portable and (v not in frame.egocentric or v in targets)}
     variables = canonical_variables(keep)
     initiation_set = project_states(option.initiation_set, option.variables, variables)

@@ -106,12 +106,11 @@ def sequential_transfer(
     def portable_in(factored_sets: dict[str, frozenset[str]]) -> list[tuple[list, list[FactoringSkip]]]:
         assert setting.portable is not None
         source = train_domains[0]
-        options, skips = portable_options(source_options, factored_sets, source, setting.portable, setting.config.gamma)
+        gamma = setting.config.gamma
+        options, skips = portable_options(source_options, factored_sets, source, setting.portable, gamma)
         frame = source.portable_frame()  # type: ignore[attr-defined]
-        return [
-            (carried(options, frame, domain.portable_frame(), setting.portable), skips)  # type: ignore[attr-defined]
-            for domain in test_domains
-        ]
+        frames = [domain.portable_frame() for domain in test_domains]  # type: ignore[attr-defined]
+        return [(carried(options, frame, target, setting.portable), skips) for target in frames]
 
     def test(learned: LearnedStep) -> None:
         if setting.portable is None:

@@ -2,7 +2,8 @@
 
 A :class:`GridDomain` is one layout seen through one observation variant: the global named state, plus
 optionally the ``k x k`` local view (§4.4) and the egocentric object variables (where each key and door
-sits in the agent's frame, for portable options), ``N`` redundant wall distances and ``M`` noisy variables (§4.5)
+sits in the agent's frame, for portable options), ``N`` redundant wall distances and ``M`` noisy variables
+(§4.5)
 — the same columns, names and groups as :class:`minigrid_like.key_door_env.KeyDoorEnv`. The dynamics are
 the layout's latent transition table (:class:`minigrid_like.core.KeyDoorWorld`).
 

@@ -8,8 +8,8 @@ grouping threshold, the *gap closed* after ``n`` training tasks,
 
 with AUCs averaged over seeds (0 = no better than primitives, 1 = as good as the test domain's own optimal
 options), the paired difference to no options after 1 task and the rise from 1 task to the last, each
-with its 95 % bootstrap CI (:func:`factoring.statistics.paired_claim`, seeds paired). It runs nothing; a missing or foreign file is
-one error line and exit status 2.
+with its 95 % bootstrap CI (:func:`factoring.statistics.paired_claim`, seeds paired). It runs nothing;
+a missing or foreign file is one error line and exit status 2.
 """
 
 from __future__ import annotations
@@ -68,7 +68,8 @@ def markdown(runs: Mapping[str, Mapping[str, np.ndarray]], tasks: Sequence[int] 
             gaps = " / ".join(f"{g:.2f}" for g in row["gap_closed"].values())  # type: ignore[union-attr]
             first, rise = row["vs_none_after_1"], row["rise_to_last"]
             seeds = first["seeds"]  # type: ignore[index]
-            lines.append(f"| {label} | {threshold} | {gaps} | {with_ci(first)} | {with_ci(rise)} | {seeds} |")  # type: ignore[arg-type]
+            cells = (label, threshold, gaps, with_ci(first), with_ci(rise), seeds)  # type: ignore[arg-type]
+            lines.append("| " + " | ".join(map(str, cells)) + " |")
     return "\n".join(lines)
 
 

@@ -292,5 +292,6 @@ def config_of(args: Any) -> dict[str, Any]:
     """The settings that decide an experiment's results (everything but :data:`NOT_CONFIG`, and the
     fields a block lists in ``SILENT_AT_DEFAULT`` while they hold their default)."""
     listed = {name for cls in type(args).__mro__ for name in cls.__dict__.get("SILENT_AT_DEFAULT", ())}
-    silent = {f.name for f in dataclasses.fields(args) if f.name in listed and getattr(args, f.name) == f.default}
+    fields = dataclasses.fields(args)
+    silent = {f.name for f in fields if f.name in listed and getattr(args, f.name) == f.default}
     return {k: v for k, v in dataclasses.asdict(args).items() if k not in NOT_CONFIG and k not in silent}
