@@ -8,6 +8,8 @@ blocks, each a dataclass of its own with its fields, their bounds and choices, a
 - :class:`GridSuiteArgs` — the grid suite and its domain counts; :class:`ViewArgs` — the local view;
 - :class:`GridTreeArgs`, :class:`KitchenTreeArgs` — the per-variable trees → ``factorer(seed)``;
 - :class:`GroupArgs` — Algorithm 2's threshold → :meth:`GroupArgs.group_threshold`;
+- :class:`PortableArgs` — which options the local-view experiments transfer (§4.4's factored options or
+  portable ones, :mod:`factoring.portable`) → :meth:`PortableArgs.portable_setting`.
 - :class:`TestOptionsArgs` — which options are factored and tested in the test domains.
 
 A setting added after an experiment's results were published is listed in its block's ``RECORDED_WHEN_SET``:
@@ -31,6 +33,8 @@ from typing import Any, ClassVar
 from factored_skills.experiments.layout_files import COUNT_OR_PATH, file_record, layout_count, overlap
 from factoring.factorer import OptionFactorer
 from factoring.grouping import GroupThreshold
+from factoring.learning import Exploration
+from factoring.portable import INITIATIONS, MAPPINGS, PortableSetting
 from factoring.smdp import SMDPConfig
 
 __all__ = [
@@ -42,6 +46,7 @@ __all__ = [
     "GroupArgs",
     "KitchenTreeArgs",
     "LearnerArgs",
+    "PortableArgs",
     "RunArgs",
     "SplitArgs",
     "TestOptionsArgs",
@@ -308,6 +313,60 @@ class TestOptionsArgs(Arguments):
 
 def _recorded_when_set(args: Any) -> set[str]:
     return {name for cls in type(args).__mro__ for name in cls.__dict__.get("RECORDED_WHEN_SET", ())}
+
+
+@dataclass(frozen=True)
+class PortableArgs(Arguments):
+    """Which options the local-view experiments carry to new domains (issue 13; default: §4.4's).
+
+    ``factored``: the first domain's options with φ applied, policies on the projected state (§4.4).
+    ``portable``: the state gains egocentric object variables (where each key and door sits in the
+    agent's frame) and the options read φ's portable part only (:mod:`factoring.portable`). These
+    settings are left out of the recorded config while at their defaults
+    (``RECORDED_WHEN_SET``, :func:`config_of`), so runs of §4.4's reading are recorded as before.
+    """
+
+    CHOICES: ClassVar = {
+        "options": ("factored", "portable"),
+        "egocentric": ("off", "on"),
+        "initiation": INITIATIONS,
+        "mapping": MAPPINGS,
+        "explore": ("transferred", "own"),
+    }
+    RECORDED_WHEN_SET: ClassVar = ("options", "egocentric", "initiation", "mapping", "explore")
+
+    options: str = "factored"
+    """options carried to new domains: §4.4's 'factored' options, or 'portable' ones (egocentric variables)"""
+    egocentric: str = "off"
+    """'on' appends the egocentric object variables <colour>KeyCell/<colour>DoorCell to the state (always on
+    with --options portable)"""
+    initiation: str = "gate"
+    """portable options' I*: the 'projected' I, that projection gated on the target being in view ('gate'), or
+    the projected states a CART classifier of the first domain's executions predicts to succeed ('classifier')"""
+    mapping: str = "name"
+    """portable options apply to a domain by variable 'name' (§4.4), or by 'role' (key of the first / second pair)"""
+    explore: str = "transferred"
+    """options exploring training domains after the first: the first domain's 'transferred' ones (§4.4) or each
+    domain's 'own' optimal options"""
+
+    def check(self) -> None:
+        if self.options == "factored" and (self.initiation, self.mapping) != ("gate", "name"):
+            raise ValueError("--initiation and --mapping apply to portable options: add --options portable")
+        if self.options == "portable" and getattr(self, "test_options", "transferred") == "own":
+            raise ValueError("--options portable tests the first domain's portable options: it needs --test-options transferred")
+
+    def egocentric_state(self) -> bool:
+        """Whether the domains' state carries the egocentric object variables."""
+        return self.options == "portable" or self.egocentric == "on"
+
+    def exploration(self) -> Exploration:
+        return self.explore  # type: ignore[return-value]
+
+    def portable_setting(self) -> PortableSetting | None:
+        """The portable options' setting, or None for §4.4's factored options."""
+        if self.options != "portable":
+            return None
+        return PortableSetting(self.initiation, self.mapping)  # type: ignore[arg-type]
 
 
 def config_of(args: Any) -> dict[str, Any]:

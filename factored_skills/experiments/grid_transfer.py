@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 from sklearn.tree import DecisionTreeClassifier
 
+from factored_skills.experiments.args import PortableArgs
 from factored_skills.experiments.common import phi_per_step, rng_factory
 from factored_skills.experiments.layout_files import file_record, layout_paths
 from factored_skills.experiments.spec import Experiment
@@ -48,6 +49,7 @@ from factoring.evaluation import (
 from factoring.ground_truth import ground_truth
 from factoring.grouping import GroupThreshold
 from factoring.learning import Exploration
+from factoring.portable import PortableSetting
 from factoring.sweep import Unit
 from factoring.transfer import TransferSetting, sequential_transfer
 from minigrid_like.domain import GridDomain
@@ -196,13 +198,15 @@ def sample_domains(
     policy_scope: str = "reachable",
     split: str = "test",
     door_initiation: str = "key_held",
+    egocentric: bool = False,
 ) -> tuple[list[int], list[int], list[GridDomain], list[GridDomain]]:
     """The seed's training and evaluation layouts (see :func:`draw_layouts`) and their domains, whose
-    options have the given policy scope and door initiation (:mod:`minigrid_like.options`)."""
+    options have the given policy scope and door initiation (:mod:`minigrid_like.options`) and whose state
+    carries the egocentric object variables with ``egocentric``."""
     suite = sample_suite(suite_seed)
     train_idx, test_idx = draw_layouts(suite_seed, seed, n_train, n_test, split)
     held_out = evaluation_layouts(suite_seed, split)
-    kwargs = {"view_size": view_size, "policy_scope": policy_scope, "door_initiation": door_initiation}
+    kwargs = {"view_size": view_size, "policy_scope": policy_scope, "door_initiation": door_initiation, "egocentric": egocentric}
     train = [GridDomain(suite.train[i], **kwargs) for i in train_idx]  # type: ignore[arg-type]
     test = [GridDomain(held_out[i], **kwargs) for i in test_idx]  # type: ignore[arg-type]
     return train_idx, test_idx, train, test
@@ -228,9 +232,17 @@ def layout_record(args: Any) -> dict[str, Any]:
 def seed_domains(
     args: Any, seed: int, view_size: int | None, door_initiation: str = "key_held"
 ) -> tuple[list[LayoutId], list[LayoutId], list[GridDomain], list[GridDomain]]:
-    """:func:`seed_layouts` as domains, in the view and door initiation an experiment's setting asks for."""
+    """:func:`seed_layouts` as domains, in the view and door initiation an experiment's setting asks for;
+    with a local view and a :class:`PortableArgs` block that asks for it, the state carries the egocentric
+    object variables."""
     train_ids, test_ids, train, test = seed_layouts(args, seed)
-    kwargs = {"view_size": view_size, "policy_scope": args.policy_scope, "door_initiation": door_initiation}
+    egocentric = view_size is not None and isinstance(args, PortableArgs) and args.egocentric_state()
+    kwargs = {
+        "view_size": view_size,
+        "policy_scope": args.policy_scope,
+        "door_initiation": door_initiation,
+        "egocentric": egocentric,
+    }
     return (
         train_ids,
         test_ids,
@@ -270,6 +282,8 @@ class GridSetting:
     """keep seed 0's trees of :func:`figure_variable` after the first and the last training domain"""
     door_initiation: str = "key_held"
     """when the domains' door options are initiable (:mod:`minigrid_like.options`)"""
+    portable: PortableSetting | None = None
+    """test portable options (:mod:`factoring.portable`) instead of ``test_options``, or None"""
 
 
 def run_grid_transfer(args: Any, seed: int, setting: GridSetting, experiment_code: int) -> GridRun:
@@ -283,7 +297,8 @@ def run_grid_transfer(args: Any, seed: int, setting: GridSetting, experiment_cod
     train_idx, test_idx, train, test = seed_domains(args, seed, setting.view_size, setting.door_initiation)
     rng_for = rng_factory(experiment_code, seed)
     transfer = TransferSetting(
-        setting.explore, setting.test_options, args.config(), args.factorer(seed), setting.threshold
+        setting.explore, setting.test_options, args.config(), args.factorer(seed), setting.threshold,
+        setting.portable,
     )
     steps = sequential_transfer(train, test, transfer, rng_for)
     variable = figure_variable([d.colours for d in train])

@@ -29,6 +29,7 @@ from factored_skills.experiments.args import (
     GridTreeArgs,
     GroupArgs,
     LearnerArgs,
+    PortableArgs,
     RunArgs,
     TestOptionsArgs,
 )
@@ -53,7 +54,7 @@ VIEW_SIZES = (3, 5, 7)
 
 
 @dataclass(frozen=True)
-class GridsizeArgs(TestOptionsArgs, GridTreeArgs, GroupArgs, GridSuiteArgs, LearnerArgs, RunArgs):
+class GridsizeArgs(PortableArgs, TestOptionsArgs, GridTreeArgs, GroupArgs, GridSuiteArgs, LearnerArgs, RunArgs):
     """Local view size (App. B): the grouping loop with 3x3, 5x5 and 7x7 egocentric views."""
 
     out: str = "results/grid-gridsize"
@@ -64,7 +65,10 @@ def settings(args: GridsizeArgs) -> dict[str, GridSetting]:
     the baselines see the local view too, so they differ by size. Test domains learn with the options
     ``--test-options`` names."""
     threshold = args.group_threshold()
-    return {f"k{k}": GridSetting(k, "transferred", args.test_options, threshold) for k in VIEW_SIZES}  # type: ignore[arg-type]
+    return {
+        f"k{k}": GridSetting(k, args.exploration(), args.test_options, threshold, portable=args.portable_setting())  # type: ignore[arg-type]
+        for k in VIEW_SIZES
+    }
 
 
 UNITS = GridUnits(EXPERIMENT_CODE, settings, baselines_per_setting=True)

@@ -31,6 +31,7 @@ from factored_skills.experiments.args import (
     GridSuiteArgs,
     GridTreeArgs,
     LearnerArgs,
+    PortableArgs,
     RunArgs,
     TestOptionsArgs,
     ViewArgs,
@@ -58,7 +59,7 @@ LABELS = {"t1": "factored t=1", "half": "factored t=50%"}
 
 
 @dataclass(frozen=True)
-class GroupingArgs(TestOptionsArgs, GridTreeArgs, ViewArgs, GridSuiteArgs, LearnerArgs, RunArgs):
+class GroupingArgs(PortableArgs, TestOptionsArgs, GridTreeArgs, ViewArgs, GridSuiteArgs, LearnerArgs, RunArgs):
     """Variable grouping (§4.4.1): local-view options learned once, grouping threshold t = 1 vs t = 50 %."""
 
     out: str = "results/grid-grouping"
@@ -66,10 +67,14 @@ class GroupingArgs(TestOptionsArgs, GridTreeArgs, ViewArgs, GridSuiteArgs, Learn
 
 def settings(args: GroupingArgs) -> dict[str, GridSetting]:
     """One setting per threshold, run per seed beside each baseline (learned once per seed, in the same
-    view): the local view, the first domain's options carried through training, and in the test domains
-    the options ``--test-options`` names (the first domain's by default)."""
+    view): the local view, the first domain's options carried through training (``--explore``), and in the
+    test domains the options ``--test-options`` names (the first domain's by default), as §4.4's factored
+    options or portable ones (``--options``)."""
     return {
-        key: GridSetting(args.view_size, "transferred", args.test_options, threshold, trees=key == "half")  # type: ignore[arg-type]
+        key: GridSetting(
+            args.view_size, args.exploration(), args.test_options, threshold, trees=key == "half",  # type: ignore[arg-type]
+            portable=args.portable_setting(),
+        )
         for key, threshold in THRESHOLDS.items()
     }
 
