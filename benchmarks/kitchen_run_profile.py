@@ -32,15 +32,10 @@ import numpy as np
 from bench_options import parse_options
 
 from factored_skills.experiments.common import rng_factory
-from factored_skills.experiments.kitchen_units import (
-    EXPERIMENT_CODE,
-    PRESETS,
-    EvalUnit,
-    KitchenArgs,
-    evaluate_unit,
-    seed_design,
-    train_seed,
-)
+from factored_skills.experiments.kitchen_evaluation import evaluate_unit
+from factored_skills.experiments.kitchen_layouts import seed_design
+from factored_skills.experiments.kitchen_training import train_seed
+from factored_skills.experiments.kitchen_units import EXPERIMENT_CODE, PRESETS, EvalUnit, KitchenArgs
 from factoring.options import apply_factoring
 from factoring.smdp import SMDPConfig, smdp_q_learning
 from factoring.sweep import Unit

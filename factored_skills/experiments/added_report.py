@@ -22,9 +22,10 @@ from factored_skills.experiments.added_variables import AddedRun, AddedVariables
 from factored_skills.experiments.args import config_of
 from factored_skills.experiments.common import curve_summary
 from factored_skills.experiments.doormax_runs import DOORMAX_FILL_WINDOW
-from factored_skills.experiments.grid_transfer import layout_record
+from factored_skills.experiments.grid_layouts import layout_record
 from factored_skills.experiments.outputs import Outputs, findings_lines, phi_lines, table_lines
-from factored_skills.experiments.reporting import STYLES, consensus_of, recovery_of
+from factored_skills.experiments.reporting import STYLES, consensus_of
+from factored_skills.experiments.phi_recovery_report import recovery_of
 from factored_skills.experiments.spec import Experiment, Stage
 from factoring.diagnostics import merge_profiles
 from factoring.plots import plot_learning_curves, plot_metric_versus

@@ -42,8 +42,8 @@ from factored_skills.experiments.reporting import (
     grid_outputs,
     grid_summary,
     method_table,
-    recovery_figure,
 )
+from factored_skills.experiments.phi_recovery_report import recovery_figure
 from factoring.evaluation import PHI_ABLATIONS
 from factoring.statistics import RULE, paired_claim
 from factoring.plots import plot_learning_curves, plot_metric_versus

@@ -44,9 +44,9 @@ from factored_skills.experiments.reporting import (
     grid_outputs,
     grid_summary,
     method_table,
-    recovery_figure,
     tasks_shown,
 )
+from factored_skills.experiments.phi_recovery_report import recovery_figure
 from factoring.metrics import asymptotic_performance
 from factoring.statistics import RULE, paired_claim
 from factoring.grouping import HALF_GROUP, ONE_VARIABLE, GroupThreshold

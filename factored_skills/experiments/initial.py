@@ -32,7 +32,13 @@ from typing import ClassVar
 import numpy as np
 
 from factored_skills.experiments.args import GridSuiteArgs, GridTreeArgs, LearnerArgs, RunArgs
-from factored_skills.experiments.grid_transfer import GridRun, GridSetting, GridUnits, grid_experiment, stacked
+from factored_skills.experiments.grid_transfer import (
+    GridRun,
+    GridSetting,
+    GridUnits,
+    grid_experiment,
+    stacked,
+)
 from factored_skills.experiments.outputs import Outputs, consensus_lines, phi_lines
 from factored_skills.experiments.reporting import (
     colour_phi_findings,
@@ -41,8 +47,8 @@ from factored_skills.experiments.reporting import (
     grid_outputs,
     grid_summary,
     method_table,
-    recovery_figure,
 )
+from factored_skills.experiments.phi_recovery_report import recovery_figure
 from factoring.statistics import RULE, paired_claim
 from factoring.sweep import Unit
 from minigrid_like.options import DOOR_INITIATIONS

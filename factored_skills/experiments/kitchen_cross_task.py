@@ -41,7 +41,8 @@ from pathlib import Path
 from typing import ClassVar
 
 from factored_skills.experiments.kitchen_transfer import STAGES, check_designs, report
-from factored_skills.experiments.kitchen_units import PRESETS, KitchenSettings, layout_record
+from factored_skills.experiments.kitchen_layouts import layout_record
+from factored_skills.experiments.kitchen_units import PRESETS, KitchenSettings
 from factored_skills.experiments.outputs import Outputs
 from factored_skills.experiments.spec import Experiment
 from factoring.sweep import Unit

@@ -27,7 +27,14 @@ from typing import Any
 import numpy as np
 
 from factored_skills.experiments.args import config_of
-from factored_skills.experiments.kitchen_units import DEFAULT_TASK, STOP_NAMES, EvalResult, EvalUnit, KitchenArgs, KitchenTraining
+from factored_skills.experiments.kitchen_units import (
+    DEFAULT_TASK,
+    STOP_NAMES,
+    EvalResult,
+    EvalUnit,
+    KitchenArgs,
+    KitchenTraining,
+)
 from factored_skills.experiments.outputs import Outputs, consensus_lines, table_lines
 from factored_skills.experiments.reporting import (
     STYLES,
@@ -35,12 +42,11 @@ from factored_skills.experiments.reporting import (
     method_table,
     consensus_of,
     phi_consensus,
-    phi_recovery,
-    recovery_figure,
     task_curves,
     tasks_shown,
     total_reward_figure,
 )
+from factored_skills.experiments.phi_recovery_report import phi_recovery, recovery_figure
 from factoring.diagnostics import merge_profiles, with_totals
 from factoring.evaluation import BASELINES, PHI_ABLATIONS
 from factoring.plots import plot_decision_tree, plot_learning_curves

@@ -27,6 +27,9 @@ import numpy as np
 
 from factored_skills.experiments.kitchen_report import kitchen_outputs
 from factored_skills.experiments.kitchen_rollout import film_rollout, greedy_rollout, shortest_steps
+from factored_skills.experiments.kitchen_evaluation import evaluate_unit, evaluated_views, transferred_options
+from factored_skills.experiments.kitchen_layouts import check_kitchen_files, layout_record, seed_design
+from factored_skills.experiments.kitchen_training import train_seed
 from factored_skills.experiments.kitchen_units import (
     PRESETS,
     EvalResult,
@@ -34,14 +37,7 @@ from factored_skills.experiments.kitchen_units import (
     KitchenArgs,
     KitchenSettings,
     KitchenTraining,
-    check_kitchen_files,
-    evaluate_unit,
     kitchen_domain,
-    layout_record,
-    seed_design,
-    evaluated_views,
-    train_seed,
-    transferred_options,
 )
 from factored_skills.experiments.outputs import Outputs
 from factored_skills.experiments.spec import Experiment, Stage

@@ -72,8 +72,7 @@ Outputs in ``--out`` (default ``results/kitchen``)
 from __future__ import annotations
 
 import hashlib
-import time
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -83,22 +82,10 @@ import numpy as np
 from sklearn.tree import DecisionTreeClassifier
 
 from factored_skills.experiments.args import GroupArgs, KitchenTreeArgs, LearnerArgs, RunArgs, SplitArgs
-from factored_skills.experiments.common import phi_per_step, rng_factory
-from factored_skills.experiments.layout_files import layout_paths
-from factoring.diagnostics import initiation_precision
-from factoring.evaluation import BASELINES, PHI_ABLATIONS, ablation_sets, baseline_curves, evaluate, factored_test_options
-from factoring.ground_truth import ground_truth
 from factoring.execution import StopReason
-from factoring.learning import LearnSetting, learn_factored_sets
-from factoring.multistart import MultiStartLearner
-from factoring.options import ExecutableOption, FactoredOption, FactoringSkip, Option, missing_variables, unfactored
-from factoring.target_view import apply_portable, target_groups, with_target_view
-from factoring.sweep import Unit
 from kitchen_sim.domain import KitchenDomain
 from kitchen_sim.tasks import TASKS, get_task
-from kitchen_sim.tasks.roles import role_map
-from scenes.errors import InvalidLayoutError
-from scenes.kitchen_dataset import kitchen_task_splits, load_kitchen_layout
+from scenes.kitchen_dataset import load_kitchen_layout
 
 EXPERIMENT_CODE = 46  # dissertation section 4.6: keeps this experiment's random streams apart
 DEFAULT_TASK = "PanToStove"
@@ -253,105 +240,6 @@ class SeedDesign:
     """Per test kitchen: positions in its list of start states (:attr:`KitchenTables.start_indices`)."""
 
 
-def validation_count(hosting: int) -> int:
-    """How many of a task's ``hosting`` training layouts are validation kitchens: about 20 %, at least 1."""
-    return max(1, round(hosting / 5))
-
-
-def task_pools(task: str) -> dict[str, list[str]]:
-    """The task's ``training``, ``validation`` and ``test`` kitchens (module docstring), as layout refs."""
-    split = kitchen_task_splits()[task]
-    hosting = [f"train/{i}" for i in split["train"]]
-    held = validation_count(len(hosting))
-    if len(hosting) <= held:
-        raise ValueError(f"kitchen task {task!r} is hosted by {len(hosting)} training layouts; it needs at least 2")
-    return {"training": hosting[:-held], "validation": hosting[-held:], "test": [f"test/{i}" for i in split["test"]]}
-
-
-def kitchen_pools(split: str, task: str = DEFAULT_TASK) -> tuple[list[str], list[str]]:
-    """The training kitchens a seed may draw for ``task``, and the kitchens it is evaluated on for ``split``."""
-    pools = task_pools(task)
-    return pools["training"], pools["validation" if split == "validation" else "test"]
-
-
-def layout_record(args: KitchenSettings) -> dict[str, object]:
-    """The manifest's record of the kitchen split: per task, its pools and the stored layouts it excludes."""
-    tasks = dict.fromkeys((args.train_task, args.test_task))
-    splits = kitchen_task_splits()
-    record: dict[str, object] = {
-        "tasks": {
-            task: {**task_pools(task), "excluded": splits[task]["excluded"]} for task in tasks
-        },
-        "training_task": args.train_task,
-        "evaluated_task": args.test_task,
-        "training": task_pools(args.train_task)["training"],
-        "validation": task_pools(args.test_task)["validation"],
-        "test": task_pools(args.test_task)["test"],
-        "evaluated_on": args.split,
-    }
-    roles = {"train_layouts": "training", "test_layouts": "test", "validation_layouts": "validation"}
-    for name, files in args.layout_files().items():
-        record[roles[name]] = files
-    return record
-
-
-def check_kitchen_files(args: KitchenSettings) -> None:
-    """Read every kitchen layout file the arguments name (:func:`scenes.kitchen_dataset.load_kitchen_layout`)
-    and check by planning (:func:`kitchen_sim.tasks.hosting.hosting_problem`) that it hosts its role's task
-    (training files the training task, test and validation files the evaluated task); one ``ValueError``
-    line naming the flag and the file otherwise."""
-    from kitchen_sim.tasks.hosting import hosting_problem  # PyBullet: only when there are files to check
-
-    for name in args.layout_files():
-        flag = "--" + name.replace("_", "-")
-        task = args.train_task if name == "train_layouts" else args.test_task
-        for path in layout_paths(getattr(args, name), flag):
-            try:
-                layout = load_kitchen_layout(str(path))
-            except InvalidLayoutError as exc:
-                raise ValueError(f"{flag} {exc}") from None
-            problem = hosting_problem(task, layout)
-            if problem is not None:
-                raise ValueError(f"{flag} {path}: cannot host the kitchen task {task} ({problem})")
-
-
-def _refs(args: KitchenSettings, name: str, pool: list[str], rng: np.random.Generator) -> list[str]:
-    """A role's kitchens: every file of a path (in file-name order), or a count drawn from ``pool``."""
-    value = getattr(args, name)
-    if isinstance(value, str):
-        return [str(path) for path in layout_paths(value, "--" + name.replace("_", "-"))]
-    return [pool[int(i)] for i in rng.choice(len(pool), value, replace=False)]
-
-
-def seed_design(args: KitchenSettings, seed: int) -> SeedDesign:
-    """Draw the seed's kitchens and start poses from ``default_rng([46, seed])``, without PyBullet.
-
-    Training kitchens come from the training task's pool, test kitchens from the test task's hosting
-    test (or validation) layouts; too many of either is one ``ValueError`` naming what the task holds.
-    A role given a path uses its files as they are and draws nothing (the start poses are still drawn).
-    """
-    fit = kitchen_pools(args.split, args.train_task)[0]
-    held_out = kitchen_pools(args.split, args.test_task)[1]
-    evaluated = args.evaluated_field()
-    counts = {"train_layouts": len(fit), evaluated: len(held_out)}
-    if any(not isinstance(getattr(args, name), str) and getattr(args, name) > most for name, most in counts.items()):
-        raise ValueError(
-            f"--train-layouts must be in 1..{len(fit)} (training kitchens hosting {args.train_task}) and "
-            f"--test-layouts in 1..{len(held_out)} ({args.split} kitchens hosting {args.test_task}) for the "
-            f"{args.split} split, got {args.train_layouts} and {args.test_layouts}"
-        )
-    rng = np.random.default_rng([EXPERIMENT_CODE, seed])
-    train = _refs(args, "train_layouts", fit, rng)
-    test = _refs(args, evaluated, held_out, rng)
-    starts = []
-    for ref in test:
-        n_starts = 4 * len(load_kitchen_layout(ref).reachable_cells())
-        if args.test_starts > n_starts:
-            raise ValueError(f"--test-starts {args.test_starts}: {ref} has only {n_starts} start poses")
-        starts.append([int(k) for k in rng.choice(n_starts, args.test_starts, replace=False)])
-    return SeedDesign(seed, train, test, starts)
-
-
 def kitchen_domain(ref: str, args: KitchenSettings, task: str | None = None) -> KitchenDomain:
     """The tabulated :class:`kitchen_sim.domain.KitchenDomain` of a stored layout with ``task``
     (default: the test task).
@@ -409,61 +297,6 @@ class KitchenTraining:
     name (:func:`factoring.target_view.target_groups`); empty otherwise."""
 
 
-def _stops(counts: np.ndarray, names: Sequence[str]) -> dict[str, dict[str, int]]:
-    return {name: dict(zip(STOP_NAMES, map(int, row))) for name, row in zip(names, counts)}
-
-
-def train_seed(args: KitchenSettings, seed: int) -> KitchenTraining:
-    """The training loop of one seed (module docstring), via :func:`factoring.learning.learn_factored_sets`."""
-    started = time.perf_counter()
-    design = seed_design(args, seed)
-    domains = [kitchen_domain(ref, args, args.train_task) for ref in design.train_refs]
-    drawn = tree_variables(args.train_task, domains[0].variable_names)
-    explorer = MultiStartLearner(args.train_starts)
-    setting = LearnSetting(
-        "own" if args.explore == "own" else "transferred",
-        args.config(args.train_episodes),
-        args.factorer(seed),
-        args.group_threshold(),
-    )
-    steps = learn_factored_sets(domains, setting, rng_factory(EXPERIMENT_CODE, seed), explorer)
-    truths = ground_truth(domains[0], domains[0].options())  # the options' own kitchen's rules
-    targets = []
-    if args.policy_inputs == "portable":
-        logs = [(s.trajectories, d.value_referents()) for s, d in zip(steps, domains)]
-        targets = [
-            {name: list(target_groups(logs[:n], name, phi)) for name, phi in steps[n - 1].factored_sets.items()}
-            for n in range(1, len(steps) + 1)
-        ]
-    draw = (1, len(steps)) if seed == 0 else ()
-    trees = {
-        n: {
-            v: (steps[n - 1].factorer.trees_[v], steps[n - 1].factorer.feature_names_)
-            for v in drawn
-            if v in steps[n - 1].factorer.trees_
-        }
-        for n in draw
-    }
-    return KitchenTraining(
-        design=design,
-        **phi_per_step(steps, truths),
-        train_rewards=np.vstack([s.train_rewards for s in steps]),
-        train_log_sizes=[s.train_log_size for s in steps],
-        train_stops=[_stops(counts, names) for names, counts in explorer.stop_counts],
-        tree_sizes=[
-            {v: int(s.factorer.trees_[v].tree_.node_count) for v in drawn if v in s.factorer.trees_}
-            for s in steps
-        ],
-        tables={
-            d.name: {"states": d.transition_table().n_states, "seconds": round(d.tables.seconds, 3)}
-            for d in domains
-        },
-        trees=trees,
-        seconds=time.perf_counter() - started,
-        policy_targets=targets,
-    )
-
-
 # -- phase 2: evaluation in one test kitchen of one seed (parallel over kitchens) --------------------------
 
 
@@ -486,34 +319,6 @@ class EvalUnit:
     """:attr:`KitchenTraining.policy_targets` (portable policies only)."""
 
 
-def transferred_options(
-    args: KitchenSettings, test: KitchenDomain, source: KitchenDomain, sets: Mapping[str, Iterable[str]], n: int, unit: EvalUnit
-) -> tuple[list[ExecutableOption], dict[str, str]]:
-    """The factored options tested after ``n + 1`` training kitchens, by ``--policy-inputs``, and those left
-    out (why).
-
-    ``phi``: :func:`factored_options`. ``portable``: their policies also read the nearest target's egocentric
-    view, voted over the training kitchens so far (:func:`factoring.target_view.apply_portable`); the test
-    kitchens are then seen through :func:`evaluated_views`.
-    """
-    if args.policy_inputs == "phi":
-        return factored_options(args, test, source.options(), sets)
-    peers = [kitchen_domain(ref, args, args.train_task).options() for ref in unit.train_refs[: n + 1]]
-    targets, attributes = unit.policy_targets[n], source.egocentric_attributes
-    options, skips = apply_portable(source.options(), sets, targets, attributes, peers)
-    return options, {skip.option: skip.reason for skip in skips}  # type: ignore[return-value]
-
-
-def evaluated_views(args: KitchenSettings, views: list[KitchenDomain], unit: EvalUnit, n: int) -> list:
-    """The test kitchens as the options tested after ``n + 1`` training kitchens see them.
-
-    ``portable``: with the target view of :func:`factoring.target_view.with_target_view` appended.
-    """
-    if args.policy_inputs == "phi":
-        return views
-    return [with_target_view(v, unit.policy_targets[n], v.egocentric_attributes) for v in views]
-
-
 @dataclass
 class EvalResult:
     """Curves of one test kitchen, averaged over its starts, and the transferred options' stop counts."""
@@ -533,81 +338,3 @@ class EvalResult:
     """Per number of training kitchens, per option: initiable states and how many it completes from."""
 
 
-def factored_options(
-    args: KitchenSettings, test: KitchenDomain, source: Sequence[Option], sets: Mapping[str, Iterable[str]]
-) -> tuple[list[FactoredOption], dict[str, str]]:
-    """The source kitchen's options factored with ``sets``, for ``test``, and those left out (why).
-
-    Across tasks (training task ≠ test task) they are then carried to the test task by role
-    (:mod:`kitchen_sim.tasks.roles`: ``pickupPan`` → ``pickupMug``, ``Pan.*`` → ``Mug.*``).
-    """
-    options, skips = factored_test_options("transferred", test, source, sets)
-    reasons = {skip.option: skip.reason for skip in skips}
-    if args.train_task != args.test_task:
-        options, dropped = role_map(args.train_task, args.test_task).carry(options, test.variable_names)
-        reasons.update(dropped)
-    return options, reasons
-
-
-def _baselines(
-    args: KitchenSettings, source: Sequence[Option], views: Sequence[KitchenDomain], config, rng_for
-) -> dict[str, np.ndarray]:
-    """perfect (the test kitchen's own options), none and unfactored (the source options carried over)."""
-    if args.train_task == args.test_task:
-        return baseline_curves(source, views, config, rng_for, methods=BASELINES)
-    curves = baseline_curves(source, views, config, rng_for, methods=[m for m in BASELINES if m != "unfactored"])
-    carried, _ = role_map(args.train_task, args.test_task).carry([unfactored(o) for o in source], views[0].variable_names)
-    curves["unfactored"] = evaluate(views, [carried] * len(views), config, rng_for).rewards
-    return {method: curves[method] for method in BASELINES}
-
-
-def evaluate_unit(payload: tuple[KitchenSettings, dict[Unit, EvalUnit]], key: Unit) -> EvalResult:
-    """Run every method in one test kitchen (module docstring); ``key`` picks the kitchen."""
-    args, units = payload
-    unit = units[key]
-    started = time.perf_counter()
-    config = args.config()
-    test = kitchen_domain(unit.test_ref, args)
-    source_domain = kitchen_domain(unit.source_ref, args, args.train_task)
-    source = source_domain.options()
-    views = [test.with_start(int(test.tables.start_indices[k])) for k in unit.starts]
-    seed_rng = rng_factory(EXPERIMENT_CODE, unit.seed)
-    offset = unit.slot * len(views)
-
-    def rng_for(key: tuple) -> np.random.Generator:  # common random numbers across methods
-        return seed_rng(("test", offset + int(key[1])))
-
-    curves, stops, skipped, q_values, initiation = [], [], [], [], []
-    for n, sets in enumerate(unit.factored_sets):
-        options, reasons = transferred_options(args, test, source_domain, sets, n, unit)
-        keep_q = unit.keep_q and n == len(unit.factored_sets) - 1
-        seen = evaluated_views(args, views, unit, n)
-        result = evaluate(seen, [options] * len(views), config, rng_for, keep_q=keep_q)
-        curves.append(result.rewards.mean(axis=0))
-        names = [o.name for o in options]
-        stops.append(_stops(np.sum(result.stop_counts, axis=0), names) if names else {})
-        seen_test = evaluated_views(args, [test], unit, n)[0]
-        for option in options:  # φ is checked against the source kitchen; the test kitchen may lack some
-            absent = missing_variables(option, seen_test.variable_names)
-            if absent:
-                reasons[option.name] = f"test kitchen lacks variables of phi: {list(absent)}"
-        skipped.append(reasons)
-        initiation.append(initiation_precision(seen_test, options, config.gamma))
-        if keep_q:
-            q_values = result.q_values
-    baselines = _baselines(args, source, views, config, rng_for)
-    oracle = ablation_sets("oracle", source_domain, source)  # the source kitchen's ground truth, once
-    for method in PHI_ABLATIONS:  # φ itself ablated: that ground truth, or random sets of its size
-        sets = ablation_sets(method, source_domain, source, seed_rng(("test", unit.slot, 2)), oracle=oracle)
-        options, _ = factored_options(args, test, source, sets)  # projected policies, whatever --policy-inputs
-        baselines[method] = evaluate(views, [options] * len(views), config, rng_for).rewards
-    return EvalResult(
-        factored=np.vstack(curves),
-        baselines={name: values.mean(axis=0) for name, values in baselines.items()},
-        stops=stops,
-        skipped=skipped,
-        q_values=q_values,
-        states=test.transition_table().n_states,
-        seconds=time.perf_counter() - started,
-        initiation=initiation,
-    )

@@ -24,8 +24,8 @@ from factored_skills.experiments.common import curve_summary
 from factored_skills.experiments.grid_transfer import GridRun, figure_variable
 from factored_skills.experiments.outputs import Figure, Outputs, findings_lines, table_lines
 from factoring.diagnostics import merge_profiles
-from factoring.statistics import mean_ci
 from factoring.plots import plot_decision_tree, plot_learning_curves, plot_metric_versus
+from factored_skills.experiments.phi_recovery_report import phi_recovery
 
 __all__ = [
     "AGENT_VARIABLES",
@@ -38,9 +38,6 @@ __all__ = [
     "grid_summary",
     "method_table",
     "per_seed_sets",
-    "phi_recovery",
-    "recovery_figure",
-    "recovery_of",
     "total_reward_figure",
     "phi_by_task",
     "phi_consensus",
@@ -247,61 +244,6 @@ def diagnostics_by_task(runs: Sequence[GridRun], n_max: int) -> dict[str, dict[s
     """Per task count, per test option: executions by how they ended, completion and stuck rates, and
     initiation precision, summed over seeds and test domains (:mod:`factoring.diagnostics`)."""
     return {str(n): merge_profiles([run.diagnostics[n - 1] for run in runs if run.diagnostics]) for n in range(1, n_max + 1)}
-
-
-def recovery_of(per_seed: Sequence[Mapping[str, Mapping[str, Mapping[str, float]]]]) -> dict[str, Any]:
-    """φ scores of one task count over seeds: per option and averaged over options, each score's mean and
-    95 % CI over the seeds that have the option (:func:`factoring.phi_scores.phi_scores` per seed)."""
-    by_option: dict[str, dict[str, dict[str, list[float]]]] = {}
-    means: dict[str, dict[str, list[float]]] = {}
-    for scores in per_seed:
-        for option, against in scores.items():
-            for truth, values in against.items():
-                for name, value in values.items():
-                    by_option.setdefault(option, {}).setdefault(truth, {}).setdefault(name, []).append(value)
-        for truth in ("effects", "relevant"):
-            for name in ("precision", "recall", "f1"):
-                values = [against[truth][name] for against in scores.values()]
-                if values:
-                    means.setdefault(truth, {}).setdefault(name, []).append(float(np.mean(values)))
-
-    def summary(values: Sequence[float]) -> dict[str, Any]:
-        mean, low, high = mean_ci(values)
-        return {"mean": mean, "ci95": [low, high], "seeds": len(values)}
-
-    result: dict[str, Any] = {
-        option: {t: {n: summary(v) for n, v in names.items()} for t, names in truths.items()}
-        for option, truths in sorted(by_option.items())
-    }
-    result["mean_over_options"] = {t: {n: summary(v) for n, v in names.items()} for t, names in means.items()}
-    return result
-
-
-def phi_recovery(runs: Sequence[GridRun], n_max: int) -> dict[str, dict[str, Any]]:
-    """The φ-recovery curve: per number of tasks, φ's precision / recall / F1 against each option's effects
-    and effects ∪ preconditions, for Algorithm 1's φ and for φ after grouping."""
-    return {
-        kind: {str(n): recovery_of([getattr(run, field)[n - 1] for run in runs if getattr(run, field)]) for n in range(1, n_max + 1)}
-        for kind, field in (("algorithm_1", "phi_scores"), ("after_grouping", "phi_scores_grouped"))
-    }
-
-
-def recovery_figure(out, name: str, recovery: Mapping[str, Any], title: str, xlabel: str = "training tasks"):
-    """The φ-recovery curve, drawn later: mean precision and recall over options against the number of
-    training tasks, against effects and against effects ∪ preconditions (bars: 95 % CI half-widths)."""
-    counts = sorted(recovery, key=int)
-    series = {}
-    for truth in ("effects", "relevant"):
-        for score in ("precision", "recall"):
-            entries = [recovery[n]["mean_over_options"].get(truth, {}).get(score) for n in counts]
-            if any(e is None for e in entries):
-                continue
-            means = [e["mean"] for e in entries]
-            half = [0.0 if not np.isfinite(e["ci95"][0]) else (e["ci95"][1] - e["ci95"][0]) / 2 for e in entries]
-            series[f"{score} vs {'effects' if truth == 'effects' else 'effects + preconditions'}"] = (means, half)
-    return lambda: plot_metric_versus(
-        [int(n) for n in counts], series, out / f"{name}.png", title, xlabel, "score (mean over options and seeds)"
-    )
 
 
 TOTAL_REWARD_FIGURE = "total_reward_vs_tasks.png"

@@ -12,7 +12,7 @@ from factored_skills.experiments.added_domains import NoisyGridDomain, build_dom
 from factored_skills.experiments.added_report import METHODS
 from factored_skills.experiments.added_variables import AddedVariablesArgs, parse_n_values
 from factored_skills.experiments.doormax_runs import doormax_curve
-from factored_skills.experiments.grid_transfer import draw_layouts, sample_domains
+from factored_skills.experiments.grid_layouts import draw_layouts, sample_domains
 from scenes.grid_sampler import sample_suite
 from tests.factored_skills.test_bad_input import help_text, refuses_a_file_as_out
 

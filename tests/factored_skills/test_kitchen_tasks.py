@@ -7,14 +7,13 @@ from dataclasses import replace
 import pytest
 
 from factored_skills.experiments.kitchen_report import task_config
-from factored_skills.experiments.kitchen_units import (
-    KitchenArgs,
+from factored_skills.experiments.kitchen_layouts import (
     layout_record,
     seed_design,
     task_pools,
-    tree_variables,
     validation_count,
 )
+from factored_skills.experiments.kitchen_units import KitchenArgs, tree_variables
 from kitchen_sim.tasks import TASKS
 from scenes.kitchen_dataset import kitchen_task_split, kitchen_task_splits
 from tests.factored_skills.test_bad_input import fails_cleanly

@@ -15,12 +15,13 @@ from pathlib import Path
 import pytest
 
 from factored_skills.cli import main
-from factored_skills.experiments import kitchen_units
+from factored_skills.experiments import kitchen_layouts
 from factored_skills.experiments.args import config_of
 from factored_skills.experiments.command_line import parse_args
-from factored_skills.experiments.grid_transfer import draw_layouts, seed_layouts
+from factored_skills.experiments.grid_layouts import draw_layouts, seed_layouts
 from factored_skills.experiments.initial import InitialArgs
-from factored_skills.experiments.kitchen_units import PRESETS, KitchenArgs, check_kitchen_files, seed_design
+from factored_skills.experiments.kitchen_layouts import check_kitchen_files, seed_design
+from factored_skills.experiments.kitchen_units import PRESETS, KitchenArgs
 from factored_skills.safe_io import input_files
 from scenes.grid_files import load_layout, save_layout
 from scenes.grid_sampler import suite_layout
@@ -223,7 +224,7 @@ def test_a_stored_kitchen_hosts_the_task_by_planning(kitchens):
 
 def test_kitchen_files_are_recorded_and_other_contents_change_the_config(kitchens):
     args = kitchen_args("--train-layouts", str(kitchens / "train"))
-    record = kitchen_units.layout_record(args)
+    record = kitchen_layouts.layout_record(args)
     assert [e["file"] for e in record["training"]] == [str(kitchens / "train" / f"0{i}.json") for i in (0, 1)]
     assert record["test"][0] == "test/0"
     before = config_of(args)
@@ -234,4 +235,4 @@ def test_kitchen_files_are_recorded_and_other_contents_change_the_config(kitchen
 def test_kitchen_validation_layouts(kitchens):
     args = kitchen_args("--split", "validation", "--validation-layouts", str(kitchens / "test"))
     assert seed_design(args, 0).test_refs == [str(kitchens / "test" / "00.json")]
-    assert kitchen_units.layout_record(args)["validation"][0]["file"] == str(kitchens / "test" / "00.json")
+    assert kitchen_layouts.layout_record(args)["validation"][0]["file"] == str(kitchens / "test" / "00.json")

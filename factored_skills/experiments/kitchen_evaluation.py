@@ -1,0 +1,139 @@
+"""The test stage of the kitchen experiments: every method in one held-out kitchen, after each number of training
+kitchens (the protocol is in :mod:`factored_skills.experiments.kitchen_units`).
+
+The factored options are the source kitchen's options with φ applied (``--policy-inputs phi``) or with a target view
+(``portable``), carried by role across tasks; the baselines (perfect, none, unfactored) and the φ ablations
+(oracle, random) run from the same starts with the same random numbers.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterable, Mapping, Sequence
+
+import numpy as np
+
+from factored_skills.experiments.common import rng_factory
+from factored_skills.experiments.kitchen_training import stop_counts
+from factored_skills.experiments.kitchen_units import (
+    EXPERIMENT_CODE,
+    EvalResult,
+    EvalUnit,
+    KitchenSettings,
+    kitchen_domain,
+)
+from factoring.diagnostics import initiation_precision
+from factoring.evaluation import BASELINES, PHI_ABLATIONS, ablation_sets, baseline_curves, evaluate, factored_test_options
+from factoring.options import ExecutableOption, FactoredOption, Option, missing_variables, unfactored
+from factoring.sweep import Unit
+from factoring.target_view import apply_portable, with_target_view
+from kitchen_sim.domain import KitchenDomain
+from kitchen_sim.tasks.roles import role_map
+
+
+def transferred_options(
+    args: KitchenSettings, test: KitchenDomain, source: KitchenDomain, sets: Mapping[str, Iterable[str]], n: int, unit: EvalUnit
+) -> tuple[list[ExecutableOption], dict[str, str]]:
+    """The factored options tested after ``n + 1`` training kitchens, by ``--policy-inputs``, and those left
+    out (why).
+
+    ``phi``: :func:`factored_options`. ``portable``: their policies also read the nearest target's egocentric
+    view, voted over the training kitchens so far (:func:`factoring.target_view.apply_portable`); the test
+    kitchens are then seen through :func:`evaluated_views`.
+    """
+    if args.policy_inputs == "phi":
+        return factored_options(args, test, source.options(), sets)
+    peers = [kitchen_domain(ref, args, args.train_task).options() for ref in unit.train_refs[: n + 1]]
+    targets, attributes = unit.policy_targets[n], source.egocentric_attributes
+    options, skips = apply_portable(source.options(), sets, targets, attributes, peers)
+    return options, {skip.option: skip.reason for skip in skips}  # type: ignore[return-value]
+
+
+def evaluated_views(args: KitchenSettings, views: list[KitchenDomain], unit: EvalUnit, n: int) -> list:
+    """The test kitchens as the options tested after ``n + 1`` training kitchens see them.
+
+    ``portable``: with the target view of :func:`factoring.target_view.with_target_view` appended.
+    """
+    if args.policy_inputs == "phi":
+        return views
+    return [with_target_view(v, unit.policy_targets[n], v.egocentric_attributes) for v in views]
+
+
+def factored_options(
+    args: KitchenSettings, test: KitchenDomain, source: Sequence[Option], sets: Mapping[str, Iterable[str]]
+) -> tuple[list[FactoredOption], dict[str, str]]:
+    """The source kitchen's options factored with ``sets``, for ``test``, and those left out (why).
+
+    Across tasks (training task ≠ test task) they are then carried to the test task by role
+    (:mod:`kitchen_sim.tasks.roles`: ``pickupPan`` → ``pickupMug``, ``Pan.*`` → ``Mug.*``).
+    """
+    options, skips = factored_test_options("transferred", test, source, sets)
+    reasons = {skip.option: skip.reason for skip in skips}
+    if args.train_task != args.test_task:
+        options, dropped = role_map(args.train_task, args.test_task).carry(options, test.variable_names)
+        reasons.update(dropped)
+    return options, reasons
+
+
+def _baselines(
+    args: KitchenSettings, source: Sequence[Option], views: Sequence[KitchenDomain], config, rng_for
+) -> dict[str, np.ndarray]:
+    """perfect (the test kitchen's own options), none and unfactored (the source options carried over)."""
+    if args.train_task == args.test_task:
+        return baseline_curves(source, views, config, rng_for, methods=BASELINES)
+    curves = baseline_curves(source, views, config, rng_for, methods=[m for m in BASELINES if m != "unfactored"])
+    carried, _ = role_map(args.train_task, args.test_task).carry([unfactored(o) for o in source], views[0].variable_names)
+    curves["unfactored"] = evaluate(views, [carried] * len(views), config, rng_for).rewards
+    return {method: curves[method] for method in BASELINES}
+
+
+def evaluate_unit(payload: tuple[KitchenSettings, dict[Unit, EvalUnit]], key: Unit) -> EvalResult:
+    """Run every method in one test kitchen (module docstring); ``key`` picks the kitchen."""
+    args, units = payload
+    unit = units[key]
+    started = time.perf_counter()
+    config = args.config()
+    test = kitchen_domain(unit.test_ref, args)
+    source_domain = kitchen_domain(unit.source_ref, args, args.train_task)
+    source = source_domain.options()
+    views = [test.with_start(int(test.tables.start_indices[k])) for k in unit.starts]
+    seed_rng = rng_factory(EXPERIMENT_CODE, unit.seed)
+    offset = unit.slot * len(views)
+
+    def rng_for(key: tuple) -> np.random.Generator:  # common random numbers across methods
+        return seed_rng(("test", offset + int(key[1])))
+
+    curves, stops, skipped, q_values, initiation = [], [], [], [], []
+    for n, sets in enumerate(unit.factored_sets):
+        options, reasons = transferred_options(args, test, source_domain, sets, n, unit)
+        keep_q = unit.keep_q and n == len(unit.factored_sets) - 1
+        seen = evaluated_views(args, views, unit, n)
+        result = evaluate(seen, [options] * len(views), config, rng_for, keep_q=keep_q)
+        curves.append(result.rewards.mean(axis=0))
+        names = [o.name for o in options]
+        stops.append(stop_counts(np.sum(result.stop_counts, axis=0), names) if names else {})
+        seen_test = evaluated_views(args, [test], unit, n)[0]
+        for option in options:  # φ is checked against the source kitchen; the test kitchen may lack some
+            absent = missing_variables(option, seen_test.variable_names)
+            if absent:
+                reasons[option.name] = f"test kitchen lacks variables of phi: {list(absent)}"
+        skipped.append(reasons)
+        initiation.append(initiation_precision(seen_test, options, config.gamma))
+        if keep_q:
+            q_values = result.q_values
+    baselines = _baselines(args, source, views, config, rng_for)
+    oracle = ablation_sets("oracle", source_domain, source)  # the source kitchen's ground truth, once
+    for method in PHI_ABLATIONS:  # φ itself ablated: that ground truth, or random sets of its size
+        sets = ablation_sets(method, source_domain, source, seed_rng(("test", unit.slot, 2)), oracle=oracle)
+        options, _ = factored_options(args, test, source, sets)  # projected policies, whatever --policy-inputs
+        baselines[method] = evaluate(views, [options] * len(views), config, rng_for).rewards
+    return EvalResult(
+        factored=np.vstack(curves),
+        baselines={name: values.mean(axis=0) for name, values in baselines.items()},
+        stops=stops,
+        skipped=skipped,
+        q_values=q_values,
+        states=test.transition_table().n_states,
+        seconds=time.perf_counter() - started,
+        initiation=initiation,
+    )
