@@ -126,12 +126,19 @@ def block(name: str, preset: str, runs: Mapping[str, Mapping[str, Any]], figures
     return lines
 
 
+def _opened(line: str) -> str | None:
+    """The block name if ``line`` opens a reproduce block (``<!-- reproduce:NAME -->``), else None."""
+    if line.startswith("<!-- reproduce:") and line.endswith("-->"):
+        return line[len("<!-- reproduce:") : -len("-->")].strip()
+    return None
+
+
 def _blocks(text: str) -> dict[str, list[str]]:
     found: dict[str, list[str]] = {}
     current: str | None = None
     for line in text.splitlines():
-        if line.startswith("<!-- reproduce:") and line.endswith("-->"):
-            current = line[len("<!-- reproduce:") : -len("-->")].strip()
+        if (name := _opened(line)) is not None:
+            current = name
             found[current] = []
         elif current is not None and line.startswith(f"<!-- /reproduce:{current}"):
             current = None
@@ -158,11 +165,10 @@ def paste_blocks(report: str, target: str) -> tuple[str, list[str]]:
                 skipping = None
             continue
         out.append(line)
-        if line.startswith("<!-- reproduce:") and line.endswith("-->"):
-            name = line[len("<!-- reproduce:") : -len("-->")].strip()
-            if name in ours:
-                skipping = name
-                pasted.append(name)
+        name = _opened(line)
+        if name is not None and name in ours:
+            skipping = name
+            pasted.append(name)
     if skipping is not None:
         raise ValueError(f"--paste-into: block {skipping!r} has no closing '<!-- /reproduce:{skipping} -->'")
     return "\n".join(out) + ("\n" if target.endswith("\n") else ""), pasted
