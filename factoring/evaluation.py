@@ -38,6 +38,7 @@ from typing import Literal
 import numpy as np
 
 from factoring.domain import Domain
+from factoring.execution import compiled_options
 from factoring.ground_truth import ground_truth
 from factoring.learning import Learner, RngFor
 from factoring.options import ExecutableOption, FactoringSkip, Option, apply_factoring, unfactored
@@ -55,6 +56,7 @@ __all__ = [
     "baseline_options",
     "evaluate",
     "factored_test_options",
+    "initiable_nowhere",
 ]
 
 TestOptions = Literal["own", "transferred"]
@@ -152,10 +154,33 @@ def baseline_curves(
     learner: Learner = smdp_q_learning,
     methods: Sequence[str] = BASELINES,
 ) -> dict[str, np.ndarray]:
-    """Learning curves ``(test domains, episodes)`` of the baselines (see the module docstring)."""
+    """Learning curves ``(test domains, episodes)`` of the baselines (see the module docstring).
+
+    Where no unfactored option can start in any state of a test domain (the usual case: the full named
+    state of the first training domain never recurs in another layout), its run *is* the run without
+    options — the learners choose among the primitives and the initiable options only, from the same
+    random numbers — so the ``none`` curve is reused instead of learning it twice.
+    """
     curves: dict[str, list[np.ndarray]] = {method: [] for method in methods}
     for j, test in enumerate(test_domains):
         for method in methods:
             options = baseline_options(method, test, source_options)
+            reusable = method == "unfactored" and len(curves.get("none", ())) == j + 1
+            if reusable and initiable_nowhere(test, options):
+                curves[method].append(curves["none"][j])
+                continue
             curves[method].append(learner(test, options, rng_for(("test", j)), config).episode_rewards)
     return {method: np.vstack(values) for method, values in curves.items()}
+
+
+def initiable_nowhere(domain: Domain, options: Sequence[ExecutableOption]) -> bool:
+    """True when none of ``options`` can start in any latent state of ``domain`` (then learning with them
+    is learning without them). False whenever that cannot be told: a domain with no table of its
+    noise-free observations."""
+    names, observations = domain.variable_names, domain.observation_table()
+    if observations is None:
+        names = getattr(domain, "deterministic_names", None)
+        observations = getattr(domain, "deterministic_table", None)
+        if names is None or observations is None:
+            return False
+    return not compiled_options(options, names, np.asarray(observations)).available.any()

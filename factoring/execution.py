@@ -44,6 +44,7 @@ __all__ = [
     "OptionTables",
     "StopReason",
     "compile_options",
+    "compiled_options",
     "compiled_outcomes",
     "dynamics",
     "option_outcomes",
@@ -239,6 +240,17 @@ def _remember(cache: OrderedDict, key_objects: tuple, extra: tuple, make):
     return value
 
 
+def compiled_options(
+    options: Sequence[ExecutableOption], variable_names: Sequence[str], observations: np.ndarray
+) -> CompiledOptions:
+    """:func:`compile_options`, reusing a recent computation with the same option objects, names and
+    observation array (the one :func:`compiled_outcomes` makes)."""
+    names = tuple(variable_names)
+    return _remember(
+        _compiled, (*options, observations), (names,), lambda: compile_options(options, names, observations)
+    )
+
+
 def compiled_outcomes(
     options: Sequence[ExecutableOption],
     variable_names: Sequence[str],
@@ -252,10 +264,7 @@ def compiled_outcomes(
     Identical means the same option objects in the same order, the same observation array, the same
     dynamics arrays (``next_state``, ``reward``, ``done``; the start state does not matter) and ``gamma``.
     """
-    names = tuple(variable_names)
-    compiled = _remember(
-        _compiled, (*options, observations), (names,), lambda: compile_options(options, names, observations)
-    )
+    compiled = compiled_options(options, variable_names, observations)
     if compiled.action.size and compiled.action.max() >= table.n_actions:
         bad = compiled.names[int(np.argmax(compiled.action.max(axis=1)))]
         raise ValueError(f"option {bad!r} chooses an action outside 0..{table.n_actions - 1}")

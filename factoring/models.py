@@ -49,6 +49,8 @@ def fit_variable_models(
     if features.shape[0] == 0:
         raise ValueError("cannot fit models on an empty log: no option was ever executed")
     params = dict(tree_params or {})
+    # CART works in float32 (scikit-learn's DTYPE): convert once here rather than once per tree.
+    features = np.asarray(features, dtype=np.float32)
     models = {}
     for j, name in enumerate(variable_names):
         tree = DecisionTreeClassifier(random_state=random_state, **params)
