@@ -58,10 +58,17 @@ DISSERTATION: dict[tuple[str, str], dict[str, Any]] = {
 #: Readings beside the chosen settings that the README reports too: per experiment, settings that change
 #: what is measured (not budgets), each run on its own with the preset's other settings.
 READINGS: dict[tuple[str, str], tuple[dict[str, Any], ...]] = {
+    ("kitchen", "run"): ({"policy_inputs": "portable"},),
     ("grid", "grouping"): ({"test_options": "own"},),
     ("grid", "gridsize"): ({"test_options": "own"},),
     ("grid", "redundant"): ({"test_options": "own"},),
-    ("grid", "noisy"): ({"test_options": "own"}, {"top_level": "abstraction"}),
+    # The abstraction's trees prune splits that explain less than 0.0003 of the impurity: chosen on the
+    # validation layouts under the abstraction (README, redundant and noisy variables); fully grown trees
+    # let a rare repeated noise value put a noisy variable into some φ.
+    ("grid", "noisy"): (
+        {"test_options": "own"},
+        {"top_level": "abstraction", "min_impurity_decrease": 0.0003},
+    ),
 }
 
 

@@ -143,7 +143,7 @@ def test_every_reading_runs_into_its_own_folder_and_report_table(tmp_path, monke
     ran = []
 
     def fake_run(spec, args, execution):
-        ran.append((args.out.rsplit("/", 1)[-1], args.test_options, args.top_level))
+        ran.append((args.out.rsplit("/", 1)[-1], args.test_options, args.top_level, args.min_impurity_decrease))
         total = {"mean": 1.0, "ci95": [0.0, 2.0]}
         return SimpleNamespace(summary={"methods": {"factored": {"0": {"total_reward": total}}}, "findings": {}})
 
@@ -152,13 +152,14 @@ def test_every_reading_runs_into_its_own_folder_and_report_table(tmp_path, monke
     argv = ["reproduce", "--preset", "quick", "--only", "grid-noisy", "--readme", str(tmp_path / "none.md")]
     assert main([*argv, "--out", str(out)]) == 0
     assert ran == [
-        ("grid-noisy", "transferred", "full"),
-        ("grid-noisy-test-options-own", "own", "full"),
-        ("grid-noisy-top-level-abstraction", "transferred", "abstraction"),
+        ("grid-noisy", "transferred", "full", 0.0),
+        ("grid-noisy-test-options-own", "own", "full", 0.0),
+        ("grid-noisy-top-level-abstraction-min-impurity-decrease-0.0003", "transferred", "abstraction", 0.0003),
     ]
     report = (out / "REPORT.md").read_text()
     assert "**reading: test_options=own** (`grid-noisy-test-options-own`)" in report
-    assert "**reading: top_level=abstraction** (`grid-noisy-top-level-abstraction`)" in report
+    abstraction = "grid-noisy-top-level-abstraction-min-impurity-decrease-0.0003"
+    assert f"**reading: top_level=abstraction, min_impurity_decrease=0.0003** (`{abstraction}`)" in report
     ran.clear()
     assert main([*argv, "--out", str(tmp_path / "only"), "--readings", "false"]) == 0
-    assert [folder for folder, _, _ in ran] == ["grid-noisy"]
+    assert [folder for folder, *_ in ran] == ["grid-noisy"]
