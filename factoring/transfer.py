@@ -21,7 +21,7 @@ import numpy as np
 
 from factoring.diagnostics import diagnose
 from factoring.domain import Domain
-from factoring.evaluation import BASELINES, TestOptions, baseline_curves, evaluate, factored_test_options
+from factoring.evaluation import TestOptions, evaluate, factored_test_options
 from factoring.factorer import OptionFactorer
 from factoring.grouping import GroupThreshold
 from factoring.learning import (
@@ -33,6 +33,7 @@ from factoring.learning import (
     learn_factored_sets,
     merged_groups,
 )
+from factoring.methods import BASELINES, baseline_curves
 from factoring.options import FactoringSkip
 from factoring.portable import PortableSetting, carried, portable_options
 from factoring.smdp import SMDPConfig, smdp_q_learning

@@ -63,10 +63,11 @@ from factored_skills.experiments.common import rng_factory
 from factored_skills.experiments.doormax_runs import DoormaxCurve, doormax_n, doormax_unit
 from factoring.abstraction import AbstractedDomain, implied_variables
 from factoring.diagnostics import diagnose, merge_profiles
-from factoring.evaluation import PHI_ABLATIONS, ablation_sets, baseline_curves, evaluate, factored_test_options
+from factoring.evaluation import evaluate, factored_test_options
 from factoring.learning import LearnSetting, learn_factored_sets
 from factoring.ground_truth import ground_truth
-from factoring.phi_scores import oracle_sets, phi_scores, random_sets
+from factoring.methods import METHODS, TestBed, compare, oracle_of
+from factoring.phi_scores import oracle_sets, phi_scores
 from factoring.sweep import Unit
 
 __all__ = ["AddedRun", "AddedVariablesArgs", "assemble", "parse_n_values", "run_unit", "units"]
@@ -221,36 +222,38 @@ def evaluate_factored(args: AddedVariablesArgs, test, source, sets_for, rng_for)
     return evaluate(domains, options_for, args.config(), rng_for, learner=smdp_learner), options_for, skips
 
 
-def ablation_curves(
-    kind: Kind, args: AddedVariablesArgs, seed: int, train, test, layouts, rng_for, first_truths
-) -> dict:
-    """The φ ablations (:data:`factoring.evaluation.PHI_ABLATIONS`) in the test domains, tested like the
-    learned φ. The oracle is the ground truth of the rules of the domain the tested options come from (the
-    first training domain for transferred options, each test domain for their own); with noise, of the
-    same layout without it (noise is never relevant, and its observations are not a function of the
-    state), while random sets draw from every variable of the noisy domain. ``layouts`` are the seed's
-    training and test layouts; ``first_truths`` the ground truth of the first training domain's options
-    (computed once per unit: φ is scored against it too)."""
+def added_bed(kind: Kind, args: AddedVariablesArgs, seed: int, train, test, layouts, rng_for, first_truths) -> TestBed:
+    """The test domains as the methods see them. Options without φ learn in the full test domains; φ
+    methods are tested like the learned φ (``--test-options``, ``--top-level``). The oracle is the ground
+    truth of the rules of the domain the tested options come from (the first training domain for
+    transferred options, each test domain for their own); with noise, of the same layout without it
+    (noise is never relevant, and its observations are not a function of the state), while random sets
+    draw from every variable of the noisy domain — one draw for every test domain with transferred
+    options. ``layouts`` are the seed's training and test layouts; ``first_truths`` the ground truth of
+    the first training domain's options (computed once per unit: φ is scored against it too)."""
     _, test_layouts = layouts
-    if args.test_options == "transferred":
-        oracles = [oracle_sets(first_truths)] * len(test)
-        pool = [train[0].variable_names] * len(test)
-    else:
-        oracles = []
-        for j, (domain, layout) in enumerate(zip(test, test_layouts)):
-            truth_domain = _truth_domain(kind, args, seed, domain, layout, "test", j)
-            oracles.append(ablation_sets("oracle", truth_domain, truth_domain.optimal_options()))
-        pool = [domain.variable_names for domain in test]
-    if args.test_options == "transferred":
-        drawn = random_sets(oracles[0], pool[0], rng_for(("test", 0, 2)))
-        randoms = [drawn] * len(test)
-    else:
-        randoms = [random_sets(oracles[j], pool[j], rng_for(("test", j, 2))) for j in range(len(test))]
     source = list(train[0].options())
-    return {
-        method: evaluate_factored(args, test, source, sets.__getitem__, rng_for)[0].rewards.mean(axis=0)
-        for method, sets in (("oracle", oracles), ("random", randoms))
-    }
+    config = args.config()
+    transferred = args.test_options == "transferred"
+
+    def learn(j: int, options, sets) -> np.ndarray:
+        domain = test[j] if sets is None else top_level_domains(args, [test[j]], lambda _: sets)[0]
+        return smdp_learner(domain, options, rng_for(("test", j)), config).episode_rewards
+
+    def own_truth(j: int):
+        truth_domain = _truth_domain(kind, args, seed, test[j], test_layouts[j], "test", j)
+        return truth_domain, truth_domain.optimal_options()
+
+    first = oracle_sets(first_truths)
+    return TestBed(
+        test,
+        source,
+        learn,
+        factor=lambda j, sets: factored_test_options(args.test_options, test[0 if transferred else j], source, sets)[0],
+        oracle=(lambda j: first) if transferred else oracle_of(own_truth),
+        pool=lambda j: (train[0] if transferred else test[j]).variable_names,
+        draw=lambda j, stream: rng_for(("test", 0 if transferred else j, stream)),
+    )
 
 
 def smdp_unit(kind: Kind, args: AddedVariablesArgs, seed: int, n: int) -> dict:
@@ -274,12 +277,12 @@ def smdp_unit(kind: Kind, args: AddedVariablesArgs, seed: int, n: int) -> dict:
     truths = ground_truth(_truth_domain(kind, args, seed, train[0], train_layouts[0], "train", 0))  # its options
     learned = loop[-1].factored_sets
     factored, options_for, skips = evaluate_factored(args, test, source, lambda j: learned, rng_for)
-    base = baseline_curves(source, test, args.config(), rng_for, learner=smdp_learner)
+    bed = added_bed(kind, args, seed, train, test, (train_layouts, test_layouts), rng_for, truths)
+    compared = compare(bed, METHODS)
     return {
         "factored": factored.rewards.mean(axis=0),
         "training": np.stack([step.train_rewards for step in loop]),
-        **{name: base[name].mean(axis=0) for name in ("perfect", "none", "unfactored")},
-        **ablation_curves(kind, args, seed, train, test, (train_layouts, test_layouts), rng_for, truths),
+        **{name: curves.mean(axis=0) for name, curves in compared.items()},
         "phi_scores": [phi_scores(step.factored_sets, truths) for step in loop],
         "factored_sets": [{k: sorted(v) for k, v in step.factored_sets.items()} for step in loop],
         "raw_factored_sets": [{k: sorted(v) for k, v in step.raw_factored_sets.items()} for step in loop],
@@ -303,7 +306,7 @@ def assemble(kind: Kind, args: AddedVariablesArgs, results: Mapping[Unit, object
         factored=np.stack([p["factored"] for p in parts]),
         training=np.stack([p["training"] for p in parts]),
         baselines={
-            **{name: np.stack([p[name] for p in parts]) for name in ("perfect", "none", "unfactored", *PHI_ABLATIONS)},
+            **{m.name: np.stack([p[m.name] for p in parts]) for m in METHODS},
             "doormax": np.stack([np.mean([r.curve for r in runs], axis=0) for runs in doormax]),
         },
         doormax_measured=np.array([[r.measured for r in runs] for runs in doormax], dtype=np.int64),

@@ -34,19 +34,13 @@ from sklearn.tree import DecisionTreeClassifier
 from factored_skills.experiments.common import phi_per_step, rng_factory
 from factored_skills.experiments.spec import Experiment
 from factoring.diagnostics import merge_profiles
-from factoring.evaluation import (
-    BASELINES,
-    PHI_ABLATIONS,
-    TestOptions,
-    ablation_sets,
-    baseline_curves,
-    evaluate,
-    factored_test_options,
-)
+from factoring.evaluation import TestOptions, factored_test_options
+from factoring.methods import METHODS as REGISTERED, TestBed, compare, oracle_of, method as registered
 from factoring.ground_truth import ground_truth
 from factoring.grouping import GroupThreshold
 from factoring.learning import Exploration
 from factoring.portable import PortableSetting
+from factoring.smdp import smdp_q_learning
 from factoring.sweep import Unit
 from factoring.transfer import TransferSetting, sequential_transfer
 from factored_skills.experiments.grid_layouts import LayoutId, check_domain_counts, layout_record, seed_domains
@@ -177,24 +171,39 @@ def run_grid_baseline(
     test_options: TestOptions = "own",
     door_initiation: str = "key_held",
 ) -> np.ndarray:
-    """One baseline's (or φ ablation's) learning curve for one seed, averaged over its test domains.
+    """One method's learning curve (:mod:`factoring.methods`) for one seed, averaged over its test domains.
 
-    ``args`` holds the grid suite and learner blocks (:func:`run_grid_transfer`). The φ ablations
-    (:data:`factoring.evaluation.PHI_ABLATIONS`) are tested like the learned φ, with ``test_options``.
+    ``args`` holds the grid suite and learner blocks (:func:`run_grid_transfer`); φ controls are tested
+    like the learned φ, with ``test_options``.
     """
     _, _, train, test = seed_domains(args, seed, view_size, door_initiation)
-    rng_for = rng_factory(experiment_code, seed)
+    bed = grid_bed(args, train, test, test_options, rng_factory(experiment_code, seed))
+    return compare(bed, [registered(method)])[method].mean(axis=0)
+
+
+def grid_bed(args: Any, train: Sequence[GridDomain], test: Sequence[GridDomain], test_options: TestOptions, rng_for) -> TestBed:
+    """The grid's test domains as the methods see them: SMDP Q-learning in test domain ``j`` from
+    ``rng_for(("test", j))``; φ applied to ``test_options``; the truth of transferred options is the first
+    training domain's (one truth), of own options each test domain's; random φ drawn from the truth
+    domain's variables with ``rng_for(("test", j, stream))``."""
     source = list(train[0].options())
-    if method not in PHI_ABLATIONS:
-        return baseline_curves(source, test, args.config(), rng_for, methods=(method,))[method].mean(axis=0)
-    # Transferred options have one truth (the first training domain's); own options one per test domain.
-    shared = ablation_sets("oracle", train[0], source) if test_options == "transferred" else None
-    options_for = []
-    for j, domain in enumerate(test):
-        truth_domain, options = (domain, domain.optimal_options()) if shared is None else (train[0], source)
-        sets = ablation_sets(method, truth_domain, options, rng_for(("test", j, 2)), oracle=shared)
-        options_for.append(factored_test_options(test_options, domain, source, sets)[0])
-    return evaluate(test, options_for, args.config(), rng_for).rewards.mean(axis=0)
+    config = args.config()
+
+    def learn(j: int, options, sets) -> np.ndarray:
+        return smdp_q_learning(test[j], options, rng_for(("test", j)), config).episode_rewards
+
+    def truth(j: int):
+        return (train[0], source) if test_options == "transferred" else (test[j], test[j].optimal_options())
+
+    return TestBed(
+        test,
+        source,
+        learn,
+        factor=lambda j, sets: factored_test_options(test_options, test[j], source, sets)[0],
+        oracle=oracle_of(truth),
+        pool=lambda j: truth(j)[0].variable_names,
+        draw=lambda j, stream: rng_for(("test", j, stream)),
+    )
 
 
 def first_truths(train: Sequence[GridDomain]) -> dict[str, Any]:
@@ -207,8 +216,8 @@ def first_truths(train: Sequence[GridDomain]) -> dict[str, Any]:
     return truths
 
 
-#: The baselines and φ ablations every grid experiment runs beside its settings' transfer loops.
-METHODS = BASELINES + PHI_ABLATIONS
+#: The methods every grid experiment runs beside its settings' transfer loops (:mod:`factoring.methods`).
+METHODS = tuple(m.name for m in REGISTERED)
 #: Every grid experiment's presets: the dissertation's settings, and a small run for a first look.
 GRID_PRESETS: dict[str, dict[str, Any]] = {
     "paper": {},

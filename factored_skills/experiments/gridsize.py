@@ -44,7 +44,7 @@ from factored_skills.experiments.reporting import (
     method_table,
 )
 from factored_skills.experiments.phi_recovery_report import recovery_figure
-from factoring.evaluation import PHI_ABLATIONS
+from factoring.methods import METHODS
 from factoring.statistics import RULE, paired_claim
 from factoring.plots import plot_learning_curves, plot_metric_versus
 from factoring.sweep import Unit
@@ -129,7 +129,7 @@ def report(args: GridsizeArgs, results: Mapping[Unit, object], out: Path) -> Out
     for k in VIEW_SIZES:
         per_view = method_table({label[k]: factored[k]}, baselines[k], args.threshold)
         table[label[k]] = per_view[label[k]]
-        for name in ("unfactored",) + PHI_ABLATIONS:
+        for name in (m.name for m in METHODS if m.name not in ("perfect", "none")):
             table[f"{name} {k}x{k}"] = per_view[name]
         if k == 5:
             table["perfect"], table["none"] = per_view["perfect"], per_view["none"]

@@ -23,8 +23,10 @@ from factored_skills.experiments.kitchen_units import (
     kitchen_domain,
 )
 from factoring.diagnostics import initiation_precision
-from factoring.evaluation import BASELINES, PHI_ABLATIONS, ablation_sets, baseline_curves, evaluate, factored_test_options
-from factoring.options import ExecutableOption, FactoredOption, Option, missing_variables, unfactored
+from factoring.evaluation import evaluate, factored_test_options
+from factoring.methods import METHODS, TestBed, compare, oracle_of
+from factoring.options import ExecutableOption, FactoredOption, Option, missing_variables
+from factoring.smdp import smdp_q_learning
 from factoring.sweep import Unit
 from factoring.target_view import apply_portable, with_target_view
 from kitchen_sim.domain import KitchenDomain
@@ -75,16 +77,34 @@ def factored_options(
     return options, reasons
 
 
-def _baselines(
-    args: KitchenSettings, source: Sequence[Option], views: Sequence[KitchenDomain], config, rng_for
-) -> dict[str, np.ndarray]:
-    """perfect (the test kitchen's own options), none and unfactored (the source options carried over)."""
-    if args.train_task == args.test_task:
-        return baseline_curves(source, views, config, rng_for, methods=BASELINES)
-    curves = baseline_curves(source, views, config, rng_for, methods=[m for m in BASELINES if m != "unfactored"])
-    carried, _ = role_map(args.train_task, args.test_task).carry([unfactored(o) for o in source], views[0].variable_names)
-    curves["unfactored"] = evaluate(views, [carried] * len(views), config, rng_for).rewards
-    return {method: curves[method] for method in BASELINES}
+def kitchen_bed(args: KitchenSettings, unit: EvalUnit, test: KitchenDomain, source_domain: KitchenDomain, views, config, rng_for) -> TestBed:
+    """The test kitchen's starts as the methods see them: the source kitchen is the truth and the pool of
+    random φ (drawn once per test kitchen, ``("test", slot, stream)``); φ methods get the source options
+    factored with projected policies (whatever ``--policy-inputs``), carried by role across tasks."""
+    source = source_domain.options()
+    seed_rng = rng_factory(EXPERIMENT_CODE, unit.seed)
+    made: dict[int, list] = {}
+
+    def factor(j: int, sets) -> list:
+        if id(sets) not in made:  # the same options at every start
+            made[id(sets)] = factored_options(args, test, source, sets)[0]
+        return made[id(sets)]
+
+    def carry(options: list) -> list:
+        if args.train_task == args.test_task:
+            return options
+        return role_map(args.train_task, args.test_task).carry(options, views[0].variable_names)[0]
+
+    return TestBed(
+        views,
+        source,
+        lambda j, options, sets: smdp_q_learning(views[j], options, rng_for(("test", j)), config).episode_rewards,
+        factor=factor,
+        oracle=oracle_of(lambda j: (source_domain, source)),
+        pool=lambda j: source_domain.variable_names,
+        draw=lambda j, stream: seed_rng(("test", unit.slot, stream)),
+        carry=carry,
+    )
 
 
 def evaluate_unit(payload: tuple[KitchenSettings, dict[Unit, EvalUnit]], key: Unit) -> EvalResult:
@@ -121,12 +141,7 @@ def evaluate_unit(payload: tuple[KitchenSettings, dict[Unit, EvalUnit]], key: Un
         initiation.append(initiation_precision(seen_test, options, config.gamma))
         if keep_q:
             q_values = result.q_values
-    baselines = _baselines(args, source, views, config, rng_for)
-    oracle = ablation_sets("oracle", source_domain, source)  # the source kitchen's ground truth, once
-    for method in PHI_ABLATIONS:  # φ itself ablated: that ground truth, or random sets of its size
-        sets = ablation_sets(method, source_domain, source, seed_rng(("test", unit.slot, 2)), oracle=oracle)
-        options, _ = factored_options(args, test, source, sets)  # projected policies, whatever --policy-inputs
-        baselines[method] = evaluate(views, [options] * len(views), config, rng_for).rewards
+    baselines = compare(kitchen_bed(args, unit, test, source_domain, views, config, rng_for), METHODS)
     return EvalResult(
         factored=np.vstack(curves),
         baselines={name: values.mean(axis=0) for name, values in baselines.items()},

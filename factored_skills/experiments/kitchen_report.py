@@ -48,7 +48,7 @@ from factored_skills.experiments.reporting import (
 )
 from factored_skills.experiments.phi_recovery_report import phi_recovery, recovery_figure
 from factoring.diagnostics import merge_profiles, with_totals
-from factoring.evaluation import BASELINES, PHI_ABLATIONS
+from factoring.methods import METHODS
 from factoring.plots import plot_decision_tree, plot_learning_curves
 from factoring.statistics import RULE, paired_claim
 
@@ -161,7 +161,7 @@ def _per_seed(units, results: Sequence[EvalResult], seeds: Sequence[int]):
     factored = np.stack([np.mean([r.factored for r in rs], axis=0) for rs in by_seed])
     baselines = {
         name: np.stack([np.mean([r.baselines[name] for r in rs], axis=0) for rs in by_seed])
-        for name in BASELINES + PHI_ABLATIONS
+        for name in (m.name for m in METHODS)
     }
     return factored, baselines
 
@@ -174,7 +174,7 @@ def _figures(args: KitchenArgs, factored, baselines, training: KitchenTraining, 
         lambda: plot_learning_curves(
             {
                 **task_curves("factored", factored, tasks_shown(n_max), "training kitchen"),
-                **baseline_labelled(baselines, ["perfect", "unfactored", "none", "oracle", "random"]),
+                **baseline_labelled(baselines),
             },
             out / "learning_curves.png",
             title,

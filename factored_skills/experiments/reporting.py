@@ -24,6 +24,7 @@ from factored_skills.experiments.common import curve_summary
 from factored_skills.experiments.grid_transfer import GridRun, figure_variable
 from factored_skills.experiments.outputs import Figure, Outputs, findings_lines, table_lines
 from factoring.diagnostics import merge_profiles
+from factoring.methods import METHODS
 from factoring.plots import plot_decision_tree, plot_learning_curves, plot_metric_versus
 from factored_skills.experiments.phi_recovery_report import phi_recovery
 
@@ -118,13 +119,8 @@ def colour_phi_findings(runs: Sequence[GridRun], n: int) -> dict[str, dict[str, 
     }
 
 
-BASELINE_LABELS = {
-    "perfect": "perfect options",
-    "none": "no options",
-    "unfactored": "unfactored options",
-    "oracle": "oracle phi",
-    "random": "random phi",
-}
+#: Plot label of every method compared with the learned φ (:mod:`factoring.methods`).
+BASELINE_LABELS = {m.name: m.label for m in METHODS}
 STYLES = {
     "perfect options": {"color": "goldenrod", "linestyle": "--"},
     "no options": {"color": "black", "linestyle": ":"},
@@ -147,10 +143,9 @@ def task_curves(
     return {f"{label}, {n} {task}{'s' * (n > 1)}": factored[:, n - 1] for n in tasks}
 
 
-def baseline_labelled(
-    baselines: Mapping[str, np.ndarray], names: Sequence[str] = ("perfect", "none", "unfactored", "oracle", "random")
-):
-    """Baseline curves under their plot labels."""
+def baseline_labelled(baselines: Mapping[str, np.ndarray], names: Sequence[str] | None = None):
+    """Curves of the compared methods (default: every registered one) under their plot labels."""
+    names = list(BASELINE_LABELS) if names is None else names
     return {BASELINE_LABELS[name]: baselines[name] for name in names if name in baselines}
 
 

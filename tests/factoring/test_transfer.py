@@ -72,7 +72,7 @@ def test_results_are_deterministic_and_baselines_share_random_numbers():
     assert base["perfect"].sum() > base["none"].sum()
     # The unfactored red options need the red test domain's full state to match the source's: x = 0..2
     # with the same flags exists there, so they are sometimes available; in green they never are.
-    with pytest.raises(ValueError, match="unknown baseline"):
+    with pytest.raises(ValueError, match="runs baselines only"):
         baseline_curves(train[0].options(), test, CONFIG, rng_for, methods=["oracle"])
 
 

@@ -1,0 +1,288 @@
+"""The methods a transfer experiment compares, one class each, and the registry every experiment reads.
+
+A *method* turns what has been learned so far and a test domain into the options that learn there: the
+learned φ applied to the options (``factored``), a φ of its own (the oracle's, or random sets), or options
+that ignore φ (the test domain's optimal options, none, the source options unchanged). Each class carries
+its name (the key in ``summary.json``), the label its curves get in figures and its one-sentence glossary
+entry, so a new method is one class here plus one line in :data:`METHODS`; every experiment, table,
+figure and glossary then has it.
+
+A method sees the experiment through a :class:`TestBed`: the test domains, the source options, how a φ
+becomes the tested options in test domain ``j`` (projected own options, transferred options, options
+carried across tasks), how one learning run in test domain ``j`` is made, the domain whose rules are the
+truth for ``j``, the variables a random φ is drawn from, and the learned φ at the number of training tasks
+being evaluated. :func:`compare` runs a list of methods on one bed with common random numbers: every
+learning run in test domain ``j`` draws from the bed's generator for ``j``, whichever method it evaluates.
+
+Two kinds of method:
+
+- ``uses_history = False`` (baselines and fixed-φ controls): evaluated once per seed; their numbers are
+  repeated under every number of training tasks in the tables;
+- ``uses_history = True`` (the learned φ and the controls matched to it): evaluated after every number of
+  training tasks, from the φ learned by then (:attr:`TestBed.learned`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from factoring.domain import Domain
+from factoring.execution import compiled_options
+from factoring.ground_truth import ground_truth
+from factoring.learning import Learner, RngFor
+from factoring.options import ExecutableOption, Option, unfactored
+from factoring.phi_scores import oracle_sets, random_sets
+from factoring.smdp import SMDPConfig, smdp_q_learning
+
+__all__ = [
+    "BASELINES",
+    "CONTROLS",
+    "METHODS",
+    "AllVariables",
+    "Factored",
+    "Method",
+    "NoOptions",
+    "OraclePhi",
+    "Perfect",
+    "PhiMethod",
+    "RandomPhi",
+    "SizeMatchedRandomPhi",
+    "TestBed",
+    "Unfactored",
+    "baseline_curves",
+    "compare",
+    "glossary",
+    "initiable_nowhere",
+    "label",
+    "method",
+    "oracle_of",
+]
+
+PhiSets = Mapping[str, frozenset[str]]
+
+
+@dataclass(eq=False)
+class TestBed:
+    """An experiment's test domains as the methods see them (module docstring).
+
+    Only ``test``, ``source_options`` and ``learn`` are always needed; the φ methods need ``factor``,
+    ``oracle`` and ``pool``, the random ones ``draw``, the history methods ``learned``.
+    """
+
+    __test__ = False  # not a pytest test class
+
+    test: Sequence[Domain]
+    """The test domains (``j`` indexes them)."""
+    source_options: Sequence[Option]
+    """The options that are transferred: the first training domain's."""
+    learn: Callable[[int, Sequence[ExecutableOption], PhiSets | None], np.ndarray]
+    """One learning run in test domain ``j`` with the options (and the φ that made them, or None):
+    its ``(episodes,)`` rewards."""
+    factor: Callable[[int, PhiSets], list[ExecutableOption]] | None = None
+    """The options tested in test domain ``j`` when φ is the given sets."""
+    oracle: Callable[[int], PhiSets] | None = None
+    """The ground truth's φ for test domain ``j`` (:func:`oracle_of` makes one from the truth domains)."""
+    pool: Callable[[int], Sequence[str]] | None = None
+    """The variables a random or all-variables φ for test domain ``j`` is made of."""
+    draw: Callable[[int, int], np.random.Generator] | None = None
+    """The generator of a random φ for test domain ``j``, on a method's stream (``RandomPhi.stream``)."""
+    carry: Callable[[list[ExecutableOption]], list[ExecutableOption]] = list
+    """The source options made usable in the test task (across tasks: by role); identity within a task."""
+    learned: PhiSets | None = None
+    """The learned φ after the number of training tasks being evaluated (history methods)."""
+
+
+def oracle_of(truth: Callable[[int], tuple[Domain, Sequence[Option]]]) -> Callable[[int], PhiSets]:
+    """The :attr:`TestBed.oracle` of ``truth(j)`` = (the domain whose rules are the truth for test domain
+    ``j``, the options whose truth it is): effects ∪ preconditions, computed once per truth domain."""
+    cache: dict[int, dict[str, frozenset[str]]] = {}
+
+    def oracle(j: int) -> PhiSets:
+        domain, options = truth(j)
+        if id(domain) not in cache:
+            cache[id(domain)] = oracle_sets(ground_truth(domain, options))
+        return cache[id(domain)]
+
+    return oracle
+
+
+class Method:
+    """One compared method (module docstring): a name, a label, a glossary line and its options."""
+
+    name: ClassVar[str]
+    label: ClassVar[str]
+    glossary: ClassVar[str]
+    uses_history: ClassVar[bool] = False
+    may_start_nowhere: ClassVar[bool] = False
+    """True when its options may be initiable in no state of a test domain (then :func:`compare` reuses
+    the ``none`` run)."""
+
+    def options_for(self, bed: TestBed, j: int) -> tuple[list[ExecutableOption], PhiSets | None]:
+        """The options learning in test domain ``j``, and the φ that made them (None: no φ)."""
+        raise NotImplementedError
+
+
+class PhiMethod(Method):
+    """A method that is a φ: its options are the bed's options factored with :meth:`sets`."""
+
+    def sets(self, bed: TestBed, j: int) -> PhiSets:
+        raise NotImplementedError
+
+    def options_for(self, bed: TestBed, j: int) -> tuple[list[ExecutableOption], PhiSets | None]:
+        if bed.factor is None:
+            raise ValueError(f"{self.name}: this test bed cannot factor options")
+        sets = self.sets(bed, j)
+        return bed.factor(j, sets), sets
+
+
+class Factored(PhiMethod):
+    name = "factored"
+    label = "factored"
+    glossary = "the learned φ (Algorithm 1, grouped by Algorithm 2 where set) applied to the options."
+    uses_history = True
+
+    def sets(self, bed: TestBed, j: int) -> PhiSets:
+        if bed.learned is None:
+            raise ValueError("the factored method needs the learned phi")
+        return bed.learned
+
+
+class Perfect(Method):
+    name = "perfect"
+    label = "perfect options"
+    glossary = "the test domain's own optimal options (an upper bound on options)."
+
+    def options_for(self, bed: TestBed, j: int) -> tuple[list[ExecutableOption], PhiSets | None]:
+        return list(bed.test[j].optimal_options()), None
+
+
+class NoOptions(Method):
+    name = "none"
+    label = "no options"
+    glossary = "primitive actions only, Q-learning (the lower bound)."
+
+    def options_for(self, bed: TestBed, j: int) -> tuple[list[ExecutableOption], PhiSets | None]:
+        return [], None
+
+
+class Unfactored(Method):
+    name = "unfactored"
+    label = "unfactored options"
+    glossary = "the first training domain's options as they are: executable only where the full state matches."
+    may_start_nowhere = True
+
+    def options_for(self, bed: TestBed, j: int) -> tuple[list[ExecutableOption], PhiSets | None]:
+        return bed.carry([unfactored(o) for o in bed.source_options]), None
+
+
+class OraclePhi(PhiMethod):
+    name = "oracle"
+    label = "oracle phi"
+    glossary = "φ = each option's ground truth, effects ∪ preconditions, from the domain's rules."
+
+    def sets(self, bed: TestBed, j: int) -> PhiSets:
+        if bed.oracle is None:
+            raise ValueError("this test bed has no truth: the oracle cannot run on it")
+        return bed.oracle(j)
+
+
+class RandomPhi(PhiMethod):
+    name = "random"
+    label = "random phi"
+    glossary = "per option, as many variables as the oracle's φ, drawn uniformly: the right size, no information."
+    stream: ClassVar[int] = 2
+    """The key of its draws (``("test", j, stream)``), apart from the learning runs' streams."""
+
+    def sizes(self, bed: TestBed, j: int) -> PhiSets:
+        """The φ whose sizes the draw matches."""
+        return OraclePhi().sets(bed, j)
+
+    def sets(self, bed: TestBed, j: int) -> PhiSets:
+        if bed.draw is None or bed.pool is None:
+            raise ValueError(f"{self.name}: this test bed cannot draw random phi")
+        return random_sets(self.sizes(bed, j), bed.pool(j), bed.draw(j, self.stream))
+
+
+#: The baselines: methods that ignore φ.
+BASELINES: tuple[Method, ...] = (Perfect(), NoOptions(), Unfactored())
+#: The controls of φ itself, tested the same way as the learned φ.
+CONTROLS: tuple[Method, ...] = (OraclePhi(), RandomPhi())
+#: Every method beside the learned φ that every transfer experiment evaluates, in table order.
+METHODS: tuple[Method, ...] = BASELINES + CONTROLS
+_ALL: dict[str, Method] = {m.name: m for m in (Factored(), *METHODS)}
+
+
+def method(name: str) -> Method:
+    """The registered method called ``name``."""
+    try:
+        return _ALL[name]
+    except KeyError:
+        raise ValueError(f"unknown method {name!r} (known: {', '.join(_ALL)})") from None
+
+
+def label(name: str) -> str:
+    """The plot label of a registered method (the name itself for anything else)."""
+    return _ALL[name].label if name in _ALL else name
+
+
+def glossary() -> dict[str, str]:
+    """Name -> one-sentence definition, for every registered method."""
+    return {name: m.glossary for name, m in _ALL.items()}
+
+
+def compare(bed: TestBed, methods: Sequence[Method]) -> dict[str, np.ndarray]:
+    """Learning curves ``(test domains, episodes)`` of each method on ``bed``, in the order given.
+
+    Where none of a method's options can start in any state of a test domain (the usual case for
+    unfactored options: the full named state of the first training domain never recurs in another
+    layout), its run *is* the run without options — the learners choose among the primitives and the
+    initiable options only, from the same random numbers — so an already-learned ``none`` curve is
+    reused instead of learning it twice.
+    """
+    curves: dict[str, list[np.ndarray]] = {m.name: [] for m in methods}
+    for j, test in enumerate(bed.test):
+        for m in methods:
+            options, sets = m.options_for(bed, j)
+            reusable = m.may_start_nowhere and len(curves.get("none", ())) == j + 1
+            if reusable and initiable_nowhere(test, options):
+                curves[m.name].append(curves["none"][j])
+                continue
+            curves[m.name].append(bed.learn(j, options, sets))
+    return {name: np.vstack(values) for name, values in curves.items()}
+
+
+def baseline_curves(
+    source_options: Sequence[Option],
+    test_domains: Sequence[Domain],
+    config: SMDPConfig,
+    rng_for: RngFor,
+    learner: Learner = smdp_q_learning,
+    methods: Sequence[str] = tuple(m.name for m in BASELINES),
+) -> dict[str, np.ndarray]:
+    """:func:`compare` of the named baselines on plain test domains: one ``learner`` run per test domain
+    ``j`` from ``rng_for(("test", j))``."""
+
+    def learn(j: int, options: Sequence[ExecutableOption], sets: PhiSets | None) -> np.ndarray:
+        return learner(test_domains[j], options, rng_for(("test", j)), config).episode_rewards
+
+    chosen = [method(name) for name in methods]
+    if any(not isinstance(m, (Perfect, NoOptions, Unfactored)) for m in chosen):
+        raise ValueError(f"baseline_curves runs baselines only ({', '.join(m.name for m in BASELINES)})")
+    return compare(TestBed(test_domains, source_options, learn), chosen)
+
+
+def initiable_nowhere(domain: Domain, options: Sequence[ExecutableOption]) -> bool:
+    """True when none of ``options`` can start in any latent state of ``domain`` (then learning with them
+    is learning without them). False whenever that cannot be told: a domain with no table of its
+    noise-free observations."""
+    names, observations = domain.variable_names, domain.observation_table()
+    if observations is None:
+        names = getattr(domain, "deterministic_names", None)
+        observations = getattr(domain, "deterministic_table", None)
+        if names is None or observations is None:
+            return False
+    return not compiled_options(options, names, np.asarray(observations)).available.any()
