@@ -1,7 +1,7 @@
 """The env-agnostic core: options, SMDP Q-learning, tree models, Algorithm 1 and 2, transfer, metrics.
 
 It imports no environment package; environments reach it through the domain protocol. Modules, in the
-order of the method (dissertation §3, SPEC "The method"):
+order of the method (dissertation §3):
 
 - :mod:`~factoring.domain` — the :class:`~factoring.domain.Domain` protocol, integer transition tables;
 - :mod:`~factoring.options` — options, factored options ``(I*, π*, β*, φ)``, projection and mapping by name;

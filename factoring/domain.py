@@ -12,7 +12,7 @@
 - the **observation** of a latent state: either a matrix ``obs[latent_state, variable]`` when the
   observation is a function of the latent state (global state, local view, redundant variables), or only
   :meth:`Domain.observe` with a random generator when it is not (noisy variables: the observation is
-  resampled every step, and the Q-table is then keyed by the *observed* state, as SPEC step 1 asks);
+  resampled every step, and the Q-table is then keyed by the *observed* state);
 - the domain's **options** (those an agent is handed when it starts in this domain) and its
   **optimal options** (handcrafted for this very domain: the upper-bound baseline).
 

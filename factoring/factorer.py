@@ -1,4 +1,4 @@
-"""Algorithm 1 (learn option factoring) and the :class:`OptionFactorer` estimator (SPEC steps 3-4).
+"""Algorithm 1 (learn option factoring) and the :class:`OptionFactorer` estimator.
 
 Algorithm 1 of the dissertation: for every variable's tree, for every leaf that predicts "changed",
 take the traversal from the root to that leaf; every option whose column is split on along it depends on

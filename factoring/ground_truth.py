@@ -1,7 +1,7 @@
 """Ground truth of φ: what each option of a domain really changes and really needs, from the domain's rules.
 
-Learned φ (Algorithm 1) is judged against this, not against downstream reward alone (SPEC, Protocol
-rules → Ground truth). Everything is derived from the tabulated domain — :meth:`Domain.transition_table`,
+Learned φ (Algorithm 1) is judged against this, not against downstream reward alone.
+Everything is derived from the tabulated domain — :meth:`Domain.transition_table`,
 :meth:`Domain.observation_table` — and the option's own ``(I, π, β)``, executed exactly as the learner
 executes options (:func:`factoring.execution.compiled_outcomes`: the end state and stop reason of the
 option started in every latent state). Nothing is learned and nothing is random.

@@ -1,4 +1,4 @@
-"""One decision-tree model per state variable (SPEC step 3, dissertation §3.1).
+"""One decision-tree model per state variable (dissertation §3.1).
 
 Each model is a scikit-learn ``DecisionTreeClassifier`` (CART) that predicts, from the start state and
 the one-hot option columns, whether the variable changes during the option's execution. Unlike TEXPLORE's

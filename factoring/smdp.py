@@ -1,4 +1,4 @@
-"""SMDP Q-learning over primitive actions plus options (SPEC step 1, Sutton, Precup & Singh 1999).
+"""SMDP Q-learning over primitive actions plus options (Sutton, Precup & Singh 1999).
 
 In state ``s`` the agent chooses among all primitive actions and the options *available* in ``s`` (the
 projected state lies in the initiation set and the policy has an action there). A choice ``c`` that runs
@@ -25,7 +25,7 @@ two implementations below give bit-identical results:
   observed state tuple, evaluates options on observations as it goes, and accepts observations that are
   not a function of the latent state (noisy variables; ``observation_rng`` feeds the noise).
 
-Every option execution is logged as ``(s, o, s')`` (SPEC step 2); primitive steps are not logged.
+Every option execution is logged as ``(s, o, s')``; primitive steps are not logged.
 Defaults are the dissertation's (§4.3): γ = 0.9, α = 0.15, ε = 0.05, 500 episodes of at most 500 steps.
 """
 

@@ -1,7 +1,7 @@
 """Fast SMDP Q-learning keyed by the *observed* state, for observations with noisy variables (§4.5).
 
 :func:`factoring.smdp.smdp_q_learning_reference` is the definition of SMDP Q-learning over observed
-states (SPEC step 1): its Q-table is keyed by the full observation, so a domain whose observation carries
+states: its Q-table is keyed by the full observation, so a domain whose observation carries
 variables redrawn at every step (the noisy variables of §4.5) gets a new Q-row almost every step. It is
 plain Python, and a 500-episode run of 1000-step episodes holds half a million observation tuples in a
 dict — too slow and too big for ten seeds of five noise levels. :func:`smdp_q_learning_observed` computes

@@ -1,4 +1,4 @@
-"""Logged option executions ``(s, o, s')`` and the model inputs built from them (SPEC steps 2-3).
+"""Logged option executions ``(s, o, s')`` and the model inputs built from them.
 
 Only executions of *options* are logged (dissertation §3.1: "We only consider trajectories in which an
 option is executed"). A :class:`Trajectories` holds them over named variables, so logs of domains with

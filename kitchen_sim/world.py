@@ -6,7 +6,7 @@ episodes (dm_control's physics/task split). You *configure* it (``place_agent``,
 ``distance``, ``held_object``, ``resting_on``, and the targets of ``PickupObject``, ``PutObject`` and
 ``OpenObject``); :class:`kitchen_sim.dynamics.KitchenDynamics` turns that into a discrete state machine.
 
-The simulator's rules (AI2-THOR's, SPEC "The kitchen"):
+The simulator's rules (AI2-THOR's):
 
 - *visible*: at least one of the object's sample points (its centre and a lattice just inside its
   box) lies in the camera frustum (90 degrees, horizon 0, at 1.5 m above the agent's cell centre), within

@@ -10,7 +10,7 @@ gymnasium env can run on integers:
 - ``steps_to_goal[s]`` the optimal number of steps from ``s`` (``0`` at the goal).
 
 The latent state is ``(x, y, direction, hasKeyA, doorAOpen, hasKeyB, doorBOpen)``; its variables
-are named by colour (SPEC "The grid suite"), e.g. ``('x', 'y', 'direction', 'hasYellowKey',
+are named by colour, e.g. ``('x', 'y', 'direction', 'hasYellowKey',
 'yellowDoorOpen', 'hasBlueKey', 'blueDoorOpen')``, and grouped as ``'agent'`` (x, y, direction) and
 one group per key-door pair named by its colour (``'yellow'``, ``'blue'``).
 

@@ -1,7 +1,7 @@
 """Error types shared by every layout kind (grid and kitchen).
 
 Every problem with a layout is a ``ValueError`` subclass, so the CLI turns it into one line
-``error: ...`` and exit code 2 (SPEC "Bad input"). The message always names the problem, e.g.
+``error: ...`` and exit code 2. The message always names the problem, e.g.
 ``missing field 'goal'`` or ``key 'red' at (12, 3) outside the 10x10 grid``.
 
 - :class:`LayoutError` is the base: catch it to handle any layout problem.

@@ -1,6 +1,6 @@
 """The rules of the key-door grid suite as pure functions on a compact latent state.
 
-These are the dynamics of SPEC "The grid suite", written once: the gymnasium environment
+These are the dynamics of the grid suite, written once: the gymnasium environment
 (:mod:`minigrid_like`) builds its transition table from :meth:`GridRules.step`, and the layout
 sampler checks solvability by breadth-first search over the same :meth:`GridRules.step`, so the
 "solvable" of a sampled layout is exactly "the env can reach the goal".

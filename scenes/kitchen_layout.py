@@ -34,13 +34,25 @@ from __future__ import annotations
 import json
 import math
 from collections import deque
-from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, ClassVar, Self
+from typing import Any
 
 from scenes.errors import InvalidLayoutError, UnsolvableLayoutError
 from scenes.json_input import JSONInputError, parse, read_capped
+from scenes.kitchen_document import FORMAT, FORMAT_VERSION, document_text, read_document
+from scenes.kitchen_fields import _check_facing
+from scenes.kitchen_grid import CELL_SIZE, DIRECTIONS, GRID_SIZE, Rect
+from scenes.kitchen_parts import (
+    COUNTER_APPLIANCE_TYPES,
+    PICKUPABLE_TYPES,
+    UNIT_TYPES,
+    AgentStart,
+    Counter,
+    CounterAppliance,
+    FloorUnit,
+    SmallObject,
+)
 
 __all__ = [
     "CELL_SIZE",
@@ -64,131 +76,14 @@ __all__ = [
     "load_layout_file",
 ]
 
-GRID_SIZE = 16
-CELL_SIZE = 0.25
-FORMAT = "factored-skills.kitchen-layout"
-FORMAT_VERSION = 1
+# The grid, the parts and the file format live in their own modules (imported above) and are
+# re-exported here, so ``from scenes.kitchen_layout import ...`` keeps working for all of them.
 
-#: Unit step (dx, dy) of each rotation / facing index: 0 north, 1 east, 2 south, 3 west.
-DIRECTIONS: tuple[tuple[int, int], ...] = ((0, 1), (1, 0), (0, -1), (-1, 0))
-
-#: Small objects of the dissertation's Table 4.2 that the agent can pick up.
-PICKUPABLE_TYPES = ("Apple", "Bowl", "Bread", "Cup", "Egg", "Fork", "Mug", "Pan", "Plate", "Pot", "Spoon")
-#: Floor-standing units (block movement).
-UNIT_TYPES = ("Fridge", "Stove", "Sink")
-#: Appliances standing on counters.
-COUNTER_APPLIANCE_TYPES = ("Microwave", "Toaster")
 #: Types whose instances are always numbered, even when there is only one.
 NUMBERED_TYPES = ("CounterTop", "StoveBurner")
 
 _STOVE_SHAPES = ((2, 2), (2, 1), (1, 2))
 _APPLIANCE_SHAPES = {"Microwave": ((2, 1), (1, 2)), "Toaster": ((1, 1),)}
-
-
-@dataclass(frozen=True)
-class Rect:
-    """An axis-aligned block of cells: columns ``x..x+w-1``, rows ``y..y+h-1``."""
-
-    x: int
-    y: int
-    w: int
-    h: int
-
-    def cells(self) -> tuple[tuple[int, int], ...]:
-        """The covered cells, sorted by ``(y, x)`` (row-major, south to north)."""
-        return tuple(
-            (cx, cy) for cy in range(self.y, self.y + self.h) for cx in range(self.x, self.x + self.w)
-        )
-
-    def contains(self, cell: tuple[int, int]) -> bool:
-        return self.x <= cell[0] < self.x + self.w and self.y <= cell[1] < self.y + self.h
-
-    def inside_grid(self, size: int = GRID_SIZE) -> bool:
-        return (
-            self.w >= 1
-            and self.h >= 1
-            and self.x >= 0
-            and self.y >= 0
-            and self.x + self.w <= size
-            and (self.y + self.h <= size)
-        )
-
-    def centre(self) -> tuple[float, float]:
-        """Centre in metres."""
-        return ((self.x + self.w / 2) * CELL_SIZE, (self.y + self.h / 2) * CELL_SIZE)
-
-    def to_list(self) -> list[int]:
-        return [self.x, self.y, self.w, self.h]
-
-
-@dataclass(frozen=True)
-class Counter:
-    """A rectangle of counter: one ``CounterTop`` instance."""
-
-    rect: Rect
-    island: bool = False
-
-
-@dataclass(frozen=True)
-class _Appliance:
-    """An appliance of a known type on a block of cells, its front facing side ``facing`` (0..3).
-
-    Floor units and counter appliances are stored, read and checked alike; they differ in their types and
-    in where they may stand (:meth:`KitchenLayout.validate`).
-    """
-
-    TYPES: ClassVar[tuple[str, ...]] = ()
-
-    type: str
-    rect: Rect
-    facing: int
-
-    def to_dict(self) -> dict[str, Any]:
-        return {"type": self.type, "rect": self.rect.to_list(), "facing": self.facing}
-
-    @classmethod
-    def from_entry(cls, entry: Mapping, what: str) -> Self:
-        """One entry of a layout document, ``what`` naming it in messages (``units[2]``)."""
-        return cls(_str(entry["type"], f"{what}.type"), _rect(entry, what), _int(entry["facing"], f"{what}.facing"))
-
-    def checked(self, what: str) -> str:
-        """Check the type and facing index; return how messages name the appliance (``units[2] (Sink)``)."""
-        if self.type not in self.TYPES:
-            raise InvalidLayoutError(f"{what}: unknown type {self.type!r} (known: {', '.join(self.TYPES)})")
-        named = f"{what} ({self.type})"
-        _check_facing(self.facing, named)
-        return named
-
-
-@dataclass(frozen=True)
-class FloorUnit(_Appliance):
-    """A floor-standing appliance (Fridge, Stove, Sink); ``facing`` is the side its front faces."""
-
-    TYPES: ClassVar[tuple[str, ...]] = UNIT_TYPES
-
-
-@dataclass(frozen=True)
-class CounterAppliance(_Appliance):
-    """An appliance standing on counter cells (Microwave, Toaster)."""
-
-    TYPES: ClassVar[tuple[str, ...]] = COUNTER_APPLIANCE_TYPES
-
-
-@dataclass(frozen=True)
-class SmallObject:
-    """A pickupable object resting on the counter cell ``cell``."""
-
-    type: str
-    cell: tuple[int, int]
-
-
-@dataclass(frozen=True)
-class AgentStart:
-    """Grid cell and rotation index (0 north, 1 east, 2 south, 3 west)."""
-
-    x: int
-    y: int
-    rotation: int
 
 
 @dataclass(frozen=True)
@@ -375,77 +270,12 @@ class KitchenLayout:
 
     def to_json(self) -> str:
         """Stable, diff-friendly JSON text (one line per entry, newline at the end)."""
-        doc = self.to_dict()
-        lines = ["{"]
-        items = list(doc.items())
-        for i, (key, value) in enumerate(items):
-            comma = "," if i < len(items) - 1 else ""
-            if isinstance(value, list) and value:
-                lines.append(f"  {json.dumps(key)}: [")
-                for j, entry in enumerate(value):
-                    lines.append(f"    {json.dumps(entry)}{',' if j < len(value) - 1 else ''}")
-                lines.append(f"  ]{comma}")
-            else:
-                lines.append(f"  {json.dumps(key)}: {json.dumps(value)}{comma}")
-        lines.append("}")
-        return "\n".join(lines) + "\n"
+        return document_text(self.to_dict())
 
     @classmethod
     def from_dict(cls, doc: Any) -> KitchenLayout:
         """Parse and validate a layout document; raise :class:`InvalidLayoutError` naming the problem."""
-        if not isinstance(doc, Mapping):
-            raise InvalidLayoutError(f"a kitchen layout must be a JSON object, not {type(doc).__name__}")
-        _expect_keys(
-            doc,
-            {"format", "version", "grid_size", "cell_size", "counters", "units", "objects", "agent"},
-            {"name", "counter_appliances"},
-            "layout",
-        )
-        if doc["format"] != FORMAT:
-            raise InvalidLayoutError(f"'format' is {doc['format']!r}, expected {FORMAT!r}")
-        if type(doc["version"]) is not int or doc["version"] != FORMAT_VERSION:  # not true, not 1.0
-            raise InvalidLayoutError(
-                f"unsupported layout version {doc['version']!r} (this code reads {FORMAT_VERSION})"
-            )
-        if (
-            type(doc["grid_size"]) is not int
-            or doc["grid_size"] != GRID_SIZE
-            or doc["cell_size"] != CELL_SIZE
-        ):
-            raise InvalidLayoutError(
-                f"grid {doc['grid_size']!r} x {doc['cell_size']!r} m is not the supported "
-                f"{GRID_SIZE} x {CELL_SIZE} m"
-            )
-        name = doc.get("name", "")
-        if not isinstance(name, str):
-            raise InvalidLayoutError("'name' must be a string")
-
-        counters = tuple(
-            Counter(_rect(e, f"counters[{i}]"), _bool(e.get("island", False), f"counters[{i}].island"))
-            for i, e in enumerate(_entries(doc, "counters", {"rect"}, {"island"}))
-        )
-        units = tuple(
-            FloorUnit.from_entry(e, f"units[{i}]")
-            for i, e in enumerate(_entries(doc, "units", {"type", "rect", "facing"}, set()))
-        )
-        appliances = tuple(
-            CounterAppliance.from_entry(e, f"counter_appliances[{i}]")
-            for i, e in enumerate(_entries(doc, "counter_appliances", {"type", "rect", "facing"}, set()))
-        )
-        objects = tuple(
-            SmallObject(_str(e["type"], f"objects[{i}].type"), _cell(e["cell"], f"objects[{i}].cell"))
-            for i, e in enumerate(_entries(doc, "objects", {"type", "cell"}, set()))
-        )
-        agent_doc = doc["agent"]
-        if not isinstance(agent_doc, Mapping):
-            raise InvalidLayoutError("'agent' must be an object with x, y, rotation")
-        _expect_keys(agent_doc, {"x", "y", "rotation"}, set(), "agent")
-        agent = AgentStart(
-            _int(agent_doc["x"], "agent.x"),
-            _int(agent_doc["y"], "agent.y"),
-            _int(agent_doc["rotation"], "agent.rotation"),
-        )
-        return cls(counters, units, appliances, objects, agent, name).validate()
+        return cls(*read_document(doc)).validate()
 
     @classmethod
     def from_json(cls, text: str) -> KitchenLayout:
@@ -529,63 +359,3 @@ def check_reachable(layout: KitchenLayout, reach: float = 1.5) -> None:
         raise UnsolvableLayoutError(f"no reachable floor cell within {reach} m of the Pan at {pan}")
     if not any(near(b) for b in layout.burner_cells()):
         raise UnsolvableLayoutError(f"no reachable floor cell within {reach} m of a stove burner")
-
-
-# ------------------------------------------------------------------------------- parsing helpers
-def _check_facing(value: int, what: str) -> None:
-    if value not in (0, 1, 2, 3):
-        raise InvalidLayoutError(f"{what} must be 0 (north), 1 (east), 2 (south) or 3 (west), not {value!r}")
-
-
-def _expect_keys(doc: Mapping, required: set[str], optional: set[str], what: str) -> None:
-    missing = sorted(required - set(doc))
-    if missing:
-        raise InvalidLayoutError(f"{what}: missing field {missing[0]!r}")
-    unknown = sorted(set(doc) - required - optional)
-    if unknown:
-        raise InvalidLayoutError(f"{what}: unknown field {unknown[0]!r}")
-
-
-def _entries(doc: Mapping, key: str, required: set[str], optional: set[str]) -> Iterable[Mapping]:
-    value = doc.get(key, [])
-    if not isinstance(value, list):
-        raise InvalidLayoutError(f"{key!r} must be a list")
-    for i, entry in enumerate(value):
-        if not isinstance(entry, Mapping):
-            raise InvalidLayoutError(f"{key}[{i}] must be an object")
-        _expect_keys(entry, required, optional, f"{key}[{i}]")
-        yield entry
-
-
-def _int(value: Any, what: str) -> int:
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise InvalidLayoutError(f"{what} must be an integer, not {value!r}")
-    return value
-
-
-def _str(value: Any, what: str) -> str:
-    if not isinstance(value, str):
-        raise InvalidLayoutError(f"{what} must be a string, not {value!r}")
-    return value
-
-
-def _bool(value: Any, what: str) -> bool:
-    if not isinstance(value, bool):
-        raise InvalidLayoutError(f"{what} must be true or false, not {value!r}")
-    return value
-
-
-def _cell(value: Any, what: str) -> tuple[int, int]:
-    if not isinstance(value, list) or len(value) != 2:
-        raise InvalidLayoutError(f"{what} must be [x, y], not {value!r}")
-    return (_int(value[0], f"{what}[0]"), _int(value[1], f"{what}[1]"))
-
-
-def _rect(entry: Mapping, what: str) -> Rect:
-    value = entry["rect"]
-    if not isinstance(value, list) or len(value) != 4:
-        raise InvalidLayoutError(f"{what}.rect must be [x, y, w, h], not {value!r}")
-    x, y, w, h = (_int(v, f"{what}.rect") for v in value)
-    if w < 1 or h < 1:
-        raise InvalidLayoutError(f"{what}.rect has width/height {w}x{h}; both must be at least 1")
-    return Rect(x, y, w, h)

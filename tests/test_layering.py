@@ -4,7 +4,7 @@ Every module of the five packages is parsed, not imported, and every import stat
 the top, those inside functions (a function-level import hides a dependency, it does not remove it) and
 those under ``if TYPE_CHECKING`` (a type-only circle still makes two modules know each other).
 
-The rules (ARCHITECTURE.md, "Dependency direction"): ``scenes`` is layouts as data and imports no
+The rules: ``scenes`` is layouts as data and imports no
 simulator, no env package and no learning code; ``factoring`` is env-agnostic and imports no env
 package, project or third-party; the two env suites import neither each other nor the composition root
 ``factored_skills``; and no module reaches itself through imports.

@@ -1,5 +1,5 @@
 """Property tests of the grid env: over drawn domains, seeds and action sequences the agent never stands
-where the rules forbid, and rewards follow SPEC "The grid suite" (+100 on entering the goal, which ends
+where the rules forbid, and rewards follow the grid suite's rule (+100 on entering the goal, which ends
 the episode, -1 for every other step; truncation only at the step cap).
 
 Domains come from every registered id (suite layouts, and ``KeyDoorRandom-v0``'s fresh layout per reset)
