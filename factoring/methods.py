@@ -41,6 +41,7 @@ from factoring.smdp import SMDPConfig, smdp_q_learning
 __all__ = [
     "BASELINES",
     "CONTROLS",
+    "HISTORY_CONTROLS",
     "METHODS",
     "AllVariables",
     "Factored",
@@ -192,8 +193,8 @@ class OraclePhi(PhiMethod):
 
 class RandomPhi(PhiMethod):
     name = "random"
-    label = "random phi"
-    glossary = "per option, as many variables as the oracle's φ, drawn uniformly: the right size, no information."
+    label = "random phi, oracle size"
+    glossary = "per option, as many variables as the oracle's φ, drawn uniformly: the true size, no information."
     stream: ClassVar[int] = 2
     """The key of its draws (``("test", j, stream)``), apart from the learning runs' streams."""
 
@@ -207,13 +208,44 @@ class RandomPhi(PhiMethod):
         return random_sets(self.sizes(bed, j), bed.pool(j), bed.draw(j, self.stream))
 
 
+class SizeMatchedRandomPhi(RandomPhi):
+    name = "random_matched"
+    label = "random phi, learned size"
+    glossary = (
+        "per option, as many variables as the learned φ has after the same number of training tasks, drawn"
+        " uniformly per seed: what the learned φ's size is worth without its choice of variables."
+    )
+    uses_history = True
+    stream = 3
+
+    def sizes(self, bed: TestBed, j: int) -> PhiSets:
+        return Factored().sets(bed, j)
+
+
+class AllVariables(PhiMethod):
+    name = "all_variables"
+    label = "all variables"
+    glossary = (
+        "φ = every variable, for every option: transfer with the same initiation, termination and policy"
+        " machinery but no factoring."
+    )
+
+    def sets(self, bed: TestBed, j: int) -> PhiSets:
+        if bed.pool is None:
+            raise ValueError("this test bed has no variable pool: all-variables phi cannot run on it")
+        every = frozenset(bed.pool(j))
+        return {option: every for option in OraclePhi().sets(bed, j)}
+
+
 #: The baselines: methods that ignore φ.
 BASELINES: tuple[Method, ...] = (Perfect(), NoOptions(), Unfactored())
-#: The controls of φ itself, tested the same way as the learned φ.
-CONTROLS: tuple[Method, ...] = (OraclePhi(), RandomPhi())
-#: Every method beside the learned φ that every transfer experiment evaluates, in table order.
+#: The controls of φ itself that do not depend on what was learned, tested the same way as the learned φ.
+CONTROLS: tuple[Method, ...] = (OraclePhi(), RandomPhi(), AllVariables())
+#: Every method beside the learned φ evaluated once per seed, in table order.
 METHODS: tuple[Method, ...] = BASELINES + CONTROLS
-_ALL: dict[str, Method] = {m.name: m for m in (Factored(), *METHODS)}
+#: The controls matched to the learned φ: evaluated after every number of training tasks.
+HISTORY_CONTROLS: tuple[Method, ...] = (SizeMatchedRandomPhi(),)
+_ALL: dict[str, Method] = {m.name: m for m in (Factored(), *METHODS, *HISTORY_CONTROLS)}
 
 
 def method(name: str) -> Method:

@@ -15,6 +15,8 @@ always better**:
 - :func:`time_to_threshold` — the first episode (0-based) at which the rolling mean (window ``window``)
   reaches ``threshold``; a curve that never reaches it gets its length (a censored value, flagged by
   :func:`reaches_threshold`) so means over seeds stay defined.
+- :func:`gap_closed` — ``(AUC − AUC_none) / (AUC_reference − AUC_none)``: the share of the gap between no
+  options and a reference (perfect options, the oracle's φ) that a method closes; None where they tie.
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from factoring.statistics import mean_ci
 
 __all__ = [
     "asymptotic_performance",
+    "gap_closed",
     "jumpstart",
     "reaches_threshold",
     "rolling_mean",
@@ -92,6 +95,12 @@ def time_to_threshold(curve: Sequence[float], threshold: float, window: int = 10
 def reaches_threshold(curve: Sequence[float], threshold: float, window: int = 10) -> bool:
     """Whether the rolling mean ever reaches ``threshold``."""
     return bool((rolling_mean(curve, window) >= threshold).any())
+
+
+def gap_closed(value: float, none: float, reference: float) -> float | None:
+    """(value − none) / (reference − none), or None (written as null) when there is no gap to close."""
+    gap = float(reference) - float(none)
+    return None if gap == 0 or not np.isfinite(gap) else float((float(value) - float(none)) / gap)
 
 
 def summarise(

@@ -28,7 +28,7 @@ from factored_skills.experiments.reporting import STYLES, consensus_of
 from factored_skills.experiments.phi_recovery_report import recovery_of
 from factored_skills.experiments.spec import Experiment, Stage
 from factoring.diagnostics import merge_profiles
-from factoring.methods import BASELINES, CONTROLS
+from factoring.methods import BASELINES, CONTROLS, HISTORY_CONTROLS
 from factoring.plots import plot_learning_curves, plot_metric_versus
 from factoring.statistics import RULE, equivalent, paired_claim
 from factoring.sweep import Unit
@@ -36,10 +36,11 @@ from factoring.sweep import Unit
 __all__ = ["experiment", "findings", "report", "summarise_runs"]
 
 #: Table order: the learned φ, the baselines, DOORMAX (this experiment's own), the controls of φ.
-METHODS = ("factored", *(m.name for m in BASELINES), "doormax", *(m.name for m in CONTROLS))
+COMPARED = BASELINES + CONTROLS + HISTORY_CONTROLS
+METHODS = ("factored", *(m.name for m in BASELINES), "doormax", *(m.name for m in CONTROLS + HISTORY_CONTROLS))
 LABELS = {
     "factored": "factored options",
-    **{m.name: m.label for m in BASELINES + CONTROLS},
+    **{m.name: m.label for m in COMPARED},
     "doormax": "DOORMAX (OO-MDP)",
 }
 PLOT_STYLES = {**STYLES, "factored options": {"color": "tab:blue"}, "DOORMAX (OO-MDP)": {"color": "tab:red"}}
@@ -261,7 +262,7 @@ def _plots(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun], summa
             doormax_label += f": {shown}+ episode{'s' * (shown > 1)} run, rest filled (dashed)"
         labelled = {
             f"{LABELS['factored']} ({args.n_train} tasks)": curves["factored"][:, i],
-            **{LABELS[m.name]: curves[m.name][:, i] for m in BASELINES + CONTROLS},
+            **{LABELS[m.name]: curves[m.name][:, i] for m in COMPARED},
             doormax_label: curves["doormax"][:, i],
         }
         styles = {

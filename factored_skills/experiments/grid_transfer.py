@@ -35,7 +35,7 @@ from factored_skills.experiments.common import phi_per_step, rng_factory
 from factored_skills.experiments.spec import Experiment
 from factoring.diagnostics import merge_profiles
 from factoring.evaluation import TestOptions, factored_test_options
-from factoring.methods import METHODS as REGISTERED, TestBed, compare, oracle_of, method as registered
+from factoring.methods import HISTORY_CONTROLS, METHODS as REGISTERED, TestBed, compare, oracle_of, method as registered
 from factoring.ground_truth import ground_truth
 from factoring.grouping import GroupThreshold
 from factoring.learning import Exploration
@@ -91,6 +91,9 @@ class GridRun:
     """The same for φ after grouping (what the factored options use)."""
     diagnostics: list[dict[str, dict[str, float]]] = field(default_factory=list)
     """Per training-domain count, per test option: :func:`factoring.diagnostics.merge_profiles` over test domains."""
+    history: dict[str, np.ndarray] = field(default_factory=dict)
+    """Controls matched to the learned φ (:data:`factoring.methods.HISTORY_CONTROLS`): name ->
+    ``(training domains, episodes)``; empty for portable options, which carry φ through their frames."""
 
 
 def figure_variable(train_colours: list[tuple[str, str]]) -> str:
@@ -142,8 +145,15 @@ def run_grid_transfer(args: Any, seed: int, setting: GridSetting, experiment_cod
     for n in tree_after:
         if 1 <= n <= len(steps) and variable in steps[n - 1].factorer.trees_:
             trees[n] = (steps[n - 1].factorer.trees_[variable], steps[n - 1].factorer.feature_names_)
+    history: dict[str, list[np.ndarray]] = {m.name: [] for m in HISTORY_CONTROLS}
+    if setting.portable is None:
+        for step in steps:
+            bed = grid_bed(args, train, test, setting.test_options, rng_for, learned=step.factored_sets)
+            for name, curves in compare(bed, HISTORY_CONTROLS).items():
+                history[name].append(curves.mean(axis=0))
     return GridRun(
         seed=seed,
+        history={name: np.vstack(rows) for name, rows in history.items() if rows},
         factored=np.vstack([s.test_rewards.mean(axis=0) for s in steps]),
         baselines={},
         train_colours=[d.colours for d in train],
@@ -181,7 +191,14 @@ def run_grid_baseline(
     return compare(bed, [registered(method)])[method].mean(axis=0)
 
 
-def grid_bed(args: Any, train: Sequence[GridDomain], test: Sequence[GridDomain], test_options: TestOptions, rng_for) -> TestBed:
+def grid_bed(
+    args: Any,
+    train: Sequence[GridDomain],
+    test: Sequence[GridDomain],
+    test_options: TestOptions,
+    rng_for,
+    learned: Mapping[str, frozenset[str]] | None = None,
+) -> TestBed:
     """The grid's test domains as the methods see them: SMDP Q-learning in test domain ``j`` from
     ``rng_for(("test", j))``; φ applied to ``test_options``; the truth of transferred options is the first
     training domain's (one truth), of own options each test domain's; random φ drawn from the truth
@@ -203,6 +220,7 @@ def grid_bed(args: Any, train: Sequence[GridDomain], test: Sequence[GridDomain],
         oracle=oracle_of(truth),
         pool=lambda j: truth(j)[0].variable_names,
         draw=lambda j, stream: rng_for(("test", j, stream)),
+        learned=learned,
     )
 
 
@@ -300,6 +318,11 @@ def grid_experiment(name: str, args: type, units: GridUnits, report: Callable[..
 
 
 def stacked(runs: Sequence[GridRun]) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-    """The factored curves ``(seeds, training tasks, episodes)`` and each baseline's ``(seeds, episodes)``."""
+    """The factored curves ``(seeds, training tasks, episodes)`` and each compared method's: ``(seeds,
+    episodes)`` for those evaluated once per seed, ``(seeds, training tasks, episodes)`` for the controls
+    matched to the learned φ."""
     factored = np.stack([run.factored for run in runs])
-    return factored, {name: np.stack([run.baselines[name] for run in runs]) for name in runs[0].baselines}
+    methods = {name: np.stack([run.baselines[name] for run in runs]) for name in runs[0].baselines}
+    for name in runs[0].history:
+        methods[name] = np.stack([run.history[name] for run in runs])
+    return factored, methods

@@ -35,16 +35,11 @@ from factored_skills.experiments.args import (
 )
 from factored_skills.experiments.grid_transfer import GridSetting, GridUnits, grid_experiment, stacked
 from factored_skills.experiments.outputs import Outputs, consensus_lines
-from factored_skills.experiments.reporting import (
-    STYLES,
-    baseline_labelled,
-    grid_figures,
-    grid_outputs,
-    grid_summary,
-    method_table,
-)
+from factored_skills.experiments.grid_report import grid_figures, grid_outputs, grid_summary
+from factored_skills.experiments.reporting import STYLES, baseline_labelled, method_table
 from factored_skills.experiments.phi_recovery_report import recovery_figure
-from factoring.methods import METHODS
+from factoring.methods import HISTORY_CONTROLS, METHODS
+from factored_skills.experiments.phi_controls import control_findings
 from factoring.statistics import RULE, paired_claim
 from factoring.plots import plot_learning_curves, plot_metric_versus
 from factoring.sweep import Unit
@@ -129,11 +124,21 @@ def report(args: GridsizeArgs, results: Mapping[Unit, object], out: Path) -> Out
     for k in VIEW_SIZES:
         per_view = method_table({label[k]: factored[k]}, baselines[k], args.threshold)
         table[label[k]] = per_view[label[k]]
-        for name in (m.name for m in METHODS if m.name not in ("perfect", "none")):
+        for name in (m.name for m in METHODS + HISTORY_CONTROLS if m.name not in ("perfect", "none")):
+            if name not in per_view:  # the controls matched to φ are not run for portable options
+                continue
             table[f"{name} {k}x{k}"] = per_view[name]
         if k == 5:
             table["perfect"], table["none"] = per_view["perfect"], per_view["none"]
     found = findings(factored, table, label)
+    found = {
+        **{k: v for k, v in found.items() if k != "rule"},
+        "learned_phi_controls": {
+            label[k]: control_findings(factored[k].sum(axis=-1), {n: c.sum(axis=-1) for n, c in baselines[k].items()})
+            for k in VIEW_SIZES
+        },
+        "rule": found["rule"],
+    }
     labelled = {label[k]: runs[k] for k in VIEW_SIZES}
     summary = grid_summary(args, EXPERIMENT.name, "section 4.4.1 and Appendix B", table, found, labelled)
     threshold = args.group_threshold()

@@ -38,16 +38,11 @@ from factored_skills.experiments.args import (
 )
 from factored_skills.experiments.grid_transfer import GridSetting, GridUnits, grid_experiment, stacked
 from factored_skills.experiments.outputs import Outputs, phi_lines
-from factored_skills.experiments.reporting import (
-    STYLES,
-    grid_figures,
-    grid_outputs,
-    grid_summary,
-    method_table,
-    tasks_shown,
-)
+from factored_skills.experiments.grid_report import grid_figures, grid_outputs, grid_summary
+from factored_skills.experiments.reporting import STYLES, method_table, tasks_shown
 from factored_skills.experiments.phi_recovery_report import recovery_figure
 from factoring.metrics import asymptotic_performance
+from factored_skills.experiments.phi_controls import control_findings
 from factoring.statistics import RULE, paired_claim
 from factoring.grouping import HALF_GROUP, ONE_VARIABLE, GroupThreshold
 from factoring.plots import plot_learning_curves
@@ -138,9 +133,25 @@ def report(args: GroupingArgs, results: Mapping[Unit, object], out: Path) -> Out
     n_max = args.n_train
     shown = tasks_shown(n_max)
     factored = {key: stacked(runs[key])[0] for key in THRESHOLDS}
-    baselines = stacked(runs["t1"])[1]
-    table = method_table({LABELS[k]: v for k, v in factored.items()}, baselines, args.threshold)
+    baselines = {name: c for name, c in stacked(runs["t1"])[1].items() if c.ndim == 2}
+    # The controls matched to the learned φ differ by threshold (each has its own φ): one row per threshold.
+    matched = {
+        f"{name} {LABELS[key]}": c for key in THRESHOLDS for name, c in stacked(runs[key])[1].items() if c.ndim == 3
+    }
+    table = method_table({**{LABELS[k]: v for k, v in factored.items()}, **matched}, baselines, args.threshold)
     found = findings(factored, baselines)
+    per_seed = {name: c.sum(axis=-1) for name, c in baselines.items()}
+    found = {
+        **{k: v for k, v in found.items() if k != "rule"},
+        "learned_phi_controls": {
+            LABELS[key]: control_findings(
+                factored[key].sum(axis=-1),
+                {**per_seed, **{n: c.sum(axis=-1) for n, c in stacked(runs[key])[1].items() if c.ndim == 3}},
+            )
+            for key in THRESHOLDS
+        },
+        "rule": found["rule"],
+    }
     labelled = {LABELS[key]: runs[key] for key in THRESHOLDS}
     summary = grid_summary(args, EXPERIMENT.name, "section 4.4.1, Fig. 4.6-4.8", table, found, labelled)
     title = f"grid grouping, {args.view_size}x{args.view_size} view ({args.seeds} seeds)"
@@ -166,7 +177,7 @@ def report(args: GroupingArgs, results: Mapping[Unit, object], out: Path) -> Out
         labelled,
         f"{args.view_size}x{args.view_size} view, ",
         lines,
-        curves={**{f"factored_{key}": curves for key, curves in factored.items()}, **baselines},
+        curves={**{f"factored_{key}": curves for key, curves in factored.items()}, **baselines, **matched},
         curves_readme="factored_t1 / factored_half: (seeds, training tasks, episodes) for grouping thresholds t=1 "
         "and t=50%; perfect/none/unfactored: (seeds, episodes); averaged over each seed's test domains",
         figures=figures,

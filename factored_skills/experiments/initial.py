@@ -40,14 +40,9 @@ from factored_skills.experiments.grid_transfer import (
     stacked,
 )
 from factored_skills.experiments.outputs import Outputs, consensus_lines, phi_lines
-from factored_skills.experiments.reporting import (
-    colour_phi_findings,
-    gap_closed,
-    grid_figures,
-    grid_outputs,
-    grid_summary,
-    method_table,
-)
+from factored_skills.experiments.grid_report import colour_phi_findings, grid_figures, grid_outputs, grid_summary
+from factored_skills.experiments.reporting import gap_closed, method_table
+from factored_skills.experiments.phi_controls import control_findings
 from factored_skills.experiments.phi_recovery_report import recovery_figure
 from factoring.statistics import RULE, paired_claim
 from factoring.sweep import Unit
@@ -85,7 +80,8 @@ UNITS = GridUnits(EXPERIMENT_CODE, settings)
 
 def findings(factored: np.ndarray, baselines: Mapping[str, np.ndarray], table: Mapping, runs: list[GridRun]) -> dict:
     """§4.3, by the rule of :mod:`factoring.statistics`: factored beats none after 1 task; it rises toward
-    perfect by the last task (AUC after the last task above AUC after 1); φ as in §3.1.1."""
+    perfect by the last task (AUC after the last task above AUC after 1); the learned φ against its
+    controls (:mod:`factored_skills.experiments.phi_controls`); φ as in §3.1.1."""
     n_max = factored.shape[1]
     auc = factored.sum(axis=2)  # (seeds, tasks)
     none = baselines["none"].sum(axis=1)
@@ -104,6 +100,7 @@ def findings(factored: np.ndarray, baselines: Mapping[str, np.ndarray], table: M
             "perfect_auc": float(baselines["perfect"].sum(axis=1).mean()),
             "note": "gap_closed = (AUC_factored - AUC_none) / (AUC_perfect - AUC_none); 1 = as good as perfect",
         },
+        **control_findings(auc, {name: curves.sum(axis=-1) for name, curves in baselines.items()}),
         f"phi_after_{n_max}_tasks": colour_phi_findings(runs, n_max),
         "rule": RULE,
     }

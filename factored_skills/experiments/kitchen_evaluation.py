@@ -24,7 +24,7 @@ from factored_skills.experiments.kitchen_units import (
 )
 from factoring.diagnostics import initiation_precision
 from factoring.evaluation import evaluate, factored_test_options
-from factoring.methods import METHODS, TestBed, compare, oracle_of
+from factoring.methods import HISTORY_CONTROLS, METHODS, TestBed, compare, oracle_of
 from factoring.options import ExecutableOption, FactoredOption, Option, missing_variables
 from factoring.smdp import smdp_q_learning
 from factoring.sweep import Unit
@@ -77,7 +77,16 @@ def factored_options(
     return options, reasons
 
 
-def kitchen_bed(args: KitchenSettings, unit: EvalUnit, test: KitchenDomain, source_domain: KitchenDomain, views, config, rng_for) -> TestBed:
+def kitchen_bed(
+    args: KitchenSettings,
+    unit: EvalUnit,
+    test: KitchenDomain,
+    source_domain: KitchenDomain,
+    views,
+    config,
+    rng_for,
+    learned=None,
+) -> TestBed:
     """The test kitchen's starts as the methods see them: the source kitchen is the truth and the pool of
     random φ (drawn once per test kitchen, ``("test", slot, stream)``); φ methods get the source options
     factored with projected policies (whatever ``--policy-inputs``), carried by role across tasks."""
@@ -104,6 +113,7 @@ def kitchen_bed(args: KitchenSettings, unit: EvalUnit, test: KitchenDomain, sour
         pool=lambda j: source_domain.variable_names,
         draw=lambda j, stream: seed_rng(("test", unit.slot, stream)),
         carry=carry,
+        learned=learned,
     )
 
 
@@ -115,7 +125,6 @@ def evaluate_unit(payload: tuple[KitchenSettings, dict[Unit, EvalUnit]], key: Un
     config = args.config()
     test = kitchen_domain(unit.test_ref, args)
     source_domain = kitchen_domain(unit.source_ref, args, args.train_task)
-    source = source_domain.options()
     views = [test.with_start(int(test.tables.start_indices[k])) for k in unit.starts]
     seed_rng = rng_factory(EXPERIMENT_CODE, unit.seed)
     offset = unit.slot * len(views)
@@ -141,10 +150,19 @@ def evaluate_unit(payload: tuple[KitchenSettings, dict[Unit, EvalUnit]], key: Un
         initiation.append(initiation_precision(seen_test, options, config.gamma))
         if keep_q:
             q_values = result.q_values
-    baselines = compare(kitchen_bed(args, unit, test, source_domain, views, config, rng_for), METHODS)
+    baselines = {
+        name: curves.mean(axis=0)
+        for name, curves in compare(kitchen_bed(args, unit, test, source_domain, views, config, rng_for), METHODS).items()
+    }
+    matched: dict[str, list[np.ndarray]] = {m.name: [] for m in HISTORY_CONTROLS}
+    for sets in unit.factored_sets:  # the controls matched to the φ learned by then
+        bed = kitchen_bed(args, unit, test, source_domain, views, config, rng_for, learned=sets)
+        for name, curves in compare(bed, HISTORY_CONTROLS).items():
+            matched[name].append(curves.mean(axis=0))
+    baselines.update({name: np.vstack(rows) for name, rows in matched.items()})
     return EvalResult(
         factored=np.vstack(curves),
-        baselines={name: values.mean(axis=0) for name, values in baselines.items()},
+        baselines=baselines,
         stops=stops,
         skipped=skipped,
         q_values=q_values,

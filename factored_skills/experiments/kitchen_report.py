@@ -46,9 +46,11 @@ from factored_skills.experiments.reporting import (
     tasks_shown,
     total_reward_figure,
 )
+from factored_skills.experiments.phi_controls import control_findings
 from factored_skills.experiments.phi_recovery_report import phi_recovery, recovery_figure
 from factoring.diagnostics import merge_profiles, with_totals
-from factoring.methods import METHODS
+from factoring.metrics import gap_closed
+from factoring.methods import HISTORY_CONTROLS, METHODS
 from factoring.plots import plot_decision_tree, plot_learning_curves
 from factoring.statistics import RULE, paired_claim
 
@@ -105,27 +107,25 @@ def skipped_table(results: Sequence[EvalResult], n_max: int) -> dict[str, dict[s
     return table
 
 
-def findings(table: MetricTable, factored: np.ndarray, none: np.ndarray) -> dict[str, dict[str, Any]]:
+def findings(table: MetricTable, factored: np.ndarray, methods: Mapping[str, np.ndarray]) -> dict[str, dict[str, Any]]:
     """The dissertation's finding, by the rule of :mod:`factoring.statistics`: factored beats no options
     after every number of training kitchens, and rises toward perfect options (AUC after the last training
     kitchen above AUC after the first).
 
-    ``factored`` is ``(seeds, training kitchens, episodes)``, ``none`` the no-options curves
-    ``(seeds, episodes)`` of the same seeds. ``gap_closed[n]`` = (AUC_factored(n) − AUC_none) /
+    ``factored`` is ``(seeds, training kitchens, episodes)``, ``methods`` the compared methods' curves of
+    the same seeds (``none``: ``(seeds, episodes)``); the learned φ is also set against its controls
+    (:mod:`factored_skills.experiments.phi_controls`). ``gap_closed[n]`` = (AUC_factored(n) − AUC_none) /
     (AUC_perfect − AUC_none) on the means: 0 is no better than learning without options, 1 as good as the
     test kitchen's own options.
     """
     n_max = factored.shape[1]
     areas = factored.sum(axis=2)  # (seeds, kitchens)
-    base = none.sum(axis=1)
+    base = methods["none"].sum(axis=1)
     perfect = table["perfect"]["1"]["total_reward"]["mean"]
     beats = [paired_claim(areas[:, n], base, "greater") for n in range(n_max)]
     rise = paired_claim(areas[:, -1], areas[:, 0], "greater")
     none_mean = float(base.mean())
-    gap = [
-        (float(areas[:, n].mean()) - none_mean) / (perfect - none_mean) if perfect != none_mean else np.nan
-        for n in range(n_max)
-    ]
+    gap = [gap_closed(areas[:, n].mean(), none_mean, perfect) for n in range(n_max)]
     return {
         "factored_beats_none": {
             "reproduced": all(b["reproduced"] for b in beats),
@@ -142,6 +142,7 @@ def findings(table: MetricTable, factored: np.ndarray, none: np.ndarray) -> dict
             "auc_rise_ci95": rise["ci95"],
             "perfect_auc": perfect,
         },
+        **control_findings(areas, {name: curves.sum(axis=-1) for name, curves in methods.items()}),
         "note": "gap_closed per number of training kitchens, 1 = as good as perfect options",
         "rule": RULE,
     }
@@ -161,7 +162,7 @@ def _per_seed(units, results: Sequence[EvalResult], seeds: Sequence[int]):
     factored = np.stack([np.mean([r.factored for r in rs], axis=0) for rs in by_seed])
     baselines = {
         name: np.stack([np.mean([r.baselines[name] for r in rs], axis=0) for rs in by_seed])
-        for name in (m.name for m in METHODS)
+        for name in (m.name for m in METHODS + HISTORY_CONTROLS)
     }
     return factored, baselines
 
@@ -230,7 +231,7 @@ def kitchen_outputs(
         "methods": table,
         "factored_sets": {str(n): phi_consensus(training, n) for n in range(1, n_max + 1)},
         "algorithm_1_sets": {str(n): phi_consensus(training, n, raw=True) for n in range(1, n_max + 1)},
-        "findings": findings(table, factored, baselines["none"]),
+        "findings": findings(table, factored, baselines),
         "stuck": stuck,
         "option_diagnostics": diagnostics_table(results, n_max),
         "phi_recovery": phi_recovery(training, n_max),

@@ -326,6 +326,7 @@ class EvalResult:
     factored: np.ndarray
     """``(training kitchens, episodes)``."""
     baselines: dict[str, np.ndarray]
+    """Per compared method, ``(episodes,)``; the controls matched to φ ``(training kitchens, episodes)``."""
     stops: list[dict[str, dict[str, int]]]
     """Per number of training kitchens, per option: how its executions ended (summed over starts)."""
     skipped: list[dict[str, str]]

@@ -9,7 +9,6 @@ from typing import Any
 
 import numpy as np
 
-from factored_skills.experiments.grid_transfer import GridRun
 from factoring.plots import plot_metric_versus
 from factoring.statistics import mean_ci
 
@@ -42,7 +41,7 @@ def recovery_of(per_seed: Sequence[Mapping[str, Mapping[str, Mapping[str, float]
     return result
 
 
-def phi_recovery(runs: Sequence[GridRun], n_max: int) -> dict[str, dict[str, Any]]:
+def phi_recovery(runs: Sequence[Any], n_max: int) -> dict[str, dict[str, Any]]:
     """The φ-recovery curve: per number of tasks, φ's precision / recall / F1 against each option's effects
     and effects ∪ preconditions, for Algorithm 1's φ and for φ after grouping."""
     return {

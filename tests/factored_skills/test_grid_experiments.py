@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 
 import numpy as np
+
+from factoring.methods import HISTORY_CONTROLS, METHODS
 import pytest
 
 from factored_skills.cli import main
@@ -22,6 +24,9 @@ TINY = [
     "--max-steps",
     "80",
 ]
+#: Every compared method of the registry: each experiment's table must hold them all.
+ONCE = [m.name for m in METHODS]
+MATCHED = [m.name for m in HISTORY_CONTROLS]
 METRICS = {"total_reward", "jumpstart", "asymptotic", "transfer_ratio", "time_to_threshold"}
 
 
@@ -45,7 +50,9 @@ def check_summary(summary, methods):
 
 def test_initial_end_to_end(tmp_path, capsys):
     out, summary = run(tmp_path, "initial")
-    check_summary(summary, ["factored", "perfect", "none", "unfactored", "oracle", "random"])
+    check_summary(summary, ["factored", *ONCE, *MATCHED])
+    for finding in ("learned_phi_beats_random_phi", "learned_phi_beats_all_variables", "gap_closed_to_oracle"):
+        assert finding in summary["findings"]
     names = {p.name for p in out.iterdir()}
     assert {
         "summary.json",
@@ -65,7 +72,9 @@ def test_initial_end_to_end(tmp_path, capsys):
 
 def test_grouping_end_to_end(tmp_path):
     out, summary = run(tmp_path, "grouping", "--view-size", "3")
-    check_summary(summary, ["factored t=1", "factored t=50%", "perfect", "none", "unfactored", "oracle", "random"])
+    matched = [f"{m} {t}" for t in ("t=1", "t=50%") for m in MATCHED]
+    check_summary(summary, ["factored t=1", "factored t=50%", *ONCE, *matched])
+    assert set(summary["findings"]["learned_phi_controls"]) == {"t=1", "t=50%"}
     for name in ("learning_curves_t1.png", "learning_curves_half.png", "grouping_comparison.png"):
         assert (out / name).stat().st_size > 0
     sets = json.loads((out / "factored_sets.json").read_text())
@@ -94,7 +103,8 @@ def test_default_reading_records_no_portable_settings(tmp_path):
 
 def test_gridsize_end_to_end(tmp_path):
     out, summary = run(tmp_path, "gridsize")
-    methods = ["perfect", "none"] + [f"{m} {k}x{k}" for k in (3, 5, 7) for m in ("factored", "unfactored", "oracle", "random")]
+    per_view = ["factored"] + [m for m in ONCE + MATCHED if m not in ("perfect", "none")]
+    methods = ["perfect", "none"] + [f"{m} {k}x{k}" for k in (3, 5, 7) for m in per_view]
     check_summary(summary, methods)
     assert (out / "total_reward_vs_tasks.png").exists()
     assert summary["findings"]["five_by_five_transfers_best"]["best_after_all_tasks"] in ("3x3", "5x5", "7x7")

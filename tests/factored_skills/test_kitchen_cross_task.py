@@ -10,6 +10,7 @@ from factored_skills.cli import main
 from factored_skills.experiments.kitchen_layouts import task_pools
 from tests.factored_skills.test_bad_input import fails_cleanly
 from tests.factored_skills.test_kitchen_transfer import TINY
+from factoring.methods import HISTORY_CONTROLS, METHODS
 
 TINY_CROSS = [*TINY, "--source", "PanToStove", "--target", "MugToSink"]
 
@@ -26,7 +27,7 @@ def test_a_tiny_budget_run_learns_on_the_source_and_tests_on_the_target(run):
     assert summary["experiment"] == "kitchen cross-task"
     assert summary["args"]["source"] == "PanToStove" and summary["args"]["target"] == "MugToSink"
     assert summary["roles"]["skills"] == {"pickupPan": "pickupMug", "placePan": "placeMug"}
-    assert set(summary["methods"]) == {"factored", "perfect", "none", "unfactored", "oracle", "random"}
+    assert set(summary["methods"]) == {"factored", *(m.name for m in METHODS + HISTORY_CONTROLS)}
     assert "pickupPan" in summary["factored_sets"]["2"]  # phi is learned on the source's skills
     carried = set(summary["stuck"]["2"]) | {o.split(":")[0] for o in summary["skipped_test_options"]["2"]}
     assert carried and carried <= {"pickupMug", "placeMug"}  # and run as the target's

@@ -19,6 +19,7 @@ from kitchen_sim.domain import KitchenDomain
 from kitchen_sim.video import count_video_frames
 from scenes.kitchen_dataset import load_kitchen_layout
 from tests.factored_skills.test_bad_input import refuses_a_file_as_out
+from factoring.methods import HISTORY_CONTROLS, METHODS
 
 METRICS = {"total_reward", "jumpstart", "asymptotic", "transfer_ratio", "time_to_threshold"}
 TINY = [
@@ -106,7 +107,7 @@ def test_findings_are_paired_comparisons_over_seeds():
     table = {"perfect": {"1": {"total_reward": {"mean": 10.0}}}}
     none = np.zeros((6, 1))  # (seeds, episodes): the rule needs at least 5 seeds
     rising = np.array([[[1.0], [5.0]], [[2.0], [6.5]], [[1.5], [5.5]]] * 2)  # (seeds, kitchens, episodes)
-    found = findings(table, rising, none)
+    found = findings(table, rising, {"none": none})
     assert found["factored_beats_none"]["reproduced"]
     assert found["factored_beats_none"]["after_each_n"] == [True, True]
     assert found["factored_rises_toward_perfect"]["reproduced"]
@@ -114,12 +115,12 @@ def test_findings_are_paired_comparisons_over_seeds():
     assert found["factored_rises_toward_perfect"]["auc_rise_last_minus_first"] == pytest.approx(12.5 / 3)
     # no consistent rise, and one seed below no options: neither claim holds
     flat = np.array([[[5.0], [4.0]], [[2.0], [3.0]], [[-1.5], [1.0]]] * 2)
-    found = findings(table, flat, none)
+    found = findings(table, flat, {"none": none})
     assert not found["factored_rises_toward_perfect"]["reproduced"]
     assert found["factored_beats_none"]["after_each_n"] == [False, True]
     assert not found["factored_beats_none"]["reproduced"]
     # fewer than 5 seeds cannot establish anything
-    assert not findings(table, rising[:4], none[:4])["factored_beats_none"]["reproduced"]
+    assert not findings(table, rising[:4], {"none": none[:4]})["factored_beats_none"]["reproduced"]
 
 
 def test_end_to_end_tiny_run_writes_every_output(tmp_path, capsys):
@@ -127,7 +128,7 @@ def test_end_to_end_tiny_run_writes_every_output(tmp_path, capsys):
     assert main(["kitchen", "run", *TINY, "--out", str(out)]) == 0
     summary = json.loads((out / "summary.json").read_text())
     assert summary["n_tasks"] == [1, 2]
-    assert set(summary["methods"]) == {"factored", "perfect", "none", "unfactored", "oracle", "random"}
+    assert set(summary["methods"]) == {"factored", *(m.name for m in METHODS + HISTORY_CONTROLS)}
     for per_n in summary["methods"].values():
         assert set(per_n) == {"1", "2"}
         for metrics in per_n.values():
