@@ -3,10 +3,15 @@
 from __future__ import annotations
 
 import argparse
+import re
 
 __all__ = ["EXIT_BAD_INPUT", "Parser", "UsageError"]
 
 EXIT_BAD_INPUT = 2
+
+
+#: A quoted value longer than 60 characters in an argparse message: echoed as its first 60.
+_LONG_QUOTE = re.compile(r"('[^'\n]{60})[^'\n]+'")
 
 
 class UsageError(ValueError):
@@ -20,6 +25,7 @@ class Parser(argparse.ArgumentParser):
     """
 
     def error(self, message: str):  # type: ignore[override]
+        message = _LONG_QUOTE.sub(lambda m: f"{m.group(1)}...' ({len(m.group(0)) - 2:,} characters)", message)
         raise UsageError(f"{self.prog}: {message}")
 
     def format_help(self) -> str:

@@ -18,6 +18,7 @@ should be empty; with ``quick`` it lists everything, as the budgets differ).
 from __future__ import annotations
 
 import os
+import stat
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
@@ -30,6 +31,7 @@ from factored_skills.experiments.common import prepare_out_dir, write_json
 from factored_skills.experiments.outputs import number, paired_differences
 from factored_skills.experiments.spec import run_parsed
 from factored_skills.parsing import Parser
+from factored_skills.safe_io import check_sub_folder, make_sub_folder
 from factoring.statistics import RULE
 from factoring.sweep.atomic import atomic_write
 
@@ -135,9 +137,14 @@ def block(name: str, preset: str, runs: Mapping[str, Mapping[str, Any]], figures
 
 def _opened(line: str) -> str | None:
     """The block name if ``line`` opens a reproduce block (``<!-- reproduce:NAME -->``), else None."""
+    line = line.rstrip("\r")
     if line.startswith("<!-- reproduce:") and line.endswith("-->"):
         return line[len("<!-- reproduce:") : -len("-->")].strip()
     return None
+
+
+def _closes(line: str, name: str) -> bool:
+    return line.startswith(f"<!-- /reproduce:{name}")
 
 
 def _blocks(text: str) -> dict[str, list[str]]:
@@ -147,27 +154,41 @@ def _blocks(text: str) -> dict[str, list[str]]:
         if (name := _opened(line)) is not None:
             current = name
             found[current] = []
-        elif current is not None and line.startswith(f"<!-- /reproduce:{current}"):
+        elif current is not None and _closes(line, current):
             current = None
         elif current is not None:
             found[current].append(line)
     return found
 
 
+def unclosed_block(target: str) -> str | None:
+    """The first reproduce block of ``target`` that is opened and never closed, or None."""
+    current: str | None = None
+    for line in target.split("\n"):
+        if current is None:
+            current = _opened(line)
+        elif _closes(line, current):
+            current = None
+    return current
+
+
 def paste_blocks(report: str, target: str) -> tuple[str, list[str]]:
     """``target`` with each of its reproduce blocks replaced by the report's block of the same name.
 
     Figure lines are left out (the README shows its own figures). Returns the new text and the names pasted;
-    blocks the report does not have are kept as they are.
+    blocks the report does not have are kept as they are. Only ``\n`` separates lines: every other byte
+    of ``target`` (CRLF endings, form feeds, U+2028) outside the pasted blocks is kept as it was, and a
+    CRLF file gets CRLF lines pasted, so a target with nothing to change comes back identical.
     """
     ours = _blocks(report)
+    end = "\r" if "\r\n" in target else ""
     out: list[str] = []
     pasted: list[str] = []
     skipping: str | None = None
-    for line in target.splitlines():
+    for line in target.split("\n"):
         if skipping is not None:
-            if line.startswith(f"<!-- /reproduce:{skipping}"):
-                out += [kept for kept in ours[skipping] if not kept.startswith("![")]
+            if _closes(line, skipping):
+                out += [kept + end for kept in ours[skipping] if not kept.startswith("![")]
                 out.append(line)
                 skipping = None
             continue
@@ -178,7 +199,49 @@ def paste_blocks(report: str, target: str) -> tuple[str, list[str]]:
             pasted.append(name)
     if skipping is not None:
         raise ValueError(f"--paste-into: block {skipping!r} has no closing '<!-- /reproduce:{skipping} -->'")
-    return "\n".join(out) + ("\n" if target.endswith("\n") else ""), pasted
+    return "\n".join(out), pasted
+
+
+PASTE_LIMIT = 16 * 2**20
+"""The largest file ``--paste-into`` reads (a README is a few hundred kB)."""
+
+
+def paste_target(name: str) -> tuple[Path, str]:
+    """The ``--paste-into`` file and its text, checked before any run starts: a regular file (not a link),
+    UTF-8, every reproduce block closed."""
+    target = Path(name)
+    if target.is_symlink() or not target.is_file():
+        raise ValueError(f"--paste-into {target}: not a regular file")
+    try:
+        with open(target, "rb") as handle:
+            data = handle.read(PASTE_LIMIT + 1)
+    except OSError as exc:
+        raise ValueError(f"--paste-into {target}: cannot read it ({exc.strerror or exc})") from None
+    if len(data) > PASTE_LIMIT:
+        raise ValueError(f"--paste-into {target}: larger than {PASTE_LIMIT // 2**20} MB")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"--paste-into {target}: not UTF-8 text (byte {exc.start})") from None
+    name_open = unclosed_block(text)
+    if name_open is not None:
+        raise ValueError(f"--paste-into: block {name_open!r} has no closing '<!-- /reproduce:{name_open} -->'")
+    return target, text
+
+
+def write_pasted(target: Path, old: str, new: str) -> bool:
+    """Write ``new`` over ``target`` keeping its mode; nothing at all if it equals ``old`` (the file, its
+    mode and its hard links stay as they were). Whether it wrote."""
+    if new == old:
+        return False
+    mode = stat.S_IMODE(os.stat(target).st_mode)
+
+    def write(tmp: str) -> None:
+        Path(tmp).write_bytes(new.encode("utf-8"))
+        os.chmod(tmp, mode)
+
+    atomic_write(target, write, target.suffix or ".md")
+    return True
 
 
 def unreproduced(readme: str, report: str) -> list[str]:
@@ -209,10 +272,7 @@ def main(argv: Sequence[str]) -> int:
         "--paste-into", default=None, metavar="FILE", help="after the report, replace the reproduce blocks of FILE (e.g. README.md) by the report's"
     )
     options = parser.parse_args(list(argv))
-    if options.paste_into is not None:
-        target = Path(options.paste_into)
-        if target.is_symlink() or not target.is_file():
-            raise ValueError(f"--paste-into {target}: not a regular file")
+    paste = paste_target(options.paste_into) if options.paste_into is not None else None
     chosen = [(s, c) for s, c in EXPERIMENTS if not options.only or _name(s, c) in options.only.split(",")]
     unknown = set(filter(None, options.only.split(","))) - {_name(s, c) for s, c in EXPERIMENTS}
     if unknown:
@@ -236,6 +296,8 @@ def main(argv: Sequence[str]) -> int:
             runs.append((label, _reading_folder(name, reading), replace(args, **reading)))
         for _, _, run_args in runs:
             spec.check(run_args)
+        for _, folder, _ in runs:
+            check_sub_folder(Path(options.out), folder)  # a planted link is refused before any run
         plans.append((suite, command, spec, execution, runs))
     root = prepare_out_dir(options.out)
     seconds: dict[str, float] = {}  # wall time per run, figures and report included
@@ -248,7 +310,7 @@ def main(argv: Sequence[str]) -> int:
             if not options.quiet:
                 print(f"\nreproduce: {name} ({label}) -> {root / folder}", flush=True)
             started = time.perf_counter()
-            outputs = run_parsed(spec, replace(run_args, out=str(root / folder)), execution)
+            outputs = run_parsed(spec, replace(run_args, out=str(make_sub_folder(root, folder))), execution)
             seconds[folder] = round(time.perf_counter() - started, 1)
             summaries[label] = {**outputs.summary, "_out": folder}
             if i == 0:
@@ -265,9 +327,9 @@ def main(argv: Sequence[str]) -> int:
     atomic_write(root / "REPORT.md", lambda tmp: Path(tmp).write_text(text, encoding="utf-8"), ".md")
     write_json(root / "reproduce.json", {"preset": options.preset, "seconds": seconds, "unreproduced": missing})
     print(f"\nwrote {root / 'REPORT.md'}: {len(missing)} README line(s) not reproduced by this run")
-    if options.paste_into is not None:
-        target = Path(options.paste_into)
-        new_text, pasted = paste_blocks(report, target.read_text(encoding="utf-8"))
-        atomic_write(target, lambda tmp: Path(tmp).write_text(new_text, encoding="utf-8"), target.suffix or ".md")
-        print(f"pasted {len(pasted)} block(s) into {target}: {', '.join(pasted) or '(none)'}")
+    if paste is not None:
+        target, old_text = paste
+        new_text, pasted = paste_blocks(report, old_text)
+        wrote = write_pasted(target, old_text, new_text)
+        print(f"pasted {len(pasted)} block(s) into {target}: {', '.join(pasted) or '(none)'}{'' if wrote else ' (unchanged)'}")
     return 0

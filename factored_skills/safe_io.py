@@ -22,10 +22,21 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-__all__ = ["MAX_INPUT_FILES", "check_out_folder", "finite_json", "input_files", "make_out_folder"]
+__all__ = [
+    "MAX_INPUT_FILES",
+    "check_out_folder",
+    "check_sub_folder",
+    "finite_json",
+    "input_files",
+    "make_out_folder",
+    "make_sub_folder",
+]
 
 MAX_INPUT_FILES = 200
 """Most files one input folder may hold (the benchmark's whole kitchen dataset is 30 layouts)."""
+MAX_FOLDER_ENTRIES = 10_000
+"""Most entries of any kind an input folder is read for: listing stops there (and at :data:`MAX_INPUT_FILES`
+matching files), so a folder of a million files is refused at once, not listed."""
 
 
 def check_out_folder(out: str | os.PathLike[str], flag: str = "--out") -> Path:
@@ -80,20 +91,60 @@ def input_files(
         raise ValueError(f"{flag} {text}: no such file or folder")
     if not given.is_dir():
         raise ValueError(f"{flag} {text}: neither a file nor a folder")
+    entries: list[Path] = []
     try:
-        entries = sorted(entry for entry in given.iterdir() if entry.name.endswith(suffix))
+        with os.scandir(given) as listing:
+            for seen, entry in enumerate(listing, start=1):
+                if entry.name.endswith(suffix):
+                    entries.append(given / entry.name)
+                if len(entries) > limit:  # stop counting: a folder of a million files is not listed
+                    raise ValueError(f"{flag} {text}: the folder holds more than {limit} {suffix} files, at most {limit} are read")
+                if seen > MAX_FOLDER_ENTRIES:
+                    raise ValueError(
+                        f"{flag} {text}: the folder holds more than {MAX_FOLDER_ENTRIES:,} entries; "
+                        f"give a folder of at most {limit} layout files"
+                    )
     except OSError as exc:
         raise ValueError(f"{flag} {text}: cannot list the folder ({exc.strerror or exc})") from None
+    entries.sort()
     if not entries:
         raise ValueError(f"{flag} {text}: the folder holds no {suffix} files")
-    if len(entries) > limit:
-        raise ValueError(f"{flag} {text}: the folder holds {len(entries)} {suffix} files, at most {limit}")
     for entry in entries:
         if entry.is_symlink():
             raise ValueError(f"{flag} {entry}: is a symbolic link, which is never followed")
         if not entry.is_file():
             raise ValueError(f"{flag} {entry}: not a regular file")
     return tuple(entries)
+
+
+def make_sub_folder(root: Path, name: str, flag: str = "--out") -> Path:
+    """``root / name``, a folder a run makes for one of its sub-runs, created without following links.
+
+    ``ValueError`` (one line) if the path exists as a symbolic link (planted: the run never made it, and
+    a store written through it would land outside ``root``) or as something that is not a folder.
+    :func:`check_sub_folder` makes the same checks creating nothing, so a command checks every sub-run
+    before the first one starts.
+    """
+    path = check_sub_folder(root, name, flag)
+    try:
+        os.mkdir(path)  # mkdir never follows a link at its last component: a link planted now fails here
+    except FileExistsError:
+        check_sub_folder(root, name, flag)
+    except OSError as exc:
+        raise OSError(f"cannot create {path}: {exc.strerror or exc}") from None
+    return path
+
+
+def check_sub_folder(root: Path, name: str, flag: str = "--out") -> Path:
+    """:func:`make_sub_folder`'s checks, creating nothing."""
+    if not name or "/" in name or name in (".", ".."):
+        raise ValueError(f"{flag}: {name!r} is not a folder name")
+    path = Path(root) / name
+    if path.is_symlink():
+        raise ValueError(f"{flag} {path}: is a symbolic link, which a run never follows; remove it")
+    if os.path.lexists(path) and not path.is_dir():
+        raise ValueError(f"{flag} {path}: exists and is not a folder")
+    return path
 
 
 def finite_json(document: Any) -> Any:

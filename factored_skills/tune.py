@@ -2,7 +2,8 @@
 
 Every combination of the grid's values runs the experiment with ``--split validation`` — its evaluation
 layouts are the validation layouts held out of training, never the test layouts — each into its own
-resumable sweep ``OUT/<setting>=<value>,...``. The objective is the validation score of
+resumable sweep ``OUT/<setting>=<value>,...-<hash>`` (the hash of the exact values keeps every
+combination's folder its own). The objective is the validation score of
 :func:`seed_scores`: per seed, the total reward (area under the learning curve) of the factored options,
 averaged over every factored curve the run writes (every factored method and number of training tasks).
 
@@ -19,8 +20,11 @@ then evaluated once, with the chosen settings, by the experiment's own command.
 
 from __future__ import annotations
 
+import dataclasses
+import hashlib
 import itertools
 import json
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from pathlib import Path
@@ -29,11 +33,12 @@ from typing import Any
 import numpy as np
 
 from factored_skills.cli import resolve_spec
-from factored_skills.experiments.args import NOT_CONFIG, config_of
+from factored_skills.experiments.args import NOT_CONFIG, config_of, shown
 from factored_skills.experiments.command_line import parse_args
 from factored_skills.experiments.common import prepare_out_dir, write_json
 from factored_skills.experiments.spec import Experiment, run_parsed
 from factored_skills.parsing import UsageError
+from factored_skills.safe_io import check_sub_folder, make_sub_folder
 from factoring.statistics import RULE, mean_ci, paired_claim
 from factoring.sweep.atomic import atomic_write
 from scenes.json_input import JSONInputError
@@ -53,15 +58,15 @@ def parse_grid(text: str, experiment: Experiment) -> list[dict[str, Any]]:
         raise ValueError(f"--grid: not a valid JSON object ({exc})") from None
     if not isinstance(grid, dict) or not grid:
         raise ValueError("--grid must be a non-empty JSON object of setting -> list of values")
-    defaults = {f: getattr(experiment.args(), f) for f in experiment.args.__dataclass_fields__}
+    defaults = {f.name: f.default for f in dataclasses.fields(experiment.args)}  # settings, not class attributes
     names = []
     for key, values in grid.items():
         name = key.replace("-", "_")
         if name not in defaults or name in _FIXED or name in NOT_CONFIG:
-            known = ", ".join(k for k in defaults if k not in _FIXED)
-            raise ValueError(f"--grid: {key!r} is not a setting to tune (known: {known})")
+            known = ", ".join(k for k in defaults if k not in _FIXED and k not in NOT_CONFIG)
+            raise ValueError(f"--grid: {shown(key, quote=True)} is not a setting to tune (known: {known})")
         if not isinstance(values, list) or not values:
-            raise ValueError(f"--grid: {key!r} needs a non-empty list of values, got {json.dumps(values)}")
+            raise ValueError(f"--grid: {shown(key, quote=True)} needs a non-empty list of values, got {shown(json.dumps(values))}")
         names.append(name)
     combinations = 1
     for values in grid.values():
@@ -73,18 +78,27 @@ def parse_grid(text: str, experiment: Experiment) -> list[dict[str, Any]]:
 
 def _checked(experiment: Experiment, base: Any, combo: Mapping[str, Any]) -> Any:
     """``base`` with ``combo`` applied and evaluated on validation layouts; values type-checked."""
+    values = {}
     for name, value in combo.items():
         expected = type(getattr(base, name))
         if expected is float and isinstance(value, int) and not isinstance(value, bool):
-            value = float(value)
+            try:
+                value = float(value)
+            except OverflowError:
+                raise ValueError(f"--grid: {name!r} value {shown(value)} is too large a number") from None
         if not isinstance(value, expected) or (isinstance(value, bool) and expected is not bool):
-            raise ValueError(f"--grid: {name!r} values must be {expected.__name__}, got {json.dumps(value)}")
-    values = {k: (float(v) if isinstance(getattr(base, k), float) else v) for k, v in combo.items()}
+            raise ValueError(f"--grid: {name!r} values must be {expected.__name__}, got {shown(json.dumps(value))}")
+        values[name] = value
     return replace(base, **values, split="validation")
 
 
 def _slug(combo: Mapping[str, Any]) -> str:
-    return ",".join(f"{k}={json.dumps(v).strip(chr(34))}" for k, v in combo.items()).replace("/", "_")
+    """The combination's folder name: readable settings (``/`` and other unsafe characters as ``_``, cut
+    at 80 characters) and a short hash of the exact values, so two combinations never share a folder."""
+    readable = ",".join(f"{k}={json.dumps(v).strip(chr(34))}" for k, v in combo.items())
+    readable = re.sub(r"[^A-Za-z0-9._=,+-]", "_", readable)[:80]
+    exact = json.dumps([[k, v] for k, v in combo.items()], separators=(",", ":"))
+    return f"{readable}-{hashlib.sha256(exact.encode()).hexdigest()[:8]}"
 
 
 def seed_scores(curves: Mapping[str, np.ndarray]) -> np.ndarray:
@@ -142,12 +156,13 @@ def main(argv: Sequence[str]) -> int:
     combos = parse_grid(grid_text, experiment)
     base, execution = parse_args(experiment.args, rest, f"factored-skills tune {suite} {command}", experiment.presets)
     runs = [_checked(experiment, base, combo) for combo in combos]  # every value checked before any work
-    for args in runs:
+    for combo, args in zip(combos, runs):
         experiment.check(args)
+        check_sub_folder(Path(base.out), _slug(combo))  # a planted link is refused before any run
     root = prepare_out_dir(base.out)
     rows: list[dict[str, Any]] = []
     for combo, args in zip(combos, runs):
-        out = root / _slug(combo)
+        out = make_sub_folder(root, _slug(combo))
         print(f"\ntune {experiment.name}: {_slug(combo)} on validation layouts -> {out}")
         outputs = run_parsed(experiment, replace(args, out=str(out)), execution)
         scores = seed_scores(outputs.curves)

@@ -18,7 +18,10 @@ from collections import defaultdict
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
-__all__ = ["HALF_GROUP", "ONE_VARIABLE", "GroupThreshold", "group_factored_sets", "groups_of"]
+__all__ = ["HALF_GROUP", "MAX_COUNT", "ONE_VARIABLE", "GroupThreshold", "group_factored_sets", "groups_of"]
+
+MAX_COUNT = 10_000
+"""The largest count threshold a grouping may name (no group holds more variables)."""
 
 
 @dataclass(frozen=True)
@@ -47,6 +50,7 @@ class GroupThreshold:
     def parse(cls, text: str) -> GroupThreshold:
         """``'half'`` / ``'0.5'`` / ``'50%'`` → fraction; ``'one'`` / ``'1'`` → one variable."""
         value = text.strip().lower()
+        echo = repr(text) if len(text) <= 40 else repr(text[:40]) + "..."
         if value in ("one", "1"):
             return ONE_VARIABLE
         if value in ("half", "0.5", "50%"):
@@ -57,9 +61,17 @@ class GroupThreshold:
             number = float(value)
         except ValueError:
             raise ValueError(
-                f"unknown grouping threshold {text!r} (use 'half', 'one', a fraction or N%)"
+                f"unknown grouping threshold {echo} (use 'half', 'one', a fraction or N%)"
             ) from None
-        return cls(fraction=number) if number < 1 else cls(count=int(number))
+        if not math.isfinite(number) or number <= 0:
+            raise ValueError(f"grouping threshold {echo} must be a fraction in (0, 1] or a whole count >= 1")
+        if number < 1:
+            return cls(fraction=number)
+        if number != int(number) or number > MAX_COUNT:
+            raise ValueError(
+                f"grouping threshold {echo}: a count of variables must be a whole number in 1..{MAX_COUNT}"
+            )
+        return cls(count=int(number))
 
     @property
     def label(self) -> str:

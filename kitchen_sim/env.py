@@ -117,6 +117,19 @@ OBSERVATIONS = ("slots", "named")
 _METADATA_FORMATS = ("native", "thor")
 
 
+MAX_VISIBILITY_DISTANCE = 100.0
+"""The farthest visibility distance in metres (a kitchen is a few metres across)."""
+
+
+def _whole(value: Any) -> int:
+    """``value`` as an int if it is a whole number (``2``, ``2.0``, ``np.int64(2)``); else ``ValueError``."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(value)
+    if not float(value).is_integer():
+        raise ValueError(value)
+    return int(value)
+
+
 class KitchenEnv(gym.Env):
     """A kitchen task on one layout (see the module docstring)."""
 
@@ -148,10 +161,21 @@ class KitchenEnv(gym.Env):
             raise ValueError(f"observation must be one of {OBSERVATIONS}, not {observation!r}")
         if metadata_format not in _METADATA_FORMATS:
             raise ValueError(f"metadata_format must be one of {_METADATA_FORMATS}, not {metadata_format!r}")
+        if not isinstance(random_start, (bool, np.bool_)):
+            raise ValueError(f"random_start must be True or False, not {random_start!r}")
+        if (
+            isinstance(visibility_distance, bool)
+            or not isinstance(visibility_distance, (int, float, np.integer, np.floating))
+            or not 0 < visibility_distance <= MAX_VISIBILITY_DISTANCE
+        ):
+            raise ValueError(
+                f"visibility_distance must be a number of metres in (0, {MAX_VISIBILITY_DISTANCE}], not {visibility_distance!r}"
+            )
         self.layout = self._layout(split, index, layout_path, layout)
         self.render_mode = render_mode
         self.frame_size = frame_size
         self.random_start = bool(random_start)
+        self._closed = False
         self.observation_mode = observation
         self._thor = metadata_format == "thor"
         self.model = TaskModel.from_layout(
@@ -229,7 +253,12 @@ class KitchenEnv(gym.Env):
             "success": self._done,
         }
 
+    def _require_open(self) -> None:
+        if getattr(self, "_closed", False):
+            raise RuntimeError("this environment was closed; make a new one (gymnasium.make) to go on")
+
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        self._require_open()
         super().reset(seed=seed)
         start = (options or {}).get("start")
         model = self.model
@@ -245,10 +274,11 @@ class KitchenEnv(gym.Env):
             state = start
         else:
             try:
-                x, y, rotation = (int(v) for v in start)
-            except (TypeError, ValueError):
+                x, y, rotation = (_whole(v) for v in start)
+            except (TypeError, ValueError, OverflowError):
                 raise ValueError(
-                    f"options['start'] must be (x, y, rotation), 'layout' or a KitchenState, not {start!r}"
+                    f"options['start'] must be (x, y, rotation) of whole numbers, 'layout' or a KitchenState, "
+                    f"not {str(start)[:80]}"
                 ) from None
             state = model.initial_state(x, y, rotation)
         self.state = state
@@ -256,6 +286,7 @@ class KitchenEnv(gym.Env):
         return self._observation(), self._info(None, True)
 
     def step(self, action):
+        self._require_open()
         if self.state is None:
             raise RuntimeError("call reset() before step()")
         index = parse_action(action, self.task.actions)
@@ -294,6 +325,7 @@ class KitchenEnv(gym.Env):
 
     def close(self) -> None:
         self.model.close()
+        self._closed = True
         super().close()
 
     # -------------------------------------------------------------------------- copy / pickle

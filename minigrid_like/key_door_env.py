@@ -254,6 +254,8 @@ class KeyDoorEnv(gym.Env):
         return self._rows[index].copy()
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        if self.world is None:  # a resampling env has no layout until its first reset
+            raise RuntimeError("call reset() before step(): this environment draws its layout at reset")
         a = _action_index(action)
         s = self._state_index
         nxt = self._next[s][a]

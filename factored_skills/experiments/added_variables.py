@@ -80,7 +80,7 @@ MAX_N_VALUES = 16
 class AddedVariablesArgs(TestOptionsArgs, GroupArgs, GridTreeArgs, ViewArgs, GridSuiteArgs, LearnerArgs, RunArgs):
     """Redundant / noisy variables (§4.5): 5x5 view plus N added variables, all five methods, cap 1000."""
 
-    BOUNDS: ClassVar = {"train_episodes": (0, 100_000), "doormax_gamma": (0.0, 0.999999), "doormax_k": (1, 100)}
+    BOUNDS: ClassVar = {"train_episodes": (0, 100_000), "doormax_noisy_steps": (0, 10_000_000), "doormax_gamma": (0.0, 0.999999), "doormax_k": (1, 100)}
     CHOICES: ClassVar = {"top_level": ("full", "abstraction")}
     RECORDED_WHEN_SET: ClassVar = ("top_level",)
 

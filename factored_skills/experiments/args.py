@@ -26,7 +26,9 @@ touched: every ``BOUNDS`` and ``CHOICES`` entry of every block, finite floats, t
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
+import os
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -38,6 +40,8 @@ from factoring.portable import INITIATIONS, MAPPINGS, PortableSetting
 from factoring.smdp import SMDPConfig
 
 __all__ = [
+    "MAX_WORKERS",
+    "MEMORY_PRODUCTS",
     "NOT_CONFIG",
     "Arguments",
     "GridSuiteArgs",
@@ -53,6 +57,8 @@ __all__ = [
     "ViewArgs",
     "config_of",
     "flag",
+    "memory_products",
+    "shown",
 ]
 
 #: Arguments that say where results go, not what they are: left out of the manifest's config.
@@ -67,9 +73,63 @@ LAYOUT_FILES = "layout_files"
 MAX_RUN_STEPS = 25_000_000
 
 
+#: Every product of settings that sizes a run's memory, with its cap: ``(factors, cap, what it sizes)``.
+#: A factor ``*episodes`` stands for every setting whose name ends in ``episodes`` (``--episodes``,
+#: ``--train-episodes``, any added later), so no episodes-like setting can escape its cap; a product
+#: whose factors an experiment does not have is skipped. :meth:`Arguments.__post_init__` checks them all.
+MEMORY_PRODUCTS: tuple[tuple[tuple[str, ...], int, int, str], ...] = (
+    # factors, cap, bytes per unit of the product, what the product counts (the learner's random numbers)
+    (("*episodes", "max_steps"), MAX_RUN_STEPS, 16, "steps per learning run"),
+)
+#: The most local worker processes (each peaks at about 0.5 GB): the cores of this machine, at least 4.
+MAX_WORKERS = min(256, max(4, os.cpu_count() or 1))
+#: Bad values are echoed in error messages up to this many characters.
+ECHO_LIMIT = 60
+
+
 def flag(name: str) -> str:
     """The command-line flag of a field: ``--train-domains`` for ``train_domains``."""
     return "--" + name.replace("_", "-")
+
+
+def shown(value: Any, quote: bool = False) -> str:
+    """``value`` as an error message echoes it: at most :data:`ECHO_LIMIT` characters of it."""
+    text = repr(value) if quote else str(value)
+    if len(text) <= ECHO_LIMIT:
+        return text
+    return f"{text[:ECHO_LIMIT]}... ({len(text):,} characters)"
+
+
+def bound_text(value: float) -> str:
+    """A bound as a reader expects it: integers as integers (2147483647, not 2.14748e+09)."""
+    if isinstance(value, int) or (isinstance(value, float) and value.is_integer() and abs(value) < 1e15):
+        return str(int(value))
+    return f"{value:g}"
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def memory_products(args: Any) -> list[tuple[tuple[str, ...], int, int, str]]:
+    """:data:`MEMORY_PRODUCTS` with ``*episodes`` expanded to the episodes-like fields of ``args`` (an
+    instance or a class)."""
+    names = [f.name for f in dataclasses.fields(args)]
+    expanded = []
+    for factors, cap, size, what in MEMORY_PRODUCTS:
+        choices = [[n for n in names if n.endswith("episodes")] if f == "*episodes" else [f] for f in factors]
+        for combo in itertools.product(*choices):
+            if all(n in names for n in combo):
+                expanded.append((combo, cap, size, what))
+    return expanded
+
+
+def bounds_of(cls: type) -> dict[str, tuple[float, float]]:
+    """Every field's bounds, the most derived block's entry winning."""
+    bounds: dict[str, tuple[float, float]] = {}
+    for klass in reversed(cls.__mro__):
+        bounds.update(klass.__dict__.get("BOUNDS", {}))
+    return bounds
 
 
 @dataclass(frozen=True)
@@ -81,19 +141,32 @@ class Arguments:
     RECORDED_WHEN_SET: ClassVar[tuple[str, ...]] = ()
 
     def __post_init__(self) -> None:
+        bounds = bounds_of(type(self))
         for f in dataclasses.fields(self):  # type: ignore[arg-type]
             value = getattr(self, f.name)
+            if _is_number(f.default) and f.name not in bounds:
+                raise TypeError(f"{type(self).__name__}.{f.name}: a numeric setting needs an entry in a BOUNDS")
             if isinstance(value, float) and not math.isfinite(value):
                 raise ValueError(f"{flag(f.name)} {value}: settings must be finite numbers")
+        for name, (low, high) in bounds.items():
+            value = getattr(self, name)
+            if name in COUNT_OR_PATH and isinstance(value, str):
+                continue  # a path: SplitArgs.check lists its files
+            if not _is_number(value):
+                raise ValueError(f"{flag(name)} must be a number, got {shown(value, quote=True)}")
+            if not low <= value <= high:
+                raise ValueError(f"{flag(name)} must be in {bound_text(low)}..{bound_text(high)}, got {shown(value)}")
+        for factors, cap, size, what in memory_products(self):
+            product = math.prod(getattr(self, n) for n in factors)
+            if product > cap:
+                named = " x ".join(flag(n) for n in factors)
+                raise ValueError(
+                    f"{named} = {product:,} {what} needs {size * product / 1e9:.1f} GB per worker; at most {cap:,}"
+                )
         for cls in reversed(type(self).__mro__):
-            for name, (low, high) in cls.__dict__.get("BOUNDS", {}).items():
-                if name in COUNT_OR_PATH and isinstance(getattr(self, name), str):
-                    continue  # a path: SplitArgs.check lists its files
-                if not low <= getattr(self, name) <= high:
-                    raise ValueError(f"{flag(name)} must be in {low:g}..{high:g}, got {getattr(self, name)}")
             for name, allowed in cls.__dict__.get("CHOICES", {}).items():
                 if getattr(self, name) not in allowed:
-                    raise ValueError(f"{flag(name)} must be one of {allowed}, got {getattr(self, name)!r}")
+                    raise ValueError(f"{flag(name)} must be one of {allowed}, got {shown(getattr(self, name), quote=True)}")
         for cls in reversed(type(self).__mro__):
             check = cls.__dict__.get("check")
             if check is not None:
@@ -104,7 +177,7 @@ class Arguments:
 class RunArgs(Arguments):
     """How many runs, how the threshold metric is read, where the outputs go."""
 
-    BOUNDS: ClassVar = {"seeds": (1, 1000)}
+    BOUNDS: ClassVar = {"seeds": (1, 1000), "threshold": (-1e9, 1e9)}
 
     seeds: int = 20
     """number of seeds (runs); seed i samples its own training and test domains"""
@@ -122,7 +195,13 @@ class RunArgs(Arguments):
 class LearnerArgs(Arguments):
     """SMDP Q-learning (dissertation §4.3 defaults)."""
 
-    BOUNDS: ClassVar = {"episodes": (1, 100_000), "max_steps": (1, 10_000)}
+    BOUNDS: ClassVar = {
+        "episodes": (1, 100_000),
+        "max_steps": (1, 10_000),
+        "gamma": (0.0, 1.0),
+        "alpha": (0.0, 1.0),
+        "epsilon": (0.0, 1.0),
+    }
     #: The fields are SMDPConfig's, defaults and docstrings (``--help``) included; ``episodes`` is named
     #: ``n_episodes`` there. :func:`field_docs` reads the docstrings through this map.
     DOCS_FROM: ClassVar = (SMDPConfig, {"episodes": "n_episodes"})
@@ -133,13 +212,7 @@ class LearnerArgs(Arguments):
     alpha: float = SMDPConfig.alpha
     epsilon: float = SMDPConfig.epsilon
 
-    def check(self) -> None:
-        steps = self.episodes * self.max_steps
-        if steps > MAX_RUN_STEPS:
-            raise ValueError(
-                f"--episodes x --max-steps = {steps:,} steps per learning run needs {16 * steps / 1e9:.1f} GB "
-                f"of random numbers per worker; at most {MAX_RUN_STEPS:,}"
-            )
+    def check(self) -> None:  # --episodes x --max-steps is capped by MEMORY_PRODUCTS
         self.config()
 
     def config(self, episodes: int | None = None) -> SMDPConfig:
@@ -178,7 +251,7 @@ class SplitArgs(Arguments):
         evaluated = files.get(self.evaluated_field(), [])
         shared = overlap(files.get(train, []), evaluated)
         if shared:
-            raise ValueError(f"{flag(self.evaluated_field())} {shared[0]}: is also a training layout (same contents)")
+            raise ValueError(f"{flag(self.evaluated_field())} {shared[0]}: is also a training layout (the same layout, however the file is spelled)")
 
     def evaluated_field(self) -> str:
         """The field naming the layouts evaluated on: the validation files, or the test count or path."""
@@ -295,7 +368,7 @@ class GroupArgs(Arguments):
         try:
             return GroupThreshold.parse(self.grouping)
         except ValueError as exc:
-            raise ValueError(f"--grouping {self.grouping!r}: {exc}") from None
+            raise ValueError(f"--grouping {shown(self.grouping, quote=True)}: {exc}") from None
 
 
 @dataclass(frozen=True)

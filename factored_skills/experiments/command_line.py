@@ -18,7 +18,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, TypeVar
 
-from factored_skills.experiments.args import NOT_CONFIG, flag
+from factored_skills.experiments.args import MAX_WORKERS, NOT_CONFIG, flag, shown
 from factored_skills.experiments.layout_files import COUNT_OR_PATH, count_or_path
 from factored_skills.parsing import Parser
 from factoring.sweep.executors import default_workers
@@ -90,20 +90,36 @@ def _boolean(text: str) -> bool:
 _boolean.__name__ = "true/false"  # argparse names the type in its message: "invalid true/false value"
 
 
+def _typed(convert: Callable[[str], Any], name: str) -> Callable[[str], Any]:
+    """``convert`` whose failure names the type and echoes at most a short piece of the value."""
+
+    def typed(text: str) -> Any:
+        try:
+            return convert(text)
+        except (ValueError, TypeError, OverflowError):
+            raise argparse.ArgumentTypeError(f"invalid {name} value: {shown(text, quote=True)}") from None
+
+    return typed
+
+
 def _flag_type(name: str, default: Any) -> Callable[[str], Any]:
     if name in COUNT_OR_PATH:
         return count_or_path
-    return _boolean if isinstance(default, bool) else type(default)
+    if isinstance(default, bool):
+        return _typed(_boolean, "true/false")
+    return _typed(type(default), type(default).__name__)
 
 
-def _positive_int(text: str) -> int:
-    value = int(text)
-    if not 1 <= value <= 256:
-        raise ValueError(text)
+def _workers(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a whole number of processes, got {shown(text, quote=True)}") from None
+    if not 1 <= value <= MAX_WORKERS:
+        raise argparse.ArgumentTypeError(
+            f"must be in 1..{MAX_WORKERS} (this machine's cores, at least 4; each worker takes up to 0.5 GB), got {value}"
+        )
     return value
-
-
-_positive_int.__name__ = "worker count (1..256)"
 
 
 def _read_config(path: str, defaults: Mapping[str, Any]) -> dict[str, Any]:
@@ -127,16 +143,19 @@ def _read_config(path: str, defaults: Mapping[str, Any]) -> dict[str, Any]:
         name = key.replace("-", "_")
         if name not in defaults or name in NOT_CONFIG:
             known = ", ".join(k for k in defaults if k not in NOT_CONFIG)
-            raise ValueError(f"--config {path}: unknown setting {key!r} (known: {known})")
+            raise ValueError(f"--config {path}: unknown setting {shown(key, quote=True)} (known: {known})")
         expected = type(defaults[name])
         ok = isinstance(value, expected) and not (isinstance(value, bool) and expected is not bool)
         if name in COUNT_OR_PATH and isinstance(value, str):
             ok = True  # a layout file or folder instead of a count
         if expected is float and isinstance(value, int) and not isinstance(value, bool):
-            value, ok = float(value), True
+            try:
+                value, ok = float(value), True
+            except OverflowError:
+                raise ValueError(f"--config {path}: {shown(key, quote=True)} is too large a number") from None
         if not ok:
             raise ValueError(
-                f"--config {path}: {key!r} must be {expected.__name__}, got {json.dumps(value)}"
+                f"--config {path}: {shown(key, quote=True)} must be {expected.__name__}, got {shown(json.dumps(value))}"
             )
         values[name] = value
     return values
@@ -173,7 +192,7 @@ def parse_args(
     execution = parser.add_argument_group("execution (never changes results)")
     execution.add_argument(
         "--workers",
-        type=_positive_int,
+        type=_workers,
         default=default_workers(),
         help=(
             "local worker processes (default: one per core this process may use; each peaks at about 0.5 GB "

@@ -17,13 +17,14 @@ refused by the store's config check.
 from __future__ import annotations
 
 import hashlib
+import json
 import os
 from pathlib import Path
 
 from factored_skills.safe_io import input_files
 from scenes.json_input import MAX_BYTES
 
-__all__ = ["COUNT_OR_PATH", "count_or_path", "file_record", "layout_count", "layout_paths", "overlap"]
+__all__ = ["COUNT_OR_PATH", "canonical_layout", "count_or_path", "file_record", "layout_count", "layout_paths", "overlap"]
 
 COUNT_OR_PATH = ("train_domains", "test_domains", "train_layouts", "test_layouts")
 """The fields that take a count or a path (:func:`count_or_path`)."""
@@ -66,7 +67,31 @@ def file_record(value: str, flag: str) -> list[dict[str, str]]:
     return [{"file": str(path), "sha256": _digest(path, flag)} for path in layout_paths(value, flag)]
 
 
+def canonical_layout(path: str | Path) -> str:
+    """The layout a file holds, in one canonical spelling: the layout parsed by its suite's reader (grid or
+    kitchen) and written back with sorted keys, the kitchen's free-text name left out. Two files hold the
+    same layout exactly when these are equal, however they are spaced, ordered or re-saved. A file that no
+    reader accepts is its parsed JSON (sorted keys), or its bytes if it is not JSON."""
+    from scenes.grid_layout import GridLayout
+    from scenes.json_input import parse, read_capped
+    from scenes.kitchen_layout import KitchenLayout
+
+    try:
+        document = parse(read_capped(path))
+    except (OSError, ValueError):
+        return "bytes:" + _digest(Path(path), str(path))
+    for reader in (GridLayout.from_dict, KitchenLayout.from_dict):
+        try:
+            layout = reader(document).to_dict()
+        except (ValueError, TypeError, KeyError):
+            continue
+        layout.pop("name", None)
+        return json.dumps(layout, sort_keys=True, separators=(",", ":"))
+    return json.dumps(document, sort_keys=True, separators=(",", ":"))
+
+
 def overlap(training: list[dict[str, str]], evaluated: list[dict[str, str]]) -> list[str]:
-    """Evaluated files whose contents are also a training file's: a held-out layout must not be trained on."""
-    trained = {entry["sha256"] for entry in training}
-    return [entry["file"] for entry in evaluated if entry["sha256"] in trained]
+    """Evaluated files holding a layout a training file holds (:func:`canonical_layout`: the same layout,
+    not just the same bytes): a held-out layout must not be trained on."""
+    trained = {canonical_layout(entry["file"]) for entry in training}
+    return [entry["file"] for entry in evaluated if canonical_layout(entry["file"]) in trained]

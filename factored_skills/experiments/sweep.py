@@ -50,7 +50,7 @@ class Sweep:
     ):
         self.experiment = experiment
         self.execution = execution
-        ResultStore.read_manifest(args.out, old_ok=not execution.resume)  # a damaged one fails before anything starts
+        ResultStore.check_open(args.out, experiment, config_of(args), execution.resume, RESULT_CODEC)  # refusals touch nothing
         self.executor = make_executor(execution.workers, execution.ray)  # a bad --ray fails before --out is made
         self._lock = contextlib.ExitStack()
         try:

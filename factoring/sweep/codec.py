@@ -22,8 +22,11 @@ stores the same values as data only:
   so a crafted tree cannot make scikit-learn's C code read outside its arrays.
 
 Decoding an arbitrary payload either returns plain data or raises :class:`CodecError`; it allocates no
-more than the payload's size (members must be stored uncompressed). Values are copied, not shared: two
-references to one array come back as two equal arrays.
+more than the payload's size (members must be stored uncompressed, and each is read at most once: the
+encoder writes one member per array, so a payload naming a member twice is refused rather than let it
+expand many times over). A dataclass's fields are checked against their annotations (numpy arrays,
+numbers, strings, lists, dicts, tuples of the declared kinds), so a forged unit is one :class:`CodecError`
+rather than a traceback wherever the value is later used.
 """
 
 from __future__ import annotations
@@ -33,6 +36,8 @@ import importlib
 import io
 import json
 import math
+import types
+import typing
 import zipfile
 from collections.abc import Iterable
 from dataclasses import dataclass
@@ -117,13 +122,24 @@ class ResultCodec:
                     f"result encoding version {structure.get('version')!r}, this program reads {VERSION}"
                 )
 
+            read: set[str] = set()
+
             def array(name: Any) -> np.ndarray:
                 if not isinstance(name, str) or name + ".npy" not in members:
-                    raise CodecError(f"array reference {name!r} names no member")
+                    raise CodecError(f"array reference {shown(name)} names no member")
+                if name in read:  # the encoder writes one member per array: a second reference is forged
+                    raise CodecError(f"array member {shown(name)} is referenced more than once")
+                read.add(name)
                 with archive.open(name + ".npy") as member:
                     return np.lib.format.read_array(member, allow_pickle=False)
 
             return _Decoder(self.types, array).decode(structure.get("value"))
+
+
+def shown(value: Any, limit: int = 60) -> str:
+    """``repr(value)``, cut to ``limit`` characters (a forged file's strings can be long)."""
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit] + "..."
 
 
 def _refuse_constant(name: str) -> Any:
@@ -333,8 +349,13 @@ class _Decoder:
         if sorted(fields) != sorted(expected):
             raise CodecError(f"{name}: fields {sorted(fields)}, expected {sorted(expected)}")
         instance = object.__new__(cls)
+        hints = _field_hints(cls)
         for field_name in expected:
-            object.__setattr__(instance, field_name, self.decode(fields[field_name]))
+            decoded = self.decode(fields[field_name])
+            hint = hints.get(field_name, Any)
+            if not _conforms(decoded, hint):
+                raise CodecError(f"{name}.{field_name}: holds {type(decoded).__name__}, not {_hint_name(hint)}")
+            object.__setattr__(instance, field_name, decoded)
         return instance
 
     def _tree(self, name: Any, value: dict) -> Any:
@@ -354,6 +375,61 @@ _TAGS = {
     "$dataclass": _Decoder._dataclass,
     "$tree": _Decoder._tree,
 }
+
+
+_HINTS: dict[type, dict[str, Any]] = {}
+
+
+def _field_hints(cls: type) -> dict[str, Any]:
+    """``cls``'s field annotations, resolved (``{}`` if they cannot be: then nothing is checked)."""
+    if cls not in _HINTS:
+        try:
+            _HINTS[cls] = typing.get_type_hints(cls)
+        except Exception:  # noqa: BLE001 - an annotation naming what the module does not import
+            _HINTS[cls] = {}
+    return _HINTS[cls]
+
+
+def _hint_name(hint: Any) -> str:
+    return getattr(hint, "__name__", None) or str(hint).replace("typing.", "")
+
+
+def _conforms(value: Any, hint: Any) -> bool:
+    """Whether ``value`` is of the annotated type ``hint`` (containers checked element by element; hints
+    the check does not know, such as a model class, accept anything)."""
+    if hint is Any or isinstance(hint, typing.TypeVar):
+        return True
+    origin, parameters = typing.get_origin(hint), typing.get_args(hint)
+    if origin in (typing.Union, types.UnionType):
+        return any(_conforms(value, p) for p in parameters)
+    if hint is type(None):
+        return value is None
+    if hint is float:
+        return type(value) in (float, int) or isinstance(value, np.floating)
+    if hint is int:
+        return (type(value) is int) or isinstance(value, np.integer)
+    if hint in (str, bool):
+        return type(value) is hint or (hint is bool and isinstance(value, np.bool_))
+    if hint is np.ndarray:
+        return isinstance(value, np.ndarray)
+    if origin in (list, set, frozenset):
+        return isinstance(value, origin) and (not parameters or all(_conforms(v, parameters[0]) for v in value))
+    if origin is dict:
+        key, item = parameters if len(parameters) == 2 else (Any, Any)
+        return isinstance(value, dict) and all(_conforms(k, key) and _conforms(v, item) for k, v in value.items())
+    if origin is tuple:
+        if not isinstance(value, tuple):
+            return False
+        if len(parameters) == 2 and parameters[1] is Ellipsis:
+            return all(_conforms(v, parameters[0]) for v in value)
+        return not parameters or (len(value) == len(parameters) and all(map(_conforms, value, parameters)))
+    if isinstance(hint, type) and dataclasses.is_dataclass(hint):
+        return isinstance(value, hint)
+    if origin is typing.Literal:
+        return value in parameters
+    if isinstance(hint, type):  # a bare list / tuple / dict, or a class such as a decision tree
+        return isinstance(value, hint)
+    return True
 
 
 def _numeric_dtype(text: Any) -> np.dtype:

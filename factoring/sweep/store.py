@@ -20,10 +20,11 @@ The rules for opening a store (:meth:`ResultStore.open`) keep finished work from
 - no manifest: a new sweep starts;
 - ``resume``: the manifest must describe the same experiment and config, or :class:`StoreError` names
   what differs; finished units are kept and the rest run;
-- no ``resume``: a store of another experiment is refused (its outputs would be overwritten); a store of
-  this experiment whose units are all finished is replaced (its results are reproducible from its
-  config); an unfinished one is refused, pointing at ``--resume``, so hours of work are not discarded by
-  a forgotten flag.
+- no ``resume``: a store of another experiment is refused (its outputs would be overwritten); a finished
+  store of this experiment and config is run again, each unit's file replaced atomically as it is
+  recomputed (never cleared first, so a rerun that fails part-way loses nothing); a finished store with
+  other settings is refused (its results are kept; choose another ``--out``); an unfinished one is
+  refused, pointing at ``--resume``, so hours of work are not discarded by a forgotten flag.
 
 One run at a time: :func:`factoring.sweep.lock.lock_store` takes a POSIX lock on ``OUT/.lock`` for the
 life of a run, so a second run on the same folder is refused instead of clearing or mixing the first
@@ -61,6 +62,9 @@ OLD_VERSIONS = {1: "pickled results"}
 """Store formats this program recognises but will not read (it only replaces them)."""
 MANIFEST_LIMIT = 16 * 2**20
 HEADER_LIMIT = 64 * 2**10
+MAX_STORE_BYTES = 4 * 2**30
+"""The most unit payload bytes :meth:`ResultStore.load_all` reads (a paper-scale kitchen sweep holds well
+under 1 GB; decoding reads each array once, so results take about what their files hold)."""
 _READ = os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK | os.O_CLOEXEC
 
 
@@ -195,30 +199,16 @@ class ResultStore:
         the manifest for the reader; it is decided by the config, so it takes no part in its checks.
         """
         config = _finite_config(config)  # exactly what the manifest will hold
-        old = cls.read_manifest(root, old_ok=not resume)
+        existing = cls._existing(root, experiment, config, resume, codec)
         root = Path(root)
-        if old is not None:
-            existing = cls(root, old, codec)
-            if old["experiment"] != experiment:
-                raise StoreError(
-                    f"{root} holds a sweep of '{old['experiment']}', not '{experiment}'; choose another --out"
-                )
+        if existing is not None:
             if resume:
-                if old["config"] != config:
-                    raise StoreError(
-                        f"--resume: {root} holds a sweep with another config ({_differences(old['config'], config)}); "
-                        "use the same settings or another --out"
-                    )
                 existing.remove_partial_writes()
                 return existing
-            if old["version"] == VERSION:
-                done = sum(existing.is_complete(unit) for unit in existing.units)
-                if done < len(existing.units):
-                    raise StoreError(
-                        f"{root} holds an unfinished sweep ({done} of {len(existing.units)} units done); "
-                        "pass --resume to finish it, or choose another --out"
-                    )
-            existing.clear()  # finished, or of an old format this program cannot resume
+            if existing.manifest["version"] != VERSION:
+                existing.clear()  # of an old format this program cannot read: nothing it could keep
+            # A finished sweep of the same config is not cleared: every unit is recomputed and replaces
+            # its file atomically, so a rerun that fails part-way leaves every finished result in place.
         manifest = {
             "format": MANIFEST_FORMAT,
             "version": VERSION,
@@ -233,6 +223,60 @@ class ResultStore:
         store.units_dir.mkdir(parents=True, exist_ok=True)
         write_bytes(store.manifest_path, _json_bytes(manifest))
         return store
+
+    @classmethod
+    def check_open(
+        cls,
+        root: str | os.PathLike[str],
+        experiment: str,
+        config: Mapping[str, Any],
+        resume: bool,
+        codec: ResultCodec | None = None,
+    ) -> None:
+        """Raise the :class:`StoreError` that :meth:`open` would, touching nothing: a run checks this
+        before it creates ``--out`` or takes its lock, so a refused run leaves the folder as it was."""
+        cls._existing(root, experiment, _finite_config(config), resume, codec)
+
+    @classmethod
+    def _existing(
+        cls,
+        root: str | os.PathLike[str],
+        experiment: str,
+        config: Mapping[str, Any],
+        resume: bool,
+        codec: ResultCodec | None,
+    ) -> ResultStore | None:
+        """The store under ``root`` that a run may reuse or replace, None if there is none; refusals
+        (module docstring) raise :class:`StoreError`. Reads only."""
+        old = cls.read_manifest(root, old_ok=not resume)
+        if old is None:
+            return None
+        root = Path(root)
+        existing = cls(root, old, codec)
+        if old["experiment"] != experiment:
+            raise StoreError(
+                f"{root} holds a sweep of '{old['experiment']}', not '{experiment}'; choose another --out"
+            )
+        if resume:
+            if old["config"] != config:
+                raise StoreError(
+                    f"--resume: {root} holds a sweep with another config ({_differences(old['config'], config)}); "
+                    "use the same settings or another --out"
+                )
+            return existing
+        if old["version"] == VERSION:
+            done = sum(existing.is_complete(unit) for unit in existing.units)
+            if done < len(existing.units):
+                raise StoreError(
+                    f"{root} holds an unfinished sweep ({done} of {len(existing.units)} units done); "
+                    "pass --resume to finish it, or choose another --out"
+                )
+            if old["config"] != config:
+                raise StoreError(
+                    f"{root} holds a finished sweep with other settings ({_differences(old['config'], config)}); "
+                    "its results are kept: choose another --out, or remove the folder to replace them"
+                )
+        return existing
 
     # -- unit files ---------------------------------------------------------------------------------
 
@@ -265,6 +309,8 @@ class ResultStore:
                 size = os.fstat(handle.fileno()).st_size
                 line = handle.readline(HEADER_LIMIT)
                 header = self._header(path, unit, line, size)
+                if keep and header["payload_bytes"] > MAX_STORE_BYTES:
+                    raise CorruptResult(f"{path}: a payload of {header['payload_bytes']:,} bytes, more than any unit holds")
                 digest, kept = hashlib.sha256(), []
                 while chunk := handle.read(2**20):
                     digest.update(chunk)
@@ -315,10 +361,19 @@ class ResultStore:
     def load_all(self, units: Iterable[Unit] | None = None) -> dict[Unit, Any]:
         """Every unit's result (for ``report``); :class:`StoreError` naming the first problem."""
         units = list(self.units if units is None else units)
-        results, problems = {}, []
+        results, problems, total = {}, [], 0
         for unit in units:
             try:
-                results[unit] = self.load(unit)
+                payload = self._verified(unit, keep=True)
+                total += len(payload)
+                if total > MAX_STORE_BYTES:
+                    raise StoreError(
+                        f"{self.root}: its unit results add up to more than {MAX_STORE_BYTES // 2**30} GB, "
+                        "more than any sweep of this program writes; not read"
+                    )
+                results[unit] = self.codec.decode(payload)
+            except CodecError as exc:
+                problems.append(f"{self.path(unit)}: cannot be decoded ({exc})")
             except CorruptResult as exc:
                 problems.append(str(exc))
         if problems:

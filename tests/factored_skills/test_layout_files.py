@@ -74,7 +74,7 @@ def test_a_folder_lists_its_json_files_sorted_and_nothing_else(grids):
 def test_a_folder_with_too_many_files_is_refused(tmp_path):
     for i in range(4):
         (tmp_path / f"{i}.json").write_text("{}")
-    with pytest.raises(ValueError, match="holds 4 .json files, at most 3"):
+    with pytest.raises(ValueError, match="holds more than 3 .json files"):
         input_files(tmp_path, "--x", limit=3)
 
 

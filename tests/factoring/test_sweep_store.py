@@ -108,13 +108,26 @@ def test_an_unfinished_sweep_is_not_discarded_without_resume(tmp_path):
     assert store.load(UNITS[0]) == "zero"
 
 
-def test_a_finished_sweep_is_replaced_by_a_new_run(tmp_path):
+def test_a_finished_sweep_with_other_settings_is_refused_and_kept(tmp_path):
     store = open_store(tmp_path)
     for unit in UNITS:
         store.save(unit, unit.seed)
-    fresh = open_store(tmp_path, config={**CONFIG, "episodes": 20})
-    assert not any(fresh.is_complete(u) for u in UNITS)
-    assert fresh.config["episodes"] == 20
+    before = {p.name: p.read_bytes() for p in sorted(tmp_path.rglob("*")) if p.is_file()}
+    with pytest.raises(StoreError, match=r"finished sweep with other settings \(episodes: 10 there, 20 here\)"):
+        ResultStore.check_open(tmp_path, "grid initial", {**CONFIG, "episodes": 20}, resume=False)
+    with pytest.raises(StoreError, match="its results are kept"):
+        open_store(tmp_path, config={**CONFIG, "episodes": 20})
+    assert {p.name: p.read_bytes() for p in sorted(tmp_path.rglob("*")) if p.is_file()} == before
+
+
+def test_a_finished_sweep_rerun_with_its_own_settings_keeps_its_units_until_each_is_replaced(tmp_path):
+    store = open_store(tmp_path)
+    for unit in UNITS:
+        store.save(unit, unit.seed)
+    again = open_store(tmp_path)
+    assert all(again.is_complete(u) for u in UNITS)  # nothing cleared: a failing rerun loses nothing
+    again.save(UNITS[0], "new")
+    assert again.load(UNITS[0]) == "new" and again.load(UNITS[1]) == 1
 
 
 def test_a_store_of_another_experiment_is_never_overwritten(tmp_path):
