@@ -138,3 +138,24 @@ def test_docstring_examples_run():
     for module in (kitchen_sim.env, kitchen_sim.domain):
         result = doctest.testmod(module)
         assert result.attempted > 0 and result.failed == 0
+
+
+def test_bad_constructor_arguments_are_one_clear_error():
+    with pytest.raises(ValueError, match="visibility_distance must be a number of metres"):
+        gym.make("KitchenSim-PanToStove-v0", visibility_distance=1e300)
+    with pytest.raises(ValueError, match="random_start must be True or False, not 'no'"):
+        KitchenEnv(layout="test/0", random_start="no")
+
+
+def test_a_non_integral_start_is_refused_and_a_closed_env_cannot_be_reset():
+    env = KitchenEnv(layout="test/0")
+    try:
+        with pytest.raises(ValueError, match="whole numbers"):
+            env.reset(options={"start": (1.5, 2, 0)})
+        env.reset(seed=0)
+    finally:
+        env.close()
+    with pytest.raises(RuntimeError, match="closed"):
+        env.reset()
+    with pytest.raises(RuntimeError, match="closed"):
+        env.step(0)

@@ -326,3 +326,9 @@ def test_registration_is_idempotent() -> None:
 def test_docstring_example_runs() -> None:
     result = doctest.testmod(minigrid_like.key_door_env)
     assert result.attempted > 0 and result.failed == 0
+
+
+def test_stepping_a_resampling_env_before_reset_is_a_clear_error():
+    env = minigrid_like.key_door_env.KeyDoorEnv(resample=True)
+    with pytest.raises(RuntimeError, match=r"call reset\(\) before step\(\)"):
+        env.step(0)
