@@ -22,8 +22,11 @@ stores the same values as data only:
   so a crafted tree cannot make scikit-learn's C code read outside its arrays.
 
 Decoding an arbitrary payload either returns plain data or raises :class:`CodecError`; it allocates no
-more than the payload's size (members must be stored uncompressed). Values are copied, not shared: two
-references to one array come back as two equal arrays.
+more than the payload's size (members must be stored uncompressed, and each is read at most once: the
+encoder writes one member per array, so a payload naming a member twice is refused rather than let it
+expand many times over). A dataclass's fields are checked against their annotations (numpy arrays,
+numbers, strings, lists, dicts, tuples of the declared kinds), so a forged unit is one :class:`CodecError`
+rather than a traceback wherever the value is later used.
 """
 
 from __future__ import annotations
@@ -104,13 +107,24 @@ class ResultCodec:
                     f"result encoding version {structure.get('version')!r}, this program reads {VERSION}"
                 )
 
+            read: set[str] = set()
+
             def array(name: Any) -> np.ndarray:
                 if not isinstance(name, str) or name + ".npy" not in members:
-                    raise CodecError(f"array reference {name!r} names no member")
+                    raise CodecError(f"array reference {shown(name)} names no member")
+                if name in read:  # the encoder writes one member per array: a second reference is forged
+                    raise CodecError(f"array member {shown(name)} is referenced more than once")
+                read.add(name)
                 with archive.open(name + ".npy") as member:
                     return np.lib.format.read_array(member, allow_pickle=False)
 
             return _Decoder(self.types, array).decode(structure.get("value"))
+
+
+def shown(value: Any, limit: int = 60) -> str:
+    """``repr(value)``, cut to ``limit`` characters (a forged file's strings can be long)."""
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit] + "..."
 
 
 def _refuse_constant(name: str) -> Any:

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from factoring.sweep.codec_format import _NON_FINITE, _TREE_CLASS, INLINE_LIMIT, CodecError
+from factoring.sweep.codec_hints import _conforms, _field_hints, _hint_name
 from factoring.sweep.codec_trees import _rebuild_tree
 
 
@@ -109,8 +110,13 @@ class _Decoder:
         if sorted(fields) != sorted(expected):
             raise CodecError(f"{name}: fields {sorted(fields)}, expected {sorted(expected)}")
         instance = object.__new__(cls)
+        hints = _field_hints(cls)
         for field_name in expected:
-            object.__setattr__(instance, field_name, self.decode(fields[field_name]))
+            decoded = self.decode(fields[field_name])
+            hint = hints.get(field_name, Any)
+            if not _conforms(decoded, hint):
+                raise CodecError(f"{name}.{field_name}: holds {type(decoded).__name__}, not {_hint_name(hint)}")
+            object.__setattr__(instance, field_name, decoded)
         return instance
 
     def _tree(self, name: Any, value: dict) -> Any:
