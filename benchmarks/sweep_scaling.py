@@ -63,7 +63,7 @@ def same_results(a: dict, b: dict) -> bool:
 def main() -> None:
     options = parse_options(__doc__, OPTIONS)
 
-    from factored_skills.experiments.initial import EXPERIMENT, InitialArgs
+    from factored_skills.experiments.grid.initial import EXPERIMENT, InitialArgs
 
     args = replace(InitialArgs(), **EXPERIMENT.presets[options.preset])
     times: dict[int, list[float]] = {1: [], 2: []}

@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from factored_skills.experiments.kitchen_units import KitchenArgs
+from factored_skills.experiments.kitchen.settings import KitchenArgs
 from factoring.evaluation import factored_test_options
 from factoring.metrics import total_reward
 from factoring.smdp import smdp_q_learning

@@ -25,14 +25,14 @@ from factored_skills.parsing import EXIT_BAD_INPUT, Parser, UsageError
 #: (suite, command) -> "module:function" and a one-line help text.
 COMMANDS: dict[tuple[str, str], tuple[str, str]] = {
     ("grid", "demo"): ("factored_skills.grid_demo:main", "picture of sampled grid domains and a rollout"),
-    ("grid", "initial"): ("factored_skills.experiments.initial:EXPERIMENT", "section 4.3: learn phi, transfer to test domains"),
-    ("grid", "grouping"): ("factored_skills.experiments.grouping:EXPERIMENT", "section 4.4.1: local view, t=1 vs t=50%"),
-    ("grid", "gridsize"): ("factored_skills.experiments.gridsize:EXPERIMENT", "appendix B: local view 3x3 vs 5x5 vs 7x7"),
-    ("grid", "redundant"): ("factored_skills.experiments.redundant:EXPERIMENT", "section 4.5: N redundant variables, all methods"),
-    ("grid", "noisy"): ("factored_skills.experiments.noisy:EXPERIMENT", "section 4.5: N noisy variables, all methods"),
+    ("grid", "initial"): ("factored_skills.experiments.grid.initial:EXPERIMENT", "section 4.3: learn phi, transfer to test domains"),
+    ("grid", "grouping"): ("factored_skills.experiments.grid.grouping:EXPERIMENT", "section 4.4.1: local view, t=1 vs t=50%"),
+    ("grid", "gridsize"): ("factored_skills.experiments.grid.gridsize:EXPERIMENT", "appendix B: local view 3x3 vs 5x5 vs 7x7"),
+    ("grid", "redundant"): ("factored_skills.experiments.grid.redundant:EXPERIMENT", "section 4.5: N redundant variables, all methods"),
+    ("grid", "noisy"): ("factored_skills.experiments.grid.noisy:EXPERIMENT", "section 4.5: N noisy variables, all methods"),
     ("kitchen", "render"): ("factored_skills.kitchen_render:main", "PNG + MP4 of a pan-to-stove rollout"),
-    ("kitchen", "run"): ("factored_skills.experiments.kitchen_transfer:EXPERIMENT", "section 4.6: a task's skills (--task, default the pan's) transferred to held-out kitchens"),
-    ("kitchen", "cross-task"): ("factored_skills.experiments.kitchen_cross_task:EXPERIMENT", "skills factored on one task (--source), carried by role to another (--target)"),
+    ("kitchen", "run"): ("factored_skills.experiments.kitchen.run:EXPERIMENT", "section 4.6: a task's skills (--task, default the pan's) transferred to held-out kitchens"),
+    ("kitchen", "cross-task"): ("factored_skills.experiments.kitchen.cross_task:EXPERIMENT", "skills factored on one task (--source), carried by role to another (--target)"),
 }
 
 #: Commands that belong to no suite: name -> "module:function" and a one-line help text.

@@ -13,11 +13,11 @@ from factoring.sweep.codec import ResultCodec
 __all__ = ["RESULT_CODEC", "RESULT_TYPES"]
 
 RESULT_TYPES: tuple[str, ...] = (
-    "factored_skills.experiments.grid_transfer:GridRun",
-    "factored_skills.experiments.doormax_runs:DoormaxCurve",
-    "factored_skills.experiments.kitchen_units:KitchenTraining",
-    "factored_skills.experiments.kitchen_units:SeedDesign",
-    "factored_skills.experiments.kitchen_units:EvalResult",
+    "factored_skills.experiments.grid.transfer:GridRun",
+    "factored_skills.experiments.grid.doormax_runs:DoormaxCurve",
+    "factored_skills.experiments.kitchen.settings:KitchenTraining",
+    "factored_skills.experiments.kitchen.settings:SeedDesign",
+    "factored_skills.experiments.kitchen.settings:EvalResult",
 )
 
 RESULT_CODEC = ResultCodec(RESULT_TYPES)

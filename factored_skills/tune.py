@@ -35,7 +35,7 @@ import numpy as np
 from factored_skills.cli import resolve_spec
 from factored_skills.experiments.args import NOT_CONFIG, config_of, shown
 from factored_skills.experiments.command_line import parse_args
-from factored_skills.experiments.common import prepare_out_dir, write_json
+from factored_skills.experiments.plumbing import prepare_out_dir, write_json
 from factored_skills.experiments.spec import Experiment, run_parsed
 from factored_skills.parsing import UsageError
 from factored_skills.safe_io import check_sub_folder, make_sub_folder

@@ -166,3 +166,32 @@ def test_the_project_graph_holds_the_expected_edges(graph: nx.DiGraph) -> None:
     assert graph.has_edge("scenes.grid_sampler", "scenes.grid_rules")
     assert graph.has_edge("factoring.smdp", "factoring.execution")
     assert all(graph.has_node(package) for package in PACKAGES)
+
+
+#: A suite's experiments reach nothing of the other suite, directly or through the framework they share.
+SUITE_EXPERIMENTS: dict[str, tuple[str, ...]] = {
+    "factored_skills.experiments.kitchen": ("minigrid_like", "factored_skills.experiments.grid"),
+    "factored_skills.experiments.grid": ("kitchen_sim", "factored_skills.experiments.kitchen"),
+}
+
+
+@pytest.mark.parametrize("suite", sorted(SUITE_EXPERIMENTS))
+def test_a_suites_experiments_reach_nothing_of_the_other_suite(graph: nx.DiGraph, suite: str) -> None:
+    starts = [m for m in graph if m == suite or m.startswith(suite + ".")]
+    assert starts, f"no modules under {suite}"
+    reached = set().union(*(nx.descendants(graph, m) for m in starts))
+    bad = sorted(m for m in reached for banned in SUITE_EXPERIMENTS[suite] if m == banned or m.startswith(banned + "."))
+    assert not bad, f"{suite} reaches {bad}"
+
+
+def test_the_kitchen_run_loads_no_grid_module() -> None:
+    """What an import really loads (the graph above reads the source; this runs it)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, factored_skills.experiments.kitchen.run, factored_skills.experiments.kitchen.cross_task; "
+        "print([m for m in sys.modules if m.startswith(('minigrid_like', 'factored_skills.experiments.grid'))])"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT)
+    assert done.stdout.strip() == "[]", done.stdout

@@ -20,9 +20,9 @@ from typing import Any
 
 import numpy as np
 
-from factored_skills.experiments.common import format_phi, write_json, write_npz
-from factored_skills.experiments.definitions import readme_for
-from factored_skills.experiments.markdown import summary_markdown
+from factored_skills.experiments.plumbing import format_phi, write_json, write_npz
+from factored_skills.experiments.result_readme import readme_for
+from factored_skills.experiments.summary_markdown import summary_markdown
 from factoring.sweep.atomic import write_bytes
 
 __all__ = ["Outputs", "consensus_lines", "findings_lines", "number", "paired_differences", "phi_lines", "table_lines", "write_outputs"]

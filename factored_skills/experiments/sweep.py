@@ -26,7 +26,7 @@ from typing import Any, Self, TypeVar
 
 from factored_skills.experiments.args import config_of
 from factored_skills.experiments.command_line import Execution
-from factored_skills.experiments.common import prepare_out_dir, write_json
+from factored_skills.experiments.plumbing import prepare_out_dir, write_json
 from factored_skills.result_types import RESULT_CODEC
 from factoring.sweep import ResultStore, Unit, make_executor, run_units
 from factoring.sweep.provenance import provenance

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from factored_skills.experiments.ablation_table import gap_closed, gap_row, main
+from factored_skills.experiments.grid.ablation_table import gap_closed, gap_row, main
 
 
 def curves(shift: float) -> dict[str, np.ndarray]:

@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from factored_skills.cli import main
-from factored_skills.experiments.added_domains import NoisyGridDomain, build_domain, redundant_seed
-from factored_skills.experiments.added_report import METHODS
-from factored_skills.experiments.added_variables import AddedVariablesArgs, parse_n_values
-from factored_skills.experiments.doormax_runs import doormax_curve
-from factored_skills.experiments.grid_layouts import draw_layouts, sample_domains
+from factored_skills.experiments.grid.extra_variable_domains import NoisyGridDomain, build_domain, redundant_seed
+from factored_skills.experiments.grid.extra_variables_report import METHODS
+from factored_skills.experiments.grid.extra_variables import AddedVariablesArgs, parse_n_values
+from factored_skills.experiments.grid.doormax_runs import doormax_curve
+from factored_skills.experiments.grid.layouts import draw_layouts, sample_domains
 from scenes.grid_sampler import sample_suite
 from tests.factored_skills.test_bad_input import help_text, refuses_a_file_as_out
 
@@ -189,7 +189,7 @@ def test_own_options_over_the_abstraction_are_recorded_and_judged(tmp_path, both
 
 
 def test_the_abstraction_keys_the_factored_top_level_only():
-    from factored_skills.experiments.added_variables import top_level_domains
+    from factored_skills.experiments.grid.extra_variables import top_level_domains
     from factoring.abstraction import AbstractedDomain
 
     domain = build_domain("noisy", sample_suite(0).test[3], 4, 5, "reachable", 0)

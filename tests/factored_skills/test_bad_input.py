@@ -227,7 +227,7 @@ def test_a_late_failing_setting_leaves_a_finished_store_untouched(finished, caps
 
 
 def test_equivalent_n_values_spellings_resume_each_other(tmp_path):
-    from factored_skills.experiments.added_variables import AddedVariablesArgs
+    from factored_skills.experiments.grid.extra_variables import AddedVariablesArgs
 
     assert AddedVariablesArgs(n_values="4,,8").n_values == AddedVariablesArgs(n_values=" 4, 8").n_values == "4,8"
 

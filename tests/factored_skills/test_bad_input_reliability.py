@@ -21,7 +21,7 @@ import pytest
 
 from factored_skills.cli import COMMANDS, main, resolve_spec
 from factored_skills.experiments.args import MAX_WORKERS, bounds_of, flag, memory_products
-from factored_skills.experiments.initial import InitialArgs
+from factored_skills.experiments.grid.initial import InitialArgs
 from factored_skills.reproduce import paste_blocks, write_pasted
 from factored_skills.safe_io import input_files
 from factored_skills.tune import _slug

@@ -7,7 +7,7 @@ import json
 import pytest
 
 from factored_skills.cli import main
-from factored_skills.experiments.kitchen_layouts import task_pools
+from factored_skills.experiments.kitchen.layouts import task_pools
 from tests.factored_skills.test_bad_input import fails_cleanly
 from tests.factored_skills.test_kitchen_transfer import TINY
 from factoring.methods import HISTORY_CONTROLS, METHODS

@@ -6,14 +6,14 @@ from dataclasses import replace
 
 import pytest
 
-from factored_skills.experiments.kitchen_report import task_config
-from factored_skills.experiments.kitchen_layouts import (
+from factored_skills.experiments.kitchen.report import task_config
+from factored_skills.experiments.kitchen.layouts import (
     layout_record,
     seed_design,
     task_pools,
     validation_count,
 )
-from factored_skills.experiments.kitchen_units import KitchenArgs, tree_variables
+from factored_skills.experiments.kitchen.settings import KitchenArgs, tree_variables
 from kitchen_sim.tasks import TASKS
 from scenes.kitchen_dataset import kitchen_task_split, kitchen_task_splits
 from tests.factored_skills.test_bad_input import fails_cleanly
@@ -98,7 +98,7 @@ def test_a_task_with_its_own_receptacle_is_filmed_in_the_goal_state(tmp_path):
     """The film's world must hold the task's receptacles: the mug in the sink needs the Sink built."""
     import numpy as np
 
-    from factored_skills.experiments.kitchen_rollout import Rollout, film_rollout
+    from factored_skills.experiments.kitchen.rollout import Rollout, film_rollout
     from kitchen_sim.domain import KitchenDomain
     from scenes.kitchen_dataset import load_kitchen_layout
 

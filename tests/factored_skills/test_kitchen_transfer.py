@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 from factored_skills.cli import main
-from factored_skills.experiments.kitchen_report import findings, stuck_table
-from factored_skills.experiments.kitchen_rollout import greedy_rollout, shortest_steps
-from factored_skills.experiments.kitchen_layouts import seed_design
-from factored_skills.experiments.kitchen_training import train_seed
-from factored_skills.experiments.kitchen_units import PRESETS, EvalResult, KitchenArgs
+from factored_skills.experiments.kitchen.report import findings, stuck_table
+from factored_skills.experiments.kitchen.rollout import greedy_rollout, shortest_steps
+from factored_skills.experiments.kitchen.layouts import seed_design
+from factored_skills.experiments.kitchen.training import train_seed
+from factored_skills.experiments.kitchen.settings import PRESETS, EvalResult, KitchenArgs
 from factoring.smdp import SMDPConfig, smdp_q_learning
 from kitchen_sim.domain import KitchenDomain
 from kitchen_sim.video import count_video_frames

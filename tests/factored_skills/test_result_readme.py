@@ -13,8 +13,8 @@ from pathlib import Path
 import pytest
 
 from factored_skills.cli import main
-from factored_skills.experiments.definitions import DEFINITIONS, readme_for, undefined_keys
-from factored_skills.experiments.markdown import summary_markdown
+from factored_skills.experiments.result_readme import DEFINITIONS, readme_for, undefined_keys
+from factored_skills.experiments.summary_markdown import summary_markdown
 from tests.factored_skills.test_added_variables import TINY as ADDED_TINY
 from tests.factored_skills.test_kitchen_transfer import TINY as KITCHEN_TINY
 

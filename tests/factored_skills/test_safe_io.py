@@ -9,7 +9,7 @@ import threading
 import numpy as np
 import pytest
 
-from factored_skills.experiments.common import write_json
+from factored_skills.experiments.plumbing import write_json
 from factored_skills.safe_io import check_out_folder, finite_json, make_out_folder
 from scenes.json_input import parse
 from tests.factored_skills.conftest import PRECIOUS

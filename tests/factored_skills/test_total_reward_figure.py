@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from factored_skills.experiments import reporting
-from factored_skills.experiments.reporting import TOTAL_REWARD_FIGURE, total_reward_figure
+from factored_skills.experiments.method_tables import TOTAL_REWARD_FIGURE, total_reward_figure
 
 
 def entry(mean: float, low: float, high: float) -> dict:

@@ -8,10 +8,10 @@ from dataclasses import replace
 import pytest
 
 from factored_skills.cli import main
-from factored_skills.experiments.grid_layouts import draw_layouts
-from factored_skills.experiments.initial import InitialArgs
-from factored_skills.experiments.kitchen_layouts import seed_design
-from factored_skills.experiments.kitchen_units import KitchenArgs
+from factored_skills.experiments.grid.layouts import draw_layouts
+from factored_skills.experiments.grid.initial import InitialArgs
+from factored_skills.experiments.kitchen.layouts import seed_design
+from factored_skills.experiments.kitchen.settings import KitchenArgs
 from scenes.grid_sampler import sample_suite
 
 GRID = ["grid", "initial", "--seeds", "1", "--train-domains", "1", "--test-domains", "1", "--episodes", "5"]
@@ -50,7 +50,7 @@ def test_kitchen_seeds_never_train_or_test_on_validation_kitchens():
 
 
 def test_the_kitchen_manifest_records_disjoint_layouts():
-    from factored_skills.experiments.kitchen_layouts import layout_record
+    from factored_skills.experiments.kitchen.layouts import layout_record
 
     record = layout_record(KitchenArgs(split="validation"))
     assert record["validation"] == [f"train/{i}" for i in range(16, 20)]

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from factored_skills.experiments.added_domains import build_domain
+from factored_skills.experiments.grid.extra_variable_domains import build_domain
 from factoring.abstraction import AbstractedDomain, implied_variables
 from factoring.domain import TabularDomain
 from factoring.options import apply_factoring

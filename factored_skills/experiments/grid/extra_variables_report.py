@@ -17,15 +17,15 @@ from pathlib import Path
 
 import numpy as np
 
-from factored_skills.experiments.added_domains import Kind, seed_layouts
-from factored_skills.experiments.added_variables import AddedRun, AddedVariablesArgs, assemble, run_unit, units
+from factored_skills.experiments.grid.extra_variable_domains import Kind, seed_layouts
+from factored_skills.experiments.grid.extra_variables import AddedRun, AddedVariablesArgs, assemble, run_unit, units
 from factored_skills.experiments.args import config_of
-from factored_skills.experiments.common import curve_summary
-from factored_skills.experiments.doormax_runs import DOORMAX_FILL_WINDOW
-from factored_skills.experiments.grid_layouts import layout_record
+from factored_skills.experiments.plumbing import curve_summary
+from factored_skills.experiments.grid.doormax_runs import DOORMAX_FILL_WINDOW
+from factored_skills.experiments.grid.layouts import layout_record
 from factored_skills.experiments.outputs import Outputs, findings_lines, phi_lines, table_lines
-from factored_skills.experiments.reporting import STYLES, consensus_of
-from factored_skills.experiments.phi_recovery_report import recovery_of
+from factored_skills.experiments.method_tables import STYLES, consensus_of
+from factored_skills.experiments.phi_recovery import recovery_of
 from factored_skills.experiments.spec import Experiment, Stage
 from factoring.diagnostics import merge_profiles
 from factoring.methods import BASELINES, CONTROLS, HISTORY_CONTROLS

@@ -15,7 +15,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from factored_skills.experiments.grid_layouts import seed_layouts
+from factored_skills.experiments.grid.layouts import seed_layouts
 from factoring.abstraction import AbstractedDomain
 from factoring.smdp import LearningResult, SMDPConfig, smdp_q_learning
 from factoring.smdp_observed import smdp_q_learning_observed

@@ -1,6 +1,6 @@
 """`factored-skills kitchen cross-task`: one task's skills, factored, transferred to another task.
 
-Not in the dissertation: §4.6's protocol (:mod:`factored_skills.experiments.kitchen_units`) with the
+Not in the dissertation: §4.6's protocol (:mod:`factored_skills.experiments.kitchen.settings`) with the
 training and the test kitchens running different tasks.
 
 Protocol (per seed)
@@ -40,9 +40,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import ClassVar
 
-from factored_skills.experiments.kitchen_transfer import STAGES, check_designs, report
-from factored_skills.experiments.kitchen_layouts import layout_record
-from factored_skills.experiments.kitchen_units import PRESETS, KitchenSettings
+from factored_skills.experiments.kitchen.run import STAGES, check_designs, report
+from factored_skills.experiments.kitchen.layouts import layout_record
+from factored_skills.experiments.kitchen.settings import PRESETS, KitchenSettings
 from factored_skills.experiments.outputs import Outputs
 from factored_skills.experiments.spec import Experiment
 from factoring.sweep import Unit

@@ -1,6 +1,6 @@
 """`factored-skills grid noisy`: transfer as a domain fills with noisy variables (§4.5, Fig. 4.10).
 
-Protocol: :mod:`factored_skills.experiments.added_variables` with *noisy* variables. Every domain's
+Protocol: :mod:`factored_skills.experiments.grid.extra_variables` with *noisy* variables. Every domain's
 observation is the global state, the 5 x 5 local view and ``noise1..N``, each a fresh draw from
 Normal(10, 10) rounded to 2 decimals at every step, independent of the state. N in {0, 4, 8, 16, 32},
 episode cap 1000, 10 seeds; methods factored (t = 50 % grouping, after 6 training tasks), perfect,
@@ -21,7 +21,7 @@ without options fall.
 
 from __future__ import annotations
 
-from factored_skills.experiments.added_report import experiment
+from factored_skills.experiments.grid.extra_variables_report import experiment
 
 PRESETS = {
     "paper": {"out": "results/grid-noisy", "train_episodes": 25, "doormax_noisy_steps": 2000},

@@ -3,7 +3,7 @@
 Per seed, and for every number ``N`` of added variables (``--n-values``):
 
 1. **Domains.** The seed's training and test layouts are those of every grid experiment, observed with the
-   local view plus ``N`` redundant or noisy variables (:mod:`factored_skills.experiments.added_domains`).
+   local view plus ``N`` redundant or noisy variables (:mod:`factored_skills.experiments.grid.extra_variable_domains`).
    The episode cap is 1000 steps (§4.5: "so that the change in performance as additional variables are
    added can be clearly seen").
 2. **Factored options** follow the grouping experiment (§4.4.1), the protocol §4.5 says it extends: the
@@ -20,7 +20,7 @@ Per seed, and for every number ``N`` of added variables (``--n-values``):
    abstraction the factoring implies, the agent's variables and the union of φ, :mod:`factoring.
    abstraction`). The baselines always learn over the full observation.
 4. **DOORMAX** learns every test domain from scratch through the grid OO-MDP
-   (:mod:`factored_skills.experiments.doormax_runs`).
+   (:mod:`factored_skills.experiments.grid.doormax_runs`).
 
 Two budgets exist because noise makes parts of the protocol expensive; the noisy preset trims both and
 ``summary.json``'s ``args`` records them. ``--doormax-noisy-steps`` caps DOORMAX's steps per noisy test
@@ -30,7 +30,7 @@ domain (it never sees a state twice there, so it explores at random for whole ep
 step, and refitting trees over continuous noise columns on such logs grows with their size. The README
 gives the measured costs.
 
-Outputs in ``--out``: see :mod:`factored_skills.experiments.added_report`.
+Outputs in ``--out``: see :mod:`factored_skills.experiments.grid.extra_variables_report`.
 """
 
 from __future__ import annotations
@@ -42,7 +42,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from factored_skills.experiments.added_domains import (
+from factored_skills.experiments.grid.extra_variable_domains import (
     EXPERIMENT_CODE,
     Kind,
     build_domain,
@@ -59,8 +59,8 @@ from factored_skills.experiments.args import (
     TestOptionsArgs,
     ViewArgs,
 )
-from factored_skills.experiments.common import rng_factory
-from factored_skills.experiments.doormax_runs import DoormaxCurve, doormax_n, doormax_unit
+from factored_skills.experiments.plumbing import rng_factory
+from factored_skills.experiments.grid.doormax_runs import DoormaxCurve, doormax_n, doormax_unit
 from factoring.abstraction import AbstractedDomain, implied_variables
 from factoring.diagnostics import diagnose, merge_profiles
 from factoring.evaluation import evaluate, factored_test_options

@@ -3,9 +3,9 @@
 The kitchen experiment of dissertation §4.6 (Fig. 4.12) on the PyBullet kitchen, for ``--task`` (default
 the dissertation's ``PanToStove``; layouts drawn from those hosting the task), as an experiment spec:
 stage 1 runs each seed's training kitchens, stage 2 each of its test kitchens with the φ its training
-produced (:mod:`factored_skills.experiments.kitchen_units` has the protocol). The report films the learned
+produced (:mod:`factored_skills.experiments.kitchen.settings` has the protocol). The report films the learned
 agent — a greedy rollout in seed 0's first test kitchen, factored options after the last training kitchen
-— and hands everything to :mod:`factored_skills.experiments.kitchen_report`.
+— and hands everything to :mod:`factored_skills.experiments.kitchen.report`.
 
 Outputs in ``--out`` (default ``results/kitchen``)
     ``summary.json`` (metrics per method and number of training kitchens, φ, stuck counts, findings),
@@ -25,12 +25,12 @@ from typing import Any
 
 import numpy as np
 
-from factored_skills.experiments.kitchen_report import kitchen_outputs
-from factored_skills.experiments.kitchen_rollout import film_rollout, greedy_rollout, shortest_steps
-from factored_skills.experiments.kitchen_evaluation import evaluate_unit, evaluated_views, transferred_options
-from factored_skills.experiments.kitchen_layouts import check_kitchen_files, layout_record, seed_design
-from factored_skills.experiments.kitchen_training import train_seed
-from factored_skills.experiments.kitchen_units import (
+from factored_skills.experiments.kitchen.report import kitchen_outputs
+from factored_skills.experiments.kitchen.rollout import film_rollout, greedy_rollout, shortest_steps
+from factored_skills.experiments.kitchen.evaluation import evaluate_unit, evaluated_views, transferred_options
+from factored_skills.experiments.kitchen.layouts import check_kitchen_files, layout_record, seed_design
+from factored_skills.experiments.kitchen.training import train_seed
+from factored_skills.experiments.kitchen.settings import (
     PRESETS,
     EvalResult,
     EvalUnit,
@@ -125,7 +125,7 @@ def check_designs(args: KitchenSettings) -> None:
 def report(args: KitchenSettings, results: Mapping[Unit, object], out: Path, **summary: Any) -> Outputs:
     """Film the learned agent, then the outputs of the module docstring.
 
-    ``summary`` goes to :func:`~factored_skills.experiments.kitchen_report.kitchen_outputs` (the
+    ``summary`` goes to :func:`~factored_skills.experiments.kitchen.report.kitchen_outputs` (the
     cross-task experiment's name, reference and role mapping).
     """
     training: list[KitchenTraining] = [results[unit] for unit in train_units(args)]  # type: ignore[misc]

@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 from sklearn.tree import DecisionTreeClassifier
 
-from factored_skills.experiments.common import phi_per_step, rng_factory
+from factored_skills.experiments.plumbing import phi_per_step, rng_factory
 from factored_skills.experiments.spec import Experiment
 from factoring.diagnostics import merge_profiles
 from factoring.evaluation import TestOptions, factored_test_options
@@ -43,7 +43,7 @@ from factoring.portable import PortableSetting
 from factoring.smdp import smdp_q_learning
 from factoring.sweep import Unit
 from factoring.transfer import TransferSetting, sequential_transfer
-from factored_skills.experiments.grid_layouts import LayoutId, check_domain_counts, layout_record, seed_domains
+from factored_skills.experiments.grid.layouts import LayoutId, check_domain_counts, layout_record, seed_domains
 from minigrid_like.domain import GridDomain
 
 __all__ = [

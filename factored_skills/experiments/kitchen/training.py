@@ -1,6 +1,6 @@
 """The training stage of the kitchen experiments: one seed's training kitchens explored one after another, φ learned
 after each (:func:`factoring.learning.learn_factored_sets`; the protocol is in
-:mod:`factored_skills.experiments.kitchen_units`).
+:mod:`factored_skills.experiments.kitchen.settings`).
 """
 
 from __future__ import annotations
@@ -10,9 +10,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from factored_skills.experiments.common import phi_per_step, rng_factory
-from factored_skills.experiments.kitchen_layouts import seed_design
-from factored_skills.experiments.kitchen_units import (
+from factored_skills.experiments.plumbing import phi_per_step, rng_factory
+from factored_skills.experiments.kitchen.layouts import seed_design
+from factored_skills.experiments.kitchen.settings import (
     EXPERIMENT_CODE,
     STOP_NAMES,
     KitchenSettings,

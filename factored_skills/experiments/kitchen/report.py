@@ -1,7 +1,7 @@
 """The outputs of `factored-skills kitchen run`: summary, φ, stuck counts, figures and the one-screen table.
 
 :func:`kitchen_outputs` turns the per-seed training results and the per-test-kitchen evaluation results
-(:mod:`factored_skills.experiments.kitchen_units`) into the run's
+(:mod:`factored_skills.experiments.kitchen.settings`) into the run's
 :class:`~factored_skills.experiments.outputs.Outputs`: documents, arrays, figures and the one-screen summary.
 
 ``summary.json`` follows the conventions of the grid experiments (:mod:`factored_skills.experiments.
@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from factored_skills.experiments.args import config_of
-from factored_skills.experiments.kitchen_units import (
+from factored_skills.experiments.kitchen.settings import (
     DEFAULT_TASK,
     STOP_NAMES,
     EvalResult,
@@ -36,7 +36,7 @@ from factored_skills.experiments.kitchen_units import (
     KitchenTraining,
 )
 from factored_skills.experiments.outputs import Outputs, consensus_lines, table_lines
-from factored_skills.experiments.reporting import (
+from factored_skills.experiments.method_tables import (
     STYLES,
     baseline_labelled,
     method_table,
@@ -47,7 +47,7 @@ from factored_skills.experiments.reporting import (
     total_reward_figure,
 )
 from factored_skills.experiments.phi_controls import control_findings
-from factored_skills.experiments.phi_recovery_report import phi_recovery, recovery_figure
+from factored_skills.experiments.phi_recovery import phi_recovery, recovery_figure
 from factoring.diagnostics import merge_profiles, with_totals
 from factoring.metrics import gap_closed
 from factoring.methods import HISTORY_CONTROLS, METHODS

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from factored_skills.experiments.kitchen_units import (
+from factored_skills.experiments.kitchen.settings import (
 
     DEFAULT_TASK,
 

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from factored_skills.experiments.common import curve_summary
+from factored_skills.experiments.plumbing import curve_summary
 from factored_skills.experiments.outputs import Figure
 from factoring.metrics import gap_closed as metrics_gap_closed
 from factoring.methods import HISTORY_CONTROLS, METHODS

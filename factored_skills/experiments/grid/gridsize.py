@@ -33,11 +33,11 @@ from factored_skills.experiments.args import (
     RunArgs,
     TestOptionsArgs,
 )
-from factored_skills.experiments.grid_transfer import GridSetting, GridUnits, grid_experiment, stacked
+from factored_skills.experiments.grid.transfer import GridSetting, GridUnits, grid_experiment, stacked
 from factored_skills.experiments.outputs import Outputs, consensus_lines
-from factored_skills.experiments.grid_report import grid_figures, grid_outputs, grid_summary
-from factored_skills.experiments.reporting import STYLES, baseline_labelled, method_table
-from factored_skills.experiments.phi_recovery_report import recovery_figure
+from factored_skills.experiments.grid.report import grid_figures, grid_outputs, grid_summary
+from factored_skills.experiments.method_tables import STYLES, baseline_labelled, method_table
+from factored_skills.experiments.phi_recovery import recovery_figure
 from factoring.methods import HISTORY_CONTROLS, METHODS
 from factored_skills.experiments.phi_controls import control_findings
 from factoring.statistics import RULE, paired_claim

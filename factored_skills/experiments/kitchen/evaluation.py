@@ -1,5 +1,5 @@
 """The test stage of the kitchen experiments: every method in one held-out kitchen, after each number of training
-kitchens (the protocol is in :mod:`factored_skills.experiments.kitchen_units`).
+kitchens (the protocol is in :mod:`factored_skills.experiments.kitchen.settings`).
 
 The factored options are the source kitchen's options with φ applied (``--policy-inputs phi``) or with a target view
 (``portable``), carried by role across tasks; the baselines (perfect, none, unfactored) and the φ ablations
@@ -13,9 +13,9 @@ from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
 
-from factored_skills.experiments.common import rng_factory
-from factored_skills.experiments.kitchen_training import stop_counts
-from factored_skills.experiments.kitchen_units import (
+from factored_skills.experiments.plumbing import rng_factory
+from factored_skills.experiments.kitchen.training import stop_counts
+from factored_skills.experiments.kitchen.settings import (
     EXPERIMENT_CODE,
     EvalResult,
     EvalUnit,

@@ -2,7 +2,7 @@
 the per-task diagnostics, the grid figures and the ``summary.json`` every grid experiment writes.
 
 The suite-agnostic pieces (the metric table, φ consensus, labels, the total-reward figure) are in
-:mod:`factored_skills.experiments.reporting`, which the kitchen reads too.
+:mod:`factored_skills.experiments.method_tables`, which the kitchen reads too.
 """
 
 from __future__ import annotations
@@ -14,10 +14,10 @@ from typing import Any
 import numpy as np
 
 from factored_skills.experiments.args import config_of
-from factored_skills.experiments.grid_transfer import GridRun, figure_variable
+from factored_skills.experiments.grid.transfer import GridRun, figure_variable
 from factored_skills.experiments.outputs import Figure, Outputs, findings_lines, table_lines
-from factored_skills.experiments.phi_recovery_report import phi_recovery
-from factored_skills.experiments.reporting import (
+from factored_skills.experiments.phi_recovery import phi_recovery
+from factored_skills.experiments.method_tables import (
     STYLES,
     baseline_labelled,
     phi_consensus,

@@ -36,11 +36,11 @@ from factored_skills.experiments.args import (
     TestOptionsArgs,
     ViewArgs,
 )
-from factored_skills.experiments.grid_transfer import GridSetting, GridUnits, grid_experiment, stacked
+from factored_skills.experiments.grid.transfer import GridSetting, GridUnits, grid_experiment, stacked
 from factored_skills.experiments.outputs import Outputs, phi_lines
-from factored_skills.experiments.grid_report import grid_figures, grid_outputs, grid_summary
-from factored_skills.experiments.reporting import STYLES, method_table, tasks_shown
-from factored_skills.experiments.phi_recovery_report import recovery_figure
+from factored_skills.experiments.grid.report import grid_figures, grid_outputs, grid_summary
+from factored_skills.experiments.method_tables import STYLES, method_table, tasks_shown
+from factored_skills.experiments.phi_recovery import recovery_figure
 from factoring.metrics import asymptotic_performance
 from factored_skills.experiments.phi_controls import control_findings
 from factoring.statistics import RULE, paired_claim

@@ -1,6 +1,6 @@
 """`factored-skills grid redundant`: transfer as a domain fills with redundant variables (§4.5, Fig. 4.9).
 
-Protocol: :mod:`factored_skills.experiments.added_variables` with *redundant* variables. Every domain's
+Protocol: :mod:`factored_skills.experiments.grid.extra_variables` with *redundant* variables. Every domain's
 observation is the global state, the 5 x 5 local view and ``wallDist1..N``, the Manhattan distances from
 the agent to ``N`` wall cells drawn once per domain (so the same name measures the distance to a different
 wall in every domain) — deterministic functions of the agent's position, irrelevant to the task. N in
@@ -11,13 +11,13 @@ variables.
 Expected (§4.5): DOORMAX is best; the factored options stay flat as N grows; unfactored options and
 Q-learning without options fall.
 
-Outputs: see :mod:`factored_skills.experiments.added_report` (``summary.json``, ``curves.npz``,
+Outputs: see :mod:`factored_skills.experiments.grid.extra_variables_report` (``summary.json``, ``curves.npz``,
 ``factored_sets.json``, ``total_reward_vs_n.png``, ``learning_curves_n<N>.png``).
 """
 
 from __future__ import annotations
 
-from factored_skills.experiments.added_report import experiment
+from factored_skills.experiments.grid.extra_variables_report import experiment
 
 PRESETS = {
     "paper": {"out": "results/grid-redundant"},

@@ -1,4 +1,4 @@
-"""`python -m factored_skills.experiments.ablation_table LABEL=OUT ...`: the gap each reading closes.
+"""`python -m factored_skills.experiments.grid.ablation_table LABEL=OUT ...`: the gap each reading closes.
 
 An ablation of the local-view readings (§4.4; issue 13's portable options) is a set of ``grid grouping``
 runs that differ in one setting each. This table reads their ``curves.npz`` and gives, per run and
