@@ -56,11 +56,16 @@ __all__ = [
     "Unfactored",
     "baseline_curves",
     "compare",
+    "compared",
     "glossary",
     "initiable_nowhere",
     "label",
+    "matched",
     "method",
+    "once",
     "oracle_of",
+    "register",
+    "unregister",
 ]
 
 PhiSets = Mapping[str, frozenset[str]]
@@ -241,29 +246,73 @@ class AllVariables(PhiMethod):
 BASELINES: tuple[Method, ...] = (Perfect(), NoOptions(), Unfactored())
 #: The controls of φ itself that do not depend on what was learned, tested the same way as the learned φ.
 CONTROLS: tuple[Method, ...] = (OraclePhi(), RandomPhi(), AllVariables())
-#: Every method beside the learned φ evaluated once per seed, in table order.
+#: Every built-in method beside the learned φ evaluated once per seed, in table order.
 METHODS: tuple[Method, ...] = BASELINES + CONTROLS
 #: The controls matched to the learned φ: evaluated after every number of training tasks.
 HISTORY_CONTROLS: tuple[Method, ...] = (SizeMatchedRandomPhi(),)
-_ALL: dict[str, Method] = {m.name: m for m in (Factored(), *METHODS, *HISTORY_CONTROLS)}
+
+#: The registry every experiment reads (through :func:`compared`, :func:`once`, :func:`matched`), in
+#: table order. A new method is one class above and one entry here (or :func:`register` at run time).
+_REGISTRY: list[Method] = [*METHODS, *HISTORY_CONTROLS]
+
+
+def register(new: Method) -> Method:
+    """Add a method to the registry (every experiment run in this process then evaluates it); returns it.
+
+    Methods registered at run time reach the in-process and forked executors; a method meant for every
+    executor belongs in :data:`_REGISTRY`.
+    """
+    if not isinstance(new, Method) or not getattr(new, "name", ""):
+        raise TypeError("register() takes a Method instance with a name")
+    if new.name in ("factored", *(m.name for m in _REGISTRY)):
+        raise ValueError(f"a method named {new.name!r} is already registered")
+    _REGISTRY.append(new)
+    return new
+
+
+def unregister(name: str) -> None:
+    """Remove a method added by :func:`register` (the built-in ones stay)."""
+    if name in {m.name for m in (*METHODS, *HISTORY_CONTROLS)}:
+        raise ValueError(f"{name!r} is a built-in method")
+    _REGISTRY[:] = [m for m in _REGISTRY if m.name != name]
+
+
+def compared() -> tuple[Method, ...]:
+    """Every registered method beside the learned φ, in table order."""
+    return tuple(_REGISTRY)
+
+
+def once() -> tuple[Method, ...]:
+    """The registered methods evaluated once per seed (``uses_history`` false)."""
+    return tuple(m for m in _REGISTRY if not m.uses_history)
+
+
+def matched() -> tuple[Method, ...]:
+    """The registered methods evaluated after every number of training tasks (``uses_history`` true)."""
+    return tuple(m for m in _REGISTRY if m.uses_history)
+
+
+def _everything() -> dict[str, Method]:
+    return {m.name: m for m in (Factored(), *_REGISTRY)}
 
 
 def method(name: str) -> Method:
-    """The registered method called ``name``."""
-    try:
-        return _ALL[name]
-    except KeyError:
-        raise ValueError(f"unknown method {name!r} (known: {', '.join(_ALL)})") from None
+    """The registered method called ``name`` (``factored`` included)."""
+    known = _everything()
+    if name not in known:
+        raise ValueError(f"unknown method {name!r} (known: {', '.join(known)})")
+    return known[name]
 
 
 def label(name: str) -> str:
     """The plot label of a registered method (the name itself for anything else)."""
-    return _ALL[name].label if name in _ALL else name
+    known = _everything()
+    return known[name].label if name in known else name
 
 
 def glossary() -> dict[str, str]:
-    """Name -> one-sentence definition, for every registered method."""
-    return {name: m.glossary for name, m in _ALL.items()}
+    """Name -> one-sentence definition, for the learned φ and every registered method."""
+    return {name: m.glossary for name, m in _everything().items()}
 
 
 def compare(bed: TestBed, methods: Sequence[Method]) -> dict[str, np.ndarray]:

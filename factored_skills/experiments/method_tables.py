@@ -22,16 +22,16 @@ import numpy as np
 from factored_skills.experiments.plumbing import curve_summary
 from factored_skills.experiments.outputs import Figure
 from factoring.metrics import gap_closed as metrics_gap_closed
-from factoring.methods import HISTORY_CONTROLS, METHODS
+from factoring import methods as registry
 from factoring.plots import plot_metric_versus
 
 __all__ = [
-    "BASELINE_LABELS",
     "STYLES",
     "TOTAL_REWARD_FIGURE",
     "baseline_labelled",
     "consensus_of",
     "gap_closed",
+    "method_labels",
     "method_table",
     "phi_consensus",
     "task_curves",
@@ -89,8 +89,9 @@ def phi_consensus(runs: Sequence[Any], n: int, raw: bool = False) -> dict[str, d
     return consensus_of([(run.raw_factored_sets if raw else run.factored_sets)[n - 1] for run in runs])
 
 
-#: Plot label of every method compared with the learned φ (:mod:`factoring.methods`).
-BASELINE_LABELS = {m.name: m.label for m in METHODS + HISTORY_CONTROLS}
+def method_labels() -> dict[str, str]:
+    """Plot label of every method compared with the learned φ (:mod:`factoring.methods`), in table order."""
+    return {m.name: m.label for m in registry.compared()}
 STYLES = {
     "perfect options": {"color": "goldenrod", "linestyle": "--"},
     "no options": {"color": "black", "linestyle": ":"},
@@ -115,16 +116,17 @@ def task_curves(
 
 def baseline_labelled(baselines: Mapping[str, np.ndarray], names: Sequence[str] | None = None):
     """Curves of the compared methods (default: every registered one) under their plot labels."""
-    names = list(BASELINE_LABELS) if names is None else names
+    labels = method_labels()
+    names = list(labels) if names is None else names
     shown = {}
     for name in names:
         if name not in baselines:
             continue
         curves = baselines[name]
         if curves.ndim == 3:  # matched to the learned φ: shown after the last number of tasks
-            shown[f"{BASELINE_LABELS[name]}, after {curves.shape[1]}"] = curves[:, -1]
+            shown[f"{labels[name]}, after {curves.shape[1]}"] = curves[:, -1]
         else:
-            shown[BASELINE_LABELS[name]] = curves
+            shown[labels[name]] = curves
     return shown
 
 

@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from factored_skills.cli import main
-from factored_skills.experiments import kitchen_layouts
+from factored_skills.experiments.kitchen import layouts as kitchen_layouts
 from factored_skills.experiments.args import config_of
 from factored_skills.experiments.command_line import parse_args
 from factored_skills.experiments.grid.layouts import draw_layouts, seed_layouts

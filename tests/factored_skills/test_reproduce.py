@@ -11,7 +11,7 @@ from factored_skills.reproduce import MAX_DETAILS, findings_table, paste_blocks,
 
 
 def test_reproduce_one_experiment_with_the_dissertation_beside(tmp_path, monkeypatch):
-    from factored_skills.experiments import initial
+    from factored_skills.experiments.grid import initial
 
     tiny = {"seeds": 2, "train_domains": 1, "test_domains": 1, "episodes": 8, "min_impurity_decrease": 0.02}
     monkeypatch.setitem(initial.EXPERIMENT.presets, "quick", tiny)
@@ -86,7 +86,7 @@ def test_paste_into_a_link_is_refused_before_anything_runs(tmp_path, capsys):
 
 def test_quiet_reaches_every_experiment(tmp_path, monkeypatch, capsys):
     from factored_skills import reproduce
-    from factored_skills.experiments import initial
+    from factored_skills.experiments.grid import initial
 
     tiny = {"seeds": 1, "train_domains": 1, "test_domains": 1, "episodes": 8}
     monkeypatch.setitem(initial.EXPERIMENT.presets, "quick", tiny)
@@ -126,7 +126,7 @@ def test_every_reading_is_a_valid_setting_of_its_experiment_and_has_its_folder()
 
 
 def test_grouping_and_gridsize_test_the_options_they_are_told_to():
-    from factored_skills.experiments import gridsize, grouping
+    from factored_skills.experiments.grid import gridsize, grouping
 
     for module, args_type in ((grouping, grouping.GroupingArgs), (gridsize, gridsize.GridsizeArgs)):
         assert {s.test_options for s in module.settings(args_type()).values()} == {"transferred"}

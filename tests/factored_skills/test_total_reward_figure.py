@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from factored_skills.experiments import reporting
+from factored_skills.experiments import method_tables as reporting
 from factored_skills.experiments.method_tables import TOTAL_REWARD_FIGURE, total_reward_figure
 
 

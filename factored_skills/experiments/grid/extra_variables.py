@@ -66,7 +66,8 @@ from factoring.diagnostics import diagnose, merge_profiles
 from factoring.evaluation import evaluate, factored_test_options
 from factoring.learning import LearnSetting, learn_factored_sets
 from factoring.ground_truth import ground_truth
-from factoring.methods import HISTORY_CONTROLS, METHODS, TestBed, compare, oracle_of
+from factoring import methods as registry
+from factoring.methods import TestBed, compare, oracle_of
 from factoring.phi_scores import oracle_sets, phi_scores
 from factoring.sweep import Unit
 
@@ -278,9 +279,9 @@ def smdp_unit(kind: Kind, args: AddedVariablesArgs, seed: int, n: int) -> dict:
     learned = loop[-1].factored_sets
     factored, options_for, skips = evaluate_factored(args, test, source, lambda j: learned, rng_for)
     bed = added_bed(kind, args, seed, train, test, (train_layouts, test_layouts), rng_for, truths)
-    compared = compare(bed, METHODS)
+    compared = compare(bed, registry.once())
     bed.learned = learned  # the controls matched to the φ learned after the last task
-    compared.update(compare(bed, HISTORY_CONTROLS))
+    compared.update(compare(bed, registry.matched()))
     return {
         "factored": factored.rewards.mean(axis=0),
         "training": np.stack([step.train_rewards for step in loop]),
@@ -308,7 +309,7 @@ def assemble(kind: Kind, args: AddedVariablesArgs, results: Mapping[Unit, object
         factored=np.stack([p["factored"] for p in parts]),
         training=np.stack([p["training"] for p in parts]),
         baselines={
-            **{m.name: np.stack([p[m.name] for p in parts]) for m in METHODS + HISTORY_CONTROLS},
+            **{m.name: np.stack([p[m.name] for p in parts]) for m in registry.compared()},
             "doormax": np.stack([np.mean([r.curve for r in runs], axis=0) for runs in doormax]),
         },
         doormax_measured=np.array([[r.measured for r in runs] for runs in doormax], dtype=np.int64),

@@ -28,28 +28,32 @@ from factored_skills.experiments.method_tables import STYLES, consensus_of
 from factored_skills.experiments.phi_recovery import recovery_of
 from factored_skills.experiments.spec import Experiment, Stage
 from factoring.diagnostics import merge_profiles
-from factoring.methods import BASELINES, CONTROLS, HISTORY_CONTROLS
+from factoring import methods as registry
+from factoring.methods import BASELINES
 from factoring.plots import plot_learning_curves, plot_metric_versus
 from factoring.statistics import RULE, equivalent, paired_claim
 from factoring.sweep import Unit
 
 __all__ = ["experiment", "findings", "report", "summarise_runs"]
 
-#: Table order: the learned φ, the baselines, DOORMAX (this experiment's own), the controls of φ.
-COMPARED = BASELINES + CONTROLS + HISTORY_CONTROLS
-METHODS = ("factored", *(m.name for m in BASELINES), "doormax", *(m.name for m in CONTROLS + HISTORY_CONTROLS))
-LABELS = {
-    "factored": "factored options",
-    **{m.name: m.label for m in COMPARED},
-    "doormax": "DOORMAX (OO-MDP)",
-}
+def methods() -> tuple[str, ...]:
+    """Table order: the learned φ, the baselines, DOORMAX (this experiment's own), then every other
+    registered method (:mod:`factoring.methods`)."""
+    baselines = [m.name for m in BASELINES]
+    others = [m.name for m in registry.compared() if m.name not in baselines]
+    return ("factored", *baselines, "doormax", *others)
+
+
+def labels() -> dict[str, str]:
+    """Plot label of every method of :func:`methods`."""
+    return {"factored": "factored options", **{m.name: m.label for m in registry.compared()}, "doormax": "DOORMAX (OO-MDP)"}
 PLOT_STYLES = {**STYLES, "factored options": {"color": "tab:blue"}, "DOORMAX (OO-MDP)": {"color": "tab:red"}}
 
 
 def _curves(runs: Sequence[AddedRun]) -> dict[str, np.ndarray]:
     """Method -> ``(seeds, N values, episodes)``; factored after the last training task."""
     curves = {"factored": np.stack([r.factored for r in runs])}
-    for name in METHODS[1:]:
+    for name in methods()[1:]:
         curves[name] = np.stack([r.baselines[name] for r in runs])
     return curves
 
@@ -79,9 +83,9 @@ def findings(kind: Kind, totals: Mapping[str, np.ndarray], ns: Sequence[int], to
     fall."""
     ns = list(ns)
     first, last = ns[0], ns[-1]
-    trend = {method: _trend(totals[method], ns, first, last) for method in METHODS}
+    trend = {method: _trend(totals[method], ns, first, last) for method in methods()}
     if first == 0 and len(ns) > 2:  # the same test among domains that all have added variables
-        for method in METHODS:
+        for method in methods():
             trend[method]["among_n_above_0"] = _trend(totals[method], ns, ns[1], last)
 
     def falls(method: str) -> bool:
@@ -157,7 +161,7 @@ def summarise_runs(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun
     curves = _curves(runs)
     none = curves["none"]
     methods: dict[str, dict[str, dict[str, dict[str, float]]]] = {}
-    for method in METHODS:
+    for method in methods():
         methods[method] = {
             str(n): curve_summary(curves[method][:, i], none[:, i], args.threshold) for i, n in enumerate(ns)
         }
@@ -229,19 +233,20 @@ def summarise_runs(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun
             "run_once_for_every_n": reused,
             "unlearnable_test_domains": unlearnable,
         },
-        "findings": findings(kind, {m: curves[m].sum(axis=-1) for m in METHODS}, ns, args.top_level),
+        "findings": findings(kind, {m: curves[m].sum(axis=-1) for m in methods()}, ns, args.top_level),
     }
 
 
 def _plots(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun], summary: dict, out) -> list:
     """Fig. 4.9 / 4.10 (total reward against N) and every method's learning curves at each N, drawn later."""
+    LABELS = labels()  # noqa: N806 - read like the module constant it was
     ns = args.ns
     what = "redundant" if kind == "redundant" else "noisy"
     figure_no = "4.9" if kind == "redundant" else "4.10"
     total = summary["total_reward"]
     series = {
         LABELS[m]: ([total[m][str(n)]["mean"] for n in ns], [total[m][str(n)]["std"] for n in ns])
-        for m in METHODS
+        for m in methods()
     }
     figures = [
         lambda: plot_metric_versus(
@@ -262,7 +267,7 @@ def _plots(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun], summa
             doormax_label += f": {shown}+ episode{'s' * (shown > 1)} run, rest filled (dashed)"
         labelled = {
             f"{LABELS['factored']} ({args.n_train} tasks)": curves["factored"][:, i],
-            **{LABELS[m.name]: curves[m.name][:, i] for m in COMPARED},
+            **{LABELS[m.name]: curves[m.name][:, i] for m in registry.compared()},
             doormax_label: curves["doormax"][:, i],
         }
         styles = {
@@ -304,7 +309,7 @@ def report(kind: Kind, args: AddedVariablesArgs, results: Mapping[Unit, object],
         f"{args.n_test} test domains, {args.view_size}x{args.view_size} view, {args.episodes} episodes "
         f"of at most {args.max_steps} steps",
         "\ntotal reward (area under the curve), mean ± std over seeds; N = number of added variables:",
-        *table_lines(summary["methods"], ns, column="N", methods=METHODS),
+        *table_lines(summary["methods"], ns, column="N", methods=methods()),
     ]
     compact = ("v", "wallDist", "noise")
     for i, n in enumerate(ns):

@@ -38,7 +38,7 @@ from factored_skills.experiments.outputs import Outputs, consensus_lines
 from factored_skills.experiments.grid.report import grid_figures, grid_outputs, grid_summary
 from factored_skills.experiments.method_tables import STYLES, baseline_labelled, method_table
 from factored_skills.experiments.phi_recovery import recovery_figure
-from factoring.methods import HISTORY_CONTROLS, METHODS
+from factoring import methods as registry
 from factored_skills.experiments.phi_controls import control_findings
 from factoring.statistics import RULE, paired_claim
 from factoring.plots import plot_learning_curves, plot_metric_versus
@@ -124,7 +124,7 @@ def report(args: GridsizeArgs, results: Mapping[Unit, object], out: Path) -> Out
     for k in VIEW_SIZES:
         per_view = method_table({label[k]: factored[k]}, baselines[k], args.threshold)
         table[label[k]] = per_view[label[k]]
-        for name in (m.name for m in METHODS + HISTORY_CONTROLS if m.name not in ("perfect", "none")):
+        for name in (m.name for m in registry.compared() if m.name not in ("perfect", "none")):
             if name not in per_view:  # the controls matched to φ are not run for portable options
                 continue
             table[f"{name} {k}x{k}"] = per_view[name]

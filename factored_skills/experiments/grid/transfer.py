@@ -35,7 +35,8 @@ from factored_skills.experiments.plumbing import phi_per_step, rng_factory
 from factored_skills.experiments.spec import Experiment
 from factoring.diagnostics import merge_profiles
 from factoring.evaluation import TestOptions, factored_test_options
-from factoring.methods import HISTORY_CONTROLS, METHODS as REGISTERED, TestBed, compare, oracle_of, method as registered
+from factoring import methods as registry
+from factoring.methods import TestBed, compare, oracle_of
 from factoring.ground_truth import ground_truth
 from factoring.grouping import GroupThreshold
 from factoring.learning import Exploration
@@ -48,7 +49,7 @@ from minigrid_like.domain import GridDomain
 
 __all__ = [
     "GRID_PRESETS",
-    "METHODS",
+    "method_names",
     "GridRun",
     "GridSetting",
     "GridUnits",
@@ -92,7 +93,7 @@ class GridRun:
     diagnostics: list[dict[str, dict[str, float]]] = field(default_factory=list)
     """Per training-domain count, per test option: :func:`factoring.diagnostics.merge_profiles` over test domains."""
     history: dict[str, np.ndarray] = field(default_factory=dict)
-    """Controls matched to the learned φ (:data:`factoring.methods.HISTORY_CONTROLS`): name ->
+    """Controls matched to the learned φ (:func:`factoring.methods.matched`): name ->
     ``(training domains, episodes)``; empty for portable options, which carry φ through their frames."""
 
 
@@ -145,11 +146,11 @@ def run_grid_transfer(args: Any, seed: int, setting: GridSetting, experiment_cod
     for n in tree_after:
         if 1 <= n <= len(steps) and variable in steps[n - 1].factorer.trees_:
             trees[n] = (steps[n - 1].factorer.trees_[variable], steps[n - 1].factorer.feature_names_)
-    history: dict[str, list[np.ndarray]] = {m.name: [] for m in HISTORY_CONTROLS}
+    history: dict[str, list[np.ndarray]] = {m.name: [] for m in registry.matched()}
     if setting.portable is None:
         for step in steps:
             bed = grid_bed(args, train, test, setting.test_options, rng_for, learned=step.factored_sets)
-            for name, curves in compare(bed, HISTORY_CONTROLS).items():
+            for name, curves in compare(bed, registry.matched()).items():
                 history[name].append(curves.mean(axis=0))
     return GridRun(
         seed=seed,
@@ -188,7 +189,7 @@ def run_grid_baseline(
     """
     _, _, train, test = seed_domains(args, seed, view_size, door_initiation)
     bed = grid_bed(args, train, test, test_options, rng_factory(experiment_code, seed))
-    return compare(bed, [registered(method)])[method].mean(axis=0)
+    return compare(bed, [registry.method(method)])[method].mean(axis=0)
 
 
 def grid_bed(
@@ -234,8 +235,10 @@ def first_truths(train: Sequence[GridDomain]) -> dict[str, Any]:
     return truths
 
 
-#: The methods every grid experiment runs beside its settings' transfer loops (:mod:`factoring.methods`).
-METHODS = tuple(m.name for m in REGISTERED)
+def method_names() -> list[str]:
+    """The methods every grid experiment runs once per seed beside its settings' transfer loops
+    (:func:`factoring.methods.once`; the controls matched to φ run inside the transfer loop's unit)."""
+    return [m.name for m in registry.once()]
 #: Every grid experiment's presets: the dissertation's settings, and a small run for a first look.
 GRID_PRESETS: dict[str, dict[str, Any]] = {
     "paper": {},
@@ -248,7 +251,7 @@ class GridUnits:
     """A grid experiment's units and how each one runs, from its table of settings.
 
     ``settings(args)`` maps each setting's name to its :class:`GridSetting`. Per seed there is one
-    transfer unit per setting and one baseline unit per :data:`METHODS` entry, learned in the first
+    transfer unit per setting and one baseline unit per :func:`method_names` entry, learned in the first
     setting's view; with ``baselines_per_setting`` (the baselines see the view, and settings differ in
     it) one per method and setting instead, named ``<method>_<setting>``. An instance is the
     experiment's ``run_unit``; being a frozen dataclass of module-level functions, it pickles to workers.
@@ -262,8 +265,8 @@ class GridUnits:
     def baseline_names(self, args: Any) -> list[str]:
         """The ``method`` of every baseline unit of a seed."""
         if not self.baselines_per_setting:
-            return list(METHODS)
-        return [f"{method}_{name}" for name in self.settings(args) for method in METHODS]
+            return method_names()
+        return [f"{method}_{name}" for name in self.settings(args) for method in method_names()]
 
     def units(self, args: Any) -> list[Unit]:
         """Each setting's transfer loop per seed, then each baseline per seed: transfer units come first,
@@ -300,7 +303,7 @@ class GridUnits:
             runs[name] = []
             for seed in range(args.seeds):
                 run: GridRun = results[Unit("transfer", seed, name)]  # type: ignore[assignment]
-                curves = {m: results[Unit("baseline", seed, m + suffix)] for m in METHODS}
+                curves = {m: results[Unit("baseline", seed, m + suffix)] for m in method_names()}
                 runs[name].append(replace(run, baselines=curves))  # type: ignore[arg-type]
         return runs
 

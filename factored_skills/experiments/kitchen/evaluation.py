@@ -24,7 +24,8 @@ from factored_skills.experiments.kitchen.settings import (
 )
 from factoring.diagnostics import initiation_precision
 from factoring.evaluation import evaluate, factored_test_options
-from factoring.methods import HISTORY_CONTROLS, METHODS, TestBed, compare, oracle_of
+from factoring import methods as registry
+from factoring.methods import TestBed, compare, oracle_of
 from factoring.options import ExecutableOption, FactoredOption, Option, missing_variables
 from factoring.smdp import smdp_q_learning
 from factoring.sweep import Unit
@@ -152,12 +153,12 @@ def evaluate_unit(payload: tuple[KitchenSettings, dict[Unit, EvalUnit]], key: Un
             q_values = result.q_values
     baselines = {
         name: curves.mean(axis=0)
-        for name, curves in compare(kitchen_bed(args, unit, test, source_domain, views, config, rng_for), METHODS).items()
+        for name, curves in compare(kitchen_bed(args, unit, test, source_domain, views, config, rng_for), registry.once()).items()
     }
-    matched: dict[str, list[np.ndarray]] = {m.name: [] for m in HISTORY_CONTROLS}
+    matched: dict[str, list[np.ndarray]] = {m.name: [] for m in registry.matched()}
     for sets in unit.factored_sets:  # the controls matched to the φ learned by then
         bed = kitchen_bed(args, unit, test, source_domain, views, config, rng_for, learned=sets)
-        for name, curves in compare(bed, HISTORY_CONTROLS).items():
+        for name, curves in compare(bed, registry.matched()).items():
             matched[name].append(curves.mean(axis=0))
     baselines.update({name: np.vstack(rows) for name, rows in matched.items()})
     return EvalResult(

@@ -50,7 +50,7 @@ from factored_skills.experiments.phi_controls import control_findings
 from factored_skills.experiments.phi_recovery import phi_recovery, recovery_figure
 from factoring.diagnostics import merge_profiles, with_totals
 from factoring.metrics import gap_closed
-from factoring.methods import HISTORY_CONTROLS, METHODS
+from factoring import methods as registry
 from factoring.plots import plot_decision_tree, plot_learning_curves
 from factoring.statistics import RULE, paired_claim
 
@@ -162,7 +162,7 @@ def _per_seed(units, results: Sequence[EvalResult], seeds: Sequence[int]):
     factored = np.stack([np.mean([r.factored for r in rs], axis=0) for rs in by_seed])
     baselines = {
         name: np.stack([np.mean([r.baselines[name] for r in rs], axis=0) for rs in by_seed])
-        for name in (m.name for m in METHODS + HISTORY_CONTROLS)
+        for name in (m.name for m in registry.compared())
     }
     return factored, baselines
 
