@@ -3,8 +3,9 @@
 The store (``OUT/manifest.json`` and ``OUT/units/``, see :mod:`factoring.sweep.store`) names the experiment
 and its full config; this command rebuilds the experiment's arguments from the config, reads every unit's
 result (each checked against its checksum) and writes the experiment's outputs through the same path a
-run takes (:func:`factored_skills.experiments.spec.rebuild`): ``summary.json``, the curves and the figures
-exactly as the run did. A store that is unfinished or has a
+run takes (:func:`factored_skills.experiments.spec.rebuild`): ``summary.json``, the curves, the figures
+and the kitchen's ``frames/`` (the film is a unit's stored result) exactly as the run did, with no
+simulator: a report only reads and draws. A store that is unfinished or has a
 damaged unit file is refused with one line naming the problem (``--resume`` on the run recomputes it).
 """
 
@@ -72,10 +73,16 @@ def main(argv: Sequence[str]) -> int:
     _check_types(store, spec.args)
     try:
         args = spec.args(**{**settings, "out": options.out})
-        same_units = set(spec.units(args)) == set(store.units)
+        expected = set(spec.units(args))
     except (TypeError, AttributeError, KeyError, IndexError) as exc:
         raise StoreError(f"{store.manifest_path}: its config does not make valid settings ({exc})") from None
-    if not same_units:
+    if expected != set(store.units):
+        missing = sorted(unit.id for unit in expected - set(store.units))
+        if set(store.units) < expected:  # a stage added since (the kitchen's filming): nothing to read it from
+            raise StoreError(
+                f"{store.manifest_path}: its unit list lacks {', '.join(missing)} (a store made before that "
+                f"stage existed?); run the experiment again into this --out to make every unit"
+            )
         raise StoreError(f"{store.manifest_path}: its unit list does not match its config")
     if config_of(args).get(LAYOUT_FILES) != store.config.get(LAYOUT_FILES):
         raise StoreError(

@@ -12,8 +12,9 @@ often but its options travel less far; a larger one rarely matches.
 
 Outputs in ``--out``: ``summary.json``, ``curves.npz``, ``factored_sets.json``,
 ``learning_curves_view<k>.png`` per view (1, 3, 6 tasks with ±1 std), ``gridsize_comparison.png`` (every
-view after the last task), ``total_reward_vs_tasks.png`` (AUC with std bars per view and task count) and
-``tree_<variable>_after_<n>_view<k>.png`` (seed 0).
+view after the last task), ``total_reward_vs_tasks.png`` (every grid experiment's figure: AUC with 95 %
+CI bars per method — each view's factored, unfactored and ablation rows, perfect, none — and task count)
+and ``tree_<variable>_after_<n>_view<k>.png`` (seed 0).
 """
 
 from __future__ import annotations
@@ -46,7 +47,7 @@ from factored_skills.experiments.reporting import (
 from factored_skills.experiments.phi_recovery_report import recovery_figure
 from factoring.evaluation import PHI_ABLATIONS
 from factoring.statistics import RULE, paired_claim
-from factoring.plots import plot_learning_curves, plot_metric_versus
+from factoring.plots import plot_learning_curves
 from factoring.sweep import Unit
 
 EXPERIMENT_CODE = 442  # Appendix B (after section 4.4.1)
@@ -102,19 +103,6 @@ def findings(factored: Mapping[int, np.ndarray], table: Mapping, label: Mapping[
     }
 
 
-def _versus_tasks(out: Path, title: str, table: Mapping, label: Mapping[int, str], n_max: int) -> Path:
-    """Total reward (AUC, std bars) against the number of training tasks, per view and baseline."""
-    tasks = range(1, n_max + 1)
-    series: dict[str, tuple[list[float], list[float]]] = {}
-    for name in [label[k] for k in VIEW_SIZES] + ["perfect", "none"]:
-        counts = [str(n) for n in tasks] if name in label.values() else ["1"] * n_max
-        values = [table[name][n]["total_reward"] for n in counts]
-        series[name] = ([v["mean"] for v in values], [v["std"] for v in values])
-    return plot_metric_versus(
-        list(tasks), series, out / "total_reward_vs_tasks.png", title, "training tasks", "total reward (AUC)"
-    )
-
-
 def report(args: GridsizeArgs, results: Mapping[Unit, object], out: Path) -> Outputs:
     """The outputs of the module docstring from the units' results."""
     by_name = UNITS.runs(args, results)
@@ -152,7 +140,6 @@ def report(args: GridsizeArgs, results: Mapping[Unit, object], out: Path) -> Out
             comparison, out / "gridsize_comparison.png", f"{title}: after {n_max} tasks", styles=STYLES
         )
     )
-    figures.append(lambda: _versus_tasks(out, title, table, label, n_max))
     for k in VIEW_SIZES:
         recovery = summary["phi_recovery"][label[k]]["after_grouping"]
         figures.append(recovery_figure(out, f"phi_recovery_view{k}", recovery, f"{title}: phi recovery, {k}x{k} view"))

@@ -76,16 +76,18 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
-from typing import ClassVar
+from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 from sklearn.tree import DecisionTreeClassifier
 
 from factored_skills.experiments.args import GroupArgs, KitchenTreeArgs, LearnerArgs, RunArgs, SplitArgs
 from factoring.execution import StopReason
-from kitchen_sim.domain import KitchenDomain
 from kitchen_sim.tasks import TASKS, get_task
 from scenes.kitchen_dataset import load_kitchen_layout
+
+if TYPE_CHECKING:  # tabulating imports PyBullet; reading results (`factored-skills report`) must not
+    from kitchen_sim.domain import KitchenDomain
 
 EXPERIMENT_CODE = 46  # dissertation section 4.6: keeps this experiment's random streams apart
 DEFAULT_TASK = "PanToStove"
@@ -262,6 +264,8 @@ def content_key(ref: str) -> str:
 
 @lru_cache(maxsize=40)  # the 30 stored kitchens, with room to spare
 def _tabulated(ref: str, bearing: bool, task: str, content: str) -> KitchenDomain:
+    from kitchen_sim.domain import KitchenDomain
+
     return KitchenDomain.from_layout(load_kitchen_layout(ref), name=ref, bearing=bearing, task=task)
 
 

@@ -3,19 +3,21 @@
 An experiment's ``report`` returns :class:`Outputs`; :func:`write_outputs` writes them into ``--out`` —
 ``curves.npz`` (with its ``curves_readme`` entry), ``summary.json`` and ``factored_sets.json`` (each with
 a ``readme`` entry defining its keys, from :mod:`.definitions`), ``summary.md`` (the total-reward table
-in Markdown), then every figure — each file atomically, and prints the summary lines and the list of
-files written. The line builders here (:func:`table_lines`, :func:`phi_lines`, :func:`findings_lines`)
+in Markdown), the stored files (the kitchen's filmed frames), then every figure — each file atomically,
+and prints the summary lines and the list of every file written. Two writers of one path are a
+programming error (the second would silently replace the first's file): :func:`write_outputs` raises
+:class:`DuplicateOutput` naming the path. The line builders here (:func:`table_lines`, :func:`phi_lines`, :func:`findings_lines`)
 are shared by every experiment so their tables read alike.
 """
 
 from __future__ import annotations
 
 import math
-
+import os
 import sys
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
+from pathlib import Path, PurePosixPath
 from typing import Any
 
 import numpy as np
@@ -25,14 +27,14 @@ from factored_skills.experiments.definitions import readme_for
 from factored_skills.experiments.markdown import summary_markdown
 from factoring.sweep.atomic import write_bytes
 
-__all__ = ["Outputs", "consensus_lines", "findings_lines", "number", "paired_differences", "phi_lines", "table_lines", "write_outputs"]
+__all__ = ["DuplicateOutput", "Outputs", "consensus_lines", "findings_lines", "number", "paired_differences", "phi_lines", "table_lines", "write_outputs"]
 
 Figure = Callable[[], "Path | Sequence[Path]"]
 
 
 @dataclass
 class Outputs:
-    """What one experiment writes: documents, arrays, figures (drawn when written) and printed lines."""
+    """What one experiment writes: documents, arrays, files, figures (drawn when written) and printed lines."""
 
     summary: dict[str, Any]
     factored_sets: dict[str, Any]
@@ -40,30 +42,78 @@ class Outputs:
     curves_readme: str
     figures: list[Figure] = field(default_factory=list)
     lines: list[str] = field(default_factory=list)
+    files: dict[str, bytes] = field(default_factory=dict)
+    """Files written as they are, by path relative to ``--out`` (``frames/agent_000.png``: the kitchen's
+    filmed frames, made by a unit of the run and kept in its result store)."""
+
+
+class DuplicateOutput(RuntimeError):
+    """Two writers of one output path: the second would replace the first's file (a programming error)."""
+
+
+def _relative_file(name: str) -> PurePosixPath:
+    """A stored file's path relative to ``--out``: plain names below it, never absolute or climbing out."""
+    path = PurePosixPath(name)
+    if not name or path.is_absolute() or any(part in ("", ".", "..") for part in name.split("/")):
+        raise ValueError(f"an output file must be a plain path inside --out, got {name!r}")
+    return path
+
+
+class _Written:
+    """The paths written so far, in order; a second writer of one of them is refused."""
+
+    def __init__(self) -> None:
+        self.paths: list[Path] = []
+        self._writers: dict[Path, str] = {}
+
+    def add(self, path: Path, writer: str) -> None:
+        key = Path(os.path.abspath(path))
+        if key in self._writers:
+            raise DuplicateOutput(f"{path} is written twice: by {self._writers[key]} and by {writer}")
+        self._writers[key] = writer
+        self.paths.append(path)
 
 
 def write_outputs(outputs: Outputs, out: Path, quiet: bool = False) -> list[Path]:
     """Write ``outputs`` into ``out`` and print the summary; return the paths written.
 
     ``summary.json`` and ``factored_sets.json`` get a ``readme`` entry defining the keys they hold; with
-    ``quiet`` only the list of files is printed (no status line, no summary).
+    ``quiet`` only the list of files is printed (no status line, no summary). A path that two writers
+    produce (two figures, a figure and a document) raises :class:`DuplicateOutput`; the stored files'
+    paths are checked before anything is written.
     """
-    paths = [
+    written = _Written()
+    files = {out / _relative_file(name): data for name, data in outputs.files.items()}
+    for name in ("curves.npz", "summary.json", "factored_sets.json", "summary.md"):
+        if out / name in files:
+            raise DuplicateOutput(f"{out / name} is written twice: by write_outputs and as a stored file")
+    written.add(
         write_npz(out / "curves.npz", {**outputs.curves, "curves_readme": np.array(outputs.curves_readme)}),
+        "write_outputs",
+    )
+    written.add(
         write_json(out / "summary.json", {**outputs.summary, "readme": readme_for(outputs.summary, "summary")}),
+        "write_outputs",
+    )
+    written.add(
         write_json(
             out / "factored_sets.json",
             {**outputs.factored_sets, "readme": readme_for(outputs.factored_sets, "factored_sets")},
         ),
-    ]
+        "write_outputs",
+    )
     markdown = summary_markdown(outputs.summary)
     if markdown is not None:
-        paths.append(write_bytes(out / "summary.md", markdown.encode("utf-8")))
+        written.add(write_bytes(out / "summary.md", markdown.encode("utf-8")), "write_outputs")
+    for path, data in files.items():
+        written.add(write_bytes(path, bytes(data)), "the stored files")
     if outputs.figures and not quiet:
         print(f"writing figures ({len(outputs.figures)} drawings) ...", file=sys.stderr, flush=True)
-    for figure in outputs.figures:
+    for number, figure in enumerate(outputs.figures):
         drawn = figure()
-        paths.extend([drawn] if isinstance(drawn, Path) else drawn)
+        for path in [drawn] if isinstance(drawn, Path) else drawn:
+            written.add(path, f"figure {number} ({getattr(figure, '__qualname__', figure)})")
+    paths = written.paths
     if not quiet:
         print("\n".join(outputs.lines))
         print()

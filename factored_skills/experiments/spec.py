@@ -56,7 +56,9 @@ class Experiment:
     presets: Mapping[str, Mapping[str, Any]]
     stages: Sequence[Stage]
     report: Callable[[Any, Mapping[Unit, Any], Path], Outputs]
-    """Results of every unit -> the outputs (pure: writes nothing itself, except through Outputs)."""
+    """Results of every unit -> the outputs (pure: writes nothing itself, except through Outputs, and
+    computes nothing a unit could: `factored-skills report` runs it on a finished store, so anything
+    slow or needing a simulator, like filming the kitchen agent, is a stage whose result is stored)."""
     check: Callable[[Any], None] = field(default=lambda args: None)
     """Checks that need more than the arguments' own (e.g. domain counts against the suite)."""
     layouts: Callable[[Any], Mapping[str, Any]] | None = None
@@ -106,28 +108,34 @@ def run(experiment: Experiment, argv: Sequence[str]) -> int:
 
 
 def run_parsed(experiment: Experiment, args: Any, execution: Execution) -> Outputs:
-    """Run every stage of ``experiment`` with checked ``args`` into ``args.out``; write and return the outputs."""
+    """Run every stage of ``experiment`` with checked ``args`` into ``args.out``; write and return the outputs.
+
+    The folder's run lock is held from before the first unit until the last output (figures, frames,
+    ``summary.md``) is written, so a second run on the same ``--out`` is refused for the whole run.
+    """
     layouts = experiment.layouts(args) if experiment.layouts else None
-    with Sweep(experiment.name, args, execution, experiment.units(args), layouts) as sweep:
+    with contextlib.ExitStack() as lock:  # the run lock, until the last output is written
+        with Sweep(experiment.name, args, execution, experiment.units(args), layouts) as sweep:
+            lock.enter_context(sweep.keep_lock())
+            try:
+                results = experiment.run_stages(args, sweep)
+            except Interrupted:
+                raise
+            except KeyboardInterrupt as exc:
+                raise Interrupted(
+                    f"{_signal_name(exc)}; {experiment.name}: the finished units are kept in "
+                    f"{sweep.store.units_dir}; rerun the same command with --resume to finish",
+                    getattr(exc, "signum", signal.SIGINT),
+                ) from None
         try:
-            results = experiment.run_stages(args, sweep)
-        except Interrupted:
-            raise
+            return _write(experiment, args, results, sweep.out, execution.quiet)
         except KeyboardInterrupt as exc:
             raise Interrupted(
-                f"{_signal_name(exc)}; {experiment.name}: the finished units are kept in "
-                f"{sweep.store.units_dir}; rerun the same command with --resume to finish",
+                f"{_signal_name(exc)} while writing the outputs; {experiment.name}: every unit is kept in "
+                f"{sweep.store.units_dir}; rerun the same command with --resume (or `factored-skills report "
+                f"{sweep.out}`) to write them",
                 getattr(exc, "signum", signal.SIGINT),
             ) from None
-    try:
-        return _write(experiment, args, results, sweep.out, execution.quiet)
-    except KeyboardInterrupt as exc:
-        raise Interrupted(
-            f"{_signal_name(exc)} while writing the outputs; {experiment.name}: every unit is kept in "
-            f"{sweep.store.units_dir}; rerun the same command with --resume (or `factored-skills report "
-            f"{sweep.out}`) to write them",
-            getattr(exc, "signum", signal.SIGINT),
-        ) from None
 
 
 def _write(experiment: Experiment, args: Any, results: Mapping[Unit, Any], out: Path, quiet: bool) -> Outputs:

@@ -7,7 +7,7 @@ An experiment's ``main`` does::
         results = sweep.run(run_unit, args, units(args), "grid initial")
     report(args, results, sweep.out)
 
-:class:`Sweep` takes the folder's run lock, opens (or resumes) the result store in ``args.out``, builds
+:class:`Sweep` takes the folder's run lock (held until the outputs are written: :meth:`Sweep.keep_lock`), opens (or resumes) the result store in ``args.out``, builds
 the executor the flags ask for,
 runs stages of units (a later stage may depend on an earlier one's results, as the kitchen's test kitchens
 depend on its training kitchens) and, on exit, writes ``run_info.json``: which executor ran, how many units
@@ -96,6 +96,11 @@ class Sweep:
             }
         )
         return outcome.results
+
+    def keep_lock(self) -> contextlib.ExitStack:
+        """The run lock, handed to the caller: it outlives the sweep (whose exit writes ``run_info.json``)
+        until the caller closes what this returns, so the outputs are written under it too."""
+        return self._lock.pop_all()
 
     def __enter__(self) -> Self:
         return self

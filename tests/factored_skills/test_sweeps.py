@@ -84,13 +84,16 @@ def test_the_kitchen_run_is_executor_independent_and_report_rebuilds_it(tmp_path
     for name in ("summary.json", "factored_sets.json"):
         assert (one / name).read_bytes() == (two / name).read_bytes()
     stages = json.loads((two / "run_info.json").read_text())["stages"]
-    assert [len(s["ran"]) for s in stages] == [2, 2]  # training kitchens per seed, then test kitchens
+    assert [len(s["ran"]) for s in stages] == [2, 2, 1]  # training kitchens per seed, test kitchens, the film
     summary = (two / "summary.json").read_bytes()
+    frames = {path.name: path.read_bytes() for path in (two / "frames").iterdir()}
+    assert frames == {path.name: path.read_bytes() for path in (one / "frames").iterdir()}
     for path in [two / "summary.json", *two.glob("*.png"), *(two / "frames").iterdir()]:
         path.unlink()
     assert main(["report", str(two)]) == 0
     assert (two / "summary.json").read_bytes() == summary
-    assert (two / "frames" / "rollout.mp4").exists() and (two / "learning_curves.png").exists()
+    assert {path.name: path.read_bytes() for path in (two / "frames").iterdir()} == frames  # from the store
+    assert (two / "learning_curves.png").exists()
 
 
 def test_a_second_run_on_a_folder_in_use_is_refused(reference, tmp_path, capsys):
