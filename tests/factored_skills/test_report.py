@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from factored_skills.cli import main
-from factored_skills.experiments import reporting
+from factored_skills.experiments import method_tables as reporting
 from tests.factored_skills.test_kitchen_transfer import TINY
 
 ROOT = Path(__file__).resolve().parents[2]
