@@ -31,11 +31,11 @@ from dataclasses import replace
 import numpy as np
 from bench_options import parse_options
 
-from factored_skills.experiments.plumbing import rng_factory
 from factored_skills.experiments.kitchen.evaluation import evaluate_unit
 from factored_skills.experiments.kitchen.layouts import seed_design
-from factored_skills.experiments.kitchen.training import train_seed
 from factored_skills.experiments.kitchen.settings import EXPERIMENT_CODE, PRESETS, EvalUnit, KitchenArgs
+from factored_skills.experiments.kitchen.training import train_seed
+from factored_skills.experiments.plumbing import rng_factory
 from factoring.options import apply_factoring
 from factoring.smdp import SMDPConfig, smdp_q_learning
 from factoring.sweep import Unit

@@ -37,8 +37,8 @@ OPTIONS = {
 
 
 def timed_sweep(args, workers: int, root: Path) -> tuple[float, dict]:
-    from factored_skills.experiments.grid import initial
     from factored_skills.experiments.args import config_of
+    from factored_skills.experiments.grid import initial
     from factored_skills.result_types import RESULT_CODEC
     from factoring.sweep import LocalExecutor, ResultStore, run_units
 

@@ -27,8 +27,8 @@ from typing import Any
 
 from factored_skills.cli import resolve_spec
 from factored_skills.experiments.command_line import parse_args
-from factored_skills.experiments.plumbing import prepare_out_dir, write_json
 from factored_skills.experiments.outputs import number, paired_differences
+from factored_skills.experiments.plumbing import prepare_out_dir, write_json
 from factored_skills.experiments.spec import run_parsed
 from factored_skills.parsing import Parser
 from factored_skills.safe_io import check_sub_folder, make_sub_folder

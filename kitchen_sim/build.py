@@ -21,10 +21,9 @@ from __future__ import annotations
 
 from collections.abc import Collection
 
-from kitchen_sim.bullet import p
-
 from kitchen_sim.appearance import colour
 from kitchen_sim.bodies import Builder, Scene, SceneObject, Visuals, object_id, sample_points
+from kitchen_sim.bullet import p
 from kitchen_sim.furniture import (
     build_counter_appliances,
     build_counters,

@@ -36,10 +36,10 @@ import weakref
 from collections.abc import Collection, Sequence
 
 import numpy as np
-from kitchen_sim.bullet import p
 
 from kitchen_sim.bodies import SceneObject, Slot
 from kitchen_sim.build import build_scene
+from kitchen_sim.bullet import p
 from kitchen_sim.capture import captured_fd
 from kitchen_sim.geometry import (
     VISIBILITY_DISTANCE,

@@ -19,10 +19,10 @@ from typing import Any
 
 import numpy as np
 
-from factored_skills.experiments.plumbing import curve_summary
 from factored_skills.experiments.outputs import Figure
-from factoring.metrics import gap_closed as metrics_gap_closed
+from factored_skills.experiments.plumbing import curve_summary
 from factoring import methods as registry
+from factoring.metrics import gap_closed as metrics_gap_closed
 from factoring.plots import plot_metric_versus
 
 __all__ = [

@@ -12,15 +12,15 @@ from __future__ import annotations
 from collections.abc import Iterator, Mapping
 from typing import Any, Literal
 
+from factoring.methods import glossary
+
 __all__ = ["DEFINITIONS", "FACTORED_SETS_DEFINITIONS", "readme_for", "undefined_keys"]
 
 _METHODS = (
-    "factored = the first training domain's options (or, in 'grid initial', the test domain's own optimal "
-    "options) factored with the learned phi (ours); perfect = the test domain's own optimal options (upper "
-    "bound); none = primitive actions only, plain Q-learning (lower bound); unfactored = the first training "
-    "domain's options as they are, initiable only where the full state matches; doormax = DOORMAX's "
-    "OO-MDP learner. The baselines do not depend on n; their numbers are repeated under every n so that "
-    "every method is read the same way"
+    "; ".join(f"{name} = {text.rstrip('.')}" for name, text in glossary().items())
+    + "; doormax = DOORMAX's OO-MDP learner (grid redundant / noisy). Methods evaluated once per seed do not "
+    "depend on n: their numbers are repeated under every n so that every method is read the same way; the "
+    "controls matched to the learned phi (random_matched) are evaluated after every n"
 )
 _PHI = (
     "phi, the factored state set of an option: the names of the state variables it depends on, read off "
@@ -123,6 +123,14 @@ DEFINITIONS: dict[str, str] = {
     "note": "how the finding is judged",
     "gap_closed": "(AUC_factored - AUC_none) / (AUC_perfect - AUC_none) on the means: 0 = no better than no "
     "options, 1 = as good as the perfect options; null when there is no gap to close",
+    "learned_phi_beats_random_phi": "the learned phi against a random phi of the same size per option at the "
+    "same number of training tasks (random_matched), paired by seed, after 1 task and after the last",
+    "learned_phi_beats_all_variables": "the learned phi against phi = every variable (all_variables), paired "
+    "by seed, after 1 task and after the last",
+    "gap_closed_to_oracle": "per n, (AUC_factored - AUC_none) / (AUC_oracle - AUC_none) on the means: 0 = no "
+    "better than no options, 1 = as good as the ground truth's phi; null when oracle and none tie",
+    "learned_phi_controls": "the learned phi against its controls (learned_phi_beats_random_phi, "
+    "learned_phi_beats_all_variables, gap_closed_to_oracle), per setting",
     "factored_auc": "total reward (AUC) of the factored options, mean over seeds",
     "none_auc": "total reward (AUC) with no options, mean over seeds",
     "perfect_auc": "total reward (AUC) with the perfect options, mean over seeds",

@@ -25,8 +25,8 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 from factoring.options import FactoredOption, State, canonical_variables
-from kitchen_sim.tasks.base import RECEPTACLE_TYPES, KitchenTask
 from kitchen_sim.tasks import get_task
+from kitchen_sim.tasks.base import RECEPTACLE_TYPES, KitchenTask
 
 __all__ = ["RoleMap", "role_map"]
 

@@ -8,10 +8,14 @@ import numpy as np
 import pytest
 
 from factored_skills.cli import main
-from factored_skills.experiments.grid.extra_variable_domains import NoisyGridDomain, build_domain, redundant_seed
-from factored_skills.experiments.grid.extra_variables_report import METHODS
-from factored_skills.experiments.grid.extra_variables import AddedVariablesArgs, parse_n_values
 from factored_skills.experiments.grid.doormax_runs import doormax_curve
+from factored_skills.experiments.grid.extra_variable_domains import (
+    NoisyGridDomain,
+    build_domain,
+    redundant_seed,
+)
+from factored_skills.experiments.grid.extra_variables import AddedVariablesArgs, parse_n_values
+from factored_skills.experiments.grid.extra_variables_report import METHODS
 from factored_skills.experiments.grid.layouts import draw_layouts, sample_domains
 from scenes.grid_sampler import sample_suite
 from tests.factored_skills.test_bad_input import help_text, refuses_a_file_as_out

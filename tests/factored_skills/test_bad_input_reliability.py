@@ -80,7 +80,7 @@ def _products() -> list:
     for suite, command in EXPERIMENTS:
         spec = resolve_spec(suite, command)
         bounds = bounds_of(spec.args)
-        for factors, cap, _, _ in memory_products(spec.args):
+        for factors, _cap, _, _ in memory_products(spec.args):
             flags = [x for n in factors for x in (flag(n), str(int(bounds[n][1])))]
             cases.append(pytest.param([suite, command, *flags], id=f"{suite} {command} {' x '.join(factors)}"))
     return cases

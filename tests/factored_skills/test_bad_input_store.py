@@ -15,8 +15,8 @@ from pathlib import Path
 import pytest
 
 from factored_skills.cli import main
-from factoring.sweep.progress import is_progress_line
 from factoring.sweep import ResultStore
+from factoring.sweep.progress import is_progress_line
 from tests.factored_skills.conftest import PRECIOUS
 from tests.factored_skills.test_bad_input import TINY, fails_cleanly, snapshot
 from tests.factoring.test_sweep_store import plant_pickle

@@ -5,11 +5,10 @@ from __future__ import annotations
 import json
 
 import numpy as np
-
-from factoring.methods import HISTORY_CONTROLS, METHODS
 import pytest
 
 from factored_skills.cli import main
+from factoring.methods import HISTORY_CONTROLS, METHODS
 from tests.factored_skills.test_bad_input import help_text, refuses_a_file_as_out
 
 TINY = [

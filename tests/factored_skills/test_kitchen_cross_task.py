@@ -8,9 +8,9 @@ import pytest
 
 from factored_skills.cli import main
 from factored_skills.experiments.kitchen.layouts import task_pools
+from factoring.methods import HISTORY_CONTROLS, METHODS
 from tests.factored_skills.test_bad_input import fails_cleanly
 from tests.factored_skills.test_kitchen_transfer import TINY
-from factoring.methods import HISTORY_CONTROLS, METHODS
 
 TINY_CROSS = [*TINY, "--source", "PanToStove", "--target", "MugToSink"]
 

@@ -8,8 +8,8 @@ import numpy as np
 
 from factored_skills.experiments.args import config_of
 from factored_skills.experiments.kitchen.evaluation import evaluated_views, transferred_options
-from factored_skills.experiments.kitchen.training import train_seed
 from factored_skills.experiments.kitchen.settings import EvalUnit, KitchenArgs, kitchen_domain
+from factored_skills.experiments.kitchen.training import train_seed
 from factoring.domain import observation_matrix
 from factoring.execution import compiled_outcomes
 from factoring.ground_truth import completable

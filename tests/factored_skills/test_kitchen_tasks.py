@@ -6,13 +6,13 @@ from dataclasses import replace
 
 import pytest
 
-from factored_skills.experiments.kitchen.report import task_config
 from factored_skills.experiments.kitchen.layouts import (
     layout_record,
     seed_design,
     task_pools,
     validation_count,
 )
+from factored_skills.experiments.kitchen.report import task_config
 from factored_skills.experiments.kitchen.settings import KitchenArgs, tree_variables
 from kitchen_sim.tasks import TASKS
 from scenes.kitchen_dataset import kitchen_task_split, kitchen_task_splits

@@ -9,17 +9,17 @@ import numpy as np
 import pytest
 
 from factored_skills.cli import main
+from factored_skills.experiments.kitchen.layouts import seed_design
 from factored_skills.experiments.kitchen.report import findings, stuck_table
 from factored_skills.experiments.kitchen.rollout import greedy_rollout, shortest_steps
-from factored_skills.experiments.kitchen.layouts import seed_design
-from factored_skills.experiments.kitchen.training import train_seed
 from factored_skills.experiments.kitchen.settings import PRESETS, EvalResult, KitchenArgs
+from factored_skills.experiments.kitchen.training import train_seed
+from factoring.methods import HISTORY_CONTROLS, METHODS
 from factoring.smdp import SMDPConfig, smdp_q_learning
 from kitchen_sim.domain import KitchenDomain
 from kitchen_sim.video import count_video_frames
 from scenes.kitchen_dataset import load_kitchen_layout
 from tests.factored_skills.test_bad_input import refuses_a_file_as_out
-from factoring.methods import HISTORY_CONTROLS, METHODS
 
 METRICS = {"total_reward", "jumpstart", "asymptotic", "transfer_ratio", "time_to_threshold"}
 TINY = [

@@ -15,11 +15,11 @@ from pathlib import Path
 import pytest
 
 from factored_skills.cli import main
-from factored_skills.experiments.kitchen import layouts as kitchen_layouts
 from factored_skills.experiments.args import config_of
 from factored_skills.experiments.command_line import parse_args
-from factored_skills.experiments.grid.layouts import draw_layouts, seed_layouts
 from factored_skills.experiments.grid.initial import InitialArgs
+from factored_skills.experiments.grid.layouts import draw_layouts, seed_layouts
+from factored_skills.experiments.kitchen import layouts as kitchen_layouts
 from factored_skills.experiments.kitchen.layouts import check_kitchen_files, seed_design
 from factored_skills.experiments.kitchen.settings import PRESETS, KitchenArgs
 from factored_skills.safe_io import input_files

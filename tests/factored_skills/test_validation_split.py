@@ -8,8 +8,8 @@ from dataclasses import replace
 import pytest
 
 from factored_skills.cli import main
-from factored_skills.experiments.grid.layouts import draw_layouts
 from factored_skills.experiments.grid.initial import InitialArgs
+from factored_skills.experiments.grid.layouts import draw_layouts
 from factored_skills.experiments.kitchen.layouts import seed_design
 from factored_skills.experiments.kitchen.settings import KitchenArgs
 from scenes.grid_sampler import sample_suite

@@ -248,7 +248,7 @@ def test_a_missing_condition_is_reported_not_guessed():
     learner = DoormaxLearner(corridor.description)
     seen = walk(corridor, learner, [RIGHT, RIGHT, RIGHT, LEFT, RIGHT, RIGHT])
     assert ("right", "Agent", "x") in learner.unlearnable
-    for state, a, nxt, r, term in seen:  # still exact on what it saw, from the tabular model
+    for state, a, nxt, _r, _term in seen:  # still exact on what it saw, from the tabular model
         assert learner.predict(state, a).next_state == nxt
 
 

@@ -108,7 +108,7 @@ class Episode:
         """Walk the optimal plan from the current state: -1 per step, then +100 on entering the goal
         (unless the step cap ends the episode first)."""
         plan = self.base.world.shortest_plan(self.base.latent_state)
-        for k, action in enumerate(plan):
+        for k, action in enumerate(plan):  # noqa: B007 - k is read after the loop
             self.step(action)
             if self.ended:
                 break

@@ -12,7 +12,6 @@ from scenes.kitchen_dataset import load_kitchen_split
 from scenes.kitchen_layout import KitchenLayout, check_reachable, instance_names, load_layout_file
 from tests.kitchen_layouts import BOX, kitchen
 
-
 SMALL = {
     "counters": [(2, 14, 14, 2)],
     "islands": [(6, 6, 2, 3)],

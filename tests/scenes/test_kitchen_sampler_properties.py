@@ -15,7 +15,6 @@ must stay importable without PyBullet.
 
 from __future__ import annotations
 
-
 import numpy as np
 import pytest
 from hypothesis import event, given, settings

@@ -21,7 +21,12 @@ from typing import Any
 
 import numpy as np
 
-from factored_skills.experiments.grid.extra_variable_domains import EXPERIMENT_CODE, Kind, redundant_seed, seed_layouts
+from factored_skills.experiments.grid.extra_variable_domains import (
+    EXPERIMENT_CODE,
+    Kind,
+    redundant_seed,
+    seed_layouts,
+)
 from factored_skills.experiments.plumbing import rng_factory
 from factoring.doormax import DoormaxAgent, run_agent
 from minigrid_like.oomdp import GridOODomain

@@ -42,14 +42,6 @@ from typing import ClassVar
 
 import numpy as np
 
-from factored_skills.experiments.grid.extra_variable_domains import (
-    EXPERIMENT_CODE,
-    Kind,
-    build_domain,
-    redundant_seed,
-    seed_layouts,
-    smdp_learner,
-)
 from factored_skills.experiments.args import (
     GridSuiteArgs,
     GridTreeArgs,
@@ -59,14 +51,22 @@ from factored_skills.experiments.args import (
     TestOptionsArgs,
     ViewArgs,
 )
-from factored_skills.experiments.plumbing import rng_factory
 from factored_skills.experiments.grid.doormax_runs import DoormaxCurve, doormax_n, doormax_unit
+from factored_skills.experiments.grid.extra_variable_domains import (
+    EXPERIMENT_CODE,
+    Kind,
+    build_domain,
+    redundant_seed,
+    seed_layouts,
+    smdp_learner,
+)
+from factored_skills.experiments.plumbing import rng_factory
+from factoring import methods as registry
 from factoring.abstraction import AbstractedDomain, implied_variables
 from factoring.diagnostics import diagnose, merge_profiles
 from factoring.evaluation import evaluate, factored_test_options
-from factoring.learning import LearnSetting, learn_factored_sets
 from factoring.ground_truth import ground_truth
-from factoring import methods as registry
+from factoring.learning import LearnSetting, learn_factored_sets
 from factoring.methods import TestBed, compare, oracle_of
 from factoring.phi_scores import oracle_sets, phi_scores
 from factoring.sweep import Unit

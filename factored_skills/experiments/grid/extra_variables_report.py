@@ -17,18 +17,24 @@ from pathlib import Path
 
 import numpy as np
 
-from factored_skills.experiments.grid.extra_variable_domains import Kind, seed_layouts
-from factored_skills.experiments.grid.extra_variables import AddedRun, AddedVariablesArgs, assemble, run_unit, units
 from factored_skills.experiments.args import config_of
-from factored_skills.experiments.plumbing import curve_summary
 from factored_skills.experiments.grid.doormax_runs import DOORMAX_FILL_WINDOW
+from factored_skills.experiments.grid.extra_variable_domains import Kind, seed_layouts
+from factored_skills.experiments.grid.extra_variables import (
+    AddedRun,
+    AddedVariablesArgs,
+    assemble,
+    run_unit,
+    units,
+)
 from factored_skills.experiments.grid.layouts import layout_record
-from factored_skills.experiments.outputs import Outputs, findings_lines, phi_lines, table_lines
 from factored_skills.experiments.method_tables import STYLES, consensus_of
+from factored_skills.experiments.outputs import Outputs, findings_lines, phi_lines, table_lines
 from factored_skills.experiments.phi_recovery import recovery_of
+from factored_skills.experiments.plumbing import curve_summary
 from factored_skills.experiments.spec import Experiment, Stage
-from factoring.diagnostics import merge_profiles
 from factoring import methods as registry
+from factoring.diagnostics import merge_profiles
 from factoring.methods import BASELINES
 from factoring.plots import plot_learning_curves, plot_metric_versus
 from factoring.statistics import RULE, equivalent, paired_claim

@@ -34,15 +34,15 @@ from factored_skills.experiments.args import (
     RunArgs,
     TestOptionsArgs,
 )
-from factored_skills.experiments.grid.transfer import GridSetting, GridUnits, grid_experiment, stacked
-from factored_skills.experiments.outputs import Outputs, consensus_lines
 from factored_skills.experiments.grid.report import grid_figures, grid_outputs, grid_summary
+from factored_skills.experiments.grid.transfer import GridSetting, GridUnits, grid_experiment, stacked
 from factored_skills.experiments.method_tables import STYLES, baseline_labelled, method_table
+from factored_skills.experiments.outputs import Outputs, consensus_lines
+from factored_skills.experiments.phi_controls import control_findings
 from factored_skills.experiments.phi_recovery import recovery_figure
 from factoring import methods as registry
-from factored_skills.experiments.phi_controls import control_findings
-from factoring.statistics import RULE, paired_claim
 from factoring.plots import plot_learning_curves
+from factoring.statistics import RULE, paired_claim
 from factoring.sweep import Unit
 
 EXPERIMENT_CODE = 442  # Appendix B (after section 4.4.1)

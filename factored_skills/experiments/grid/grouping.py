@@ -36,16 +36,16 @@ from factored_skills.experiments.args import (
     TestOptionsArgs,
     ViewArgs,
 )
-from factored_skills.experiments.grid.transfer import GridSetting, GridUnits, grid_experiment, stacked
-from factored_skills.experiments.outputs import Outputs, phi_lines
 from factored_skills.experiments.grid.report import grid_figures, grid_outputs, grid_summary
+from factored_skills.experiments.grid.transfer import GridSetting, GridUnits, grid_experiment, stacked
 from factored_skills.experiments.method_tables import STYLES, method_table, tasks_shown
-from factored_skills.experiments.phi_recovery import recovery_figure
-from factoring.metrics import asymptotic_performance
+from factored_skills.experiments.outputs import Outputs, phi_lines
 from factored_skills.experiments.phi_controls import control_findings
-from factoring.statistics import RULE, paired_claim
+from factored_skills.experiments.phi_recovery import recovery_figure
 from factoring.grouping import HALF_GROUP, ONE_VARIABLE, GroupThreshold
+from factoring.metrics import asymptotic_performance
 from factoring.plots import plot_learning_curves
+from factoring.statistics import RULE, paired_claim
 from factoring.sweep import Unit
 
 EXPERIMENT_CODE = 441  # dissertation section 4.4.1

@@ -32,6 +32,12 @@ from typing import ClassVar
 import numpy as np
 
 from factored_skills.experiments.args import GridSuiteArgs, GridTreeArgs, LearnerArgs, RunArgs
+from factored_skills.experiments.grid.report import (
+    colour_phi_findings,
+    grid_figures,
+    grid_outputs,
+    grid_summary,
+)
 from factored_skills.experiments.grid.transfer import (
     GridRun,
     GridSetting,
@@ -39,9 +45,8 @@ from factored_skills.experiments.grid.transfer import (
     grid_experiment,
     stacked,
 )
-from factored_skills.experiments.outputs import Outputs, consensus_lines, phi_lines
-from factored_skills.experiments.grid.report import colour_phi_findings, grid_figures, grid_outputs, grid_summary
 from factored_skills.experiments.method_tables import gap_closed, method_table
+from factored_skills.experiments.outputs import Outputs, consensus_lines, phi_lines
 from factored_skills.experiments.phi_controls import control_findings
 from factored_skills.experiments.phi_recovery import recovery_figure
 from factoring.statistics import RULE, paired_claim

@@ -22,7 +22,6 @@ from scenes.grid_files import load_layout
 from scenes.grid_layout import GridLayout
 from scenes.grid_sampler import sample_suite
 
-
 LayoutId = int | str
 """A layout of a seed: its index in the suite's list, or the path of the user's file it was read from."""
 

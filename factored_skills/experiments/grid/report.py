@@ -15,8 +15,6 @@ import numpy as np
 
 from factored_skills.experiments.args import config_of
 from factored_skills.experiments.grid.transfer import GridRun, figure_variable
-from factored_skills.experiments.outputs import Figure, Outputs, findings_lines, table_lines
-from factored_skills.experiments.phi_recovery import phi_recovery
 from factored_skills.experiments.method_tables import (
     STYLES,
     baseline_labelled,
@@ -25,6 +23,8 @@ from factored_skills.experiments.method_tables import (
     tasks_shown,
     total_reward_figure,
 )
+from factored_skills.experiments.outputs import Figure, Outputs, findings_lines, table_lines
+from factored_skills.experiments.phi_recovery import phi_recovery
 from factoring.diagnostics import merge_profiles
 from factoring.plots import plot_decision_tree, plot_learning_curves
 

@@ -31,20 +31,25 @@ from typing import Any
 import numpy as np
 from sklearn.tree import DecisionTreeClassifier
 
+from factored_skills.experiments.grid.layouts import (
+    LayoutId,
+    check_domain_counts,
+    layout_record,
+    seed_domains,
+)
 from factored_skills.experiments.plumbing import phi_per_step, rng_factory
 from factored_skills.experiments.spec import Experiment
+from factoring import methods as registry
 from factoring.diagnostics import merge_profiles
 from factoring.evaluation import TestOptions, factored_test_options
-from factoring import methods as registry
-from factoring.methods import TestBed, compare, oracle_of
 from factoring.ground_truth import ground_truth
 from factoring.grouping import GroupThreshold
 from factoring.learning import Exploration
+from factoring.methods import TestBed, compare, oracle_of
 from factoring.portable import PortableSetting
 from factoring.smdp import smdp_q_learning
 from factoring.sweep import Unit
 from factoring.transfer import TransferSetting, sequential_transfer
-from factored_skills.experiments.grid.layouts import LayoutId, check_domain_counts, layout_record, seed_domains
 from minigrid_like.domain import GridDomain
 
 __all__ = [

@@ -40,8 +40,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import ClassVar
 
-from factored_skills.experiments.kitchen.run import STAGES, check_designs, report
 from factored_skills.experiments.kitchen.layouts import layout_record
+from factored_skills.experiments.kitchen.run import STAGES, check_designs, report
 from factored_skills.experiments.kitchen.settings import PRESETS, KitchenSettings
 from factored_skills.experiments.outputs import Outputs
 from factored_skills.experiments.spec import Experiment

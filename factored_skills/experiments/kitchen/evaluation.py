@@ -13,8 +13,6 @@ from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
 
-from factored_skills.experiments.plumbing import rng_factory
-from factored_skills.experiments.kitchen.training import stop_counts
 from factored_skills.experiments.kitchen.settings import (
     EXPERIMENT_CODE,
     EvalResult,
@@ -22,9 +20,11 @@ from factored_skills.experiments.kitchen.settings import (
     KitchenSettings,
     kitchen_domain,
 )
+from factored_skills.experiments.kitchen.training import stop_counts
+from factored_skills.experiments.plumbing import rng_factory
+from factoring import methods as registry
 from factoring.diagnostics import initiation_precision
 from factoring.evaluation import evaluate, factored_test_options
-from factoring import methods as registry
 from factoring.methods import TestBed, compare, oracle_of
 from factoring.options import ExecutableOption, FactoredOption, Option, missing_variables
 from factoring.smdp import smdp_q_learning

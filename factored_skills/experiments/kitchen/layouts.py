@@ -10,15 +10,10 @@ from __future__ import annotations
 import numpy as np
 
 from factored_skills.experiments.kitchen.settings import (
-
     DEFAULT_TASK,
-
     EXPERIMENT_CODE,
-
     KitchenSettings,
-
     SeedDesign,
-
 )
 from factored_skills.experiments.layout_files import layout_paths
 from scenes.errors import InvalidLayoutError

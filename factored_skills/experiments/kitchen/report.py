@@ -35,22 +35,22 @@ from factored_skills.experiments.kitchen.settings import (
     KitchenArgs,
     KitchenTraining,
 )
-from factored_skills.experiments.outputs import Outputs, consensus_lines, table_lines
 from factored_skills.experiments.method_tables import (
     STYLES,
     baseline_labelled,
-    method_table,
     consensus_of,
+    method_table,
     phi_consensus,
     task_curves,
     tasks_shown,
     total_reward_figure,
 )
+from factored_skills.experiments.outputs import Outputs, consensus_lines, table_lines
 from factored_skills.experiments.phi_controls import control_findings
 from factored_skills.experiments.phi_recovery import phi_recovery, recovery_figure
+from factoring import methods as registry
 from factoring.diagnostics import merge_profiles, with_totals
 from factoring.metrics import gap_closed
-from factoring import methods as registry
 from factoring.plots import plot_decision_tree, plot_learning_curves
 from factoring.statistics import RULE, paired_claim
 

@@ -10,7 +10,6 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from factored_skills.experiments.plumbing import phi_per_step, rng_factory
 from factored_skills.experiments.kitchen.layouts import seed_design
 from factored_skills.experiments.kitchen.settings import (
     EXPERIMENT_CODE,
@@ -20,6 +19,7 @@ from factored_skills.experiments.kitchen.settings import (
     kitchen_domain,
     tree_variables,
 )
+from factored_skills.experiments.plumbing import phi_per_step, rng_factory
 from factoring.ground_truth import ground_truth
 from factoring.learning import LearnSetting, learn_factored_sets
 from factoring.multistart import MultiStartLearner
