@@ -15,7 +15,7 @@ from factored_skills.experiments.grid.extra_variable_domains import (
     redundant_seed,
 )
 from factored_skills.experiments.grid.extra_variables import AddedVariablesArgs, parse_n_values
-from factored_skills.experiments.grid.extra_variables_report import METHODS
+from factored_skills.experiments.grid.extra_variables_report import methods
 from factored_skills.experiments.grid.layouts import draw_layouts, sample_domains
 from scenes.grid_sampler import sample_suite
 from tests.factored_skills.test_bad_input import help_text, refuses_a_file_as_out
@@ -59,7 +59,7 @@ def test_outputs_exist_and_parse(both_runs, kind):
     out, summary = both_runs[kind]
     assert summary["experiment"] == f"grid {kind}"
     assert summary["n_values"] == [0, 2]
-    assert set(summary["total_reward"]) == set(METHODS)
+    assert set(summary["total_reward"]) == set(methods())
     for per_n in summary["total_reward"].values():
         assert set(per_n) == {"0", "2"}
         for value in per_n.values():
@@ -69,7 +69,7 @@ def test_outputs_exist_and_parse(both_runs, kind):
     for name in ("total_reward_vs_n.png", "learning_curves_n0.png", "learning_curves_n2.png"):
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     curves = np.load(out / "curves.npz")
-    for method in METHODS:
+    for method in methods():
         assert curves[method].shape == (1, 2, 6)
     assert curves["training"].shape == (1, 2, 2, 4)
     sets = json.loads((out / "factored_sets.json").read_text())
@@ -79,7 +79,7 @@ def test_outputs_exist_and_parse(both_runs, kind):
 def test_the_total_reward_is_the_area_under_the_saved_curves(both_runs):
     out, summary = both_runs["redundant"]
     curves = np.load(out / "curves.npz")
-    for method in METHODS:
+    for method in methods():
         for i, n in enumerate(summary["n_values"]):
             assert summary["total_reward"][method][str(n)]["mean"] == pytest.approx(curves[method][0, i].sum())
 
@@ -88,7 +88,7 @@ def test_without_added_variables_both_experiments_are_the_same_run(both_runs):
     """N = 0 is the plain 5x5 view in both, with the same random streams: every method agrees exactly."""
     redundant = np.load(both_runs["redundant"][0] / "curves.npz")
     noisy = np.load(both_runs["noisy"][0] / "curves.npz")
-    for method in METHODS:
+    for method in methods():
         np.testing.assert_array_equal(redundant[method][:, 0], noisy[method][:, 0])
 
 
