@@ -16,11 +16,21 @@ from factoring.methods import glossary
 
 __all__ = ["DEFINITIONS", "FACTORED_SETS_DEFINITIONS", "readme_for", "undefined_keys"]
 
-_METHODS = (
-    "; ".join(f"{name} = {text.rstrip('.')}" for name, text in glossary().items())
-    + "; doormax = DOORMAX's OO-MDP learner (grid redundant / noisy). Methods evaluated once per seed do not "
-    "depend on n: their numbers are repeated under every n so that every method is read the same way; the "
-    "controls matched to the learned phi (random_matched) are evaluated after every n"
+
+def _methods_text() -> str:
+    """The glossary of the compared methods, read from the registry when a readme is written (so a method
+    registered at run time is defined too)."""
+    return (
+        "; ".join(f"{name} = {text.rstrip('.')}" for name, text in glossary().items())
+        + "; doormax = DOORMAX's OO-MDP learner (grid redundant / noisy). Methods evaluated once per seed do not "
+        "depend on n: their numbers are repeated under every n so that every method is read the same way; the "
+        "controls matched to the learned phi (random_matched) are evaluated after every n"
+    )
+
+
+_METHODS_HEAD = (
+    "methods[method][n][metric] = {mean, std} over seeds, for n = number of training tasks seen "
+    "(in grid redundant / noisy: N added variables). "
 )
 _PHI = (
     "phi, the factored state set of an option: the names of the state variables it depends on, read off "
@@ -43,8 +53,7 @@ DEFINITIONS: dict[str, str] = {
     "n_values": "the numbers N of added variables compared: the keys N of methods and total_reward",
     "added_variables": "the names of the added variables, <prefix>1..N (wallDist: Manhattan distances to "
     "wall cells fixed per domain; noise: Normal(10, 10) resampled every step)",
-    "methods": "methods[method][n][metric] = {mean, std} over seeds, for n = number of training tasks seen "
-    "(in grid redundant / noisy: N added variables). " + _METHODS,
+    "methods": _METHODS_HEAD + _methods_text(),
     "factored_sets": "factored_sets[n][option] = {most_common, seeds, of}: the most common " + _PHI + ", "
     "after n training tasks, over the seeds that learned the option (grid grouping / gridsize: one such "
     "table per setting; grid redundant / noisy: per N). This is phi after grouping, what the factored "
@@ -190,7 +199,9 @@ def undefined_keys(document: Mapping[str, Any], kind: Literal["summary", "factor
 
 def readme_for(document: Mapping[str, Any], kind: Literal["summary", "factored_sets"]) -> dict[str, str]:
     """The definitions of the keys ``document`` holds: top-level keys first, then the terms below them."""
-    table = DEFINITIONS if kind == "summary" else {**FACTORED_SETS_DEFINITIONS, **DEFINITIONS}
+    table = {**DEFINITIONS, "methods": _METHODS_HEAD + _methods_text()}
+    if kind == "factored_sets":
+        table = {**FACTORED_SETS_DEFINITIONS, **table}
     readme: dict[str, str] = {}
     if kind == "factored_sets":
         readme["<seed>"] = FACTORED_SETS_DEFINITIONS["<seed>"]

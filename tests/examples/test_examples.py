@@ -6,6 +6,7 @@ lines a reader is told to look for, so an API change that breaks an example fail
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -32,7 +33,13 @@ def run_example(name: str, *args: str) -> str:
 
 
 def test_every_example_has_a_test():
-    tested = {"kitchen_q_learning.py", "validate_layouts.py", "transfer_to_my_kitchen.py", "grid_envs.py"}
+    tested = {
+        "kitchen_q_learning.py",
+        "validate_layouts.py",
+        "transfer_to_my_kitchen.py",
+        "grid_envs.py",
+        "add_a_method.py",
+    }
     assert {p.name for p in EXAMPLES.glob("*.py")} == tested
 
 
@@ -100,3 +107,11 @@ def test_grid_envs_makes_steps_and_renders_every_id(tmp_path):
     assert sorted(p.name for p in tmp_path.glob("*.png")) == sorted(
         f"{i.split('/')[-1]}.png" for i in minigrid_like.ENV_IDS
     )
+
+
+def test_a_method_added_from_a_script_reaches_the_table_and_the_glossary(tmp_path):
+    out = run_example("add_a_method.py", "--out", str(tmp_path / "run"), "--episodes", "15")
+    assert "empty_phi: total reward after 2 tasks" in out
+    assert "glossary: φ = no variable, for every option" in out
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert set(summary["methods"]["empty_phi"]) == {"1", "2"}  # a fixed-φ method, repeated under every n
