@@ -13,7 +13,6 @@ and that ``--resume`` finishes it) and exit code 130 (SIGINT) or 143 (SIGTERM), 
 
 from __future__ import annotations
 
-import importlib
 import os
 import signal
 import sys
@@ -21,6 +20,7 @@ import threading
 from collections.abc import Callable, Sequence
 
 from factored_skills.parsing import EXIT_BAD_INPUT, Parser, UsageError
+from factoring.loading import load
 
 #: (suite, command) -> "module:function" and a one-line help text.
 COMMANDS: dict[tuple[str, str], tuple[str, str]] = {
@@ -72,8 +72,7 @@ def _usage(suite: str | None = None) -> str:
 
 
 def _load(target: str) -> Callable[[Sequence[str]], int]:
-    module_name, name = target.split(":")
-    found = getattr(importlib.import_module(module_name), name)
+    found = load(target)
     if callable(found):
         return found
     from factored_skills.experiments.spec import run  # an experiment spec: the generic run path
@@ -98,8 +97,7 @@ def resolve_spec(suite: str, command: str):
     except KeyError:
         known = ", ".join(f"'{s} {c}'" for s, c in sorted(COMMANDS) if COMMANDS[(s, c)][0].endswith(":EXPERIMENT"))
         raise UsageError(f"unknown experiment '{suite} {command}' (known: {known})") from None
-    module_name, name = target.split(":")
-    spec = getattr(importlib.import_module(module_name), name)
+    spec = load(target)
     if callable(spec):
         raise UsageError(f"'{suite} {command}' is a tool, not an experiment")
     return spec

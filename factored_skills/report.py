@@ -12,7 +12,6 @@ damaged unit file is refused with one line naming the problem (``--resume`` on t
 from __future__ import annotations
 
 import dataclasses
-import importlib
 import json
 from collections.abc import Sequence
 from pathlib import Path
@@ -23,6 +22,7 @@ from factored_skills.experiments.layout_files import COUNT_OR_PATH
 from factored_skills.experiments.spec import Experiment, rebuild
 from factored_skills.parsing import Parser
 from factored_skills.result_types import RESULT_CODEC
+from factoring.loading import load
 from factoring.sweep import ResultStore, StoreError
 from factoring.sweep.store import lock_store
 
@@ -31,8 +31,7 @@ def experiment_spec(experiment: str) -> Experiment:
     """The spec of an experiment named as in a manifest (``"grid initial"``, ``"kitchen run"``)."""
     target = COMMANDS.get(tuple(experiment.split(" ", 1)))  # type: ignore[arg-type]
     if target is not None:
-        module_name, name = target[0].split(":")
-        spec = getattr(importlib.import_module(module_name), name)
+        spec = load(target[0])
         if isinstance(spec, Experiment):
             return spec
     raise StoreError(f"the manifest names experiment {experiment!r}, which has no report")

@@ -10,7 +10,6 @@ are rebuilt only from the allow-list (:func:`_allowed_class`), decision trees by
 from __future__ import annotations
 
 import dataclasses
-import importlib
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass
@@ -18,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from factoring.loading import load
 from factoring.sweep.codec_format import _NON_FINITE, _TREE_CLASS, INLINE_LIMIT, CodecError
 from factoring.sweep.codec_hints import _conforms, _field_hints, _hint_name
 from factoring.sweep.codec_trees import _rebuild_tree
@@ -152,10 +152,7 @@ def _allowed_class(name: Any, types: Iterable[str]) -> type:
     """The dataclass ``"module:QualName"`` names, imported only if it is on the allow-list."""
     if type(name) is not str or name not in types:
         raise CodecError(f"result type {name!r} is not among the types this program rebuilds")
-    module_name, _, qualname = name.partition(":")
-    target: Any = importlib.import_module(module_name)
-    for part in qualname.split("."):
-        target = getattr(target, part)
+    target = load(name)
     if not (isinstance(target, type) and dataclasses.is_dataclass(target)):
         raise CodecError(f"{name} is not a dataclass")
     return target
