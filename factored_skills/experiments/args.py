@@ -36,6 +36,8 @@ from factored_skills.experiments.layout_files import COUNT_OR_PATH, file_record,
 from factoring.factorer import OptionFactorer
 from factoring.grouping import GroupThreshold
 from factoring.learning import Exploration
+from factoring.phi_learners import PHI_LEARNERS
+from factoring.phi_learners.cmi import CMIFactorer
 from factoring.portable import INITIATIONS, MAPPINGS, PortableSetting
 from factoring.smdp import SMDPConfig
 
@@ -310,19 +312,45 @@ class ViewArgs(Arguments):
             raise ValueError(f"--view-size must be 3, 5 or 7, got {self.view_size}")
 
 
+#: The φ learner's settings (:mod:`factoring.phi_learners`), on both tree blocks; added after results
+#: were published, so recorded only when set.
+PHI_SETTINGS = ("phi_learner", "phi_alpha", "phi_max_parents")
+PHI_BOUNDS: dict[str, tuple[float, float]] = {"phi_alpha": (1e-12, 0.5), "phi_max_parents": (0, 8)}
+
+
+def check_phi_learner(args: Any) -> None:
+    """The CMI learner's settings apply to it alone: refuse them beside the trees."""
+    if args.phi_learner != "cmi":
+        for name in PHI_SETTINGS[1:]:
+            if getattr(args, name) != next(f.default for f in dataclasses.fields(args) if f.name == name):
+                raise ValueError(f"{flag(name)} applies to --phi-learner cmi only")
+
+
 @dataclass(frozen=True)
 class GridTreeArgs(Arguments):
     """The per-variable CART trees of the grid experiments and Algorithm 1's reading of them."""
 
-    BOUNDS: ClassVar = {"min_impurity_decrease": (0.0, 1.0)}
-    CHOICES: ClassVar = {"branch": ("any", "executed")}
+    BOUNDS: ClassVar = {"min_impurity_decrease": (0.0, 1.0), **PHI_BOUNDS}
+    CHOICES: ClassVar = {"branch": ("any", "executed"), "phi_learner": PHI_LEARNERS}
+    RECORDED_WHEN_SET: ClassVar = PHI_SETTINGS
 
     min_impurity_decrease: float = 0.0
     """CART pruning of every variable's tree (0 = fully grown, the dissertation's default)"""
     branch: str = "any"
     """Algorithm 1 reading: 'any' option column on a path to a 'changed' leaf, or the 'executed' side only"""
+    phi_learner: str = "cart"
+    """how phi is learned from the logs: 'cart' trees + Algorithm 1 (dissertation), or 'cmi' per-option G-tests"""
+    phi_alpha: float = 0.01
+    """--phi-learner cmi: level of its conditional-independence tests"""
+    phi_max_parents: int = 3
+    """--phi-learner cmi: most parents per effect and initiation conditions per option"""
+
+    def check(self) -> None:
+        check_phi_learner(self)
 
     def factorer(self, seed: int) -> OptionFactorer:
+        if self.phi_learner == "cmi":
+            return CMIFactorer(alpha=self.phi_alpha, max_parents=self.phi_max_parents)  # type: ignore[return-value]
         return OptionFactorer(
             random_state=seed, branch=self.branch, min_impurity_decrease=self.min_impurity_decrease  # type: ignore[arg-type]
         )
@@ -332,8 +360,9 @@ class GridTreeArgs(Arguments):
 class KitchenTreeArgs(Arguments):
     """The kitchen's per-variable trees: a depth limit, single-leaf and branch readings of Algorithm 1."""
 
-    BOUNDS: ClassVar = {"max_depth": (0, 100)}
-    CHOICES: ClassVar = {"single_leaf": ("all", "none"), "branch": ("any", "executed")}
+    BOUNDS: ClassVar = {"max_depth": (0, 100), **PHI_BOUNDS}
+    CHOICES: ClassVar = {"single_leaf": ("all", "none"), "branch": ("any", "executed"), "phi_learner": PHI_LEARNERS}
+    RECORDED_WHEN_SET: ClassVar = PHI_SETTINGS
 
     max_depth: int = 1
     """depth limit of the per-variable trees; 0 grows them fully (the dissertation's CART)"""
@@ -342,8 +371,19 @@ class KitchenTreeArgs(Arguments):
     branch: str = "any"
     """Algorithm 1 credits an option split on along a path on 'any' side (the dissertation's reading), or on
     its 'executed' side only"""
+    phi_learner: str = "cart"
+    """how phi is learned from the logs: 'cart' trees + Algorithm 1 (dissertation), or 'cmi' per-option G-tests"""
+    phi_alpha: float = 0.01
+    """--phi-learner cmi: level of its conditional-independence tests"""
+    phi_max_parents: int = 3
+    """--phi-learner cmi: most parents per effect and initiation conditions per option"""
+
+    def check(self) -> None:
+        check_phi_learner(self)
 
     def factorer(self, seed: int) -> OptionFactorer:
+        if self.phi_learner == "cmi":
+            return CMIFactorer(alpha=self.phi_alpha, max_parents=self.phi_max_parents)  # type: ignore[return-value]
         return OptionFactorer(
             random_state=seed,
             branch=self.branch,  # type: ignore[arg-type]
