@@ -12,19 +12,23 @@ Diuk & Littman 2007), in tabular form.
 Per option ``o`` with executions ``R_o`` (rows where a variable is absent, i.e. its fill value in both
 ``s`` and ``s'``, do not count for that variable):
 
-Effects
-    The variables that change in at least ``1 − effect_tolerance`` of ``R_o`` — ground truth's effects
-    change in *every* completed execution, while incidental variables (agent position, direction)
-    change in some and not in others; ``effect_tolerance`` leaves room for executions that got stuck.
-    A variable that stays unchanged in some executions *because of its own start value* — the G-test of
-    ``change(v) ⊥ s[v]`` over ``R_o`` rejects at ``alpha`` — is incidental, not an effect: the agent's
-    ``y`` stays put only when the option starts in the row it ends in, while a stuck execution's missed
-    key does not depend on ``hasKey``'s start value (it is 0 at every start).
-    An option with fewer than ``min_count`` executions gets no effects (too little to call "always").
-Outcome parents
-    For each effect ``e`` whose change indicator ``s'[e] ≠ s[e]`` varies over ``R_o`` (the option
-    sometimes fails to achieve it), the start-state variables it depends on: grow-shrink selection of
-    ``X`` with ``change(e) ⊥̸ s[X] | parents so far`` at level ``alpha``, at most ``max_parents``.
+Effects and outcome parents
+    A variable ``v`` is an effect when the option achieves its change reliably: ``v`` changes in at
+    least ``1 − effect_tolerance`` of ``R_o`` — ground truth's effects change in *every* completed
+    execution, while incidental variables (agent position, direction) change in some and not in others;
+    the tolerance leaves room for stuck executions — or, when it changes less often (the option was run
+    where it cannot complete), it does so in that share within some stratum of its *outcome parents*:
+    the start variables its change indicator depends on, found by grow-shrink selection with
+    ``change(v) ⊥̸ s[X] | parents so far`` at level ``alpha`` (at most ``max_parents``; ``openDoor``'s
+    door opens whenever ``hasKey = 1``, so ``hasKey`` is its parent) — a stratum where ``v`` also starts
+    from one value, as the door is closed at every start there: the option takes it from that value to
+    its goal. Those parents are preconditions.
+    A variable that stays unchanged *because of its own start value* — the G-test of
+    ``change(v) ⊥ s[v]``, and of ``change(v) ⊥ s[v] | its parents``, rejects at ``alpha`` — is
+    incidental, not an effect: the agent's ``y`` stays put
+    only when the option starts in the row it ends in, while a stuck execution's missed key does not
+    depend on ``hasKey``'s start value (it is 0 at every start). A variable needs ``min_count``
+    executions that have it and ``min_count`` changes to be called anything.
 Initiation parents
     The option's initiation set is part of it (ground truth: completability reads it), and a log only
     holds executions started inside it: a variable that holds one value at every start of ``o`` but
@@ -52,7 +56,7 @@ from collections.abc import Iterable
 import numpy as np
 from sklearn.base import BaseEstimator
 
-from factoring.phi_learners.independence import codes_of, g_test, select_parents
+from factoring.phi_learners.independence import codes_of, combine, g_test, select_parents
 from factoring.trajectories import MISSING, Trajectories, join_trajectories
 
 __all__ = ["CMIFactorer"]
@@ -145,8 +149,9 @@ class CMIFactorer(BaseEstimator):
         self.factored_sets_ = {}
         for o, option in enumerate(joined.option_names):
             rows = joined.option == o
-            effects = self._effects(rows, present, changed, codes)
-            outcome = self._outcome_parents(rows, effects, present, changed, codes)
+            outcome = self._effects_and_parents(rows, present, changed, codes)
+            effects = sorted(outcome)
+            outcome = {e: parents for e, parents in outcome.items() if parents}
             initiation = self._initiation_parents(rows, present, start, codes)
             self.executions_[option] = int(rows.sum())
             self.effects_[option] = frozenset(names[j] for j in effects)
@@ -158,44 +163,60 @@ class CMIFactorer(BaseEstimator):
             self.factored_sets_[option] = frozenset(names[j] for j in phi)
         return self
 
-    def _effects(
+    def _effects_and_parents(
         self, rows: np.ndarray, present: np.ndarray, changed: np.ndarray, codes: list[np.ndarray]
-    ) -> list[int]:
-        """Variables changed in at least ``1 − effect_tolerance`` of the option's executions that have them,
-        less those whose change depends on their own start value (module docstring)."""
-        seen = present[rows].sum(axis=0)
-        share = np.divide(
-            (changed[rows] & present[rows]).sum(axis=0), seen, out=np.zeros(seen.shape), where=seen > 0
-        )
-        candidates = np.flatnonzero((seen >= self.min_count) & (share >= 1.0 - self.effect_tolerance - 1e-12))
-        effects = []
-        for e in candidates.tolist():
-            where = rows & present[:, e]
-            if share[e] < 1.0:
-                test = g_test(changed[where, e].astype(np.int64), codes[e][where], min_count=int(self.min_count))
-                if test.dof and test.log_p < math.log(self.alpha):
-                    continue  # unchanged from some start values only: incidental, like the agent's position
-            effects.append(e)
-        return effects
-
-    def _outcome_parents(
-        self,
-        rows: np.ndarray,
-        effects: list[int],
-        present: np.ndarray,
-        changed: np.ndarray,
-        codes: list[np.ndarray],
     ) -> dict[int, list[int]]:
-        """Per effect whose change varies over the option's executions, the start variables it depends on."""
+        """Effect -> outcome parents over the option's executions ``rows`` (module docstring)."""
         found: dict[int, list[int]] = {}
-        for e in effects:
-            where = rows & present[:, e]
-            target = changed[where, e].astype(np.int64)
-            if target.size == 0 or target.min() == target.max():
-                continue
-            candidates = [codes[j][where] for j in range(len(codes))]
-            found[e] = select_parents(target, candidates, self.alpha, int(self.max_parents), int(self.min_count))
+        threshold, least = math.log(self.alpha), 1.0 - self.effect_tolerance - 1e-12
+        for v in range(len(codes)):
+            where = rows & present[:, v]
+            target = changed[where, v].astype(np.int64)
+            if target.size < self.min_count or target.sum() < self.min_count:
+                continue  # too few executions, or too few changes, to call it anything
+            share = float(target.mean())
+            if share < 1.0:
+                own = g_test(target, codes[v][where], min_count=int(self.min_count))
+                if own.dof and own.log_p < threshold:
+                    continue  # unchanged from some start values of its own: incidental
+                others = [k for k in range(len(codes)) if k != v]
+                chosen = select_parents(
+                    target, [codes[k][where] for k in others], self.alpha, int(self.max_parents), int(self.min_count)
+                )
+                parents = [others[k] for k in chosen]
+                if parents and self._depends_on_itself(target, codes[v][where], [codes[k][where] for k in parents]):
+                    continue  # given where the option started, its own value still decides: incidental
+            else:
+                parents = []
+            if share >= least or self._achieved_somewhere(
+                target, codes[v][where], [codes[k][where] for k in parents], least
+            ):
+                found[v] = parents
         return found
+
+    def _depends_on_itself(self, target: np.ndarray, own: np.ndarray, parents: list[np.ndarray]) -> bool:
+        """Does ``target`` depend on the variable's own start value given its parents (G-test at ``alpha``)?"""
+        z = np.zeros_like(target)
+        for column in parents:
+            z = combine(z, column)
+        result = g_test(target, own, z, int(self.min_count))
+        return bool(result.dof and result.log_p < math.log(self.alpha))
+
+    def _achieved_somewhere(
+        self, target: np.ndarray, own: np.ndarray, parents: list[np.ndarray], least: float
+    ) -> bool:
+        """Is there a stratum of ``parents`` with at least ``min_count`` rows, all starting from one value of the
+        variable itself, where ``target`` (its change) is nearly always 1?"""
+        if not parents:
+            return False
+        z = np.zeros_like(target)
+        for column in parents:
+            z = combine(z, column)
+        for stratum in np.unique(z):
+            inside = z == stratum
+            if inside.sum() >= self.min_count and target[inside].mean() >= least and np.unique(own[inside]).size == 1:
+                return True
+        return False
 
     def _initiation_parents(
         self, rows: np.ndarray, present: np.ndarray, start: np.ndarray, codes: list[np.ndarray]
