@@ -166,12 +166,12 @@ def summarise_runs(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun
     n_max = args.n_train
     curves = _curves(runs)
     none = curves["none"]
-    methods: dict[str, dict[str, dict[str, dict[str, float]]]] = {}
+    table: dict[str, dict[str, dict[str, dict[str, float]]]] = {}
     for method in methods():
-        methods[method] = {
+        table[method] = {
             str(n): curve_summary(curves[method][:, i], none[:, i], args.threshold) for i, n in enumerate(ns)
         }
-    total = {m: {n: per_n[n]["total_reward"] for n in per_n} for m, per_n in methods.items()}
+    total = {m: {n: per_n[n]["total_reward"] for n in per_n} for m, per_n in table.items()}
     training = np.stack([r.training for r in runs])  # (seeds, N, tasks, training episodes)
     per_task = {
         str(n): {
@@ -204,7 +204,7 @@ def summarise_runs(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun
             f"seeds; each seed's curve is the mean over its {args.n_test} test domains; factored = "
             f"after {n_max} training tasks"
         ),
-        "methods": methods,
+        "methods": table,
         "training_domain_total_reward_per_task": per_task,
         "factored_sets": {str(n): consensus_of([r.factored_sets[i][-1] for r in runs]) for i, n in enumerate(ns)},
         "added_variables_in_phi": {
