@@ -40,6 +40,7 @@ TOOLS: dict[str, tuple[str, str]] = {
     "report": ("factored_skills.report:main", "rebuild a run's tables and plots: report OUT"),
     "tune": ("factored_skills.tune:main", "choose settings on validation layouts: tune SUITE COMMAND --grid JSON"),
     "reproduce": ("factored_skills.reproduce:main", "every experiment, one Markdown report: reproduce --preset quick|paper"),
+    "power": ("factored_skills.power:main", "seeds each finding of a run needs for 80 % power: power OUT [--effect SD]"),
 }
 
 __all__ = ["COMMANDS", "EXIT_BAD_INPUT", "TOOLS", "Parser", "UsageError", "main", "resolve", "resolve_spec"]

@@ -32,7 +32,7 @@ from factored_skills.experiments.plumbing import prepare_out_dir, write_json
 from factored_skills.experiments.spec import run_parsed
 from factored_skills.parsing import Parser
 from factored_skills.safe_io import check_sub_folder, make_sub_folder
-from factoring.statistics import RULE
+from factoring.statistics import RULE, verdict_of
 from factoring.sweep.atomic import atomic_write
 
 __all__ = ["DISSERTATION", "EXPERIMENTS", "READINGS", "block", "main", "paste_blocks", "unreproduced"]
@@ -93,6 +93,14 @@ def _columns(summary: Mapping[str, Any]) -> list[str]:
     return sorted(next(iter(summary["methods"].values())), key=int)
 
 
+def _seed_count(summary: Mapping[str, Any]) -> int | None:
+    """How many seeds the run had (``seeds``: the seed numbers, or their count), None if it does not say."""
+    seeds = summary.get("seeds")
+    if isinstance(seeds, list):
+        return len(seeds)
+    return seeds if isinstance(seeds, int) and not isinstance(seeds, bool) else None
+
+
 def methods_table(summary: Mapping[str, Any]) -> list[str]:
     """Total reward (mean [95 % CI] over seeds) per method and column (tasks, or N added variables)."""
     methods = summary["methods"]
@@ -111,8 +119,9 @@ MAX_DETAILS = 6
 """Paired differences shown per finding in the report; the rest are counted and left to ``summary.json``."""
 
 
-def findings_table(findings: Mapping[str, Any], columns: Sequence[str] = ()) -> list[str]:
-    """Every finding with a verdict: its name, reproduced?, and its paired differences [95 % CI]."""
+def findings_table(findings: Mapping[str, Any], columns: Sequence[str] = (), seeds: int | None = None) -> list[str]:
+    """Every finding with a verdict: its name, reproduced? (yes / no / too few seeds, by
+    :func:`factoring.statistics.verdict_of`; ``seeds`` the run's seed count), its paired differences [95 % CI]."""
     lines = ["| finding | reproduced? | paired difference [95 % CI] |", "|---|---|---|"]
     for name, entry in findings.items():
         if not isinstance(entry, Mapping) or "reproduced" not in entry:
@@ -121,7 +130,7 @@ def findings_table(findings: Mapping[str, Any], columns: Sequence[str] = ()) -> 
         shown = details[:MAX_DETAILS]
         if len(details) > MAX_DETAILS:
             shown.append(f"{len(details) - MAX_DETAILS} more in summary.json")
-        lines.append(f"| {name} | {number(entry['reproduced'])} | {'; '.join(shown) or '–'} |")
+        lines.append(f"| {name} | {verdict_of(entry, seeds)} | {'; '.join(shown) or '–'} |")
     return lines
 
 
@@ -129,7 +138,7 @@ def block(name: str, preset: str, runs: Mapping[str, Mapping[str, Any]], figures
     """The report's block for one experiment: tables of every run (chosen settings, dissertation's)."""
     lines = [f"<!-- reproduce:{name} -->", f"*{name}, preset `{preset}`*", ""]
     for label, summary in runs.items():
-        lines += [f"**{label}** (`{summary['_out']}`)", "", *methods_table(summary), "", *findings_table(summary["findings"], _columns(summary)), ""]
+        lines += [f"**{label}** (`{summary['_out']}`)", "", *methods_table(summary), "", *findings_table(summary["findings"], _columns(summary), _seed_count(summary)), ""]
     lines += [f"![{Path(f).stem}]({f})" for f in figures]
     lines.append(f"<!-- /reproduce:{name} -->")
     return lines

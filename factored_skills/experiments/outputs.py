@@ -25,6 +25,7 @@ import numpy as np
 from factored_skills.experiments.plumbing import format_phi, write_json, write_npz
 from factored_skills.experiments.result_readme import readme_for
 from factored_skills.experiments.summary_markdown import summary_markdown
+from factoring.statistics import verdict_of
 from factoring.sweep.atomic import write_bytes
 
 __all__ = ["DuplicateOutput", "Outputs", "consensus_lines", "findings_lines", "number", "paired_differences", "phi_lines", "table_lines", "write_outputs"]
@@ -218,19 +219,24 @@ def paired_differences(entry: Mapping[str, Any], columns: Sequence[str] = (), pa
     return details
 
 
-def findings_lines(findings: Mapping[str, Any], skip: Sequence[str] = ()) -> list[str]:
-    """Each finding: ``name: reproduced? yes/no``, then one line per paired difference [95 % CI] inside it.
+def findings_lines(findings: Mapping[str, Any], skip: Sequence[str] = (), seeds: int | None = None) -> list[str]:
+    """Each finding: ``name: reproduced? yes/no/too few seeds``, then one line per paired difference [95 % CI].
 
-    Findings without a verdict (counts, notes) are one line of their numbers, rounded to 4 digits.
+    The verdict is :func:`factoring.statistics.verdict_of`: a finding not reproduced because it had fewer
+    seeds than the rule needs reads "too few seeds", never "no" (``seeds``: the run's seed count, for
+    findings that keep none). Findings without a verdict (counts, notes) are one line of their numbers,
+    rounded to 4 digits.
     """
     lines = ["", "findings:"]
     for name, value in findings.items():
         if name in skip:
             continue
         if isinstance(value, Mapping) and "reproduced" in value:
-            lines.append(f"  {name}: reproduced? {number(value['reproduced'])}")
+            lines.append(f"  {name}: reproduced? {verdict_of(value, seeds)}")
             lines += [f"    {detail}" for detail in paired_differences(value)]
-            facts = {k: v for k, v in value.items() if k != "reproduced" and not isinstance(v, Mapping | list)}
+            facts = {
+                k: v for k, v in value.items() if k not in ("reproduced", "verdict") and not isinstance(v, Mapping | list)
+            }
             if facts:
                 lines.append("    " + ", ".join(f"{k} = {_rounded(v)}" for k, v in facts.items()))
         else:

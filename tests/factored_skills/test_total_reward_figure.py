@@ -36,7 +36,7 @@ def test_points_are_the_mean_and_bars_the_asymmetric_interval(tmp_path, drawn):
     assert x == [1, 2] and xlabel == "tasks" and "95 % CI" in title
     means, bars = series["factored"]
     assert list(means) == [10.0, 20.0]
-    assert bars.tolist() == [[2.0, 5.0], [1.0, 6.0]]  # below, above: the bootstrap interval is not symmetric
+    assert bars.tolist() == [[2.0, 5.0], [1.0, 6.0]]  # below, above: an interval need not be symmetric
 
 
 def test_one_seed_draws_no_bars_and_says_so(tmp_path, drawn):
