@@ -10,7 +10,8 @@ The graph has an edge ``s → next[s, a]`` for every state ``s`` of the initiati
 whose next state differs from ``s`` and does not end the episode outside the termination mask, plus an
 edge from every termination state to one virtual target. ``nx.single_target_shortest_path_length`` gives
 each state's distance ``d(s)`` to the target; the policy takes, in ``s``, the lowest-numbered action whose
-next state is one step closer (deterministic tie-breaking).
+next state is one step closer (deterministic tie-breaking; ``action_order`` gives another order of
+preference, which a domain uses to keep its policies when it renumbers its actions).
 
 The option's initiation set is the initiation states that can reach the target (their observations), its
 termination set the observations of all termination states, and its policy is keyed by observation; the
@@ -33,12 +34,17 @@ _TARGET = "target"
 
 
 def shortest_path_actions(
-    table: TransitionTable, initiation: np.ndarray, termination: np.ndarray
+    table: TransitionTable,
+    initiation: np.ndarray,
+    termination: np.ndarray,
+    action_order: Sequence[int] | None = None,
 ) -> dict[int, int]:
     """Per latent state of the mask ``initiation`` that can reach ``termination``: the shortest-path action.
 
-    Paths move only through states of ``initiation`` (plus the final step into ``termination``).
+    Paths move only through states of ``initiation`` (plus the final step into ``termination``). Of the
+    actions one step closer, the first in ``action_order`` (default: lowest index first) is taken.
     """
+    order = _order(action_order, table.n_actions)
     initiation = np.asarray(initiation, dtype=bool)
     termination = np.asarray(termination, dtype=bool)
     if initiation.shape != (table.n_states,) or termination.shape != (table.n_states,):
@@ -63,7 +69,7 @@ def shortest_path_actions(
         s = int(s)
         if s not in distance or termination[s]:
             continue
-        for a in range(table.n_actions):
+        for a in order:
             successor = int(table.next_state[s, a])
             if successor != s and distance.get(successor) == distance[s] - 1:
                 if table.done[s, a] and not termination[successor]:
@@ -81,6 +87,7 @@ def shortest_path_option(
     initiation: np.ndarray,
     termination: np.ndarray,
     policy_states: np.ndarray | None = None,
+    action_order: Sequence[int] | None = None,
 ) -> Option:
     """An optimal option that drives a state to the nearest termination state by a shortest path.
 
@@ -91,7 +98,7 @@ def shortest_path_option(
     """
     initiation = np.asarray(initiation, dtype=bool)
     scope = initiation if policy_states is None else np.asarray(policy_states, dtype=bool) | initiation
-    actions = shortest_path_actions(table, scope, termination)
+    actions = shortest_path_actions(table, scope, termination, action_order)
     rows = [state_tuple(row) for row in np.asarray(observations)]
     policy: dict[tuple, int] = {}
     for s, a in actions.items():
@@ -107,3 +114,13 @@ def shortest_path_option(
         policy=policy,
         termination_set=frozenset(rows[s] for s in np.flatnonzero(termination)),
     )
+
+
+def _order(action_order: Sequence[int] | None, n_actions: int) -> tuple[int, ...]:
+    """``action_order`` checked to be a permutation of ``0 .. n_actions-1`` (default: index order)."""
+    if action_order is None:
+        return tuple(range(n_actions))
+    order = tuple(int(a) for a in action_order)
+    if sorted(order) != list(range(n_actions)):
+        raise ValueError(f"action_order must be a permutation of 0..{n_actions - 1}, got {order}")
+    return order

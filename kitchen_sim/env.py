@@ -1,4 +1,4 @@
-"""``KitchenSim-<Task>-v0``: the kitchen tasks (dissertation §4.6 and its family) as gymnasium envs.
+"""``FactoredSkills/Kitchen<Task>-v0``: the kitchen tasks (dissertation §4.6 and its family) as gymnasium envs.
 
 Description
     The agent walks a 16x16 grid of 0.25 m cells in a kitchen (one of the 30 stored layouts, or any
@@ -18,8 +18,8 @@ Action Space
     =====  ================  =================================================================
     index  action            effect
     =====  ================  =================================================================
-    0      ``RotateRight``   turn 90 degrees clockwise
-    1      ``RotateLeft``    turn 90 degrees counter-clockwise
+    0      ``RotateLeft``    turn 90 degrees counter-clockwise
+    1      ``RotateRight``   turn 90 degrees clockwise
     2      ``MoveAhead``     one cell ahead; blocked by counters and appliances
     3      ``PickupObject``  the closest visible pickupable object — only the task's current
                              object; anything else changes nothing
@@ -31,7 +31,9 @@ Action Space
 
 Observation Space
     ``observation="slots"`` (default): ``Box(float32, (411,))``, the same shape in every kitchen and
-    task: ``agent.x``, ``agent.y``, ``agent.rotation`` (0 north, 1 east, 2 south, 3 west), then one slot
+    task: ``agent.x``, ``agent.y``, ``agent.rotation`` (the kitchen's own frame, AI2-THOR's: y north,
+    0 north, 1 east, 2 south, 3 west; :attr:`KitchenEnv.agent_pose` gives the pose in the frame shared with
+    the grid suite, ``docs/conventions.md``), then one slot
     per possible object instance by type, each of 8 features with a presence mask (table in
     :mod:`kitchen_sim.slots`; ``env.unwrapped.slot_names`` names the columns):
 
@@ -86,7 +88,7 @@ Copies
 
 Example
     >>> import gymnasium as gym, kitchen_sim
-    >>> env = gym.make("KitchenSim-PanToStove-v0", split="test", index=0)
+    >>> env = gym.make("FactoredSkills/KitchenPanToStove-v0", split="test", index=0)
     >>> obs, info = env.reset(seed=0)
     >>> obs.shape, env.unwrapped.get_action_meanings()[2]
     ((411,), 'MoveAhead')
@@ -95,6 +97,7 @@ Example
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any
 
@@ -109,7 +112,7 @@ from kitchen_sim.tasks import KitchenTask, get_task
 from kitchen_sim.tasks.model import TaskModel
 from kitchen_sim.world import KitchenWorld
 from scenes.kitchen_dataset import SPLITS, kitchen_task_split, load_kitchen_layout
-from scenes.kitchen_layout import KitchenLayout, load_layout_file
+from scenes.kitchen_layout import GRID_SIZE, KitchenLayout, load_layout_file
 
 __all__ = ["OBSERVATIONS", "KitchenEnv", "PanToStoveEnv"]
 
@@ -201,11 +204,16 @@ class KitchenEnv(gym.Env):
         self._done = False
 
     def _layout(self, split, index, layout_path, layout) -> KitchenLayout:
+        self._layout_name: str | None = None
         if isinstance(layout, KitchenLayout):
             return layout
         if layout is not None:
-            return load_kitchen_layout(layout)
+            loaded = load_kitchen_layout(layout)
+            match = re.fullmatch(r"(train|test)/(\d+)", str(layout))
+            self._layout_name = f"{match.group(1)}/{int(match.group(2))}" if match else str(layout)
+            return loaded
         if layout_path is not None:
+            self._layout_name = str(layout_path)
             return load_layout_file(layout_path)
         if split not in SPLITS:
             raise ValueError(f"unknown split {split!r} (splits: {', '.join(SPLITS)})")
@@ -218,7 +226,8 @@ class KitchenEnv(gym.Env):
             raise ValueError(
                 f"layout {split}/{index} does not host {self.task.name} (it hosts {split} {hosts})"
             )
-        return load_kitchen_layout(f"{split}/{index}")
+        self._layout_name = f"{split}/{index}"
+        return load_kitchen_layout(self._layout_name)
 
     @property
     def dynamics(self) -> KitchenDynamics:
@@ -227,6 +236,20 @@ class KitchenEnv(gym.Env):
     @property
     def world(self) -> KitchenWorld:
         return self.model.dynamics.world
+
+    @property
+    def layout_name(self) -> str | None:
+        """``"<split>/<index>"`` of a stored layout (the form both suites use), a file's path, or ``None``."""
+        return self._layout_name
+
+    @property
+    def agent_pose(self) -> tuple[int, int, int]:
+        """``(x, y, direction)`` in the frame shared with the grid suite (``docs/conventions.md``): Minigrid's,
+        x east, y south (row ``GRID_SIZE - 1 - y`` of the kitchen's y-north grid), direction 0 east,
+        1 south, 2 west, 3 north (the kitchen's rotation 1, 2, 3, 0)."""
+        self._require_state()
+        state = self.state
+        return (int(state.x), GRID_SIZE - 1 - int(state.y), (int(state.rotation) + 3) % 4)
 
     # ------------------------------------------------------------------------------ gymnasium
     def get_action_meanings(self) -> list[str]:

@@ -33,9 +33,11 @@ import numpy as np
 from factoring.execution import StopReason, compile_options, option_outcomes
 from factoring.options import ExecutableOption, Option
 from factoring.shortest_paths import shortest_path_option
+from kitchen_sim.state import tie_break_order
 from kitchen_sim.tabulation import KitchenTables
 
 __all__ = ["subgoal_outcomes", "task_options"]
+
 
 
 def task_options(tables: KitchenTables) -> tuple[Option, ...]:
@@ -44,9 +46,16 @@ def task_options(tables: KitchenTables) -> tuple[Option, ...]:
     Raises ``ValueError`` if a skill cannot reach its termination set from any state.
     """
     options = []
+    order = tie_break_order(tables.table.n_actions)
     for name, (initiation, termination) in tables.skills.items():
         option = shortest_path_option(
-            name, tables.table, tables.observations, tables.variable_names, initiation, termination
+            name,
+            tables.table,
+            tables.observations,
+            tables.variable_names,
+            initiation,
+            termination,
+            action_order=order,
         )
         if not option.initiation_set:
             raise ValueError(f"layout {tables.name}: {name} cannot reach its subgoal from any state")

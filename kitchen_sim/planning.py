@@ -16,7 +16,7 @@ from __future__ import annotations
 from collections import deque
 
 from kitchen_sim.dynamics import KitchenDynamics
-from kitchen_sim.state import Action, KitchenState
+from kitchen_sim.state import Action, KitchenState, tie_break_order
 from kitchen_sim.tasks import PAN_TO_STOVE
 from kitchen_sim.tasks.model import TaskModel
 from scenes.errors import UnsolvableLayoutError
@@ -31,9 +31,10 @@ def search(model: TaskModel, start: KitchenState) -> tuple[list[Action] | None, 
     queue = deque([start])
     goal = start if model.success(start) else None
     progress = model.current_stage(start)
+    order = tie_break_order(len(model.actions))  # the plans of before the renumbering
     while queue and goal is None:
         state = queue.popleft()
-        for action in range(len(model.actions)):
+        for action in order:
             nxt, _, done = model.step(state, action)
             if nxt in parents:
                 continue

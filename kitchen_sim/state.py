@@ -31,6 +31,7 @@ __all__ = [
     "Action",
     "KitchenState",
     "parse_action",
+    "tie_break_order",
 ]
 
 EMPTY_HAND = -1
@@ -44,10 +45,12 @@ class Action(IntEnum):
 
     Names are AI2-THOR's action strings. Every task's action space starts with the first five, so an
     action index means the same in every task (options carry their primitive actions across tasks).
+    The first three follow the suite-wide convention (``docs/conventions.md``), Minigrid's numbering:
+    0 turn left, 1 turn right, 2 forward -- the same indices as the grid suite.
     """
 
-    RotateRight = 0
-    RotateLeft = 1
+    RotateLeft = 0
+    RotateRight = 1
     MoveAhead = 2
     PickupObject = 3
     PutObject = 4
@@ -58,6 +61,17 @@ class Action(IntEnum):
 #: The dissertation's actions (every task has them, as its first five).
 BASE_ACTIONS: tuple[Action, ...] = tuple(Action)[:5]
 ACTION_NAMES: tuple[str, ...] = tuple(a.name for a in Action)
+
+
+def tie_break_order(n_actions: int) -> tuple[int, ...]:
+    """Action preference among equally short paths: ``RotateRight`` before ``RotateLeft``, then by index.
+
+    The kitchen's actions were renumbered to the suites' shared convention (0 left, 1 right, 2 forward;
+    ``docs/conventions.md``); before, ``RotateRight`` was 0 and won ties such as a half turn. Preferring
+    it keeps every option policy and every shortest plan exactly what it was.
+    """
+    first = (int(Action.RotateRight), int(Action.RotateLeft))
+    return first + tuple(a for a in range(n_actions) if a not in first)
 
 
 def parse_action(action: object, actions: tuple[Action, ...]) -> int:

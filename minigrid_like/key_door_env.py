@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import itertools
 import os
+import re
 from typing import Any
 
 import gymnasium as gym
@@ -21,9 +23,24 @@ from minigrid_like.rendering import TileRenderer
 from scenes.grid_files import load_layout
 from scenes.grid_layout import GridLayout
 from scenes.grid_rules import ACTION_NAMES, N_ACTIONS, LatentState
-from scenes.grid_sampler import ThreeRoomSampler, suite_layout
+from scenes.grid_sampler import ThreeRoomSampler, sample_suite, suite_layout
 
-__all__ = ["MAX_NOISE", "KeyDoorEnv"]
+__all__ = ["DEFAULT_MAX_STEPS", "MAX_NOISE", "KeyDoorEnv", "parse_layout_name"]
+
+DEFAULT_MAX_STEPS = 500
+"""The cap of a ``KeyDoorEnv`` made directly without ``max_steps`` (registered ids leave it to ``TimeLimit``)."""
+
+_LAYOUT_NAME = re.compile(r"(train|fit|validation|test)/(\d+)")
+
+# First unseeded reset of each env of a process: consecutive layouts from one random start, so the sub-envs
+# of ``gymnasium.make_vec(id, n)`` (made and reset one after the other) get n different layouts.
+_UNSEEDED_DRAWS = itertools.count(int(np.random.SeedSequence().entropy % 1_000_003))
+
+
+def parse_layout_name(name: str) -> tuple[str, int] | None:
+    """``("train", 3)`` for the layout name ``"train/3"`` (the form both suites use), else ``None``."""
+    match = _LAYOUT_NAME.fullmatch(name)
+    return (match.group(1), int(match.group(2))) if match else None
 
 MAX_NOISE = 10_000
 """Most noisy variables an env accepts (§4.5 uses up to a few dozen; each is a float per step)."""
@@ -77,19 +94,28 @@ class KeyDoorEnv(gym.Env):
 
     ## Episode End
 
-    Terminated when the agent enters the goal; truncated after ``max_steps`` steps (500 by default;
-    the dissertation's redundant / noisy runs use 1000).
+    Terminated when the agent enters the goal (``info["success"]`` is then True; it is on every
+    step's info); truncated after ``max_steps`` steps (500 by default; ``None``: never). The
+    registered ids set ``max_steps=None`` and leave the cap to ``gymnasium.make``'s
+    ``max_episode_steps`` (500; 1000 for the redundant and noisy variants), so ``gymnasium.make(id,
+    max_episode_steps=2000)`` runs 2000 steps, with no lower cap hidden inside.
 
     ## Arguments
 
-    - ``layout``: a :class:`scenes.grid_layout.GridLayout` or a path to a layout JSON file. ``None``
-      (default) takes domain ``index`` of ``split`` ('train' or 'test') of suite ``suite_seed``.
+    - ``layout``: a :class:`scenes.grid_layout.GridLayout`, a layout name ``"<split>/<index>"`` (the
+      form both suites use, e.g. ``"test/3"``: domain 3 of that split of suite ``suite_seed``) or a path
+      to a layout JSON file. ``None`` (default) takes domain ``index`` of ``split`` ('train', 'fit',
+      'validation' or 'test') of suite ``suite_seed``; with ``index=None`` (the default) every reset
+      draws a domain of the split: ``reset(seed=s)`` takes domain ``s % len(split)``, so different
+      seeds give different layouts (and the n sub-envs of ``gymnasium.make_vec`` n different ones), a
+      reset without a seed draws one from ``np_random``. Before the first reset the env holds domain 0.
+      ``env.unwrapped.layout_name`` names the current one.
     - ``resample``: draw a new §4.1 layout from ``np_random`` at every reset (Minigrid style).
     - ``view_size``: ``None``, 3, 5 or 7 -- append the egocentric ``k x k`` view.
     - ``n_redundant``, ``redundant_seed``: append N wall distances; the wall cells are drawn per
       domain with ``numpy.random.default_rng(redundant_seed)`` (with ``np_random`` under ``resample``).
     - ``n_noise``: append M noisy variables redrawn from ``np_random`` every step.
-    - ``max_steps``: episode cap. ``render_mode``: ``None`` or ``'rgb_array'``; ``tile_size``: pixels
+    - ``max_steps``: episode cap (``None``: none of its own). ``render_mode``: ``None`` or ``'rgb_array'``; ``tile_size``: pixels
       per cell in pictures.
 
     Reset options: ``{"state": (x, y, direction, hasKeyA, doorAOpen, hasKeyB, doorBOpen)}`` starts the
@@ -113,19 +139,19 @@ class KeyDoorEnv(gym.Env):
         *,
         suite_seed: int = 0,
         split: str = "train",
-        index: int = 0,
+        index: int | None = None,
         resample: bool = False,
         view_size: int | None = None,
         n_redundant: int = 0,
         redundant_seed: int = 0,
         n_noise: int = 0,
-        max_steps: int = 500,
+        max_steps: int | None = DEFAULT_MAX_STEPS,
         render_mode: str | None = None,
         tile_size: int = 32,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
-        if not isinstance(max_steps, int) or isinstance(max_steps, bool) or max_steps < 1:
+        if max_steps is not None and (not isinstance(max_steps, int) or isinstance(max_steps, bool) or max_steps < 1):
             raise ValueError(f"max_steps must be a positive integer, got {max_steps!r}")
         if view_size is not None and view_size not in (3, 5, 7):
             raise ValueError(f"view_size must be None, 3, 5 or 7, got {view_size!r}")
@@ -136,6 +162,12 @@ class KeyDoorEnv(gym.Env):
             raise ValueError(f"n_noise must be at most {MAX_NOISE}, got {n_noise}")
         self.render_mode = render_mode
         self.max_steps = max_steps
+        self.suite_seed = suite_seed
+        self.split = split
+        self._draw = False  # reset draws a domain of the split
+        self._worlds: dict[int, KeyDoorWorld] = {}
+        self.layout_name: str | None = None
+        self._index: int | None = None
         self.view_size = view_size
         self.n_redundant = n_redundant
         self.redundant_seed = redundant_seed
@@ -155,9 +187,17 @@ class KeyDoorEnv(gym.Env):
             self.variable_groups: dict[str, str] | None = None  # type: ignore[no-redef]
             self.wall_cells: tuple[tuple[int, int], ...] = ()
         else:
+            if isinstance(layout, str) and parse_layout_name(layout) and not os.path.exists(layout):
+                split, index = parse_layout_name(layout)  # type: ignore[misc]
+                self.split, layout = split, None
             if layout is None:
+                self._draw = index is None
+                index = 0 if index is None else index
                 layout = suite_layout(suite_seed, split, index)
+                self.layout_name = f"{split}/{index}"
+                self._index = index
             elif isinstance(layout, (str, os.PathLike)):
+                self.layout_name = os.fspath(layout)
                 layout = load_layout(layout)
             elif not isinstance(layout, GridLayout):
                 raise TypeError(f"layout must be a GridLayout, a path or None, got {type(layout).__name__}")
@@ -170,6 +210,35 @@ class KeyDoorEnv(gym.Env):
         self._steps = 0
 
     # ------------------------------------------------------------------ building
+
+    def get_action_meanings(self) -> list[str]:
+        """Name of each action index (0 turn left, 1 turn right, 2 forward, 3 pick up, 4 use)."""
+        return list(ACTION_NAMES)
+
+    @property
+    def agent_pose(self) -> tuple[int, int]:
+        """``(x, y, direction)`` in the suites' shared frame (``docs/conventions.md``): Minigrid's, x east,
+        y south, direction 0 east, 1 south, 2 west, 3 north -- here the latent state's own values."""
+        x, y, direction = self.latent_state[:3]
+        return (int(x), int(y), int(direction))  # type: ignore[return-value]
+
+    def _draw_domain(self, seed: int | None, unseeded_first: bool) -> None:
+        """Switch to a domain of the split for this reset (``index=None``; see the class docstring)."""
+        n = len(sample_suite(self.suite_seed).split(self.split))
+        if seed is not None:
+            index = int(seed) % n
+        elif unseeded_first:
+            index = next(_UNSEEDED_DRAWS) % n
+        else:
+            index = int(self.np_random.integers(n))
+        if index == self._index and self.world is not None:
+            return
+        world = self._worlds.get(index)
+        if world is None:
+            world = self._worlds[index] = KeyDoorWorld(suite_layout(self.suite_seed, self.split, index))
+        self._index = index
+        self.layout_name = f"{self.split}/{index}"
+        self._load_world(world, np.random.default_rng(self.redundant_seed))
 
     def _load_world(self, world: KeyDoorWorld, redundant_rng: np.random.Generator) -> None:
         """Precompute everything a step needs for ``world`` (transition lists, observation rows)."""
@@ -236,7 +305,10 @@ class KeyDoorEnv(gym.Env):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
+        unseeded_first = seed is None and self._np_random is None
         super().reset(seed=seed)
+        if self._draw and not (options and options.get("state") is not None):
+            self._draw_domain(seed, unseeded_first)
         if self.resample:
             layout = self._sampler.sample(self.np_random)
             self._load_world(KeyDoorWorld(layout), self.np_random)
@@ -245,7 +317,11 @@ class KeyDoorEnv(gym.Env):
         if options and options.get("state") is not None:
             self._state_index = self.world.index(options["state"])
         self._steps = 0
-        info = {"variable_names": self.variable_names, "variable_groups": dict(self.variable_groups)}
+        info = {
+            "variable_names": self.variable_names,
+            "variable_groups": dict(self.variable_groups),
+            "success": bool(self.world.terminal[self._state_index]),
+        }
         return self._observation(self._state_index), info
 
     def _observation(self, index: int) -> np.ndarray:
@@ -262,12 +338,12 @@ class KeyDoorEnv(gym.Env):
         terminated = self._done[s][a]
         self._state_index = nxt
         self._steps += 1
-        truncated = self._steps >= self.max_steps and not terminated
+        truncated = self.max_steps is not None and self._steps >= self.max_steps and not terminated
         if self._noise.n:
             obs = np.concatenate((self._rows[nxt], self._noise.sample(self.np_random)))
         else:
             obs = self._rows[nxt].copy()
-        return obs, self._reward[s][a], terminated, truncated, {}
+        return obs, self._reward[s][a], terminated, truncated, {"success": terminated}
 
     def render(self) -> np.ndarray | None:
         if self.render_mode != "rgb_array":

@@ -12,7 +12,8 @@ name               goal                                                    skill
                                                                            placeApple
 =================  ======================================================  ====================
 
-Each is registered with gymnasium as ``KitchenSim-<name>-v0`` (:mod:`kitchen_sim`); which stored
+Each is registered with gymnasium as ``FactoredSkills/Kitchen<name>-v0`` (:mod:`kitchen_sim`; the former
+``KitchenSim-<name>-v0`` still works, with a ``DeprecationWarning``); which stored
 layouts host each task is data (:func:`scenes.kitchen_dataset.kitchen_task_split`), checked by
 planning in :mod:`kitchen_sim.tasks.hosting`. A new task is one module here and one line in
 :data:`TASKS`. See :mod:`kitchen_sim.tasks.base` for what a task is.

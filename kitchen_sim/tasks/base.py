@@ -93,7 +93,12 @@ class KitchenTask:
 
     @property
     def gym_id(self) -> str:
-        """The registered gymnasium id, ``KitchenSim-<name>-v0``."""
+        """The registered gymnasium id, ``FactoredSkills/Kitchen<name>-v0`` (the grid suite's style)."""
+        return f"FactoredSkills/Kitchen{self.name}-v0"
+
+    @property
+    def legacy_gym_id(self) -> str:
+        """The former id, ``KitchenSim-<name>-v0``: still registered, deprecated (a ``DeprecationWarning``)."""
         return f"KitchenSim-{self.name}-v0"
 
     @property

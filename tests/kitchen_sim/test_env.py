@@ -26,7 +26,7 @@ def env():
 
 
 def test_passes_gymnasium_check_env():
-    made = gym.make("KitchenSim-PanToStove-v0", split="test", index=1, render_mode="rgb_array", frame_size=48)
+    made = gym.make("FactoredSkills/KitchenPanToStove-v0", split="test", index=1, render_mode="rgb_array", frame_size=48)
     try:
         check_env(made.unwrapped, skip_render_check=False)
     finally:
@@ -35,7 +35,7 @@ def test_passes_gymnasium_check_env():
 
 def test_registered_and_made_by_split_index_or_file():
     assert kitchen_sim.PAN_TO_STOVE_ID in gym.registry
-    made = gym.make("KitchenSim-PanToStove-v0", split="train", index=4)
+    made = gym.make("FactoredSkills/KitchenPanToStove-v0", split="train", index=4)
     try:
         assert made.spec.max_episode_steps == 500
         assert made.unwrapped.layout.name == "train/04"

@@ -23,12 +23,12 @@ def env():
 
 
 def test_action_meanings_and_thor_action_strings():
-    made = gym.make("KitchenSim-AppleInFridge-v0", split="test")
+    made = gym.make("FactoredSkills/KitchenAppleInFridge-v0", split="test")
     try:
         meanings = made.unwrapped.get_action_meanings()
         assert meanings == [
-            "RotateRight",
             "RotateLeft",
+            "RotateRight",
             "MoveAhead",
             "PickupObject",
             "PutObject",
@@ -89,7 +89,7 @@ def test_a_world_refuses_to_be_copied(env):
 
 
 def test_gym_made_env_copies_through_its_wrappers():
-    made = gym.make("KitchenSim-MugToSink-v0", split="train")
+    made = gym.make("FactoredSkills/KitchenMugToSink-v0", split="train")
     try:
         made.reset(seed=0)
         twin = copy.deepcopy(made)
@@ -142,7 +142,7 @@ def test_docstring_examples_run():
 
 def test_bad_constructor_arguments_are_one_clear_error():
     with pytest.raises(ValueError, match="visibility_distance must be a number of metres"):
-        gym.make("KitchenSim-PanToStove-v0", visibility_distance=1e300)
+        gym.make("FactoredSkills/KitchenPanToStove-v0", visibility_distance=1e300)
     with pytest.raises(ValueError, match="random_start must be True or False, not 'no'"):
         KitchenEnv(layout="test/0", random_start="no")
 

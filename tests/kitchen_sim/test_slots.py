@@ -94,7 +94,7 @@ def test_vector_envs_train_on_train_layouts_and_evaluate_on_test_layouts(task):
 
 def test_make_vec_builds_a_batch_of_one_kitchen():
     envs = gym.make_vec(
-        "KitchenSim-PanToStove-v0", num_envs=2, vectorization_mode="sync", split="test", index=3
+        "FactoredSkills/KitchenPanToStove-v0", num_envs=2, vectorization_mode="sync", split="test", index=3
     )
     try:
         obs, _ = envs.reset(seed=[0, 1])

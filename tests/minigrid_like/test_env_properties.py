@@ -99,7 +99,8 @@ class Episode:
         assert reward in (STEP_REWARD, GOAL_REWARD)
         at_goal = self.base.latent_state[:2] == self.base.layout.goal
         assert terminated == (reward == GOAL_REWARD) == at_goal
-        assert truncated == (self.steps >= self.base.max_steps and not terminated)
+        cap = self.base.max_steps if self.base.max_steps is not None else self.env.spec.max_episode_steps
+        assert truncated == (self.steps >= cap and not terminated)
         self.ended = "goal" if terminated else "cap" if truncated else None
         if self.ended:
             self.reset()

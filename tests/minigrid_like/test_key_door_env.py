@@ -82,7 +82,9 @@ def test_every_registered_id_pickles_mid_episode(env_id) -> None:
 
 
 def test_seeds_matter_only_where_there_is_randomness() -> None:
-    plain_a, plain_b = (rollout(gym.make("FactoredSkills/KeyDoor-v0"), seed=s, steps=100) for s in (1, 2))
+    plain_a, plain_b = (
+        rollout(gym.make("FactoredSkills/KeyDoor-v0", index=0), seed=s, steps=100) for s in (1, 2)
+    )
     assert same(plain_a, plain_b)  # a fixed domain without noise is deterministic whatever the seed
     for env_id in ("FactoredSkills/KeyDoorNoisy-v0", "FactoredSkills/KeyDoorRandom-v0"):
         assert not same(
@@ -103,7 +105,8 @@ def test_registered_variants_and_episode_caps() -> None:
     assert set(expected) == set(IDS)
     for env_id, (size, cap) in expected.items():
         env = gym.make(env_id)
-        assert env.observation_space.shape == (size,) and env.unwrapped.max_steps == cap
+        # The registered ids have no cap of their own: TimeLimit (max_episode_steps) is the only one.
+        assert env.observation_space.shape == (size,) and env.unwrapped.max_steps is None
         assert gym.spec(env_id).max_episode_steps == cap == env.spec.max_episode_steps
     assert gym.make("FactoredSkills/KeyDoorLocal5x5-v0", n_redundant=12).observation_space.shape == (
         7 + 25 + 12,
@@ -111,7 +114,7 @@ def test_registered_variants_and_episode_caps() -> None:
 
 
 def test_names_groups_and_ranges_of_each_variant() -> None:
-    env = gym.make("FactoredSkills/KeyDoorLocal5x5-v0", n_redundant=3, n_noise=2)
+    env = gym.make("FactoredSkills/KeyDoorLocal5x5-v0", n_redundant=3, n_noise=2, index=0)
     obs, info = env.reset(seed=0)
     names, groups = env.unwrapped.variable_names, env.unwrapped.variable_groups
     assert info["variable_names"] == names and info["variable_groups"] == groups
@@ -159,13 +162,17 @@ def test_local_view_observation_matches_the_view_table() -> None:
 
 
 def test_redundant_cells_are_fixed_per_domain() -> None:
-    env = gym.make("FactoredSkills/KeyDoorRedundant-v0")
+    env = gym.make("FactoredSkills/KeyDoorRedundant-v0", index=0)
     env.reset(seed=0)
     cells = env.unwrapped.wall_cells
     env.reset(seed=1)
     assert env.unwrapped.wall_cells == cells and len(cells) == 5
     assert gym.make("FactoredSkills/KeyDoorRedundant-v0").unwrapped.wall_cells == cells
     assert gym.make("FactoredSkills/KeyDoorRedundant-v0", redundant_seed=1).unwrapped.wall_cells != cells
+    drawing = gym.make("FactoredSkills/KeyDoorRedundant-v0")  # a domain per seed: its cells come back with it
+    drawing.reset(seed=1)
+    drawing.reset(seed=0)
+    assert drawing.unwrapped.wall_cells == cells
     other = gym.make("FactoredSkills/KeyDoorRedundant-v0", index=1)
     assert set(other.unwrapped.wall_cells) <= other.unwrapped.layout.walls
 
@@ -179,7 +186,7 @@ def test_rewards_and_termination_on_the_shortest_path() -> None:
         _, reward, terminated, truncated, info = env.step(a)
         rewards.append(reward)
         ends.append((terminated, truncated))
-        assert info == {}
+        assert info == {"success": terminated}
     assert rewards == [-1.0] * (len(plan) - 1) + [100.0]
     assert ends == [(False, False)] * (len(plan) - 1) + [(True, False)]
     assert env.unwrapped.layout == suite_layout(0, "test", 2)
