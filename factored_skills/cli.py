@@ -9,6 +9,11 @@ Bad input (an unknown command, a bad option value, a missing or malformed file) 
 line on stderr, ``error: ...``, and exit code 2. Set ``FACTORED_SKILLS_DEBUG=1`` to see the traceback.
 Ctrl-C and SIGTERM end a command the same way: one line ``interrupted: ...`` (for a sweep, what was kept
 and that ``--resume`` finishes it) and exit code 130 (SIGINT) or 143 (SIGTERM), as a shell reports them.
+Output into a pipe closed early (``factored-skills report OUT | head``) ends the command quietly with
+exit code 141, as a shell reports SIGPIPE: no traceback, no message.
+
+``--help`` of the tools (``tune``, ``report``, ``reproduce``) is answered here, before the tool's module
+and its numeric stack are imported (:data:`TOOL_HELP`), so it exits 0 at once.
 """
 
 from __future__ import annotations
@@ -71,6 +76,56 @@ def _usage(suite: str | None = None) -> str:
     return "\n".join(lines)
 
 
+def _tool_parser(tool: str) -> Parser:
+    """The options of a tool, for its ``--help`` (the tool builds the same ones; a test compares them)."""
+    from argparse import ArgumentDefaultsHelpFormatter
+
+    kw = {"formatter_class": ArgumentDefaultsHelpFormatter}
+    if tool == "report":
+        parser = Parser(prog="factored-skills report", description=TOOL_DESCRIPTIONS[tool], **kw)
+        parser.add_argument("out", help="the --out folder of a run (holds manifest.json and units/)")
+        parser.add_argument("--quiet", action="store_true", help="no summary: only errors and the list of files written")
+    elif tool == "reproduce":
+        parser = Parser(prog="factored-skills reproduce", description=TOOL_DESCRIPTIONS[tool], **kw)
+        parser.add_argument("--preset", choices=["quick", "paper"], default="quick", help="how long the runs are")
+        parser.add_argument("--out", default="results/reproduce", help="output folder (one subfolder per run)")
+        parser.add_argument("--only", default="", help="comma-separated experiments to run, e.g. 'grid-initial,kitchen-run'")
+        parser.add_argument("--dissertation", choices=["true", "false"], default="true", help="also run the dissertation's settings")
+        parser.add_argument("--readings", choices=["true", "false"], default="true", help="also run every other reading (READINGS)")
+        parser.add_argument("--readme", default="README.md of the repository", help="README to compare with")
+        parser.add_argument("--workers", default=None, help="local worker processes (default: one per core)")
+        parser.add_argument("--ray", default=None, metavar="ADDRESS", help="run on this Ray cluster")
+        parser.add_argument("--resume", action="store_true", help="finish the runs already started in --out")
+        parser.add_argument("--quiet", action="store_true", help="no progress or summaries: each experiment runs with --quiet")
+        parser.add_argument("--paste-into", default=None, metavar="FILE", help="after the report, replace the reproduce blocks of FILE (e.g. README.md) by the report's")
+    else:
+        parser = Parser(
+            prog="factored-skills tune",
+            usage="factored-skills tune SUITE COMMAND --grid JSON [experiment options] --out DIR",
+            description=TOOL_DESCRIPTIONS[tool],
+            epilog="The experiment options are those of `factored-skills SUITE COMMAND --help`.",
+            **kw,
+        )
+        experiments = sorted(f"{s} {c}" for (s, c), (t, _) in COMMANDS.items() if t.endswith(":EXPERIMENT"))
+        parser.add_argument("suite", choices=sorted({s for s, _ in COMMANDS}), help="the experiment's suite")
+        parser.add_argument("command", help=f"the experiment (one of: {', '.join(experiments)})")
+        parser.add_argument("--grid", required=True, metavar="JSON", help='settings to try, e.g. \'{"alpha": [0.1, 0.5]}\'')
+        parser.add_argument("--out", required=True, metavar="DIR", help="one subfolder per combination, and the choice")
+    return parser
+
+
+#: First line of each tool's help.
+TOOL_DESCRIPTIONS = {
+    "report": "rebuild a sweep's tables and plots from its result store, running nothing",
+    "tune": "choose an experiment's settings on the validation layouts, trying every combination of --grid",
+    "reproduce": "every experiment, one Markdown report",
+}
+
+
+def _tool_help(tool: str) -> str:
+    return _tool_parser(tool).format_help()
+
+
 def _load(target: str) -> Callable[[Sequence[str]], int]:
     module_name, name = target.split(":")
     found = getattr(importlib.import_module(module_name), name)
@@ -105,11 +160,28 @@ def resolve_spec(suite: str, command: str):
     return spec
 
 
+EXIT_BROKEN_PIPE = 128 + 13  # SIGPIPE, as a shell reports it
+
+
+def _quiet_broken_pipe() -> int:
+    """The reader of stdout went away: send what is still buffered nowhere, so exit is silent."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):
+        pass
+    return EXIT_BROKEN_PIPE
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     in_main_thread = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGTERM, _raise_terminated) if in_main_thread else None
     try:
-        return _main(argv)
+        code = _main(argv)
+        sys.stdout.flush()  # a closed pipe shows here, for output still buffered
+        return code
+    except BrokenPipeError:
+        return _quiet_broken_pipe()
     except KeyboardInterrupt as exc:
         if os.environ.get("FACTORED_SKILLS_DEBUG"):
             raise
@@ -132,6 +204,9 @@ def _main(argv: Sequence[str] | None) -> int:
         return 0
     try:
         if argv[0] in TOOLS:
+            if len(argv) > 1 and argv[1] in ("-h", "--help") or argv[0] == "tune" and argv[1:2] in (["-h"], ["--help"]):
+                print(_tool_help(argv[0]))
+                return 0
             return int(_load(TOOLS[argv[0]][0])(argv[1:]) or 0)
         suites = {suite for suite, _ in COMMANDS}
         if argv[0] in suites and (len(argv) < 2 or argv[1] in ("-h", "--help")):
@@ -141,6 +216,8 @@ def _main(argv: Sequence[str] | None) -> int:
             raise UsageError(f"'{argv[0]}' needs a command (see factored-skills --help)")
         command = resolve(argv[0], argv[1])
         return int(command(argv[2:]) or 0)
+    except BrokenPipeError:
+        raise
     except (ValueError, OSError, KeyError) as exc:
         if os.environ.get("FACTORED_SKILLS_DEBUG"):
             raise
