@@ -86,7 +86,7 @@ def main(argv: Sequence[str]) -> int:
     print(f"wrote {domains_path} ({len(pictures)} training domains of suite seed {args.seed})")
 
     # A shortest-path agent: at each step the action that lowers the optimal steps-to-goal.
-    env = gym.make(ENV_ID, suite_seed=args.seed, render_mode="rgb_array", tile_size=24)
+    env = gym.make(ENV_ID, suite_seed=args.seed, index=0, render_mode="rgb_array", tile_size=24)
     world = env.unwrapped.world
     env.reset(seed=args.seed)
     frames = [env.render()]

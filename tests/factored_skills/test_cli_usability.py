@@ -137,9 +137,12 @@ def test_a_status_line_comes_before_the_figures_are_drawn(tmp_path, capsys):
 
 
 def _help(argv: list[str], capsys) -> str:
-    with pytest.raises(SystemExit) as stopped:
-        main(argv)
-    assert stopped.value.code == 0
+    """Help text of ``argv``: a command's parser exits 0, a tool's --help is answered by cli.main (0)."""
+    try:
+        code = main(argv)
+    except SystemExit as stopped:
+        code = stopped.code
+    assert code == 0
     return capsys.readouterr().out
 
 
