@@ -136,7 +136,10 @@ def report(args: GroupingArgs, results: Mapping[Unit, object], out: Path) -> Out
     baselines = {name: c for name, c in stacked(runs["t1"])[1].items() if c.ndim == 2}
     # The controls matched to the learned φ differ by threshold (each has its own φ): one row per threshold.
     matched = {
-        f"{name} {LABELS[key]}": c for key in THRESHOLDS for name, c in stacked(runs[key])[1].items() if c.ndim == 3
+        f"{name} {LABELS[key].removeprefix('factored ')}": c
+        for key in THRESHOLDS
+        for name, c in stacked(runs[key])[1].items()
+        if c.ndim == 3
     }
     table = method_table({**{LABELS[k]: v for k, v in factored.items()}, **matched}, baselines, args.threshold)
     found = findings(factored, baselines)
@@ -144,7 +147,7 @@ def report(args: GroupingArgs, results: Mapping[Unit, object], out: Path) -> Out
     found = {
         **{k: v for k, v in found.items() if k != "rule"},
         "learned_phi_controls": {
-            LABELS[key]: control_findings(
+            LABELS[key].removeprefix("factored "): control_findings(
                 factored[key].sum(axis=-1),
                 {**per_seed, **{n: c.sum(axis=-1) for n, c in stacked(runs[key])[1].items() if c.ndim == 3}},
             )

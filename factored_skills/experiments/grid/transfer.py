@@ -288,7 +288,7 @@ class GridUnits:
             return run_grid_transfer(args, unit.seed, settings[unit.method], self.experiment_code)
         method, name = unit.method, next(iter(settings))
         if self.baselines_per_setting:
-            method, name = unit.method.split("_", 1)
+            method, name = unit.method.rsplit("_", 1)  # method names may hold "_", setting names do not
         setting = settings[name]
         return run_grid_baseline(
             args,
