@@ -1,6 +1,6 @@
 """`factored-skills reproduce --preset quick|paper --out DIR`: every experiment, one Markdown report.
 
-Every experiment of the README runs through the sweep machinery (resumable with ``--resume``, in parallel
+Every documented experiment runs through the sweep machinery (resumable with ``--resume``, in parallel
 with ``--workers``, on a cluster with ``--ray``) into ``DIR/<suite>-<command>/`` with the chosen preset —
 the settings chosen on validation layouts — and, where that preset departs from the dissertation, once more
 with the dissertation's own settings into ``DIR/<suite>-<command>-dissertation/``, and under every other
@@ -10,9 +10,11 @@ holds, per experiment, the table of total reward per method and number of tasks 
 seeds), every finding with its verdict by the stated rule, and the figures.
 
 Each experiment's part of the report is a block between ``<!-- reproduce:NAME -->`` and
-``<!-- /reproduce:NAME -->``; the README's results carry the same blocks from a paper run. The report ends
-with every line of the README's blocks that this run does not reproduce (with ``--preset paper`` that list
-should be empty; with ``quick`` it lists everything, as the budgets differ).
+``<!-- /reproduce:NAME -->``; the documentation's results pages (every ``*.md`` under ``docs/`` that holds
+such blocks) carry the same blocks from a paper run. The report ends with every line of those blocks that
+this run does not reproduce (with ``--preset paper`` that list should be empty; with ``quick`` it lists
+everything, as the budgets differ). ``--readme PATH`` compares with another Markdown file or folder, and
+``--paste-into PATH [PATH ...]`` (files, or folders of ``*.md`` pages) writes the report's blocks into them.
 """
 
 from __future__ import annotations
@@ -35,7 +37,21 @@ from factored_skills.safe_io import check_sub_folder, make_sub_folder
 from factoring.statistics import RULE
 from factoring.sweep.atomic import atomic_write
 
-__all__ = ["DISSERTATION", "EXPERIMENTS", "READINGS", "block", "main", "paste_blocks", "unreproduced"]
+__all__ = [
+    "DISSERTATION",
+    "DOCS",
+    "EXPERIMENTS",
+    "READINGS",
+    "block",
+    "main",
+    "markdown_pages",
+    "paste_blocks",
+    "paste_targets",
+    "unreproduced",
+]
+
+DOCS = Path(__file__).resolve().parents[1] / "docs"
+"""The documentation folder whose pages hold the reproduce blocks: ``--readme``'s default."""
 
 EXPERIMENTS: tuple[tuple[str, str], ...] = (
     ("kitchen", "run"),
@@ -57,7 +73,7 @@ DISSERTATION: dict[tuple[str, str], dict[str, Any]] = {
 }
 
 
-#: Readings beside the chosen settings that the README reports too: per experiment, settings that change
+#: Readings beside the chosen settings that the documentation reports too: per experiment, settings that change
 #: what is measured (not budgets), each run on its own with the preset's other settings.
 READINGS: dict[tuple[str, str], tuple[dict[str, Any], ...]] = {
     ("kitchen", "run"): ({"policy_inputs": "portable"},),
@@ -65,7 +81,7 @@ READINGS: dict[tuple[str, str], tuple[dict[str, Any], ...]] = {
     ("grid", "gridsize"): ({"test_options": "own"},),
     ("grid", "redundant"): ({"test_options": "own"},),
     # The abstraction's trees prune splits that explain less than 0.0003 of the impurity: chosen on the
-    # validation layouts under the abstraction (README, redundant and noisy variables); fully grown trees
+    # validation layouts under the abstraction (docs, redundant and noisy variables); fully grown trees
     # let a rare repeated noise value put a noisy variable into some φ.
     ("grid", "noisy"): (
         {"test_options": "own"},
@@ -175,7 +191,7 @@ def unclosed_block(target: str) -> str | None:
 def paste_blocks(report: str, target: str) -> tuple[str, list[str]]:
     """``target`` with each of its reproduce blocks replaced by the report's block of the same name.
 
-    Figure lines are left out (the README shows its own figures). Returns the new text and the names pasted;
+    Figure lines are left out (the pages show their own figures). Returns the new text and the names pasted;
     blocks the report does not have are kept as they are. Only ``\n`` separates lines: every other byte
     of ``target`` (CRLF endings, form feeds, U+2028) outside the pasted blocks is kept as it was, and a
     CRLF file gets CRLF lines pasted, so a target with nothing to change comes back identical.
@@ -203,30 +219,71 @@ def paste_blocks(report: str, target: str) -> tuple[str, list[str]]:
 
 
 PASTE_LIMIT = 16 * 2**20
-"""The largest file ``--paste-into`` reads (a README is a few hundred kB)."""
+"""The largest file ``--paste-into`` (or ``--readme``) reads (a documentation page is a few hundred kB)."""
+
+MAX_PAGES = 1000
+"""The most ``*.md`` files one folder given to ``--paste-into`` or ``--readme`` may hold."""
 
 
-def paste_target(name: str) -> tuple[Path, str]:
-    """The ``--paste-into`` file and its text, checked before any run starts: a regular file (not a link),
+def _has_blocks(text: str) -> bool:
+    return any(_opened(line) is not None for line in text.split("\n"))
+
+
+def paste_target(name: str | Path, flag: str = "--paste-into") -> tuple[Path, str]:
+    """One Markdown file and its text, checked before any run starts: a regular file (not a link),
     UTF-8, every reproduce block closed."""
     target = Path(name)
     if target.is_symlink() or not target.is_file():
-        raise ValueError(f"--paste-into {target}: not a regular file")
+        raise ValueError(f"{flag} {target}: not a regular file")
     try:
         with open(target, "rb") as handle:
             data = handle.read(PASTE_LIMIT + 1)
     except OSError as exc:
-        raise ValueError(f"--paste-into {target}: cannot read it ({exc.strerror or exc})") from None
+        raise ValueError(f"{flag} {target}: cannot read it ({exc.strerror or exc})") from None
     if len(data) > PASTE_LIMIT:
-        raise ValueError(f"--paste-into {target}: larger than {PASTE_LIMIT // 2**20} MB")
+        raise ValueError(f"{flag} {target}: larger than {PASTE_LIMIT // 2**20} MB")
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise ValueError(f"--paste-into {target}: not UTF-8 text (byte {exc.start})") from None
+        raise ValueError(f"{flag} {target}: not UTF-8 text (byte {exc.start})") from None
     name_open = unclosed_block(text)
     if name_open is not None:
-        raise ValueError(f"--paste-into: block {name_open!r} has no closing '<!-- /reproduce:{name_open} -->'")
+        raise ValueError(f"{flag}: block {name_open!r} of {target} has no closing '<!-- /reproduce:{name_open} -->'")
     return target, text
+
+
+def markdown_pages(folder: Path, flag: str = "--paste-into") -> list[Path]:
+    """Every ``*.md`` file under ``folder``, in path order, without following a link: a linked
+    subfolder is not entered and a linked ``*.md`` file is refused (as a linked file argument is)."""
+    pages: list[Path] = []
+    for top, folders, files in os.walk(folder, followlinks=False):
+        folders.sort()
+        for name in sorted(files):
+            if name.endswith(".md"):
+                pages.append(Path(top) / name)
+                if len(pages) > MAX_PAGES:
+                    raise ValueError(f"{flag} {folder}: holds more than {MAX_PAGES} .md files")
+    return pages
+
+
+def paste_targets(names: Sequence[str | Path], flag: str = "--paste-into") -> list[tuple[Path, str]]:
+    """Every Markdown file named, or found in a folder named, with its text: each checked as
+    :func:`paste_target` checks a file, all before any run starts. A folder contributes only its pages
+    that hold reproduce blocks; a file named on its own is taken whatever it holds."""
+    found: list[tuple[Path, str]] = []
+    seen: set[Path] = set()
+    for name in names:
+        path = Path(name)
+        if path.is_dir() and not path.is_symlink():
+            pages = [paste_target(page, flag) for page in markdown_pages(path, flag)]
+            pages = [(page, text) for page, text in pages if _has_blocks(text)]
+        else:
+            pages = [paste_target(path, flag)]
+        for page, text in pages:
+            if page.resolve() not in seen:
+                seen.add(page.resolve())
+                found.append((page, text))
+    return found
 
 
 def write_pasted(target: Path, old: str, new: str) -> bool:
@@ -245,7 +302,7 @@ def write_pasted(target: Path, old: str, new: str) -> bool:
 
 
 def unreproduced(readme: str, report: str) -> list[str]:
-    """Lines of the README's reproduce blocks that the report's blocks do not contain."""
+    """Lines of a documented page's reproduce blocks that the report's blocks do not contain."""
     ours = _blocks(report)
     missing = []
     for name, lines in _blocks(readme).items():
@@ -261,7 +318,12 @@ def main(argv: Sequence[str]) -> int:
     parser.add_argument("--only", default="", help="comma-separated experiments to run, e.g. 'grid-initial,kitchen-run'")
     parser.add_argument("--dissertation", choices=["true", "false"], default="true", help="also run the dissertation's settings")
     parser.add_argument("--readings", choices=["true", "false"], default="true", help="also run every other reading (READINGS)")
-    parser.add_argument("--readme", default=str(Path(__file__).resolve().parents[1] / "README.md"), help="README to compare with")
+    parser.add_argument(
+        "--readme",
+        default=str(DOCS),
+        metavar="PATH",
+        help="Markdown file, or folder of pages, whose reproduce blocks the report is compared with (default: the docs folder)",
+    )
     parser.add_argument("--workers", default=None, help="local worker processes (default: one per core)")
     parser.add_argument("--ray", default=None, metavar="ADDRESS")
     parser.add_argument("--resume", action="store_true")
@@ -269,10 +331,16 @@ def main(argv: Sequence[str]) -> int:
         "--quiet", action="store_true", help="no progress or summaries: each experiment runs with --quiet"
     )
     parser.add_argument(
-        "--paste-into", default=None, metavar="FILE", help="after the report, replace the reproduce blocks of FILE (e.g. README.md) by the report's"
+        "--paste-into",
+        default=None,
+        nargs="+",
+        metavar="PATH",
+        help="after the report, replace the reproduce blocks of each file, or of every *.md page under each folder (e.g. docs), by the report's",
     )
     options = parser.parse_args(list(argv))
-    paste = paste_target(options.paste_into) if options.paste_into is not None else None
+    paste = paste_targets(options.paste_into) if options.paste_into is not None else None
+    readme = Path(options.readme)
+    documented = paste_targets([readme], "--readme") if readme.exists() else []
     chosen = [(s, c) for s, c in EXPERIMENTS if not options.only or _name(s, c) in options.only.split(",")]
     unknown = set(filter(None, options.only.split(","))) - {_name(s, c) for s, c in EXPERIMENTS}
     if unknown:
@@ -317,18 +385,16 @@ def main(argv: Sequence[str]) -> int:
                 figures = sorted(os.path.relpath(p, root) for p in (root / folder).glob("*.png"))[:4]
         lines += [f"## {name}", "", *block(name, options.preset, summaries, figures), ""]
     report = "\n".join(lines)
-    readme = Path(options.readme)
-    missing = unreproduced(readme.read_text(encoding="utf-8"), report) if readme.is_file() else []
+    missing = [line for _, page_text in documented for line in unreproduced(page_text, report)]
     lines += ["## Wall time", "", "| run | seconds |", "|---|---|"]
     lines += [f"| {folder} | {s:,.0f} |" for folder, s in seconds.items()] + [f"| all | {sum(seconds.values()):,.0f} |", ""]
-    lines += ["## README numbers this run does not reproduce", ""]
+    lines += ["## Documented numbers this run does not reproduce", ""]
     lines += [f"- {m}" for m in missing] or ["(none)"]
     text = "\n".join(lines) + "\n"
     atomic_write(root / "REPORT.md", lambda tmp: Path(tmp).write_text(text, encoding="utf-8"), ".md")
     write_json(root / "reproduce.json", {"preset": options.preset, "seconds": seconds, "unreproduced": missing})
-    print(f"\nwrote {root / 'REPORT.md'}: {len(missing)} README line(s) not reproduced by this run")
-    if paste is not None:
-        target, old_text = paste
+    print(f"\nwrote {root / 'REPORT.md'}: {len(missing)} documented line(s) not reproduced by this run")
+    for target, old_text in paste or ():
         new_text, pasted = paste_blocks(report, old_text)
         wrote = write_pasted(target, old_text, new_text)
         print(f"pasted {len(pasted)} block(s) into {target}: {', '.join(pasted) or '(none)'}{'' if wrote else ' (unchanged)'}")

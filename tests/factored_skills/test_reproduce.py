@@ -1,4 +1,5 @@
-"""`factored-skills reproduce`: a tiny variant end to end, and the README comparison."""
+"""`factored-skills reproduce`: a tiny variant end to end, and the comparison with (and pasting into) the
+documentation pages that hold the reproduce blocks."""
 
 from __future__ import annotations
 
@@ -15,10 +16,13 @@ def test_reproduce_one_experiment_with_the_dissertation_beside(tmp_path, monkeyp
 
     tiny = {"seeds": 2, "train_domains": 1, "test_domains": 1, "episodes": 8, "min_impurity_decrease": 0.02}
     monkeypatch.setitem(initial.EXPERIMENT.presets, "quick", tiny)
-    readme = tmp_path / "README.md"
-    readme.write_text("<!-- reproduce:grid-initial -->\n| factored | 1 |\n<!-- /reproduce:grid-initial -->\n")
+    docs = tmp_path / "docs"
+    (docs / "experiments").mkdir(parents=True)
+    page = docs / "experiments" / "grid-initial.md"
+    page.write_text("# Grid\n<!-- reproduce:grid-initial -->\n| factored | 1 |\n<!-- /reproduce:grid-initial -->\n")
+    (docs / "index.md").write_text("# Home: no blocks here\n")
     out = tmp_path / "out"
-    argv = ["reproduce", "--preset", "quick", "--only", "grid-initial", "--workers", "1", "--readme", str(readme)]
+    argv = ["reproduce", "--preset", "quick", "--only", "grid-initial", "--workers", "1", "--readme", str(docs)]
     assert main([*argv, "--out", str(out)]) == 0
     report = (out / "REPORT.md").read_text()
     assert "<!-- reproduce:grid-initial -->" in report and "dissertation's settings: min_impurity_decrease=0.0" in report
@@ -26,10 +30,75 @@ def test_reproduce_one_experiment_with_the_dissertation_beside(tmp_path, monkeyp
     record = json.loads((out / "reproduce.json").read_text())
     assert record["unreproduced"] == ["grid-initial: | factored | 1 |"]
     assert set(record["seconds"]) == {"grid-initial", "grid-initial-dissertation"} and "## Wall time" in report
-    # pasting the report's blocks into the README makes every line reproduced
-    assert main([*argv, "--out", str(out), "--resume", "--paste-into", str(readme)]) == 0
-    assert "| factored | 1 |" not in readme.read_text()
-    assert unreproduced(readme.read_text(), (out / "REPORT.md").read_text()) == []
+    # pasting the report's blocks into the docs folder makes every line reproduced; other pages stay as they were
+    index_before = (docs / "index.md").stat()
+    assert main([*argv, "--out", str(out), "--resume", "--paste-into", str(docs)]) == 0
+    assert "| factored | 1 |" not in page.read_text() and page.read_text().startswith("# Grid\n")
+    assert unreproduced(page.read_text(), (out / "REPORT.md").read_text()) == []
+    assert (docs / "index.md").stat().st_mtime_ns == index_before.st_mtime_ns
+    assert json.loads((out / "reproduce.json").read_text())["unreproduced"] == ["grid-initial: | factored | 1 |"]
+    assert main([*argv, "--out", str(out), "--resume"]) == 0  # compared with the pasted pages: nothing missing
+    assert json.loads((out / "reproduce.json").read_text())["unreproduced"] == []
+
+
+def _stub_runs(monkeypatch):
+    """Replace the runs by a stub (one method, one column): what is checked is where the blocks go."""
+    from types import SimpleNamespace
+
+    from factored_skills import reproduce
+
+    def fake_run(spec, args, execution):
+        total = {"mean": 7.0, "ci95": [6.0, 8.0]}
+        return SimpleNamespace(summary={"methods": {"factored": {"0": {"total_reward": total}}}, "findings": {}})
+
+    monkeypatch.setattr(reproduce, "run_parsed", fake_run)
+
+
+def test_paste_into_several_files_and_folders(tmp_path, monkeypatch, capsys):
+    _stub_runs(monkeypatch)
+    docs = tmp_path / "docs"
+    (docs / "sub").mkdir(parents=True)
+    initial = docs / "sub" / "initial.md"
+    initial.write_text("a\n<!-- reproduce:grid-initial -->\nold\n<!-- /reproduce:grid-initial -->\nb\n")
+    plain = docs / "plain.md"
+    plain.write_bytes(b"no blocks\r\n")
+    noisy = tmp_path / "noisy.md"
+    noisy.write_text("<!-- reproduce:grid-noisy -->\nold\n<!-- /reproduce:grid-noisy -->\n")
+    argv = ["reproduce", "--only", "grid-initial,grid-noisy", "--readings", "false", "--readme", "none"]
+    argv += ["--out", str(tmp_path / "out"), "--paste-into", str(docs), str(noisy), str(initial)]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "pasted 1 block(s) into" in out and out.count("pasted 1 block(s)") == 2  # initial.md once, not twice
+    assert "old" not in initial.read_text() and "| factored | 7.00 [6.00, 8.00] |" in initial.read_text()
+    assert "old" not in noisy.read_text()
+    assert plain.read_bytes() == b"no blocks\r\n"
+
+
+@pytest.mark.parametrize("kind", ["link", "not utf-8", "unclosed"])
+def test_a_folder_with_a_bad_page_is_refused_before_anything_runs(tmp_path, capsys, kind):
+    docs = tmp_path / "docs"
+    docs.mkdir()
+    good = docs / "good.md"
+    good.write_text("<!-- reproduce:grid-initial -->\nold\n<!-- /reproduce:grid-initial -->\n")
+    if kind == "link":
+        (docs / "link.md").symlink_to(good)
+    elif kind == "not utf-8":
+        (docs / "bad.md").write_bytes(b"\xff\xfe")
+    else:
+        (docs / "bad.md").write_text("<!-- reproduce:grid-noisy -->\nold\n")
+    out = tmp_path / "out"
+    code = main(["reproduce", "--only", "grid-initial", "--readme", "none", "--out", str(out), "--paste-into", str(docs)])
+    message = {"link": "not a regular file", "not utf-8": "not UTF-8 text", "unclosed": "has no closing"}[kind]
+    assert code == 2 and message in capsys.readouterr().err and not out.exists()
+    assert "old" in good.read_text()
+
+
+def test_the_docs_pages_hold_a_block_for_every_experiment():
+    """The default comparison, the documentation folder, has one reproduce block per experiment."""
+    from factored_skills.reproduce import DOCS, EXPERIMENTS, _blocks, paste_targets
+
+    names = [name for _, text in paste_targets([DOCS], "--readme") for name in _blocks(text)]
+    assert sorted(names) == sorted(f"{s}-{c}" for s, c in EXPERIMENTS)
 
 
 def test_a_line_present_in_both_is_reproduced():

@@ -1,5 +1,5 @@
-"""The method registry: every method is one class, every experiment reads the one list, the README's
-glossary names each, and the controls are what their glossary says."""
+"""The method registry: every method is one class, every experiment reads the one list, the glossary
+table of the docs (docs/factoring.md) names each, and the controls are what their glossary says."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ from factoring import methods
 from factoring.methods import AllVariables, PhiMethod, RandomPhi, SizeMatchedRandomPhi, TestBed, compare
 from tests.factoring.toy_domains import corridor
 
-README = Path(__file__).resolve().parents[2] / "README.md"
+METHODS_PAGE = Path(__file__).resolve().parents[2] / "docs" / "factoring.md"  # its "methods every experiment compares"
 
 
 def bed(learned=None):
@@ -39,12 +39,12 @@ def bed(learned=None):
     ), calls
 
 
-def test_every_registered_method_has_a_name_label_and_glossary_and_is_in_the_readme():
-    text = README.read_text(encoding="utf-8")
+def test_every_registered_method_has_a_name_label_and_glossary_and_is_in_the_docs():
+    text = METHODS_PAGE.read_text(encoding="utf-8")
     table = set(re.findall(r"^\| `([a-z_]+)` \|", text, flags=re.M))
     for name, entry in methods.glossary().items():
         assert entry and methods.label(name)
-        assert name in table, f"the README's method table lacks {name}"
+        assert name in table, f"the method table of docs/{METHODS_PAGE.name} lacks {name}"
 
 
 def test_the_size_matched_control_draws_as_many_variables_as_the_learned_phi():
