@@ -2,7 +2,7 @@
 
 What is measured:
 
-* ``metadata_steps_per_s``: ``env.step`` of ``KitchenSim-PanToStove-v0`` (the env class itself, no
+* ``metadata_steps_per_s``: ``env.step`` of ``FactoredSkills/KitchenPanToStove-v0`` (the env class itself, no
   wrappers, the task object in place: only the pan moves, reward and success from the task) with
   uniformly random actions from ``numpy.random.default_rng(seed)``, no images. Each step returns the
   fixed-shape slot observation *and* the AI2-THOR-like metadata dict in ``info``. Episodes restart

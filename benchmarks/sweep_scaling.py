@@ -43,7 +43,9 @@ def timed_sweep(args, workers: int, root: Path) -> tuple[float, dict]:
     from factoring.sweep import LocalExecutor, ResultStore, run_units
 
     units = initial.UNITS.units(args)
-    store = ResultStore.open(root, initial.EXPERIMENT.name, config_of(args), units, resume=False, codec=RESULT_CODEC)
+    store = ResultStore.open(
+        root, initial.EXPERIMENT.name, config_of(args), units, resume=False, codec=RESULT_CODEC
+    )
     started = time.perf_counter()
     outcome = run_units(initial.UNITS, args, units, store, LocalExecutor(workers), f"{workers} worker(s)")
     return time.perf_counter() - started, outcome.results

@@ -53,7 +53,9 @@ def render() -> str:
 
         sections = [HEADER, "## `factored-skills --help`\n", "```text\n" + _help(["--help"]) + "```\n"]
         for (suite, command), (_, summary) in COMMANDS.items():
-            sections.append(f"## `factored-skills {suite} {command}`\n\n{summary[0].upper() + summary[1:]}.\n")
+            sections.append(
+                f"## `factored-skills {suite} {command}`\n\n{summary[0].upper() + summary[1:]}.\n"
+            )
             sections.append("```text\n" + _help([suite, command, "--help"]) + "```\n")
         for name, (_, summary) in TOOLS.items():
             sections.append(f"## `factored-skills {name}`\n\n{summary[0].upper() + summary[1:]}.\n")

@@ -15,7 +15,9 @@ OPTIONAL_PAGES = {"Conventions": "conventions.md"}
 def on_config(config, **kwargs):
     docs = Path(config["docs_dir"])
     nav = config.get("nav") or []
-    reference = next((entry["Reference"] for entry in nav if isinstance(entry, dict) and "Reference" in entry), None)
+    reference = next(
+        (entry["Reference"] for entry in nav if isinstance(entry, dict) and "Reference" in entry), None
+    )
     if reference is None:
         return config
     listed = {page for entry in reference if isinstance(entry, dict) for page in entry.values()}

@@ -1,6 +1,6 @@
 """Train a tabular Q-learning agent on the kitchen's train split with gymnasium, evaluate it on the test split.
 
-Only the public gymnasium API is used: ``gym.make("KitchenSim-PanToStove-v0", split=..., index=...)``,
+Only the public gymnasium API is used: ``gym.make("FactoredSkills/KitchenPanToStove-v0", split=..., index=...)``,
 ``reset(seed=...)`` and ``step``, plus the env's documented ``variable_names`` (the name of every
 observation column). The agent is plain Q-learning (no options), one table shared by every training
 kitchen, episodes taken in turn. Its table is keyed by
@@ -26,9 +26,9 @@ from collections.abc import Sequence
 import gymnasium as gym
 import numpy as np
 
-import kitchen_sim  # noqa: F401  (registers KitchenSim-PanToStove-v0)
+import kitchen_sim  # noqa: F401  (registers FactoredSkills/KitchenPanToStove-v0)
 
-ENV_ID = "KitchenSim-PanToStove-v0"
+ENV_ID = "FactoredSkills/KitchenPanToStove-v0"
 KEYED_SUFFIXES = (".isPickedUp",)
 """With ``agent.*``, the columns of the default key: the agent's pose and what it holds."""
 

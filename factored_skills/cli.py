@@ -30,22 +30,52 @@ from factoring.loading import load
 #: (suite, command) -> "module:function" and a one-line help text.
 COMMANDS: dict[tuple[str, str], tuple[str, str]] = {
     ("grid", "demo"): ("factored_skills.grid_demo:main", "picture of sampled grid domains and a rollout"),
-    ("grid", "initial"): ("factored_skills.experiments.grid.initial:EXPERIMENT", "section 4.3: learn phi, transfer to test domains"),
-    ("grid", "grouping"): ("factored_skills.experiments.grid.grouping:EXPERIMENT", "section 4.4.1: local view, t=1 vs t=50%"),
-    ("grid", "gridsize"): ("factored_skills.experiments.grid.gridsize:EXPERIMENT", "appendix B: local view 3x3 vs 5x5 vs 7x7"),
-    ("grid", "redundant"): ("factored_skills.experiments.grid.redundant:EXPERIMENT", "section 4.5: N redundant variables, all methods"),
-    ("grid", "noisy"): ("factored_skills.experiments.grid.noisy:EXPERIMENT", "section 4.5: N noisy variables, all methods"),
+    ("grid", "initial"): (
+        "factored_skills.experiments.grid.initial:EXPERIMENT",
+        "section 4.3: learn phi, transfer to test domains",
+    ),
+    ("grid", "grouping"): (
+        "factored_skills.experiments.grid.grouping:EXPERIMENT",
+        "section 4.4.1: local view, t=1 vs t=50%",
+    ),
+    ("grid", "gridsize"): (
+        "factored_skills.experiments.grid.gridsize:EXPERIMENT",
+        "appendix B: local view 3x3 vs 5x5 vs 7x7",
+    ),
+    ("grid", "redundant"): (
+        "factored_skills.experiments.grid.redundant:EXPERIMENT",
+        "section 4.5: N redundant variables, all methods",
+    ),
+    ("grid", "noisy"): (
+        "factored_skills.experiments.grid.noisy:EXPERIMENT",
+        "section 4.5: N noisy variables, all methods",
+    ),
     ("kitchen", "render"): ("factored_skills.kitchen_render:main", "PNG + MP4 of a pan-to-stove rollout"),
-    ("kitchen", "run"): ("factored_skills.experiments.kitchen.run:EXPERIMENT", "section 4.6: a task's skills (--task, default the pan's) transferred to held-out kitchens"),
-    ("kitchen", "cross-task"): ("factored_skills.experiments.kitchen.cross_task:EXPERIMENT", "skills factored on one task (--source), carried by role to another (--target)"),
+    ("kitchen", "run"): (
+        "factored_skills.experiments.kitchen.run:EXPERIMENT",
+        "section 4.6: a task's skills (--task, default the pan's) transferred to held-out kitchens",
+    ),
+    ("kitchen", "cross-task"): (
+        "factored_skills.experiments.kitchen.cross_task:EXPERIMENT",
+        "skills factored on one task (--source), carried by role to another (--target)",
+    ),
 }
 
 #: Commands that belong to no suite: name -> "module:function" and a one-line help text.
 TOOLS: dict[str, tuple[str, str]] = {
     "report": ("factored_skills.report:main", "rebuild a run's tables and plots: report OUT"),
-    "tune": ("factored_skills.tune:main", "choose settings on validation layouts: tune SUITE COMMAND --grid JSON"),
-    "reproduce": ("factored_skills.reproduce:main", "every experiment, one Markdown report: reproduce --preset quick|paper"),
-    "power": ("factored_skills.power:main", "seeds each finding of a run needs for 80 % power: power OUT [--effect SD]"),
+    "tune": (
+        "factored_skills.tune:main",
+        "choose settings on validation layouts: tune SUITE COMMAND --grid JSON",
+    ),
+    "reproduce": (
+        "factored_skills.reproduce:main",
+        "every experiment, one Markdown report: reproduce --preset quick|paper",
+    ),
+    "power": (
+        "factored_skills.power:main",
+        "seeds each finding of a run needs for 80 % power: power OUT [--effect SD]",
+    ),
 }
 
 __all__ = ["COMMANDS", "EXIT_BAD_INPUT", "TOOLS", "Parser", "UsageError", "main", "resolve", "resolve_spec"]
@@ -85,20 +115,45 @@ def _tool_parser(tool: str) -> Parser:
     if tool == "report":
         parser = Parser(prog="factored-skills report", description=TOOL_DESCRIPTIONS[tool], **kw)
         parser.add_argument("out", help="the --out folder of a run (holds manifest.json and units/)")
-        parser.add_argument("--quiet", action="store_true", help="no summary: only errors and the list of files written")
+        parser.add_argument(
+            "--quiet", action="store_true", help="no summary: only errors and the list of files written"
+        )
     elif tool == "reproduce":
         parser = Parser(prog="factored-skills reproduce", description=TOOL_DESCRIPTIONS[tool], **kw)
-        parser.add_argument("--preset", choices=["quick", "paper"], default="quick", help="how long the runs are")
-        parser.add_argument("--out", default="results/reproduce", help="output folder (one subfolder per run)")
-        parser.add_argument("--only", default="", help="comma-separated experiments to run, e.g. 'grid-initial,kitchen-run'")
-        parser.add_argument("--dissertation", choices=["true", "false"], default="true", help="also run the dissertation's settings")
-        parser.add_argument("--readings", choices=["true", "false"], default="true", help="also run every other reading (READINGS)")
+        parser.add_argument(
+            "--preset", choices=["quick", "paper"], default="quick", help="how long the runs are"
+        )
+        parser.add_argument(
+            "--out", default="results/reproduce", help="output folder (one subfolder per run)"
+        )
+        parser.add_argument(
+            "--only", default="", help="comma-separated experiments to run, e.g. 'grid-initial,kitchen-run'"
+        )
+        parser.add_argument(
+            "--dissertation",
+            choices=["true", "false"],
+            default="true",
+            help="also run the dissertation's settings",
+        )
+        parser.add_argument(
+            "--readings",
+            choices=["true", "false"],
+            default="true",
+            help="also run every other reading (READINGS)",
+        )
         parser.add_argument("--readme", default="README.md of the repository", help="README to compare with")
         parser.add_argument("--workers", default=None, help="local worker processes (default: one per core)")
         parser.add_argument("--ray", default=None, metavar="ADDRESS", help="run on this Ray cluster")
         parser.add_argument("--resume", action="store_true", help="finish the runs already started in --out")
-        parser.add_argument("--quiet", action="store_true", help="no progress or summaries: each experiment runs with --quiet")
-        parser.add_argument("--paste-into", default=None, metavar="FILE", help="after the report, replace the reproduce blocks of FILE (e.g. README.md) by the report's")
+        parser.add_argument(
+            "--quiet", action="store_true", help="no progress or summaries: each experiment runs with --quiet"
+        )
+        parser.add_argument(
+            "--paste-into",
+            default=None,
+            metavar="FILE",
+            help="after the report, replace the reproduce blocks of FILE (e.g. README.md) by the report's",
+        )
     else:
         parser = Parser(
             prog="factored-skills tune",
@@ -110,8 +165,12 @@ def _tool_parser(tool: str) -> Parser:
         experiments = sorted(f"{s} {c}" for (s, c), (t, _) in COMMANDS.items() if t.endswith(":EXPERIMENT"))
         parser.add_argument("suite", choices=sorted({s for s, _ in COMMANDS}), help="the experiment's suite")
         parser.add_argument("command", help=f"the experiment (one of: {', '.join(experiments)})")
-        parser.add_argument("--grid", required=True, metavar="JSON", help='settings to try, e.g. \'{"alpha": [0.1, 0.5]}\'')
-        parser.add_argument("--out", required=True, metavar="DIR", help="one subfolder per combination, and the choice")
+        parser.add_argument(
+            "--grid", required=True, metavar="JSON", help="settings to try, e.g. '{\"alpha\": [0.1, 0.5]}'"
+        )
+        parser.add_argument(
+            "--out", required=True, metavar="DIR", help="one subfolder per combination, and the choice"
+        )
     return parser
 
 
@@ -151,7 +210,9 @@ def resolve_spec(suite: str, command: str):
     try:
         target, _ = COMMANDS[(suite, command)]
     except KeyError:
-        known = ", ".join(f"'{s} {c}'" for s, c in sorted(COMMANDS) if COMMANDS[(s, c)][0].endswith(":EXPERIMENT"))
+        known = ", ".join(
+            f"'{s} {c}'" for s, c in sorted(COMMANDS) if COMMANDS[(s, c)][0].endswith(":EXPERIMENT")
+        )
         raise UsageError(f"unknown experiment '{suite} {command}' (known: {known})") from None
     spec = load(target)
     if callable(spec):
@@ -203,7 +264,12 @@ def _main(argv: Sequence[str] | None) -> int:
         return 0
     try:
         if argv[0] in TOOLS:
-            if len(argv) > 1 and argv[1] in ("-h", "--help") or argv[0] == "tune" and argv[1:2] in (["-h"], ["--help"]):
+            if (
+                len(argv) > 1
+                and argv[1] in ("-h", "--help")
+                or argv[0] == "tune"
+                and argv[1:2] in (["-h"], ["--help"])
+            ):
                 print(_tool_help(argv[0]))
                 return 0
             return int(_load(TOOLS[argv[0]][0])(argv[1:]) or 0)

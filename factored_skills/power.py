@@ -73,7 +73,12 @@ def candidates(curves: Mapping[str, np.ndarray], n_seeds: int) -> dict[str, np.n
     """Every per-seed total reward the curves give, by label (see the module docstring)."""
     found: dict[str, np.ndarray] = {}
     for name, array in curves.items():
-        if name in _NOT_TOTALS or array.dtype.kind not in "fiu" or array.ndim < 2 or array.shape[0] != n_seeds:
+        if (
+            name in _NOT_TOTALS
+            or array.dtype.kind not in "fiu"
+            or array.ndim < 2
+            or array.shape[0] != n_seeds
+        ):
             continue
         totals = np.asarray(array, dtype=np.float64).sum(axis=-1)
         if totals.ndim == 1:
@@ -117,11 +122,15 @@ class Recovered:
         self.effect = signed / self.sd if self.sd > 0 else (math.inf if signed > 0 else math.nan)
 
 
-def recover(findings: Mapping[str, Any], curves: Mapping[str, np.ndarray]) -> tuple[list[Recovered], list[tuple[str, str]]]:
+def recover(
+    findings: Mapping[str, Any], curves: Mapping[str, np.ndarray]
+) -> tuple[list[Recovered], list[tuple[str, str]]]:
     """The claims matched to a pair of per-seed totals, and the others with why they were not."""
     seeds = curves.get("seeds")
-    n_seeds = int(np.asarray(seeds).size) if seeds is not None else next(
-        (int(a.shape[0]) for k, a in curves.items() if k not in _NOT_TOTALS and a.ndim >= 2), 0
+    n_seeds = (
+        int(np.asarray(seeds).size)
+        if seeds is not None
+        else next((int(a.shape[0]) for k, a in curves.items() if k not in _NOT_TOTALS and a.ndim >= 2), 0)
     )
     totals = candidates(curves, n_seeds)
     pairs = [(a, b, totals[a] - totals[b]) for a in totals for b in totals if a != b]
@@ -142,7 +151,9 @@ def recover(findings: Mapping[str, Any], curves: Mapping[str, np.ndarray]) -> tu
         if not hits:
             missed.append((path, "no pair of per-seed total rewards in curves.npz has this mean difference"))
         elif len(spreads) > 1:
-            missed.append((path, f"{len(hits)} pairs of per-seed totals have this mean difference, with different sd"))
+            missed.append(
+                (path, f"{len(hits)} pairs of per-seed totals have this mean difference, with different sd")
+            )
         else:
             hits.sort(key=lambda hit: -sum(label.split("[")[0] in path for label in hit[:2]))  # named first
             found = Recovered(path, claim, *hits[0])
@@ -175,7 +186,9 @@ def lines(out: Path, effect: float | None, difference: float | None, target: flo
     matched, missed = recover(summary.get("findings", {}), curves)
 
     def wanted_label(value: float) -> str:
-        return f"effect {effect:g} sd" if difference is None else f"difference {difference:g} = {_g(value)} sd"
+        return (
+            f"effect {effect:g} sd" if difference is None else f"difference {difference:g} = {_g(value)} sd"
+        )
 
     result = [
         f"power of the rule's one-sided paired t test at level {ONE_SIDED_LEVEL:.1%} "
@@ -196,8 +209,16 @@ def lines(out: Path, effect: float | None, difference: float | None, target: flo
                 f"margin = {_g(float(found.claim['margin']))}; equivalence claim: power not computed"
             )
             continue
-        wanted_effect = effect if difference is None else (difference / found.sd if found.sd > 0 else math.nan)
-        now = 1.0 if found.effect == math.inf else power(found.effect, n) if math.isfinite(found.effect) else math.nan
+        wanted_effect = (
+            effect if difference is None else (difference / found.sd if found.sd > 0 else math.nan)
+        )
+        now = (
+            1.0
+            if found.effect == math.inf
+            else power(found.effect, n)
+            if math.isfinite(found.effect)
+            else math.nan
+        )
         few = f" (the rule makes no claim below {MIN_SEEDS} seeds)" if n < MIN_SEEDS else ""
         result.append(
             f"  seeds = {n}, difference = {_g(float(found.d.mean()))}, sd = {_g(found.sd)}, "
@@ -214,9 +235,15 @@ def lines(out: Path, effect: float | None, difference: float | None, target: flo
 
 def main(argv: Sequence[str]) -> int:
     parser = Parser(prog="factored-skills power", description=(__doc__ or "").splitlines()[0])
-    parser.add_argument("out", type=Path, help="the --out folder of a finished run (summary.json, curves.npz)")
-    parser.add_argument("--effect", type=float, default=0.5, help="the effect to power for, in sd of d (default 0.5)")
-    parser.add_argument("--difference", type=float, default=None, help="the effect in reward units instead of --effect")
+    parser.add_argument(
+        "out", type=Path, help="the --out folder of a finished run (summary.json, curves.npz)"
+    )
+    parser.add_argument(
+        "--effect", type=float, default=0.5, help="the effect to power for, in sd of d (default 0.5)"
+    )
+    parser.add_argument(
+        "--difference", type=float, default=None, help="the effect in reward units instead of --effect"
+    )
     parser.add_argument("--power", type=float, default=0.8, help="the power wanted (default 0.8)")
     options = parser.parse_args(list(argv))
     if not 0 < options.power < 1:

@@ -60,7 +60,9 @@ def _check_types(store: ResultStore, args_class: type) -> None:
 def main(argv: Sequence[str]) -> int:
     parser = Parser(prog="factored-skills report", description=(__doc__ or "").splitlines()[0])
     parser.add_argument("out", help="the --out folder of a run (holds manifest.json and units/)")
-    parser.add_argument("--quiet", action="store_true", help="no summary: only errors and the list of files written")
+    parser.add_argument(
+        "--quiet", action="store_true", help="no summary: only errors and the list of files written"
+    )
     options = parser.parse_args(list(argv))
     store = ResultStore.read(options.out, RESULT_CODEC)
     spec = experiment_spec(store.experiment)
@@ -68,7 +70,9 @@ def main(argv: Sequence[str]) -> int:
     settings = {k: v for k, v in store.config.items() if k != LAYOUT_FILES}  # derived from the paths
     unknown = sorted(set(settings) - fields)
     if unknown:
-        raise StoreError(f"{store.manifest_path}: config has settings '{store.experiment}' does not know: {unknown}")
+        raise StoreError(
+            f"{store.manifest_path}: config has settings '{store.experiment}' does not know: {unknown}"
+        )
     _check_types(store, spec.args)
     try:
         args = spec.args(**{**settings, "out": options.out})
@@ -77,7 +81,9 @@ def main(argv: Sequence[str]) -> int:
         raise StoreError(f"{store.manifest_path}: its config does not make valid settings ({exc})") from None
     if expected != set(store.units):
         missing = sorted(unit.id for unit in expected - set(store.units))
-        if set(store.units) < expected:  # a stage added since (the kitchen's filming): nothing to read it from
+        if (
+            set(store.units) < expected
+        ):  # a stage added since (the kitchen's filming): nothing to read it from
             raise StoreError(
                 f"{store.manifest_path}: its unit list lacks {', '.join(missing)} (a store made before that "
                 f"stage existed?); run the experiment again into this --out to make every unit"

@@ -64,7 +64,13 @@ EXPERIMENTS: tuple[tuple[str, str], ...] = (
 
 #: The dissertation's own reading of every setting a preset may depart from (per experiment).
 DISSERTATION: dict[tuple[str, str], dict[str, Any]] = {
-    ("kitchen", "run"): {"max_depth": 0, "single_leaf": "none", "branch": "any", "explore": "transferred", "bearing": False},
+    ("kitchen", "run"): {
+        "max_depth": 0,
+        "single_leaf": "none",
+        "branch": "any",
+        "explore": "transferred",
+        "bearing": False,
+    },
     ("grid", "initial"): {"min_impurity_decrease": 0.0},
     ("grid", "grouping"): {"min_impurity_decrease": 0.0},
     ("grid", "gridsize"): {"min_impurity_decrease": 0.0},
@@ -127,7 +133,9 @@ def methods_table(summary: Mapping[str, Any]) -> list[str]:
         "|---|" + "---|" * len(columns),
     ]
     for method, per_column in methods.items():
-        lines.append(f"| {method} | " + " | ".join(_interval(per_column[c]["total_reward"]) for c in columns) + " |")
+        lines.append(
+            f"| {method} | " + " | ".join(_interval(per_column[c]["total_reward"]) for c in columns) + " |"
+        )
     return lines
 
 
@@ -135,7 +143,9 @@ MAX_DETAILS = 6
 """Paired differences shown per finding in the report; the rest are counted and left to ``summary.json``."""
 
 
-def findings_table(findings: Mapping[str, Any], columns: Sequence[str] = (), seeds: int | None = None) -> list[str]:
+def findings_table(
+    findings: Mapping[str, Any], columns: Sequence[str] = (), seeds: int | None = None
+) -> list[str]:
     """Every finding with a verdict: its name, reproduced? (yes / no / too few seeds, by
     :func:`factoring.statistics.verdict_of`; ``seeds`` the run's seed count), its paired differences [95 % CI]."""
     lines = ["| finding | reproduced? | paired difference [95 % CI] |", "|---|---|---|"]
@@ -154,7 +164,14 @@ def block(name: str, preset: str, runs: Mapping[str, Mapping[str, Any]], figures
     """The report's block for one experiment: tables of every run (chosen settings, dissertation's)."""
     lines = [f"<!-- reproduce:{name} -->", f"*{name}, preset `{preset}`*", ""]
     for label, summary in runs.items():
-        lines += [f"**{label}** (`{summary['_out']}`)", "", *methods_table(summary), "", *findings_table(summary["findings"], _columns(summary), _seed_count(summary)), ""]
+        lines += [
+            f"**{label}** (`{summary['_out']}`)",
+            "",
+            *methods_table(summary),
+            "",
+            *findings_table(summary["findings"], _columns(summary), _seed_count(summary)),
+            "",
+        ]
     lines += [f"![{Path(f).stem}]({f})" for f in figures]
     lines.append(f"<!-- /reproduce:{name} -->")
     return lines
@@ -257,7 +274,9 @@ def paste_target(name: str | Path, flag: str = "--paste-into") -> tuple[Path, st
         raise ValueError(f"{flag} {target}: not UTF-8 text (byte {exc.start})") from None
     name_open = unclosed_block(text)
     if name_open is not None:
-        raise ValueError(f"{flag}: block {name_open!r} of {target} has no closing '<!-- /reproduce:{name_open} -->'")
+        raise ValueError(
+            f"{flag}: block {name_open!r} of {target} has no closing '<!-- /reproduce:{name_open} -->'"
+        )
     return target, text
 
 
@@ -316,7 +335,11 @@ def unreproduced(readme: str, report: str) -> list[str]:
     missing = []
     for name, lines in _blocks(readme).items():
         have = set(ours.get(name, []))
-        missing += [f"{name}: {line}" for line in lines if line.strip() and not line.startswith("*") and line not in have]
+        missing += [
+            f"{name}: {line}"
+            for line in lines
+            if line.strip() and not line.startswith("*") and line not in have
+        ]
     return missing
 
 
@@ -324,9 +347,21 @@ def main(argv: Sequence[str]) -> int:
     parser = Parser(prog="factored-skills reproduce", description=(__doc__ or "").splitlines()[0])
     parser.add_argument("--preset", choices=["quick", "paper"], default="quick")
     parser.add_argument("--out", default="results/reproduce", help="output folder (one subfolder per run)")
-    parser.add_argument("--only", default="", help="comma-separated experiments to run, e.g. 'grid-initial,kitchen-run'")
-    parser.add_argument("--dissertation", choices=["true", "false"], default="true", help="also run the dissertation's settings")
-    parser.add_argument("--readings", choices=["true", "false"], default="true", help="also run every other reading (READINGS)")
+    parser.add_argument(
+        "--only", default="", help="comma-separated experiments to run, e.g. 'grid-initial,kitchen-run'"
+    )
+    parser.add_argument(
+        "--dissertation",
+        choices=["true", "false"],
+        default="true",
+        help="also run the dissertation's settings",
+    )
+    parser.add_argument(
+        "--readings",
+        choices=["true", "false"],
+        default="true",
+        help="also run every other reading (READINGS)",
+    )
     parser.add_argument(
         "--readme",
         default=str(DOCS),
@@ -353,7 +388,9 @@ def main(argv: Sequence[str]) -> int:
     chosen = [(s, c) for s, c in EXPERIMENTS if not options.only or _name(s, c) in options.only.split(",")]
     unknown = set(filter(None, options.only.split(","))) - {_name(s, c) for s, c in EXPERIMENTS}
     if unknown:
-        raise ValueError(f"--only: unknown experiments {sorted(unknown)} (known: {', '.join(_name(*e) for e in EXPERIMENTS)})")
+        raise ValueError(
+            f"--only: unknown experiments {sorted(unknown)} (known: {', '.join(_name(*e) for e in EXPERIMENTS)})"
+        )
     execution_flags = ["--workers", options.workers] if options.workers else []
     execution_flags += ["--ray", options.ray] if options.ray else []
     execution_flags += ["--resume"] if options.resume else []
@@ -361,7 +398,12 @@ def main(argv: Sequence[str]) -> int:
     plans = []  # every run is parsed and checked before anything is written
     for suite, command in chosen:
         spec = resolve_spec(suite, command)
-        args, execution = parse_args(spec.args, ["--preset", options.preset, *execution_flags], f"reproduce {suite} {command}", spec.presets)
+        args, execution = parse_args(
+            spec.args,
+            ["--preset", options.preset, *execution_flags],
+            f"reproduce {suite} {command}",
+            spec.presets,
+        )
         name = _name(suite, command)
         runs = [("chosen settings (validation)", name, args)]
         departs = {k: v for k, v in DISSERTATION[(suite, command)].items() if getattr(args, k) != v}
@@ -396,15 +438,22 @@ def main(argv: Sequence[str]) -> int:
     report = "\n".join(lines)
     missing = [line for _, page_text in documented for line in unreproduced(page_text, report)]
     lines += ["## Wall time", "", "| run | seconds |", "|---|---|"]
-    lines += [f"| {folder} | {s:,.0f} |" for folder, s in seconds.items()] + [f"| all | {sum(seconds.values()):,.0f} |", ""]
+    lines += [f"| {folder} | {s:,.0f} |" for folder, s in seconds.items()] + [
+        f"| all | {sum(seconds.values()):,.0f} |",
+        "",
+    ]
     lines += ["## Documented numbers this run does not reproduce", ""]
     lines += [f"- {m}" for m in missing] or ["(none)"]
     text = "\n".join(lines) + "\n"
     atomic_write(root / "REPORT.md", lambda tmp: Path(tmp).write_text(text, encoding="utf-8"), ".md")
-    write_json(root / "reproduce.json", {"preset": options.preset, "seconds": seconds, "unreproduced": missing})
+    write_json(
+        root / "reproduce.json", {"preset": options.preset, "seconds": seconds, "unreproduced": missing}
+    )
     print(f"\nwrote {root / 'REPORT.md'}: {len(missing)} documented line(s) not reproduced by this run")
     for target, old_text in paste or ():
         new_text, pasted = paste_blocks(report, old_text)
         wrote = write_pasted(target, old_text, new_text)
-        print(f"pasted {len(pasted)} block(s) into {target}: {', '.join(pasted) or '(none)'}{'' if wrote else ' (unchanged)'}")
+        print(
+            f"pasted {len(pasted)} block(s) into {target}: {', '.join(pasted) or '(none)'}{'' if wrote else ' (unchanged)'}"
+        )
     return 0

@@ -98,7 +98,9 @@ def input_files(
                 if entry.name.endswith(suffix):
                     entries.append(given / entry.name)
                 if len(entries) > limit:  # stop counting: a folder of a million files is not listed
-                    raise ValueError(f"{flag} {text}: the folder holds more than {limit} {suffix} files, at most {limit} are read")
+                    raise ValueError(
+                        f"{flag} {text}: the folder holds more than {limit} {suffix} files, at most {limit} are read"
+                    )
                 if seen > MAX_FOLDER_ENTRIES:
                     raise ValueError(
                         f"{flag} {text}: the folder holds more than {MAX_FOLDER_ENTRIES:,} entries; "

@@ -58,7 +58,9 @@ def parse_grid(text: str, experiment: Experiment) -> list[dict[str, Any]]:
         raise ValueError(f"--grid: not a valid JSON object ({exc})") from None
     if not isinstance(grid, dict) or not grid:
         raise ValueError("--grid must be a non-empty JSON object of setting -> list of values")
-    defaults = {f.name: f.default for f in dataclasses.fields(experiment.args)}  # settings, not class attributes
+    defaults = {
+        f.name: f.default for f in dataclasses.fields(experiment.args)
+    }  # settings, not class attributes
     names = []
     for key, values in grid.items():
         name = key.replace("-", "_")
@@ -66,7 +68,9 @@ def parse_grid(text: str, experiment: Experiment) -> list[dict[str, Any]]:
             known = ", ".join(k for k in defaults if k not in _FIXED and k not in NOT_CONFIG)
             raise ValueError(f"--grid: {shown(key, quote=True)} is not a setting to tune (known: {known})")
         if not isinstance(values, list) or not values:
-            raise ValueError(f"--grid: {shown(key, quote=True)} needs a non-empty list of values, got {shown(json.dumps(values))}")
+            raise ValueError(
+                f"--grid: {shown(key, quote=True)} needs a non-empty list of values, got {shown(json.dumps(values))}"
+            )
         names.append(name)
     combinations = 1
     for values in grid.values():
@@ -87,7 +91,9 @@ def _checked(experiment: Experiment, base: Any, combo: Mapping[str, Any]) -> Any
             except OverflowError:
                 raise ValueError(f"--grid: {name!r} value {shown(value)} is too large a number") from None
         if not isinstance(value, expected) or (isinstance(value, bool) and expected is not bool):
-            raise ValueError(f"--grid: {name!r} values must be {expected.__name__}, got {shown(json.dumps(value))}")
+            raise ValueError(
+                f"--grid: {name!r} values must be {expected.__name__}, got {shown(json.dumps(value))}"
+            )
         values[name] = value
     return replace(base, **values, split="validation")
 
@@ -130,10 +136,18 @@ def _markdown(experiment: str, rows: Sequence[Mapping[str, Any]], chosen: int) -
     for i, row in enumerate(rows):
         low, high = row["score_ci95"]
         diff = row["versus_reference"]
-        versus = "reference" if i == 0 else f"{diff['difference']:+,.0f} [{diff['ci95'][0]:+,.0f}, {diff['ci95'][1]:+,.0f}]"
+        versus = (
+            "reference"
+            if i == 0
+            else f"{diff['difference']:+,.0f} [{diff['ci95'][0]:+,.0f}, {diff['ci95'][1]:+,.0f}]"
+        )
         cells = [json.dumps(row["settings"][n]) for n in names]
         mark = "**chosen**" if i == chosen else ""
-        lines.append("| " + " | ".join(cells) + f" | {row['score']:,.0f} [{low:,.0f}, {high:,.0f}] | {versus} | {mark} |")
+        lines.append(
+            "| "
+            + " | ".join(cells)
+            + f" | {row['score']:,.0f} [{low:,.0f}, {high:,.0f}] | {versus} | {mark} |"
+        )
     lines += [
         "",
         "validation score: per seed, the mean total reward (AUC) of the factored options over every number of "
@@ -146,7 +160,9 @@ def _markdown(experiment: str, rows: Sequence[Mapping[str, Any]], chosen: int) -
 def main(argv: Sequence[str]) -> int:
     argv = list(argv)
     if len(argv) < 2 or argv[0].startswith("-"):
-        raise UsageError("usage: factored-skills tune SUITE COMMAND --grid JSON [experiment options] --out DIR")
+        raise UsageError(
+            "usage: factored-skills tune SUITE COMMAND --grid JSON [experiment options] --out DIR"
+        )
     suite, command, rest = argv[0], argv[1], argv[2:]
     experiment = resolve_spec(suite, command)
     if "--grid" not in rest or rest.index("--grid") == len(rest) - 1:
@@ -154,7 +170,9 @@ def main(argv: Sequence[str]) -> int:
     at = rest.index("--grid")
     grid_text, rest = rest[at + 1], rest[:at] + rest[at + 2 :]
     combos = parse_grid(grid_text, experiment)
-    base, execution = parse_args(experiment.args, rest, f"factored-skills tune {suite} {command}", experiment.presets)
+    base, execution = parse_args(
+        experiment.args, rest, f"factored-skills tune {suite} {command}", experiment.presets
+    )
     runs = [_checked(experiment, base, combo) for combo in combos]  # every value checked before any work
     for combo, args in zip(combos, runs):
         experiment.check(args)
@@ -167,7 +185,15 @@ def main(argv: Sequence[str]) -> int:
         outputs = run_parsed(experiment, replace(args, out=str(out)), execution)
         scores = seed_scores(outputs.curves)
         mean, low, high = mean_ci(scores)
-        rows.append({"settings": combo, "score": mean, "score_ci95": [low, high], "seed_scores": scores.tolist(), "out": out.name})
+        rows.append(
+            {
+                "settings": combo,
+                "score": mean,
+                "score_ci95": [low, high],
+                "seed_scores": scores.tolist(),
+                "out": out.name,
+            }
+        )
     chosen, claims = choose(rows)
     for row, claim in zip(rows, claims):
         row["versus_reference"] = claim

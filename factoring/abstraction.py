@@ -77,7 +77,9 @@ class AbstractedDomain:
         if names[: len(det_names)] != det_names or not hasattr(domain, "noise_block"):
             raise ValueError("a domain without an observation table must be a NoisyDomain to be abstracted")
         n_det = len(det_names)
-        self._noise_columns = np.array([i - n_det for i in range(n_det, len(names)) if names[i] in wanted], dtype=np.int64)
+        self._noise_columns = np.array(
+            [i - n_det for i in range(n_det, len(names)) if names[i] in wanted], dtype=np.int64
+        )
         self._names = det_names + tuple(names[n_det + i] for i in self._noise_columns)
         self._deterministic_names = det_names
         self._deterministic_table = np.asarray(domain.deterministic_table)  # type: ignore[attr-defined]

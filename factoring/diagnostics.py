@@ -22,12 +22,21 @@ from factoring.execution import compiled_outcomes
 from factoring.options import ExecutableOption
 from factoring.stops import StopReason
 
-__all__ = ["COMPLETED", "STUCK", "diagnose", "initiation_precision", "merge_profiles", "stop_profile", "with_totals"]
+__all__ = [
+    "COMPLETED",
+    "STUCK",
+    "diagnose",
+    "initiation_precision",
+    "merge_profiles",
+    "stop_profile",
+    "with_totals",
+]
 
 COMPLETED = (StopReason.TERMINATED, StopReason.EPISODE_END)
 STUCK = (StopReason.UNKNOWN_STATE, StopReason.LOOP)
 COUNTS = frozenset(
-    {reason.name.lower() for reason in StopReason} | {"executions", "completed", "stuck", "initiable_states", "completes_from"}
+    {reason.name.lower() for reason in StopReason}
+    | {"executions", "completed", "stuck", "initiable_states", "completes_from"}
 )
 
 
@@ -37,7 +46,9 @@ def stop_profile(names: Sequence[str], stop_counts: np.ndarray) -> dict[str, dic
     ``stop_counts`` is ``(options, stop reasons)``, as :class:`factoring.smdp.LearningResult` keeps it.
     """
     rows = np.atleast_2d(stop_counts)
-    return {name: with_totals({r.name.lower(): int(row[r]) for r in StopReason}) for name, row in zip(names, rows)}
+    return {
+        name: with_totals({r.name.lower(): int(row[r]) for r in StopReason}) for name, row in zip(names, rows)
+    }
 
 
 def with_totals(by_reason: Mapping[str, int]) -> dict[str, int]:
@@ -49,7 +60,9 @@ def with_totals(by_reason: Mapping[str, int]) -> dict[str, int]:
     return entry
 
 
-def initiation_precision(domain: Domain, options: Sequence[ExecutableOption], gamma: float) -> dict[str, dict[str, int]]:
+def initiation_precision(
+    domain: Domain, options: Sequence[ExecutableOption], gamma: float
+) -> dict[str, dict[str, int]]:
     """Per option: latent states where it may start, and from how many of those it completes.
 
     Empty for domains whose observations are not a function of the latent state (noisy variables).
@@ -57,12 +70,17 @@ def initiation_precision(domain: Domain, options: Sequence[ExecutableOption], ga
     observations = domain.observation_table()
     if observations is None or not options:
         return {}
-    compiled, outcomes = compiled_outcomes(options, domain.variable_names, observations, domain.transition_table(), gamma)
+    compiled, outcomes = compiled_outcomes(
+        options, domain.variable_names, observations, domain.transition_table(), gamma
+    )
     completes = np.isin(outcomes.reason, [int(r) for r in COMPLETED])
     result = {}
     for o, name in enumerate(compiled.names):
         available = compiled.available[o]
-        result[name] = {"initiable_states": int(available.sum()), "completes_from": int((available & completes[o]).sum())}
+        result[name] = {
+            "initiable_states": int(available.sum()),
+            "completes_from": int((available & completes[o]).sum()),
+        }
     return result
 
 

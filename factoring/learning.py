@@ -151,7 +151,9 @@ def learn_factored_sets(
         trained = learner(domain, options, rng_for(("train", n)), setting.config)
         factorer = refinement.add(trained.trajectories)
         raw = dict(factorer.factored_sets_)
-        factored_sets = raw if setting.threshold is None else group_factored_sets(raw, groups, setting.threshold)
+        factored_sets = (
+            raw if setting.threshold is None else group_factored_sets(raw, groups, setting.threshold)
+        )
         step = LearnedStep(
             n_domains=n + 1,
             raw_factored_sets=raw,

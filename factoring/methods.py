@@ -178,7 +178,9 @@ class NoOptions(Method):
 class Unfactored(Method):
     name = "unfactored"
     label = "unfactored options"
-    glossary = "the first training domain's options as they are: executable only where the full state matches."
+    glossary = (
+        "the first training domain's options as they are: executable only where the full state matches."
+    )
     may_start_nowhere = True
 
     def options_for(self, bed: TestBed, j: int) -> tuple[list[ExecutableOption], PhiSets | None]:
@@ -199,7 +201,9 @@ class OraclePhi(PhiMethod):
 class RandomPhi(PhiMethod):
     name = "random"
     label = "random phi, oracle size"
-    glossary = "per option, as many variables as the oracle's φ, drawn uniformly: the true size, no information."
+    glossary = (
+        "per option, as many variables as the oracle's φ, drawn uniformly: the true size, no information."
+    )
     stream: ClassVar[int] = 2
     """The key of its draws (``("test", j, stream)``), apart from the learning runs' streams."""
 

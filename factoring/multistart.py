@@ -39,7 +39,11 @@ class MultiStartLearner:
     """Per call: the option names and ``(options, stop reasons)`` counts summed over the starts."""
 
     def __call__(
-        self, domain: StartsDomain, options: Sequence[ExecutableOption], rng: np.random.Generator, config: SMDPConfig
+        self,
+        domain: StartsDomain,
+        options: Sequence[ExecutableOption],
+        rng: np.random.Generator,
+        config: SMDPConfig,
     ) -> LearningResult:
         views = domain.random_starts(rng, self.starts)
         runs = [self.learner(view, options, rng, config) for view in views]

@@ -216,7 +216,9 @@ def smdp_q_learning_observed(
     if key_variables is not None:
         noise_names = set(names[len(domain.deterministic_names) :])
         if not noise_names <= set(key_variables):
-            raise ValueError(f"every noisy variable keys the Q-table; missing {sorted(noise_names - set(key_variables))}")
+            raise ValueError(
+                f"every noisy variable keys the Q-table; missing {sorted(noise_names - set(key_variables))}"
+            )
         det_names = tuple(domain.deterministic_names)
         keyed = det_table[:, key_columns(det_names, [n for n in key_variables if n not in noise_names])]
     det_rows, det_index = np.unique(keyed, axis=0, return_inverse=True)

@@ -86,7 +86,9 @@ def _t_quantile(df: int) -> float:
     return float(special.stdtrit(df, 1.0 - ONE_SIDED_LEVEL))
 
 
-def t_interval(values: Sequence[float] | np.ndarray, axis: int = -1) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def t_interval(
+    values: Sequence[float] | np.ndarray, axis: int = -1
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Mean of ``values`` along ``axis`` and its 95 % Student t interval, for a whole batch at once.
 
     Returns arrays ``(mean, low, high)`` over the other axes; NaN bounds with fewer than 2 values, and
@@ -117,7 +119,9 @@ def one_sided_p(values: Sequence[float] | np.ndarray, direction: Direction, axis
     mean, sd = x.mean(axis=-1), x.std(axis=-1, ddof=1)
     sign = 1.0 if direction == "greater" else -1.0
     with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.where(sd > 0, sign * mean * np.sqrt(n) / np.where(sd > 0, sd, 1.0), np.sign(sign * mean) * np.inf)
+        t = np.where(
+            sd > 0, sign * mean * np.sqrt(n) / np.where(sd > 0, sd, 1.0), np.sign(sign * mean) * np.inf
+        )
     t = np.where(np.isnan(t) & (sd == 0), 0.0, t)  # no spread, mean 0: inf * 0
     return special.stdtr(n - 1, -t)  # scipy.stats.t.sf(t, n - 1)
 
@@ -156,7 +160,9 @@ def paired_claim(
     }
 
 
-def equivalent(a: Sequence[float] | np.ndarray, b: Sequence[float] | np.ndarray, margin: float) -> dict[str, object]:
+def equivalent(
+    a: Sequence[float] | np.ndarray, b: Sequence[float] | np.ndarray, margin: float
+) -> dict[str, object]:
     """Does ``a`` stay within ``margin`` of ``b`` (the whole CI of the paired difference in ±margin)?"""
     a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
     if a.shape != b.shape:
@@ -220,7 +226,9 @@ def holm(p_values: Sequence[float] | np.ndarray) -> list[float]:
     return [float(v) for v in out]
 
 
-def holm_claims(claims: Mapping[str, Mapping[str, Any]], level: float = ONE_SIDED_LEVEL) -> dict[str, dict[str, Any]]:
+def holm_claims(
+    claims: Mapping[str, Mapping[str, Any]], level: float = ONE_SIDED_LEVEL
+) -> dict[str, dict[str, Any]]:
     """The family ``claims`` (name -> :func:`paired_claim` result) with Holm-adjusted verdicts.
 
     Each is copied with ``p_holm`` (its adjusted p-value) and ``family`` (the family's size) added, and

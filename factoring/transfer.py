@@ -127,7 +127,9 @@ def sequential_transfer(
             diagnose(domain, options, counts, setting.config.gamma)
             for domain, options, counts in zip(test_domains, options_for, result.stop_counts)
         ]
-        step = TransferStep(learned, result.rewards, [skips for _, skips in chosen], result.stuck, diagnostics)
+        step = TransferStep(
+            learned, result.rewards, [skips for _, skips in chosen], result.stuck, diagnostics
+        )
         steps.append(step)
         if on_step is not None:
             on_step(step)

@@ -49,7 +49,9 @@ class _DeprecatedAlias:
 
     def __call__(self, **kwargs: Any):
         warnings.warn(
-            f"{self.old} is deprecated; use {self.new} (the same environment)", DeprecationWarning, stacklevel=3
+            f"{self.old} is deprecated; use {self.new} (the same environment)",
+            DeprecationWarning,
+            stacklevel=3,
         )
         from kitchen_sim.env import KitchenEnv
 

@@ -39,7 +39,6 @@ from kitchen_sim.tabulation import KitchenTables
 __all__ = ["subgoal_outcomes", "task_options"]
 
 
-
 def task_options(tables: KitchenTables) -> tuple[Option, ...]:
     """The task's options on one tabulated layout, in skill order (shortest paths; module docstring).
 

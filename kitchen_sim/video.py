@@ -25,7 +25,15 @@ import numpy as np
 
 from kitchen_sim.capture import captured_fd
 
-__all__ = ["FPS_RANGE", "count_video_frames", "h264_available", "side_by_side", "write_gif", "write_mp4", "write_png"]
+__all__ = [
+    "FPS_RANGE",
+    "count_video_frames",
+    "h264_available",
+    "side_by_side",
+    "write_gif",
+    "write_mp4",
+    "write_png",
+]
 
 FPS_RANGE = (1.0, 240.0)
 """Frame rates the writers accept (OpenCV's writer spins forever on an infinite one)."""

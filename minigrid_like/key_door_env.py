@@ -42,6 +42,7 @@ def parse_layout_name(name: str) -> tuple[str, int] | None:
     match = _LAYOUT_NAME.fullmatch(name)
     return (match.group(1), int(match.group(2))) if match else None
 
+
 MAX_NOISE = 10_000
 """Most noisy variables an env accepts (§4.5 uses up to a few dozen; each is a float per step)."""
 
@@ -151,7 +152,9 @@ class KeyDoorEnv(gym.Env):
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
-        if max_steps is not None and (not isinstance(max_steps, int) or isinstance(max_steps, bool) or max_steps < 1):
+        if max_steps is not None and (
+            not isinstance(max_steps, int) or isinstance(max_steps, bool) or max_steps < 1
+        ):
             raise ValueError(f"max_steps must be a positive integer, got {max_steps!r}")
         if view_size is not None and view_size not in (3, 5, 7):
             raise ValueError(f"view_size must be None, 3, 5 or 7, got {view_size!r}")
@@ -380,7 +383,9 @@ def _check_redundant(n: int, width: int, height: int) -> None:
     before the first reset draws it.)
     """
     if n > width * height:
-        raise ValueError(f"n_redundant must be at most {width * height} (the cells of a {width}x{height} grid), got {n}")
+        raise ValueError(
+            f"n_redundant must be at most {width * height} (the cells of a {width}x{height} grid), got {n}"
+        )
 
 
 def _action_index(action: Any) -> int:

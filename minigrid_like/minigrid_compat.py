@@ -33,8 +33,8 @@ from gymnasium import spaces
 
 from minigrid_like.key_door_env import KeyDoorEnv
 from minigrid_like.observations import view_offsets
-from scenes.grid_rules import STEP_REWARD, USE
 from scenes.grid_rules import PICK_UP as _PICK_UP
+from scenes.grid_rules import STEP_REWARD, USE
 
 __all__ = [
     "COLOR_TO_IDX",
@@ -169,7 +169,9 @@ class MinigridCompatEnv(gym.Env):
         )
         index = int(action) if integer and not isinstance(action, (bool, np.bool_)) else -1
         if index not in _SUITE_ACTION:
-            raise ValueError(f"action {action!r} is not one of Minigrid's 0..6 ({', '.join(self.get_action_meanings())})")
+            raise ValueError(
+                f"action {action!r} is not one of Minigrid's 0..6 ({', '.join(self.get_action_meanings())})"
+            )
         suite = _SUITE_ACTION[index]
         self.step_count += 1
         if suite is None:  # drop / done: a step that changes nothing

@@ -246,4 +246,3 @@ class GridOODomain(EnvOODomain):
         # sensors sit after the agent, keys, doors and goal, before any distances and the walls
         head = 2 + 2 * len(layout.pairs)
         return OOState([*state.objects[:head], *sensors, *state.objects[head:]])
-

@@ -30,7 +30,15 @@ from scenes.errors import LayoutError, SamplingError
 from scenes.grid_layout import COLOURS, DEFAULT_PALETTE, Cell, GridLayout, KeyDoorPair
 from scenes.grid_rules import check_solvable
 
-__all__ = ["GridSuite", "ThreeRoomSampler", "sample_suite", "suite_layout", "N_TRAIN", "N_TEST", "N_VALIDATION"]
+__all__ = [
+    "GridSuite",
+    "ThreeRoomSampler",
+    "sample_suite",
+    "suite_layout",
+    "N_TRAIN",
+    "N_TEST",
+    "N_VALIDATION",
+]
 
 N_TRAIN = 50
 N_TEST = 20

@@ -19,7 +19,9 @@ import minigrid_like
 # Minigrid's DIR_TO_VEC: the step of each direction in the shared frame (x east, y south).
 DIR_TO_VEC = ((1, 0), (0, 1), (-1, 0), (0, -1))
 CURRENT = sorted(
-    i for i, spec in gym.registry.items() if str(spec.entry_point).startswith(("minigrid_like", "kitchen_sim"))
+    i
+    for i, spec in gym.registry.items()
+    if str(spec.entry_point).startswith(("minigrid_like", "kitchen_sim"))
 )
 DEPRECATED = sorted(kitchen_sim.DEPRECATED_IDS)
 ALL_IDS = sorted(
@@ -37,7 +39,9 @@ def make(env_id: str, **kwargs):
 
 
 def test_the_registry_holds_both_suites() -> None:
-    assert set(minigrid_like.ENV_IDS) | set(minigrid_like.MINIGRID_IDS) | set(kitchen_sim.TASK_IDS) == set(CURRENT)
+    assert set(minigrid_like.ENV_IDS) | set(minigrid_like.MINIGRID_IDS) | set(kitchen_sim.TASK_IDS) == set(
+        CURRENT
+    )
     assert len(CURRENT) == 14 + 4 and set(ALL_IDS) == set(CURRENT) | set(DEPRECATED)
 
 

@@ -180,7 +180,9 @@ def test_a_suites_experiments_reach_nothing_of_the_other_suite(graph: nx.DiGraph
     starts = [m for m in graph if m == suite or m.startswith(suite + ".")]
     assert starts, f"no modules under {suite}"
     reached = set().union(*(nx.descendants(graph, m) for m in starts))
-    bad = sorted(m for m in reached for banned in SUITE_EXPERIMENTS[suite] if m == banned or m.startswith(banned + "."))
+    bad = sorted(
+        m for m in reached for banned in SUITE_EXPERIMENTS[suite] if m == banned or m.startswith(banned + ".")
+    )
     assert not bad, f"{suite} reaches {bad}"
 
 

@@ -147,7 +147,9 @@ class Arguments:
         for f in dataclasses.fields(self):  # type: ignore[arg-type]
             value = getattr(self, f.name)
             if _is_number(f.default) and f.name not in bounds:
-                raise TypeError(f"{type(self).__name__}.{f.name}: a numeric setting needs an entry in a BOUNDS")
+                raise TypeError(
+                    f"{type(self).__name__}.{f.name}: a numeric setting needs an entry in a BOUNDS"
+                )
             if isinstance(value, float) and not math.isfinite(value):
                 raise ValueError(f"{flag(f.name)} {value}: settings must be finite numbers")
         for name, (low, high) in bounds.items():
@@ -157,7 +159,9 @@ class Arguments:
             if not _is_number(value):
                 raise ValueError(f"{flag(name)} must be a number, got {shown(value, quote=True)}")
             if not low <= value <= high:
-                raise ValueError(f"{flag(name)} must be in {bound_text(low)}..{bound_text(high)}, got {shown(value)}")
+                raise ValueError(
+                    f"{flag(name)} must be in {bound_text(low)}..{bound_text(high)}, got {shown(value)}"
+                )
         for factors, cap, size, what in memory_products(self):
             product = math.prod(getattr(self, n) for n in factors)
             if product > cap:
@@ -168,7 +172,9 @@ class Arguments:
         for cls in reversed(type(self).__mro__):
             for name, allowed in cls.__dict__.get("CHOICES", {}).items():
                 if getattr(self, name) not in allowed:
-                    raise ValueError(f"{flag(name)} must be one of {allowed}, got {shown(getattr(self, name), quote=True)}")
+                    raise ValueError(
+                        f"{flag(name)} must be one of {allowed}, got {shown(getattr(self, name), quote=True)}"
+                    )
         for cls in reversed(type(self).__mro__):
             check = cls.__dict__.get("check")
             if check is not None:
@@ -253,11 +259,15 @@ class SplitArgs(Arguments):
         evaluated = files.get(self.evaluated_field(), [])
         shared = overlap(files.get(train, []), evaluated)
         if shared:
-            raise ValueError(f"{flag(self.evaluated_field())} {shared[0]}: is also a training layout (the same layout, however the file is spelled)")
+            raise ValueError(
+                f"{flag(self.evaluated_field())} {shared[0]}: is also a training layout (the same layout, however the file is spelled)"
+            )
 
     def evaluated_field(self) -> str:
         """The field naming the layouts evaluated on: the validation files, or the test count or path."""
-        return "validation_layouts" if self.split == "validation" and self.validation_layouts else self.COUNTS[1]
+        return (
+            "validation_layouts" if self.split == "validation" and self.validation_layouts else self.COUNTS[1]
+        )
 
     @property
     def n_train(self) -> int:
@@ -352,7 +362,9 @@ class GridTreeArgs(Arguments):
         if self.phi_learner == "cmi":
             return CMIFactorer(alpha=self.phi_alpha, max_parents=self.phi_max_parents)  # type: ignore[return-value]
         return OptionFactorer(
-            random_state=seed, branch=self.branch, min_impurity_decrease=self.min_impurity_decrease  # type: ignore[arg-type]
+            random_state=seed,
+            branch=self.branch,
+            min_impurity_decrease=self.min_impurity_decrease,  # type: ignore[arg-type]
         )
 
 
@@ -361,7 +373,11 @@ class KitchenTreeArgs(Arguments):
     """The kitchen's per-variable trees: a depth limit, single-leaf and branch readings of Algorithm 1."""
 
     BOUNDS: ClassVar = {"max_depth": (0, 100), **PHI_BOUNDS}
-    CHOICES: ClassVar = {"single_leaf": ("all", "none"), "branch": ("any", "executed"), "phi_learner": PHI_LEARNERS}
+    CHOICES: ClassVar = {
+        "single_leaf": ("all", "none"),
+        "branch": ("any", "executed"),
+        "phi_learner": PHI_LEARNERS,
+    }
     RECORDED_WHEN_SET: ClassVar = PHI_SETTINGS
 
     max_depth: int = 1
@@ -466,7 +482,9 @@ class PortableArgs(Arguments):
         if self.options == "factored" and (self.initiation, self.mapping) != ("gate", "name"):
             raise ValueError("--initiation and --mapping apply to portable options: add --options portable")
         if self.options == "portable" and getattr(self, "test_options", "transferred") == "own":
-            raise ValueError("--options portable tests the first domain's portable options: it needs --test-options transferred")
+            raise ValueError(
+                "--options portable tests the first domain's portable options: it needs --test-options transferred"
+            )
 
     def egocentric_state(self) -> bool:
         """Whether the domains' state carries the egocentric object variables."""
@@ -492,7 +510,9 @@ def config_of(args: Any) -> dict[str, Any]:
     config = {
         k: v
         for k, v in dataclasses.asdict(args).items()
-        if k not in NOT_CONFIG and not (k in OMITTED_WHEN_EMPTY and v == "") and not (k in later and v == defaults[k])
+        if k not in NOT_CONFIG
+        and not (k in OMITTED_WHEN_EMPTY and v == "")
+        and not (k in later and v == defaults[k])
     }
     files = args.layout_files() if isinstance(args, SplitArgs) else {}
     if files:

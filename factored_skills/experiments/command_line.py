@@ -114,7 +114,9 @@ def _workers(text: str) -> int:
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a whole number of processes, got {shown(text, quote=True)}") from None
+        raise argparse.ArgumentTypeError(
+            f"must be a whole number of processes, got {shown(text, quote=True)}"
+        ) from None
     if not 1 <= value <= MAX_WORKERS:
         raise argparse.ArgumentTypeError(
             f"must be in 1..{MAX_WORKERS} (this machine's cores, at least 4; each worker takes up to 0.5 GB), got {value}"
@@ -174,7 +176,10 @@ def parse_args(
     parser = Parser(prog=prog, description=_escape(summary))
     presets_help = "; ".join(f"{k}: {dict(v) or 'the defaults'}" for k, v in presets.items())
     parser.add_argument(
-        "--preset", choices=list(presets), default=next(iter(presets)), help=_escape(f"settings: {presets_help}")
+        "--preset",
+        choices=list(presets),
+        default=next(iter(presets)),
+        help=_escape(f"settings: {presets_help}"),
     )
     parser.add_argument(
         "--config", metavar="FILE", help="JSON object of settings, applied after --preset, before flags"
@@ -187,7 +192,13 @@ def parse_args(
             type=_flag_type(name, default),
             default=argparse.SUPPRESS,
             help=_escape(docs.get(name, "")),
-            **({"metavar": "N|PATH"} if name in COUNT_OR_PATH else {"metavar": "PATH"} if name == "validation_layouts" else {}),
+            **(
+                {"metavar": "N|PATH"}
+                if name in COUNT_OR_PATH
+                else {"metavar": "PATH"}
+                if name == "validation_layouts"
+                else {}
+            ),
         )
     execution = parser.add_argument_group("execution (never changes results)")
     execution.add_argument(
@@ -206,15 +217,21 @@ def parse_args(
         help="run units on Ray: 'auto' (this machine's cluster), 'local' (a private instance) or host:port",
     )
     execution.add_argument(
-        "--resume", action="store_true", help="keep the finished units in --out (same config only) and run the rest"
+        "--resume",
+        action="store_true",
+        help="keep the finished units in --out (same config only) and run the rest",
     )
     execution.add_argument(
-        "--quiet", action="store_true", help="no progress or summary: only errors and the list of files written"
+        "--quiet",
+        action="store_true",
+        help="no progress or summary: only errors and the list of files written",
     )
     namespace = vars(parser.parse_args(list(argv)))
     preset = namespace.pop("preset")
     config_file = namespace.pop("config")
-    run = Execution(namespace.pop("workers"), namespace.pop("ray"), namespace.pop("resume"), namespace.pop("quiet"))
+    run = Execution(
+        namespace.pop("workers"), namespace.pop("ray"), namespace.pop("resume"), namespace.pop("quiet")
+    )
     from_file = _read_config(config_file, defaults) if config_file else {}
     values = {**defaults, **presets[preset], **from_file, **namespace}
     return cls(**values), run

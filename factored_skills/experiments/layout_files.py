@@ -24,7 +24,15 @@ from pathlib import Path
 from factored_skills.safe_io import input_files
 from scenes.json_input import MAX_BYTES
 
-__all__ = ["COUNT_OR_PATH", "canonical_layout", "count_or_path", "file_record", "layout_count", "layout_paths", "overlap"]
+__all__ = [
+    "COUNT_OR_PATH",
+    "canonical_layout",
+    "count_or_path",
+    "file_record",
+    "layout_count",
+    "layout_paths",
+    "overlap",
+]
 
 COUNT_OR_PATH = ("train_domains", "test_domains", "train_layouts", "test_layouts")
 """The fields that take a count or a path (:func:`count_or_path`)."""

@@ -92,6 +92,8 @@ def phi_consensus(runs: Sequence[Any], n: int, raw: bool = False) -> dict[str, d
 def method_labels() -> dict[str, str]:
     """Plot label of every method compared with the learned φ (:mod:`factoring.methods`), in table order."""
     return {m.name: m.label for m in registry.compared()}
+
+
 STYLES = {
     "perfect options": {"color": "goldenrod", "linestyle": "--"},
     "no options": {"color": "black", "linestyle": ":"},
@@ -133,7 +135,10 @@ def baseline_labelled(baselines: Mapping[str, np.ndarray], names: Sequence[str] 
 def gap_closed(table: Mapping, method: str, n: int) -> float | None:
     """(AUC_method - AUC_none) / (AUC_perfect - AUC_none) on the means after ``n`` tasks
     (:func:`factoring.metrics.gap_closed`; None, written as null, where perfect and none tie)."""
-    mean = {name: table[name][str(n) if name == method else "1"]["total_reward"]["mean"] for name in (method, "none", "perfect")}
+    mean = {
+        name: table[name][str(n) if name == method else "1"]["total_reward"]["mean"]
+        for name in (method, "none", "perfect")
+    }
     return metrics_gap_closed(mean[method], mean["none"], mean["perfect"])
 
 
@@ -166,5 +171,3 @@ def total_reward_figure(out, table: Mapping[str, Mapping[str, Any]], title: str,
         xlabel,
         "total reward (area under the curve), mean over seeds",
     )
-
-

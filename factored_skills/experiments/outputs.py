@@ -28,7 +28,17 @@ from factored_skills.experiments.summary_markdown import summary_markdown
 from factoring.statistics import verdict_of
 from factoring.sweep.atomic import write_bytes
 
-__all__ = ["DuplicateOutput", "Outputs", "consensus_lines", "findings_lines", "number", "paired_differences", "phi_lines", "table_lines", "write_outputs"]
+__all__ = [
+    "DuplicateOutput",
+    "Outputs",
+    "consensus_lines",
+    "findings_lines",
+    "number",
+    "paired_differences",
+    "phi_lines",
+    "table_lines",
+    "write_outputs",
+]
 
 Figure = Callable[[], "Path | Sequence[Path]"]
 
@@ -93,7 +103,9 @@ def write_outputs(outputs: Outputs, out: Path, quiet: bool = False) -> list[Path
         "write_outputs",
     )
     written.add(
-        write_json(out / "summary.json", {**outputs.summary, "readme": readme_for(outputs.summary, "summary")}),
+        write_json(
+            out / "summary.json", {**outputs.summary, "readme": readme_for(outputs.summary, "summary")}
+        ),
         "write_outputs",
     )
     written.add(
@@ -158,7 +170,9 @@ def phi_lines(
     return lines
 
 
-def consensus_lines(title: str, consensus: Mapping[str, Mapping[str, Any]], compact: Sequence[str] = ("v",)) -> list[str]:
+def consensus_lines(
+    title: str, consensus: Mapping[str, Mapping[str, Any]], compact: Sequence[str] = ("v",)
+) -> list[str]:
     """The most common φ per option over seeds, with how many seeds agree."""
     lines = [title]
     for option, entry in consensus.items():
@@ -204,7 +218,9 @@ def paired_differences(entry: Mapping[str, Any], columns: Sequence[str] = (), pa
             details += paired_differences(value, columns, f"{path}/{key}" if path else key)
         elif key.endswith("_ci95"):
             stem = key[: -len("_ci95")]
-            partner = next((k for k in entry if k.startswith(stem) and k != key and not k.endswith("_ci95")), None)
+            partner = next(
+                (k for k in entry if k.startswith(stem) and k != key and not k.endswith("_ci95")), None
+            )
             if partner is None:
                 continue
             means, intervals = entry[partner], value
@@ -219,7 +235,9 @@ def paired_differences(entry: Mapping[str, Any], columns: Sequence[str] = (), pa
     return details
 
 
-def findings_lines(findings: Mapping[str, Any], skip: Sequence[str] = (), seeds: int | None = None) -> list[str]:
+def findings_lines(
+    findings: Mapping[str, Any], skip: Sequence[str] = (), seeds: int | None = None
+) -> list[str]:
     """Each finding: ``name: reproduced? yes/no/too few seeds``, then one line per paired difference [95 % CI].
 
     The verdict is :func:`factoring.statistics.verdict_of`: a finding not reproduced because it had fewer
@@ -235,7 +253,9 @@ def findings_lines(findings: Mapping[str, Any], skip: Sequence[str] = (), seeds:
             lines.append(f"  {name}: reproduced? {verdict_of(value, seeds)}")
             lines += [f"    {detail}" for detail in paired_differences(value)]
             facts = {
-                k: v for k, v in value.items() if k not in ("reproduced", "verdict") and not isinstance(v, Mapping | list)
+                k: v
+                for k, v in value.items()
+                if k not in ("reproduced", "verdict") and not isinstance(v, Mapping | list)
             }
             if facts:
                 lines.append("    " + ", ".join(f"{k} = {_rounded(v)}" for k, v in facts.items()))

@@ -45,7 +45,10 @@ def control_findings(factored: np.ndarray, aucs: Mapping[str, np.ndarray]) -> di
     ):
         if control not in aucs:
             continue
-        claims = {f"after_{n}_task{'s' * (n > 1)}": paired_claim(factored[:, n - 1], at(control, n), "greater") for n in counts}
+        claims = {
+            f"after_{n}_task{'s' * (n > 1)}": paired_claim(factored[:, n - 1], at(control, n), "greater")
+            for n in counts
+        }
         found[finding] = {
             "reproduced": all(claim["reproduced"] for claim in claims.values()),
             "claim": f"total reward of the learned phi > {control.replace('_', ' ')}, paired by seed",

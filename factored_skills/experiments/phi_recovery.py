@@ -45,7 +45,10 @@ def phi_recovery(runs: Sequence[Any], n_max: int) -> dict[str, dict[str, Any]]:
     """The φ-recovery curve: per number of tasks, φ's precision / recall / F1 against each option's effects
     and effects ∪ preconditions, for Algorithm 1's φ and for φ after grouping."""
     return {
-        kind: {str(n): recovery_of([getattr(run, field)[n - 1] for run in runs if getattr(run, field)]) for n in range(1, n_max + 1)}
+        kind: {
+            str(n): recovery_of([getattr(run, field)[n - 1] for run in runs if getattr(run, field)])
+            for n in range(1, n_max + 1)
+        }
         for kind, field in (("algorithm_1", "phi_scores"), ("after_grouping", "phi_scores_grouped"))
     }
 
@@ -61,8 +64,18 @@ def recovery_figure(out, name: str, recovery: Mapping[str, Any], title: str, xla
             if any(e is None for e in entries):
                 continue
             means = [e["mean"] for e in entries]
-            half = [0.0 if not np.isfinite(e["ci95"][0]) else (e["ci95"][1] - e["ci95"][0]) / 2 for e in entries]
-            series[f"{score} vs {'effects' if truth == 'effects' else 'effects + preconditions'}"] = (means, half)
+            half = [
+                0.0 if not np.isfinite(e["ci95"][0]) else (e["ci95"][1] - e["ci95"][0]) / 2 for e in entries
+            ]
+            series[f"{score} vs {'effects' if truth == 'effects' else 'effects + preconditions'}"] = (
+                means,
+                half,
+            )
     return lambda: plot_metric_versus(
-        [int(n) for n in counts], series, out / f"{name}.png", title, xlabel, "score (mean over options and seeds)"
+        [int(n) for n in counts],
+        series,
+        out / f"{name}.png",
+        title,
+        xlabel,
+        "score (mean over options and seeds)",
     )

@@ -101,7 +101,9 @@ def run(experiment: Experiment, argv: Sequence[str]) -> int:
     An interrupt while units run is the runner's (:class:`~factoring.sweep.interrupts.Interrupted`: what
     was kept, and ``--resume``); one between stages or while the outputs are written says the same here.
     """
-    args, execution = parse_args(experiment.args, argv, f"factored-skills {experiment.name}", experiment.presets)
+    args, execution = parse_args(
+        experiment.args, argv, f"factored-skills {experiment.name}", experiment.presets
+    )
     experiment.check(args)
     run_parsed(experiment, args, execution)
     return 0

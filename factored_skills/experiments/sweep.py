@@ -50,8 +50,12 @@ class Sweep:
     ):
         self.experiment = experiment
         self.execution = execution
-        ResultStore.check_open(args.out, experiment, config_of(args), execution.resume, RESULT_CODEC)  # refusals touch nothing
-        self.executor = make_executor(execution.workers, execution.ray)  # a bad --ray fails before --out is made
+        ResultStore.check_open(
+            args.out, experiment, config_of(args), execution.resume, RESULT_CODEC
+        )  # refusals touch nothing
+        self.executor = make_executor(
+            execution.workers, execution.ray
+        )  # a bad --ray fails before --out is made
         self._lock = contextlib.ExitStack()
         try:
             self.out: Path = prepare_out_dir(args.out)
@@ -83,8 +87,12 @@ class Sweep:
             progress_mode="off" if self.execution.quiet else "auto",
         )
         if (outcome.reused or outcome.rerun) and not self.execution.quiet:
-            rerun = f", {len(outcome.rerun)} corrupt and rerun ({outcome.rerun[0][1]})" if outcome.rerun else ""
-            print(f"{description}: {len(outcome.reused)} of {len(units)} units read from {self.store.units_dir}{rerun}")
+            rerun = (
+                f", {len(outcome.rerun)} corrupt and rerun ({outcome.rerun[0][1]})" if outcome.rerun else ""
+            )
+            print(
+                f"{description}: {len(outcome.reused)} of {len(units)} units read from {self.store.units_dir}{rerun}"
+            )
         self.stages.append(
             {
                 "stage": description,

@@ -117,8 +117,8 @@ def run_agent(
         episode_return += reward
         episode_length += 1
         stop = bool(on_step(result.steps, agent, changed)) if on_step is not None else False
-        episode_over = terminated or truncated or (
-            max_episode_steps is not None and episode_length >= max_episode_steps
+        episode_over = (
+            terminated or truncated or (max_episode_steps is not None and episode_length >= max_episode_steps)
         )
         if episode_over:
             result.episode_returns.append(episode_return)

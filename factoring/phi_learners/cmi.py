@@ -181,10 +181,16 @@ class CMIFactorer(BaseEstimator):
                     continue  # unchanged from some start values of its own: incidental
                 others = [k for k in range(len(codes)) if k != v]
                 chosen = select_parents(
-                    target, [codes[k][where] for k in others], self.alpha, int(self.max_parents), int(self.min_count)
+                    target,
+                    [codes[k][where] for k in others],
+                    self.alpha,
+                    int(self.max_parents),
+                    int(self.min_count),
                 )
                 parents = [others[k] for k in chosen]
-                if parents and self._depends_on_itself(target, codes[v][where], [codes[k][where] for k in parents]):
+                if parents and self._depends_on_itself(
+                    target, codes[v][where], [codes[k][where] for k in parents]
+                ):
                     continue  # given where the option started, its own value still decides: incidental
             else:
                 parents = []
@@ -214,7 +220,11 @@ class CMIFactorer(BaseEstimator):
             z = combine(z, column)
         for stratum in np.unique(z):
             inside = z == stratum
-            if inside.sum() >= self.min_count and target[inside].mean() >= least and np.unique(own[inside]).size == 1:
+            if (
+                inside.sum() >= self.min_count
+                and target[inside].mean() >= least
+                and np.unique(own[inside]).size == 1
+            ):
                 return True
         return False
 

@@ -24,7 +24,9 @@ def atomic_write(path: str | os.PathLike[str], write: Callable[[str], None], suf
     path = Path(path)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=suffix or path.suffix)
+        handle, temporary = tempfile.mkstemp(
+            dir=path.parent, prefix=f".{path.stem}.", suffix=suffix or path.suffix
+        )
     except OSError as exc:
         raise _naming(exc, path) from None
     os.close(handle)

@@ -115,7 +115,9 @@ class _Decoder:
             decoded = self.decode(fields[field_name])
             hint = hints.get(field_name, Any)
             if not _conforms(decoded, hint):
-                raise CodecError(f"{name}.{field_name}: holds {type(decoded).__name__}, not {_hint_name(hint)}")
+                raise CodecError(
+                    f"{name}.{field_name}: holds {type(decoded).__name__}, not {_hint_name(hint)}"
+                )
             object.__setattr__(instance, field_name, decoded)
         return instance
 

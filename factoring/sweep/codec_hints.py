@@ -52,10 +52,14 @@ def _conforms(value: Any, hint: Any) -> bool:
     if hint is np.ndarray:
         return isinstance(value, np.ndarray)
     if origin in (list, set, frozenset):
-        return isinstance(value, origin) and (not parameters or all(_conforms(v, parameters[0]) for v in value))
+        return isinstance(value, origin) and (
+            not parameters or all(_conforms(v, parameters[0]) for v in value)
+        )
     if origin is dict:
         key, item = parameters if len(parameters) == 2 else (Any, Any)
-        return isinstance(value, dict) and all(_conforms(k, key) and _conforms(v, item) for k, v in value.items())
+        return isinstance(value, dict) and all(
+            _conforms(k, key) and _conforms(v, item) for k, v in value.items()
+        )
     if origin is tuple:
         if not isinstance(value, tuple):
             return False

@@ -40,7 +40,9 @@ class Executor(Protocol):
 
     description: str
 
-    def map(self, function: UnitFunction, payload: Any, units: Sequence[Unit]) -> Iterator[tuple[Unit, Any]]: ...
+    def map(
+        self, function: UnitFunction, payload: Any, units: Sequence[Unit]
+    ) -> Iterator[tuple[Unit, Any]]: ...
 
     def close(self) -> None: ...
 
@@ -129,7 +131,9 @@ class LocalExecutor:
                         for waiting in pending:
                             waiting.cancel()
             if isinstance(failure, BrokenProcessPool):
-                raise WorkerLost("a pool worker died mid-unit (killed by a signal, or out of memory)") from None
+                raise WorkerLost(
+                    "a pool worker died mid-unit (killed by a signal, or out of memory)"
+                ) from None
             if failure is not None:
                 raise failure
             finished = True
@@ -173,7 +177,9 @@ def _check_reachable(address: str, timeout: float = 5.0) -> None:
     try:
         socket.create_connection((host, int(port)), timeout=timeout).close()
     except OSError as exc:
-        raise ValueError(f"--ray {address}: nothing answers at {host}:{port} ({exc.strerror or exc})") from None
+        raise ValueError(
+            f"--ray {address}: nothing answers at {host}:{port} ({exc.strerror or exc})"
+        ) from None
 
 
 class RayExecutor:
@@ -193,7 +199,11 @@ class RayExecutor:
         self._ray = ray
         self._started_here = False
         if not ray.is_initialized():
-            options: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False, "configure_logging": False}
+            options: dict[str, Any] = {
+                "include_dashboard": False,
+                "log_to_driver": False,
+                "configure_logging": False,
+            }
             if address == "local":
                 options["num_cpus"] = workers or default_workers()
             else:

@@ -113,7 +113,9 @@ def _finite_config(config: Mapping[str, Any]) -> dict[str, Any]:
 def _differences(old: Mapping[str, Any], new: Mapping[str, Any], limit: int = 3) -> str:
     keys = sorted(set(old) | set(new))
     changed = [k for k in keys if old.get(k, "<absent>") != new.get(k, "<absent>")]
-    shown = ", ".join(f"{k}: {old.get(k, '<absent>')!r} there, {new.get(k, '<absent>')!r} here" for k in changed[:limit])
+    shown = ", ".join(
+        f"{k}: {old.get(k, '<absent>')!r} there, {new.get(k, '<absent>')!r} here" for k in changed[:limit]
+    )
     more = f" and {len(changed) - limit} more" if len(changed) > limit else ""
     return shown + more
 
@@ -310,7 +312,9 @@ class ResultStore:
                 line = handle.readline(HEADER_LIMIT)
                 header = self._header(path, unit, line, size)
                 if keep and header["payload_bytes"] > MAX_STORE_BYTES:
-                    raise CorruptResult(f"{path}: a payload of {header['payload_bytes']:,} bytes, more than any unit holds")
+                    raise CorruptResult(
+                        f"{path}: a payload of {header['payload_bytes']:,} bytes, more than any unit holds"
+                    )
                 digest, kept = hashlib.sha256(), []
                 while chunk := handle.read(2**20):
                     digest.update(chunk)
@@ -326,7 +330,9 @@ class ResultStore:
 
     def _header(self, path: Path, unit: Unit, line: bytes, size: int) -> dict[str, Any]:
         try:
-            header = json.loads(line.decode(), parse_constant=_refuse_constant) if line.endswith(b"\n") else None
+            header = (
+                json.loads(line.decode(), parse_constant=_refuse_constant) if line.endswith(b"\n") else None
+            )
         except (ValueError, RecursionError):
             header = None
         if not isinstance(header, dict) or header.get("format") != UNIT_FORMAT:
@@ -339,7 +345,9 @@ class ResultStore:
             raise CorruptResult(f"{path}: written for another config")
         expected = header.get("payload_bytes")
         if type(expected) is not int or size - len(line) != expected:
-            raise CorruptResult(f"{path}: truncated or padded ({size - len(line)} of {expected} payload bytes)")
+            raise CorruptResult(
+                f"{path}: truncated or padded ({size - len(line)} of {expected} payload bytes)"
+            )
         return header
 
     def load(self, unit: Unit) -> Any:
@@ -397,7 +405,13 @@ class ResultStore:
 
 
 def _unit_fields(unit: Unit) -> dict[str, Any]:
-    return {"stage": unit.stage, "seed": unit.seed, "method": unit.method, "n_tasks": unit.n_tasks, "part": unit.part}
+    return {
+        "stage": unit.stage,
+        "seed": unit.seed,
+        "method": unit.method,
+        "n_tasks": unit.n_tasks,
+        "part": unit.part,
+    }
 
 
 def _manifest_problem(document: Any, old_ok: bool = False) -> str | None:

@@ -29,8 +29,14 @@ class Unit:
     def __post_init__(self) -> None:
         for name in ("stage", "method"):
             if not _NAME.match(getattr(self, name)):
-                raise ValueError(f"unit {name} must be lower-case letters, digits and '_', got {getattr(self, name)!r}")
-        if self.seed < 0 or (self.n_tasks is not None and self.n_tasks < 1) or (self.part is not None and self.part < 0):
+                raise ValueError(
+                    f"unit {name} must be lower-case letters, digits and '_', got {getattr(self, name)!r}"
+                )
+        if (
+            self.seed < 0
+            or (self.n_tasks is not None and self.n_tasks < 1)
+            or (self.part is not None and self.part < 0)
+        ):
             raise ValueError(f"unit numbers must be non-negative (n_tasks >= 1): {self!r}")
 
     @property

@@ -38,7 +38,9 @@ def hosting_problem(task: str | KitchenTask, layout: KitchenLayout) -> str | Non
     return None if plan is not None else "no plan reaches the goal from the layout start"
 
 
-def task_splits(tasks: Iterable[str] | None = None, layouts: Mapping[str, Sequence] | None = None) -> dict[str, dict]:
+def task_splits(
+    tasks: Iterable[str] | None = None, layouts: Mapping[str, Sequence] | None = None
+) -> dict[str, dict]:
     """For each task, ``{"train": [indices], "test": [indices], "excluded": {ref: reason}}``, over the
     stored split or the given ``layouts`` (``{split: [KitchenLayout, ...]}``)."""
     result: dict[str, dict] = {}
@@ -46,7 +48,11 @@ def task_splits(tasks: Iterable[str] | None = None, layouts: Mapping[str, Sequen
         entry: dict = {split: [] for split in SPLITS}
         excluded: dict[str, str] = {}
         for split, count in SPLITS.items():
-            chosen = [load_kitchen_layout(f"{split}/{i}") for i in range(count)] if layouts is None else layouts[split]
+            chosen = (
+                [load_kitchen_layout(f"{split}/{i}") for i in range(count)]
+                if layouts is None
+                else layouts[split]
+            )
             for i, layout in enumerate(chosen):
                 problem = hosting_problem(name, layout)
                 if problem is None:

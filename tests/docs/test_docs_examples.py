@@ -76,6 +76,12 @@ def test_runnable_block(page, line, code, tmp_path):
     env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), env.get("PYTHONPATH")]))
     env["MPLBACKEND"] = "Agg"
     done = subprocess.run(
-        [sys.executable, str(script)], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=BUDGET, check=False
+        [sys.executable, str(script)],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=BUDGET,
+        check=False,
     )
     assert done.returncode == 0, f"{page}:{line} failed:\n{done.stderr[-3000:]}"

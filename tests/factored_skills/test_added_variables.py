@@ -81,7 +81,9 @@ def test_the_total_reward_is_the_area_under_the_saved_curves(both_runs):
     curves = np.load(out / "curves.npz")
     for method in methods():
         for i, n in enumerate(summary["n_values"]):
-            assert summary["total_reward"][method][str(n)]["mean"] == pytest.approx(curves[method][0, i].sum())
+            assert summary["total_reward"][method][str(n)]["mean"] == pytest.approx(
+                curves[method][0, i].sum()
+            )
 
 
 def test_without_added_variables_both_experiments_are_the_same_run(both_runs):
@@ -107,9 +109,7 @@ def test_redundant_doormax_is_run_once_and_that_is_exact():
     args = AddedVariablesArgs(episodes=3, max_steps=80)
     layout = sample_suite(0).test[0]
     seed = redundant_seed(0, "test", 0)
-    runs = [
-        doormax_curve("redundant", layout, n, args, np.random.default_rng(5), seed) for n in (0, 6)
-    ]
+    runs = [doormax_curve("redundant", layout, n, args, np.random.default_rng(5), seed) for n in (0, 6)]
     np.testing.assert_array_equal(runs[0].curve, runs[1].curve)
     assert runs[0].steps == runs[1].steps
 
@@ -187,7 +187,10 @@ def test_own_options_over_the_abstraction_are_recorded_and_judged(tmp_path, both
     assert summary["args"]["test_options"] == "own" and summary["args"]["top_level"] == "abstraction"
     assert "test_options" not in default["args"] and "top_level" not in default["args"]
     claim = summary["findings"]["abstraction_factored_holds_while_none_and_unfactored_fall"]
-    assert isinstance(claim["reproduced"], bool) and "abstraction_factored_holds_while_none_and_unfactored_fall" not in default["findings"]
+    assert (
+        isinstance(claim["reproduced"], bool)
+        and "abstraction_factored_holds_while_none_and_unfactored_fall" not in default["findings"]
+    )
     for method in ("perfect", "none", "unfactored", "doormax"):
         assert summary["total_reward"][method] == default["total_reward"][method]
 
@@ -200,7 +203,9 @@ def test_the_abstraction_keys_the_factored_top_level_only():
     sets = {"o": {"noise3", "v2"}}
     full = AddedVariablesArgs(seeds=1)
     (same,) = top_level_domains(full, [domain], lambda j: sets)
-    (abstracted,) = top_level_domains(AddedVariablesArgs(seeds=1, top_level="abstraction"), [domain], lambda j: sets)
+    (abstracted,) = top_level_domains(
+        AddedVariablesArgs(seeds=1, top_level="abstraction"), [domain], lambda j: sets
+    )
     assert same is domain and isinstance(abstracted, AbstractedDomain)
     assert abstracted.key_variables == ("x", "y", "direction", "v2", "noise3")
     with pytest.raises(ValueError, match="--top-level"):

@@ -151,7 +151,9 @@ def test_bad_config_files(tmp_path, capsys, content, message):
 
 
 def test_an_endless_config_file_is_refused_after_the_size_cap(tmp_path, capsys):
-    fails_cleanly([*TINY, "--config", "/dev/zero", "--out", str(tmp_path / "out")], "larger than 4 MB", capsys)
+    fails_cleanly(
+        [*TINY, "--config", "/dev/zero", "--out", str(tmp_path / "out")], "larger than 4 MB", capsys
+    )
     assert not (tmp_path / "out").exists()
 
 
@@ -159,7 +161,10 @@ def test_a_config_file_sets_fields_and_flags_override_it(tmp_path):
     config = tmp_path / "config.json"
     config.write_text(json.dumps({"episodes": 15, "alpha": 1, "test-domains": 2}))
     out = tmp_path / "out"
-    assert main([*TINY, "--config", str(config), "--test-domains", "1", "--workers", "1", "--out", str(out)]) == 0
+    assert (
+        main([*TINY, "--config", str(config), "--test-domains", "1", "--workers", "1", "--out", str(out)])
+        == 0
+    )
     args = json.loads((out / "summary.json").read_text())["args"]
     assert (args["episodes"], args["alpha"], args["test_domains"]) == (20, 1.0, 1)  # TINY's --episodes wins
 
@@ -173,12 +178,19 @@ def test_an_unfinished_sweep_needs_resume(finished, tmp_path, capsys):
     out = tmp_path / "out"
     shutil.copytree(finished, out)
     (out / "units" / "baseline-seed001-none.unit").unlink()
-    fails_cleanly([*TINY, "--out", str(out)], "holds an unfinished sweep (11 of 12 units done); pass --resume", capsys, out)
+    fails_cleanly(
+        [*TINY, "--out", str(out)],
+        "holds an unfinished sweep (11 of 12 units done); pass --resume",
+        capsys,
+        out,
+    )
 
 
 def test_another_experiments_folder_is_never_overwritten(finished, capsys):
     argv = ["grid", "grouping", *TINY[2:], "--out", str(finished)]
-    fails_cleanly(argv, "holds a sweep of 'grid initial', not 'grid grouping'; choose another --out", capsys, finished)
+    fails_cleanly(
+        argv, "holds a sweep of 'grid initial', not 'grid grouping'; choose another --out", capsys, finished
+    )
 
 
 @pytest.mark.parametrize(
@@ -186,7 +198,10 @@ def test_another_experiments_folder_is_never_overwritten(finished, capsys):
     [
         (lambda text: text[: len(text) // 2], "manifest.json: not a readable sweep manifest"),
         (lambda text: text.replace('"episodes": 20', '"episodes": 30'), "does not match its checksum"),
-        (lambda text: text.replace('"version": 2', '"version": 7'), "manifest version 7, this program reads 2"),
+        (
+            lambda text: text.replace('"version": 2', '"version": 7'),
+            "manifest version 7, this program reads 2",
+        ),
     ],
 )
 def test_a_damaged_manifest_is_reported_by_run_and_report(finished, tmp_path, capsys, damage, message):
@@ -211,7 +226,10 @@ def test_report_refuses_a_folder_without_a_store_or_with_a_damaged_unit(finished
 @pytest.mark.parametrize(
     "argv,message",
     [
-        ([*TINY, "--min-impurity-decrease", "inf"], "--min-impurity-decrease inf: settings must be finite numbers"),
+        (
+            [*TINY, "--min-impurity-decrease", "inf"],
+            "--min-impurity-decrease inf: settings must be finite numbers",
+        ),
         ([*TINY, "--threshold", "nan"], "--threshold nan: settings must be finite numbers"),
         ([*TINY, "--seeds", "1000000000"], "--seeds must be in 1..1000"),
         ([*TINY, "--episodes", "1e20"], "invalid int value: '1e20'"),
@@ -229,7 +247,9 @@ def test_a_late_failing_setting_leaves_a_finished_store_untouched(finished, caps
 def test_equivalent_n_values_spellings_resume_each_other(tmp_path):
     from factored_skills.experiments.grid.extra_variables import AddedVariablesArgs
 
-    assert AddedVariablesArgs(n_values="4,,8").n_values == AddedVariablesArgs(n_values=" 4, 8").n_values == "4,8"
+    assert (
+        AddedVariablesArgs(n_values="4,,8").n_values == AddedVariablesArgs(n_values=" 4, 8").n_values == "4,8"
+    )
 
 
 def test_suite_help_lists_the_suites_commands(capsys):
@@ -246,7 +266,9 @@ def test_suite_help_lists_the_suites_commands(capsys):
         ("seeds", True, "config setting 'seeds' must be int, got true"),
     ],
 )
-def test_report_on_a_manifest_whose_config_types_were_edited_is_one_line(finished, tmp_path, capsys, key, value, message):
+def test_report_on_a_manifest_whose_config_types_were_edited_is_one_line(
+    finished, tmp_path, capsys, key, value, message
+):
     out = tmp_path / "out"
     shutil.copytree(finished, out)
     manifest = json.loads((out / "manifest.json").read_text())

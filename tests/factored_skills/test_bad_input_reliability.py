@@ -63,8 +63,13 @@ def _out_of_bounds() -> list:
         for name, (low, high) in bounds_of(spec.args).items():
             default = {f.name: f.default for f in dataclasses.fields(spec.args)}[name]
             integral = isinstance(default, int) or (isinstance(default, str) and isinstance(low, int))
-            for side, value in (("low", low - 1 if integral else low - abs(low) - 1.0), ("high", high + 1 if integral else high * 2 + 1.0)):
-                cases.append(pytest.param(suite, command, name, value, id=f"{suite} {command} {flag(name)} {side}"))
+            for side, value in (
+                ("low", low - 1 if integral else low - abs(low) - 1.0),
+                ("high", high + 1 if integral else high * 2 + 1.0),
+            ):
+                cases.append(
+                    pytest.param(suite, command, name, value, id=f"{suite} {command} {flag(name)} {side}")
+                )
     return cases
 
 
@@ -72,7 +77,12 @@ def _out_of_bounds() -> list:
 def test_every_numeric_setting_out_of_bounds_is_one_line_and_the_store_stays_identical(
     done, capsys, suite, command, name, value
 ):
-    refused_untouched([suite, command, "--workers", "1", flag(name), str(value), "--out", str(done)], flag(name), capsys, done)
+    refused_untouched(
+        [suite, command, "--workers", "1", flag(name), str(value), "--out", str(done)],
+        flag(name),
+        capsys,
+        done,
+    )
 
 
 def _products() -> list:
@@ -82,7 +92,9 @@ def _products() -> list:
         bounds = bounds_of(spec.args)
         for factors, _cap, _, _ in memory_products(spec.args):
             flags = [x for n in factors for x in (flag(n), str(int(bounds[n][1])))]
-            cases.append(pytest.param([suite, command, *flags], id=f"{suite} {command} {' x '.join(factors)}"))
+            cases.append(
+                pytest.param([suite, command, *flags], id=f"{suite} {command} {' x '.join(factors)}")
+            )
     return cases
 
 
@@ -96,7 +108,9 @@ def test_the_reported_reruns_that_emptied_a_finished_store_are_refused(done, cap
         ["kitchen", "run", "--preset", "quick", "--train-episodes", "100000", "--max-steps", "10000"],
         ["grid", "redundant", "--preset", "quick", "--train-episodes", "100000", "--max-steps", "10000"],
     ):
-        refused_untouched([*argv, "--workers", "1", "--out", str(done)], "--train-episodes x --max-steps", capsys, done)
+        refused_untouched(
+            [*argv, "--workers", "1", "--out", str(done)], "--train-episodes x --max-steps", capsys, done
+        )
 
 
 def test_a_new_numeric_setting_cannot_skip_the_checks():
@@ -118,10 +132,14 @@ def test_a_new_numeric_setting_cannot_skip_the_checks():
 
 def test_a_finished_store_rerun_with_other_settings_is_refused_and_kept_lock_included(done, capsys):
     argv = [*RUN, "--episodes", "21", "--out", str(done)]
-    refused_untouched(argv, "holds a finished sweep with other settings (episodes: 20 there, 21 here)", capsys, done)
+    refused_untouched(
+        argv, "holds a finished sweep with other settings (episodes: 20 there, 21 here)", capsys, done
+    )
 
 
-def test_a_rerun_with_its_own_settings_keeps_every_unit_until_it_is_replaced(done, tmp_path, monkeypatch, capsys):
+def test_a_rerun_with_its_own_settings_keeps_every_unit_until_it_is_replaced(
+    done, tmp_path, monkeypatch, capsys
+):
     out = tmp_path / "s"
     shutil.copytree(done, out, symlinks=True)
     units = {p.name: p.read_bytes() for p in (out / "units").glob("*.unit")}
@@ -138,12 +156,16 @@ def test_a_rerun_with_its_own_settings_keeps_every_unit_until_it_is_replaced(don
     monkeypatch.setattr("factored_skills.experiments.sweep.run_units", failing)
     assert main([*RUN, "--out", str(out)]) != 0
     capsys.readouterr()
-    assert {p.name: p.read_bytes() for p in (out / "units").glob("*.unit")} == units, "a failing rerun lost units"
+    assert {p.name: p.read_bytes() for p in (out / "units").glob("*.unit")} == units, (
+        "a failing rerun lost units"
+    )
 
 
 def test_workers_are_capped_at_the_machines_cores(tmp_path, capsys):
     out = tmp_path / "out"
-    fails_cleanly([*TINY, "--workers", str(MAX_WORKERS + 1), "--out", str(out)], f"must be in 1..{MAX_WORKERS}", capsys)
+    fails_cleanly(
+        [*TINY, "--workers", str(MAX_WORKERS + 1), "--out", str(out)], f"must be in 1..{MAX_WORKERS}", capsys
+    )
     assert not out.exists()
 
 
@@ -191,7 +213,16 @@ def test_tune_refuses_a_planted_sub_run_link_and_writes_nothing_through_it(tmp_p
     out.mkdir()
     elsewhere.mkdir()
     (out / _slug({"min_impurity_decrease": 0.0})).symlink_to(elsewhere)
-    argv = ["tune", "grid", "initial", "--grid", '{"min_impurity_decrease": [0.0]}', *TINY[2:], "--workers", "1"]
+    argv = [
+        "tune",
+        "grid",
+        "initial",
+        "--grid",
+        '{"min_impurity_decrease": [0.0]}',
+        *TINY[2:],
+        "--workers",
+        "1",
+    ]
     fails_cleanly([*argv, "--out", str(out)], "is a symbolic link", capsys)
     assert list(elsewhere.iterdir()) == []
 
@@ -258,9 +289,16 @@ def test_a_forged_unit_with_a_mistyped_field_is_one_line(done, tmp_path, capsys)
 def test_a_re_saved_training_layout_is_not_a_held_out_layout(tmp_path, capsys):
     save_layout(suite_layout(3, "train", 0), tmp_path / "train.json")
     document = json.loads((tmp_path / "train.json").read_text())
-    (tmp_path / "resaved.json").write_text(json.dumps(dict(reversed(list(document.items()))), indent=4) + "  \n\n")
+    (tmp_path / "resaved.json").write_text(
+        json.dumps(dict(reversed(list(document.items()))), indent=4) + "  \n\n"
+    )
     argv = [*TINY[:2], "--seeds", "1", "--episodes", "15", "--workers", "1"]
-    argv += ["--train-domains", str(tmp_path / "train.json"), "--test-domains", str(tmp_path / "resaved.json")]
+    argv += [
+        "--train-domains",
+        str(tmp_path / "train.json"),
+        "--test-domains",
+        str(tmp_path / "resaved.json"),
+    ]
     fails_cleanly([*argv, "--out", str(tmp_path / "out")], "is also a training layout", capsys)
     assert not (tmp_path / "out").exists()
 
@@ -298,7 +336,17 @@ def test_a_bad_paste_target_is_refused_before_anything_runs(tmp_path, capsys, co
     target = tmp_path / "README.md"
     target.write_bytes(content)
     out = tmp_path / "out"
-    argv = ["reproduce", "--only", "grid-initial", "--readme", "none", "--out", str(out), "--paste-into", str(target)]
+    argv = [
+        "reproduce",
+        "--only",
+        "grid-initial",
+        "--readme",
+        "none",
+        "--out",
+        str(out),
+        "--paste-into",
+        str(target),
+    ]
     fails_cleanly(argv, message, capsys)
     assert not out.exists() and target.read_bytes() == content
 
@@ -306,19 +354,37 @@ def test_a_bad_paste_target_is_refused_before_anything_runs(tmp_path, capsys, co
 def test_huge_numbers_and_class_attributes_are_one_line(tmp_path, capsys):
     config = tmp_path / "c.json"
     config.write_text('{"alpha": ' + "9" * 400 + "}")
-    fails_cleanly([*TINY, "--config", str(config), "--out", str(tmp_path / "o")], "too large a number", capsys)
+    fails_cleanly(
+        [*TINY, "--config", str(config), "--out", str(tmp_path / "o")], "too large a number", capsys
+    )
     grid = '{"alpha": [' + "9" * 400 + "]}"
     fails_cleanly(["tune", *TINY, "--grid", grid, "--out", str(tmp_path / "o")], "too large a number", capsys)
-    fails_cleanly(["tune", *TINY, "--grid", '{"BOUNDS": [{}]}', "--out", str(tmp_path / "o")], "not a setting to tune", capsys)
-    fails_cleanly(["kitchen", "run", "--grouping", "inf", "--out", str(tmp_path / "o")], "--grouping 'inf'", capsys)
+    fails_cleanly(
+        ["tune", *TINY, "--grid", '{"BOUNDS": [{}]}', "--out", str(tmp_path / "o")],
+        "not a setting to tune",
+        capsys,
+    )
+    fails_cleanly(
+        ["kitchen", "run", "--grouping", "inf", "--out", str(tmp_path / "o")], "--grouping 'inf'", capsys
+    )
     assert not (tmp_path / "o").exists()
 
 
 def test_counts_are_whole_bounds_print_as_integers_and_echoes_are_short(tmp_path, capsys):
     out = str(tmp_path / "o")
-    fails_cleanly(["kitchen", "run", "--grouping", "1.5", "--out", out], "a count of variables must be a whole number", capsys)
-    fails_cleanly([*TINY, "--suite-seed", "-1", "--out", out], "--suite-seed must be in 0..2147483647, got -1", capsys)
-    for argv in ([*TINY, "--branch", "x" * 100_000], [*TINY, "--episodes", "x" * 100_000], ["kitchen", "run", "--grouping", "x" * 100_000]):
+    fails_cleanly(
+        ["kitchen", "run", "--grouping", "1.5", "--out", out],
+        "a count of variables must be a whole number",
+        capsys,
+    )
+    fails_cleanly(
+        [*TINY, "--suite-seed", "-1", "--out", out], "--suite-seed must be in 0..2147483647, got -1", capsys
+    )
+    for argv in (
+        [*TINY, "--branch", "x" * 100_000],
+        [*TINY, "--episodes", "x" * 100_000],
+        ["kitchen", "run", "--grouping", "x" * 100_000],
+    ):
         assert main([*argv, "--out", out]) == 2
         err = capsys.readouterr().err
         assert len(err) < 600 and "characters" in err, err[:300]

@@ -127,8 +127,14 @@ def test_a_full_disk_names_the_file_and_keeps_the_units_already_written(done, tm
 
     monkeypatch.setattr(os, "fsync", fsync)
     assert main([*RUN, "--out", str(out)]) == 2
-    lines = [line for line in capsys.readouterr().err.replace("\r", "\n").splitlines() if line.strip() and not is_progress_line(line)]
-    assert len(lines) == 1 and lines[0].startswith(f"error: [Errno 28] No space left on device (writing {out / 'units'}/")
+    lines = [
+        line
+        for line in capsys.readouterr().err.replace("\r", "\n").splitlines()
+        if line.strip() and not is_progress_line(line)
+    ]
+    assert len(lines) == 1 and lines[0].startswith(
+        f"error: [Errno 28] No space left on device (writing {out / 'units'}/"
+    )
     kept = sorted(p.name for p in (out / "units").iterdir())
     assert len(kept) == 2 and not any(name.startswith(".") for name in kept), kept
     monkeypatch.setattr(os, "fsync", real_fsync)

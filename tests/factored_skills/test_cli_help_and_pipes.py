@@ -53,7 +53,9 @@ def test_tool_help_lists_the_options_the_tools_take() -> None:
                     assert f'"{flag}"' in source, (tool, flag)
             if action.choices:
                 assert str(list(action.choices)).replace("'", '"') in source, (tool, action.dest)
-    assert "--grid" in inspect.getsource(sys.modules.get("factored_skills.tune") or __import__("factored_skills.tune").tune)
+    assert "--grid" in inspect.getsource(
+        sys.modules.get("factored_skills.tune") or __import__("factored_skills.tune").tune
+    )
 
 
 def test_tune_without_arguments_is_still_a_usage_error() -> None:

@@ -213,7 +213,9 @@ def test_in_place_is_what_rewrites_the_shipped_split(monkeypatch, no_sampling):
         lambda layouts, seed, root, generator: written.append((root, generator)) or root,
     )
     tasks = []  # the task splits of the (fake) regenerated layouts must not reach the shipped data either
-    monkeypatch.setattr(regenerate_layouts, "write_kitchen_task_splits", lambda splits, root: tasks.append(root) or root)
+    monkeypatch.setattr(
+        regenerate_layouts, "write_kitchen_task_splits", lambda splits, root: tasks.append(root) or root
+    )
     assert regenerate_layouts.main(["--in-place"]) == 0
     assert written == [(DATA_ROOT, regenerate_layouts.IN_PLACE_COMMAND)] and tasks == [DATA_ROOT]
 

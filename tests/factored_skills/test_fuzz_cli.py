@@ -161,7 +161,11 @@ def test_any_command_line_is_exit_0_or_one_line_and_touches_nothing_outside_out(
         assert code in (0, 2), (argv, code, err)
         assert "Traceback" not in err, err
         if code == 2:
-            lines = [line for line in err.replace("\r", "\n").splitlines() if line.strip() and not is_progress_line(line)]
+            lines = [
+                line
+                for line in err.replace("\r", "\n").splitlines()
+                if line.strip() and not is_progress_line(line)
+            ]
             assert len(lines) == 1 and lines[0].startswith("error: "), (argv, err)
         assert _files(root) == before, f"{argv} changed files outside --out"
 

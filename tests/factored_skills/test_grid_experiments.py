@@ -50,7 +50,11 @@ def check_summary(summary, methods):
 def test_initial_end_to_end(tmp_path, capsys):
     out, summary = run(tmp_path, "initial")
     check_summary(summary, ["factored", *ONCE, *MATCHED])
-    for finding in ("learned_phi_beats_random_phi", "learned_phi_beats_all_variables", "gap_closed_to_oracle"):
+    for finding in (
+        "learned_phi_beats_random_phi",
+        "learned_phi_beats_all_variables",
+        "gap_closed_to_oracle",
+    ):
         assert finding in summary["findings"]
     names = {p.name for p in out.iterdir()}
     assert {
@@ -86,10 +90,21 @@ def test_grouping_end_to_end(tmp_path):
 
 def test_grouping_with_portable_options(tmp_path):
     out, summary = run(
-        tmp_path, "grouping", "--options", "portable", "--mapping", "role", "--explore", "own", "--initiation", "classifier"
+        tmp_path,
+        "grouping",
+        "--options",
+        "portable",
+        "--mapping",
+        "role",
+        "--explore",
+        "own",
+        "--initiation",
+        "classifier",
     )
     assert summary["args"]["options"] == "portable" and summary["args"]["mapping"] == "role"
-    assert summary["args"]["initiation"] == "classifier" and "egocentric" not in summary["args"]  # default: unrecorded
+    assert (
+        summary["args"]["initiation"] == "classifier" and "egocentric" not in summary["args"]
+    )  # default: unrecorded
     sets = json.loads((out / "factored_sets.json").read_text())
     phi = sets["factored t=1"]["0"]["after_tasks"]["1"]
     assert any(name.endswith("Cell") for names in phi.values() for name in names)

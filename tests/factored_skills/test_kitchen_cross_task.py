@@ -51,11 +51,16 @@ def test_the_manifest_records_both_tasks_and_keeps_validation_out_of_test(run):
     [
         (["--source", "MugToSink", "--target", "MugToSink"], "--source and --target are both MugToSink"),
         (["--target", "AppleInFridge", "--test-layouts", "2"], "1..1 (test kitchens hosting AppleInFridge)"),
-        (["--source", "BreadToToaster", "--train-layouts", "4"], "1..3 (training kitchens hosting BreadToToaster)"),
+        (
+            ["--source", "BreadToToaster", "--train-layouts", "4"],
+            "1..3 (training kitchens hosting BreadToToaster)",
+        ),
         (["--target", "Omelette"], "--target must be one of"),
     ],
 )
 def test_bad_tasks_and_counts_are_one_error_line(flags, message, tmp_path, capsys):
     out = tmp_path / "o"
-    fails_cleanly(["kitchen", "cross-task", *flags, "--seeds", "1", "--out", str(out)], message, capsys, tmp_path)
+    fails_cleanly(
+        ["kitchen", "cross-task", *flags, "--seeds", "1", "--out", str(out)], message, capsys, tmp_path
+    )
     assert not out.exists()

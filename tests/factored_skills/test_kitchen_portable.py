@@ -38,12 +38,16 @@ def completion_from_held_states(args: KitchenArgs, unit: EvalUnit, test_ref: str
     """Share of the test kitchen's pan-held states from which the transferred placePan completes."""
     source = kitchen_domain(unit.source_ref, args)
     test = kitchen_domain(test_ref, args)
-    options, _ = transferred_options(args, test, source, unit.factored_sets[-1], len(unit.factored_sets) - 1, unit)
+    options, _ = transferred_options(
+        args, test, source, unit.factored_sets[-1], len(unit.factored_sets) - 1, unit
+    )
     view = evaluated_views(args, [test], unit, len(unit.factored_sets) - 1)[0]
     place = [o for o in options if o.name == "placePan"]
     assert not missing_variables(place[0], view.variable_names)
     observations = observation_matrix(view)
-    compiled, outcomes = compiled_outcomes(place, view.variable_names, observations, view.transition_table(), 0.9)
+    compiled, outcomes = compiled_outcomes(
+        place, view.variable_names, observations, view.transition_table(), 0.9
+    )
     held = observations[:, list(view.variable_names).index("Pan.isPickedUp")] == 1
     done = completable(compiled.available, compiled.terminates, outcomes.end)[0]
     return float((done & held).sum() / held.sum())

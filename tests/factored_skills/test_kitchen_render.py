@@ -54,7 +54,10 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys):
     argv = ["kitchen", "render", "--layout", str(broken), "--out", str(tmp_path / "x")]
     fails_cleanly(argv, "broken.json: not valid JSON", capsys)
     assert not (tmp_path / "x").exists(), "a refused render wrote something"
-    for out, message in (("", "--out is empty"), (str(tmp_path / "loop"), "symbolic link that leads nowhere")):
+    for out, message in (
+        ("", "--out is empty"),
+        (str(tmp_path / "loop"), "symbolic link that leads nowhere"),
+    ):
         (tmp_path / "loop").unlink(missing_ok=True)
         (tmp_path / "loop").symlink_to(tmp_path / "loop")
         assert main(["kitchen", "render", "--out", out]) == 2

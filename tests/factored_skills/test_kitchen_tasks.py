@@ -44,7 +44,9 @@ def test_every_task_draws_only_hosting_layouts_and_never_tests_on_validation(tas
         assert set(design.test_refs) <= hosting_test
         assert not set(design.test_refs) & set(pools["validation"])
         held = seed_design(replace(args, split="validation", test_layouts=len(pools["validation"])), seed)
-        assert set(held.test_refs) == set(pools["validation"]) and not set(held.train_refs) & set(held.test_refs)
+        assert set(held.test_refs) == set(pools["validation"]) and not set(held.train_refs) & set(
+            held.test_refs
+        )
 
 
 def test_validation_rule_is_about_a_fifth_at_least_one():
@@ -58,7 +60,9 @@ def test_the_manifest_records_the_task_its_pools_and_excluded_layouts(task):
     entry = record["tasks"][task]
     assert entry["excluded"] == kitchen_task_splits()[task]["excluded"]
     assert not set(record["validation"]) & set(record["test"])
-    assert not set(entry["excluded"]) & (set(record["training"]) | set(record["validation"]) | set(record["test"]))
+    assert not set(entry["excluded"]) & (
+        set(record["training"]) | set(record["validation"]) | set(record["test"])
+    )
 
 
 def test_unknown_task_is_one_error_line(tmp_path, capsys):
@@ -73,7 +77,10 @@ def test_unknown_task_is_one_error_line(tmp_path, capsys):
         (["--task", "MugToSink", "--train-layouts", "7"], "1..6 (training kitchens hosting MugToSink)"),
         (["--task", "BreadToToaster", "--test-layouts", "4"], "1..3 (test kitchens hosting BreadToToaster)"),
         (["--task", "AppleInFridge", "--test-layouts", "2"], "1..1 (test kitchens hosting AppleInFridge)"),
-        (["--task", "MugToSink", "--split", "validation", "--test-layouts", "2"], "1..1 (validation kitchens"),
+        (
+            ["--task", "MugToSink", "--split", "validation", "--test-layouts", "2"],
+            "1..1 (validation kitchens",
+        ),
     ],
 )
 def test_too_many_layouts_for_the_task_is_one_error_line(flags, message, tmp_path, capsys):
@@ -89,9 +96,19 @@ def test_the_default_task_is_left_out_of_the_summary_args_and_others_kept():
 
 def test_tree_variables_name_the_tasks_object_and_target():
     names = ("Pan.isPickedUp", "Pan.visible", "Pan.bearing", "StoveBurner_1.visible", "StoveBurner_2.visible")
-    assert tree_variables("PanToStove", names) == ("Pan.isPickedUp", "Pan.visible", "Pan.bearing", "StoveBurner_1.visible")
+    assert tree_variables("PanToStove", names) == (
+        "Pan.isPickedUp",
+        "Pan.visible",
+        "Pan.bearing",
+        "StoveBurner_1.visible",
+    )
     mugs = ("Mug_1.visible", "Mug_2.visible", "Mug_1.isPickedUp", "Mug_1.bearing", "Sink.visible")
-    assert tree_variables("MugToSink", mugs) == ("Mug_1.isPickedUp", "Mug_1.visible", "Mug_1.bearing", "Sink.visible")
+    assert tree_variables("MugToSink", mugs) == (
+        "Mug_1.isPickedUp",
+        "Mug_1.visible",
+        "Mug_1.bearing",
+        "Sink.visible",
+    )
 
 
 def test_a_task_with_its_own_receptacle_is_filmed_in_the_goal_state(tmp_path):

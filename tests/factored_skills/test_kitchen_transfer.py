@@ -148,7 +148,12 @@ def test_end_to_end_tiny_run_writes_every_output(tmp_path, capsys):
 
     import cv2
 
-    images = ["learning_curves.png", "learning_curves_all.png", "total_reward_vs_tasks.png", "frames/agent_000.png"]
+    images = [
+        "learning_curves.png",
+        "learning_curves_all.png",
+        "total_reward_vs_tasks.png",
+        "frames/agent_000.png",
+    ]
     images.append("frames/topdown_000.png")
     for name in images:
         image = cv2.imread(str(out / name))

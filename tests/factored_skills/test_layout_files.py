@@ -97,14 +97,19 @@ def test_a_count_is_accepted_as_before():
 @pytest.mark.parametrize("flag", GRID_FLAGS)
 def test_grid_file_and_folder(flag, grids):
     folder = grids / ("train" if flag == "--train-domains" else "test")
-    for value, expected in ((folder, sorted(folder.glob("*.json"))), (folder / "00.json", [folder / "00.json"])):
+    for value, expected in (
+        (folder, sorted(folder.glob("*.json"))),
+        (folder / "00.json", [folder / "00.json"]),
+    ):
         args, _ = parse_args(InitialArgs, [flag, str(value)], "p", {"paper": {}})
         train_ids, test_ids, train, test = seed_layouts(args, 0)
         ids, layouts = (train_ids, train) if flag == "--train-domains" else (test_ids, test)
         assert ids == [str(p) for p in expected]
         assert [layout.to_json() for layout in layouts] == [load_layout(p).to_json() for p in expected]
         name = flag[2:].replace("-", "_")
-        assert [entry["file"] for entry in config_of(args)["layout_files"][name]] == [str(p) for p in expected]
+        assert [entry["file"] for entry in config_of(args)["layout_files"][name]] == [
+            str(p) for p in expected
+        ]
 
 
 @pytest.mark.parametrize("flag", GRID_FLAGS)
@@ -113,7 +118,9 @@ def test_grid_bad_file_empty_folder_and_link_are_refused(flag, grids, tmp_path, 
     bad.write_text(json.dumps({"width": 9}))
     refused([*GRID, flag, str(bad)], f"{flag} {bad}:", capsys, tmp_path / "out")
     (tmp_path / "empty").mkdir()
-    refused([*GRID, flag, str(tmp_path / "empty")], "the folder holds no .json files", capsys, tmp_path / "out")
+    refused(
+        [*GRID, flag, str(tmp_path / "empty")], "the folder holds no .json files", capsys, tmp_path / "out"
+    )
     refused([*GRID, flag, str(tmp_path / "nowhere")], "no such file or folder", capsys, tmp_path / "out")
     (tmp_path / "link.json").symlink_to(grids / "test" / "00.json")
     refused([*GRID, flag, str(tmp_path / "link.json")], "is a symbolic link", capsys, tmp_path / "out")
@@ -128,8 +135,18 @@ def test_validation_layouts_are_evaluated_with_split_validation(grids, tmp_path,
     argv = ["--split", "validation", "--validation-layouts", str(grids / "test")]
     args, _ = parse_args(InitialArgs, argv, "p", {"paper": {}})
     assert seed_layouts(args, 0)[1] == [str(grids / "test" / "00.json")] and args.n_test == 1
-    refused([*GRID, "--validation-layouts", str(tmp_path / "empty-or-missing")], "--validation-layouts", capsys, tmp_path / "out")
-    refused([*GRID, "--split", "validation", "--test-domains", str(grids / "test")], "--validation-layouts PATH", capsys, tmp_path / "out")
+    refused(
+        [*GRID, "--validation-layouts", str(tmp_path / "empty-or-missing")],
+        "--validation-layouts",
+        capsys,
+        tmp_path / "out",
+    )
+    refused(
+        [*GRID, "--split", "validation", "--test-domains", str(grids / "test")],
+        "--validation-layouts PATH",
+        capsys,
+        tmp_path / "out",
+    )
 
 
 def test_a_config_file_may_name_layout_folders(grids, tmp_path):
@@ -139,12 +156,16 @@ def test_a_config_file_may_name_layout_folders(grids, tmp_path):
     assert (args.n_train, args.n_test) == (2, 1)
 
 
-def test_a_tiny_grid_run_from_folders_records_its_files_and_refuses_other_files_on_resume(grids, tmp_path, capsys):
+def test_a_tiny_grid_run_from_folders_records_its_files_and_refuses_other_files_on_resume(
+    grids, tmp_path, capsys
+):
     out = tmp_path / "out"
     argv = [*GRID, "--train-domains", str(grids / "train"), "--test-domains", str(grids / "test"), "--quiet"]
     assert main([*argv, "--out", str(out)]) == 0
     manifest = json.loads((out / "manifest.json").read_text())
-    assert [e["file"] for e in manifest["layouts"]["training"]] == [str(grids / "train" / f"0{i}.json") for i in (0, 1)]
+    assert [e["file"] for e in manifest["layouts"]["training"]] == [
+        str(grids / "train" / f"0{i}.json") for i in (0, 1)
+    ]
     assert all(len(e["sha256"]) == 64 for e in manifest["layouts"]["test"])
     sets = json.loads((out / "factored_sets.json").read_text())
     assert sets["0"]["train_layouts"] == [str(grids / "train" / f"0{i}.json") for i in (0, 1)]
@@ -159,12 +180,26 @@ def test_a_tiny_grid_run_from_folders_records_its_files_and_refuses_other_files_
 
 def test_the_added_variable_experiments_run_from_files_too(grids, tmp_path):
     out = tmp_path / "out"
-    argv = ["grid", "redundant", "--seeds", "1", "--episodes", "10", "--n-values", "0,1", "--workers", "1", "--quiet"]
+    argv = [
+        "grid",
+        "redundant",
+        "--seeds",
+        "1",
+        "--episodes",
+        "10",
+        "--n-values",
+        "0,1",
+        "--workers",
+        "1",
+        "--quiet",
+    ]
     files = ["--train-domains", str(grids / "train"), "--test-domains", str(grids / "test" / "00.json")]
     assert main([*argv, *files, "--out", str(out)]) == 0
     sets = json.loads((out / "factored_sets.json").read_text())
     assert sets["0"]["test_layouts"] == [str(grids / "test" / "00.json")]
-    assert json.loads((out / "manifest.json").read_text())["layouts"]["test"][0]["file"] == str(grids / "test" / "00.json")
+    assert json.loads((out / "manifest.json").read_text())["layouts"]["test"][0]["file"] == str(
+        grids / "test" / "00.json"
+    )
 
 
 # -- kitchen ------------------------------------------------------------------------------------------
@@ -197,7 +232,9 @@ def test_kitchen_bad_file_empty_folder_and_link_are_refused(flag, kitchens, tmp_
     bad.write_text(json.dumps(document))
     refused([*base, flag, str(bad)], "a kitchen needs exactly one Pan", capsys, tmp_path / "out")
     (tmp_path / "empty").mkdir()
-    refused([*base, flag, str(tmp_path / "empty")], "the folder holds no .json files", capsys, tmp_path / "out")
+    refused(
+        [*base, flag, str(tmp_path / "empty")], "the folder holds no .json files", capsys, tmp_path / "out"
+    )
     (tmp_path / "link.json").symlink_to(kitchens / "test" / "00.json")
     refused([*base, flag, str(tmp_path / "link.json")], "is a symbolic link", capsys, tmp_path / "out")
 

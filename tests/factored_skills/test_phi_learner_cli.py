@@ -14,7 +14,21 @@ from factoring.factorer import OptionFactorer
 from factoring.phi_learners.cmi import CMIFactorer
 from tests.factored_skills.test_bad_input import fails_cleanly
 
-TINY = ["grid", "initial", "--seeds", "1", "--train-domains", "2", "--test-domains", "1", "--episodes", "20", "--workers", "1", "--quiet"]
+TINY = [
+    "grid",
+    "initial",
+    "--seeds",
+    "1",
+    "--train-domains",
+    "2",
+    "--test-domains",
+    "1",
+    "--episodes",
+    "20",
+    "--workers",
+    "1",
+    "--quiet",
+]
 
 
 def test_grid_initial_runs_with_the_cmi_learner_and_records_it(tmp_path):

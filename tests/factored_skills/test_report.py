@@ -101,7 +101,11 @@ def test_report_rebuilds_every_file_without_the_simulator(kitchen):
     assert done.returncode == 0, done.stderr
     assert "loaded: \n" in done.stdout, done.stdout  # none of SIMULATOR
     assert _documents(out) == before
-    listed = {Path(line.strip()) for line in done.stdout.split("wrote:\n", 1)[1].splitlines() if line.startswith("  ")}
+    listed = {
+        Path(line.strip())
+        for line in done.stdout.split("wrote:\n", 1)[1].splitlines()
+        if line.startswith("  ")
+    }
     for name in before:
         if name != "manifest.json":
             assert out / name in listed, name

@@ -19,25 +19,48 @@ def test_reproduce_one_experiment_with_the_dissertation_beside(tmp_path, monkeyp
     docs = tmp_path / "docs"
     (docs / "experiments").mkdir(parents=True)
     page = docs / "experiments" / "grid-initial.md"
-    page.write_text("# Grid\n<!-- reproduce:grid-initial -->\n| factored | 1 |\n<!-- /reproduce:grid-initial -->\n")
+    page.write_text(
+        "# Grid\n<!-- reproduce:grid-initial -->\n| factored | 1 |\n<!-- /reproduce:grid-initial -->\n"
+    )
     (docs / "index.md").write_text("# Home: no blocks here\n")
     out = tmp_path / "out"
-    argv = ["reproduce", "--preset", "quick", "--only", "grid-initial", "--workers", "1", "--readme", str(docs)]
+    argv = [
+        "reproduce",
+        "--preset",
+        "quick",
+        "--only",
+        "grid-initial",
+        "--workers",
+        "1",
+        "--readme",
+        str(docs),
+    ]
     assert main([*argv, "--out", str(out)]) == 0
     report = (out / "REPORT.md").read_text()
-    assert "<!-- reproduce:grid-initial -->" in report and "dissertation's settings: min_impurity_decrease=0.0" in report
-    assert (out / "grid-initial" / "summary.json").exists() and (out / "grid-initial-dissertation" / "summary.json").exists()
+    assert (
+        "<!-- reproduce:grid-initial -->" in report
+        and "dissertation's settings: min_impurity_decrease=0.0" in report
+    )
+    assert (out / "grid-initial" / "summary.json").exists() and (
+        out / "grid-initial-dissertation" / "summary.json"
+    ).exists()
     record = json.loads((out / "reproduce.json").read_text())
     assert record["unreproduced"] == ["grid-initial: | factored | 1 |"]
-    assert set(record["seconds"]) == {"grid-initial", "grid-initial-dissertation"} and "## Wall time" in report
+    assert (
+        set(record["seconds"]) == {"grid-initial", "grid-initial-dissertation"} and "## Wall time" in report
+    )
     # pasting the report's blocks into the docs folder makes every line reproduced; other pages stay as they were
     index_before = (docs / "index.md").stat()
     assert main([*argv, "--out", str(out), "--resume", "--paste-into", str(docs)]) == 0
     assert "| factored | 1 |" not in page.read_text() and page.read_text().startswith("# Grid\n")
     assert unreproduced(page.read_text(), (out / "REPORT.md").read_text()) == []
     assert (docs / "index.md").stat().st_mtime_ns == index_before.st_mtime_ns
-    assert json.loads((out / "reproduce.json").read_text())["unreproduced"] == ["grid-initial: | factored | 1 |"]
-    assert main([*argv, "--out", str(out), "--resume"]) == 0  # compared with the pasted pages: nothing missing
+    assert json.loads((out / "reproduce.json").read_text())["unreproduced"] == [
+        "grid-initial: | factored | 1 |"
+    ]
+    assert (
+        main([*argv, "--out", str(out), "--resume"]) == 0
+    )  # compared with the pasted pages: nothing missing
     assert json.loads((out / "reproduce.json").read_text())["unreproduced"] == []
 
 
@@ -49,7 +72,9 @@ def _stub_runs(monkeypatch):
 
     def fake_run(spec, args, execution):
         total = {"mean": 7.0, "ci95": [6.0, 8.0]}
-        return SimpleNamespace(summary={"methods": {"factored": {"0": {"total_reward": total}}}, "findings": {}})
+        return SimpleNamespace(
+            summary={"methods": {"factored": {"0": {"total_reward": total}}}, "findings": {}}
+        )
 
     monkeypatch.setattr(reproduce, "run_parsed", fake_run)
 
@@ -68,7 +93,9 @@ def test_paste_into_several_files_and_folders(tmp_path, monkeypatch, capsys):
     argv += ["--out", str(tmp_path / "out"), "--paste-into", str(docs), str(noisy), str(initial)]
     assert main(argv) == 0
     out = capsys.readouterr().out
-    assert "pasted 1 block(s) into" in out and out.count("pasted 1 block(s)") == 2  # initial.md once, not twice
+    assert (
+        "pasted 1 block(s) into" in out and out.count("pasted 1 block(s)") == 2
+    )  # initial.md once, not twice
     assert "old" not in initial.read_text() and "| factored | 7.00 [6.00, 8.00] |" in initial.read_text()
     assert "old" not in noisy.read_text()
     assert plain.read_bytes() == b"no blocks\r\n"
@@ -87,8 +114,22 @@ def test_a_folder_with_a_bad_page_is_refused_before_anything_runs(tmp_path, caps
     else:
         (docs / "bad.md").write_text("<!-- reproduce:grid-noisy -->\nold\n")
     out = tmp_path / "out"
-    code = main(["reproduce", "--only", "grid-initial", "--readme", "none", "--out", str(out), "--paste-into", str(docs)])
-    message = {"link": "not a regular file", "not utf-8": "not UTF-8 text", "unclosed": "has no closing"}[kind]
+    code = main(
+        [
+            "reproduce",
+            "--only",
+            "grid-initial",
+            "--readme",
+            "none",
+            "--out",
+            str(out),
+            "--paste-into",
+            str(docs),
+        ]
+    )
+    message = {"link": "not a regular file", "not utf-8": "not UTF-8 text", "unclosed": "has no closing"}[
+        kind
+    ]
     assert code == 2 and message in capsys.readouterr().err and not out.exists()
     assert "old" in good.read_text()
 
@@ -140,7 +181,10 @@ def test_paste_replaces_blocks_keeps_the_rest_and_drops_figures():
     target = "intro\n<!-- reproduce:x -->\n| a | 1 |\n<!-- /reproduce:x -->\n<!-- reproduce:y -->\nold\n<!-- /reproduce:y -->\nend\n"
     text, pasted = paste_blocks(report, target)
     assert pasted == ["x"]
-    assert text == "intro\n<!-- reproduce:x -->\n| a | 2 |\n<!-- /reproduce:x -->\n<!-- reproduce:y -->\nold\n<!-- /reproduce:y -->\nend\n"
+    assert (
+        text
+        == "intro\n<!-- reproduce:x -->\n| a | 2 |\n<!-- /reproduce:x -->\n<!-- reproduce:y -->\nold\n<!-- /reproduce:y -->\nend\n"
+    )
     with pytest.raises(ValueError, match="no closing"):
         paste_blocks(report, "<!-- reproduce:x -->\n| a | 1 |\n")
 
@@ -149,7 +193,9 @@ def test_paste_into_a_link_is_refused_before_anything_runs(tmp_path, capsys):
     (tmp_path / "real.md").write_text("x\n")
     (tmp_path / "link.md").symlink_to(tmp_path / "real.md")
     out = tmp_path / "out"
-    code = main(["reproduce", "--only", "grid-initial", "--out", str(out), "--paste-into", str(tmp_path / "link.md")])
+    code = main(
+        ["reproduce", "--only", "grid-initial", "--out", str(out), "--paste-into", str(tmp_path / "link.md")]
+    )
     assert code != 0 and "not a regular file" in capsys.readouterr().err and not out.exists()
 
 
@@ -167,7 +213,17 @@ def test_quiet_reaches_every_experiment(tmp_path, monkeypatch, capsys):
         return real(spec, args, execution)
 
     monkeypatch.setattr(reproduce, "run_parsed", recording)
-    argv = ["reproduce", "--only", "grid-initial", "--dissertation", "false", "--workers", "1", "--readme", "none"]
+    argv = [
+        "reproduce",
+        "--only",
+        "grid-initial",
+        "--dissertation",
+        "false",
+        "--workers",
+        "1",
+        "--readme",
+        "none",
+    ]
     assert main([*argv, "--out", str(tmp_path / "loud")]) == 0
     loud = capsys.readouterr().out
     assert main([*argv, "--quiet", "--out", str(tmp_path / "quiet")]) == 0
@@ -212,9 +268,13 @@ def test_every_reading_runs_into_its_own_folder_and_report_table(tmp_path, monke
     ran = []
 
     def fake_run(spec, args, execution):
-        ran.append((args.out.rsplit("/", 1)[-1], args.test_options, args.top_level, args.min_impurity_decrease))
+        ran.append(
+            (args.out.rsplit("/", 1)[-1], args.test_options, args.top_level, args.min_impurity_decrease)
+        )
         total = {"mean": 1.0, "ci95": [0.0, 2.0]}
-        return SimpleNamespace(summary={"methods": {"factored": {"0": {"total_reward": total}}}, "findings": {}})
+        return SimpleNamespace(
+            summary={"methods": {"factored": {"0": {"total_reward": total}}}, "findings": {}}
+        )
 
     monkeypatch.setattr(reproduce, "run_parsed", fake_run)
     out = tmp_path / "out"
@@ -223,7 +283,12 @@ def test_every_reading_runs_into_its_own_folder_and_report_table(tmp_path, monke
     assert ran == [
         ("grid-noisy", "transferred", "full", 0.0),
         ("grid-noisy-test-options-own", "own", "full", 0.0),
-        ("grid-noisy-top-level-abstraction-min-impurity-decrease-0.0003", "transferred", "abstraction", 0.0003),
+        (
+            "grid-noisy-top-level-abstraction-min-impurity-decrease-0.0003",
+            "transferred",
+            "abstraction",
+            0.0003,
+        ),
     ]
     report = (out / "REPORT.md").read_text()
     assert "**reading: test_options=own** (`grid-noisy-test-options-own`)" in report

@@ -53,7 +53,9 @@ def start_sweep(out: Path) -> tuple[subprocess.Popen, list[int], dict[str, bytes
 
 def stopped_cleanly(process: subprocess.Popen, code: int, needle: str) -> str:
     _, err = process.communicate(timeout=120)
-    lines = [line for line in err.replace("\r", "\n").splitlines() if line.strip() and not is_progress_line(line)]  # not progress
+    lines = [
+        line for line in err.replace("\r", "\n").splitlines() if line.strip() and not is_progress_line(line)
+    ]  # not progress
     assert process.returncode == code, err
     assert "Traceback" not in err, err
     assert len(lines) == 1 and needle in lines[0], err

@@ -37,7 +37,9 @@ def test_ray_local_starts_its_own_instance_from_the_command_line(reference, tmp_
     """`--ray local` as a user types it: a private two-CPU instance, started and shut down by the run."""
     env = {k: v for k, v in os.environ.items() if k != "RAY_ADDRESS"}  # never join the fixture's instance
     command = [sys.executable, "-m", "factored_skills.cli", *SWEEP, "--ray", "local", "--workers", "2"]
-    done = subprocess.run([*command, "--out", str(tmp_path)], capture_output=True, text=True, env=env, timeout=600)
+    done = subprocess.run(
+        [*command, "--out", str(tmp_path)], capture_output=True, text=True, env=env, timeout=600
+    )
     assert done.returncode == 0, done.stderr[-2000:]
     assert json.loads((tmp_path / "run_info.json").read_text())["executor"] == "ray local, 2 CPUs"
     assert (tmp_path / "summary.json").read_bytes() == (reference / "summary.json").read_bytes()

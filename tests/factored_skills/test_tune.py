@@ -50,7 +50,10 @@ def test_a_departure_is_chosen_only_when_it_beats_the_reference():
         ('{"branch": []}', "'branch' needs a non-empty list"),
         ('{"branch": ["sideways"]}', "--branch must be one of"),
         ('{"episodes": ["many"]}', "'episodes' values must be int"),
-        ('{"alpha": [0.1, 0.2, 0.3, 0.4], "gamma": [0.1, 0.2, 0.3, 0.4], "epsilon": [0.1, 0.2, 0.3, 0.4, 0.5]}', "at most 64"),
+        (
+            '{"alpha": [0.1, 0.2, 0.3, 0.4], "gamma": [0.1, 0.2, 0.3, 0.4], "epsilon": [0.1, 0.2, 0.3, 0.4, 0.5]}',
+            "at most 64",
+        ),
     ],
 )
 def test_bad_grids_are_one_line_and_write_nothing(tmp_path, capsys, grid, message):

@@ -60,6 +60,9 @@ def test_the_kitchen_manifest_records_disjoint_layouts():
 def test_the_validation_split_bounds_the_evaluation_layouts(capsys):
     assert main([*GRID, "--split", "validation", "--test-domains", "11", "--out", "unused"]) == 2
     assert "--test-domains must be in 1..10 for the validation split" in capsys.readouterr().err
-    with pytest.raises(ValueError, match=r"--test-layouts in 1..4 \(validation kitchens hosting PanToStove\) for the validation split"):
+    with pytest.raises(
+        ValueError,
+        match=r"--test-layouts in 1..4 \(validation kitchens hosting PanToStove\) for the validation split",
+    ):
         seed_design(replace(KitchenArgs(), split="validation", test_layouts=5), 0)
     assert InitialArgs(split="validation").split == "validation"

@@ -34,7 +34,12 @@ def test_noise_in_no_phi_leaves_the_observation(noisy):
     block = noisy.noise_block(np.random.default_rng(4), 5)
     np.testing.assert_array_equal(abstracted.noise_block(np.random.default_rng(4), 5), block[:, [1]])
     row = abstracted.observe(7, np.random.default_rng(4))
-    np.testing.assert_array_equal(row, noisy.observe(7, np.random.default_rng(4))[[*range(len(noisy.deterministic_names)), len(noisy.deterministic_names) + 1]])
+    np.testing.assert_array_equal(
+        row,
+        noisy.observe(7, np.random.default_rng(4))[
+            [*range(len(noisy.deterministic_names)), len(noisy.deterministic_names) + 1]
+        ],
+    )
     deterministic = AbstractedDomain(noisy, ("x", "y", "direction", "v3"))
     assert deterministic.variable_names == noisy.deterministic_names
     np.testing.assert_array_equal(deterministic.observation_table(), noisy.deterministic_table)
@@ -47,7 +52,9 @@ def test_a_keyed_run_is_the_reference_run_over_the_projected_observation(noisy):
     reference learner in a domain observed through them."""
     colour = noisy.colours[0]
     flags = {f"has{colour.capitalize()}Key", f"{colour}DoorOpen"}
-    options, skipped = apply_factoring(noisy.options(), {o.name: flags | {"x", "y"} for o in noisy.options()}, "projected")
+    options, skipped = apply_factoring(
+        noisy.options(), {o.name: flags | {"x", "y"} for o in noisy.options()}, "projected"
+    )
     assert len(options) == 4 and not skipped
     kept = implied_variables(noisy.variable_names, noisy.variable_groups, {"o": flags})
     abstracted = AbstractedDomain(noisy, kept)
@@ -59,7 +66,9 @@ def test_a_keyed_run_is_the_reference_run_over_the_projected_observation(noisy):
         noisy.deterministic_table[:, columns],
     )
     config = SMDPConfig(n_episodes=8, max_steps=120, epsilon=0.3)
-    fast = smdp_q_learning(abstracted, options, np.random.default_rng(3), config, key_variables=abstracted.key_variables)
+    fast = smdp_q_learning(
+        abstracted, options, np.random.default_rng(3), config, key_variables=abstracted.key_variables
+    )
     reference = smdp_q_learning_reference(projected, options, np.random.default_rng(3), config)
     np.testing.assert_array_equal(fast.episode_rewards, reference.episode_rewards)
     np.testing.assert_array_equal(fast.stop_counts, reference.stop_counts)
@@ -74,10 +83,20 @@ def test_the_observed_learner_keys_by_kept_noise_and_refuses_dropped_noise(noisy
     abstracted = AbstractedDomain(noisy, kept)
     config = SMDPConfig(n_episodes=3, max_steps=40, epsilon=0.3)
     result = smdp_q_learning_observed(
-        abstracted, [], np.random.default_rng(1), config, observation_rng=np.random.default_rng(2), key_variables=kept
+        abstracted,
+        [],
+        np.random.default_rng(1),
+        config,
+        observation_rng=np.random.default_rng(2),
+        key_variables=kept,
     )
     assert all(len(key) == 4 for key in result.q_values)
     with pytest.raises(ValueError, match="every noisy variable"):
         smdp_q_learning_observed(
-            noisy, [], np.random.default_rng(1), config, observation_rng=np.random.default_rng(2), key_variables=kept
+            noisy,
+            [],
+            np.random.default_rng(1),
+            config,
+            observation_rng=np.random.default_rng(2),
+            key_variables=kept,
         )

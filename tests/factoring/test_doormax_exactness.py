@@ -43,4 +43,3 @@ def test_predictions_on_seen_transitions_are_exact(length, interior, with_goal, 
     corridor.goal = free[-1] if with_goal else None
     learner = DoormaxLearner(corridor.description)
     assert_exact_on_seen(learner, walk(corridor, learner, actions, seed))
-

@@ -31,8 +31,9 @@ class ChainModel:
         x = state.object("agent").values[0]
         if action == 0:
             nxt = x + 1
-            return Prediction(self.corridor.make_state(nxt), 10.0 if nxt == self.length else -1.0,
-                              nxt == self.length)
+            return Prediction(
+                self.corridor.make_state(nxt), 10.0 if nxt == self.length else -1.0, nxt == self.length
+            )
         if x in self.known_left:
             return Prediction(self.corridor.make_state(max(x - 1, 1)), -1.0, False)
         return None

@@ -21,8 +21,13 @@ def test_the_same_objects_reuse_the_compilation_and_a_new_start_state_too():
     again = compiled_outcomes(options, domain.variable_names, domain.observations, table, 0.9)
     assert again[0] is first[0] and again[1] is first[1]
     other_start = TransitionTable(table.next_state, table.reward, table.done, 3)
-    assert compiled_outcomes(options, domain.variable_names, domain.observations, other_start, 0.9)[1] is first[1]
-    assert compiled_outcomes(options, domain.variable_names, domain.observations, table, 0.5)[1] is not first[1]
+    assert (
+        compiled_outcomes(options, domain.variable_names, domain.observations, other_start, 0.9)[1]
+        is first[1]
+    )
+    assert (
+        compiled_outcomes(options, domain.variable_names, domain.observations, table, 0.5)[1] is not first[1]
+    )
 
 
 def test_equal_but_new_objects_are_compiled_afresh_to_equal_tables():

@@ -13,7 +13,9 @@ from factoring import methods
 from factoring.methods import AllVariables, PhiMethod, RandomPhi, SizeMatchedRandomPhi, TestBed, compare
 from tests.factoring.toy_domains import corridor
 
-METHODS_PAGE = Path(__file__).resolve().parents[2] / "docs" / "factoring.md"  # its "methods every experiment compares"
+METHODS_PAGE = (
+    Path(__file__).resolve().parents[2] / "docs" / "factoring.md"
+)  # its "methods every experiment compares"
 
 
 def bed(learned=None):

@@ -110,10 +110,14 @@ def test_a_long_legend_puts_the_note_under_the_axes_and_bars_may_be_asymmetric(m
     figure = drawn.figures[-1]
     figure.canvas.draw()
     axes = figure.axes[0]
-    note = next(c for c in axes.get_children() if hasattr(c, "get_text") and c.get_text().startswith("identical"))
+    note = next(
+        c for c in axes.get_children() if hasattr(c, "get_text") and c.get_text().startswith("identical")
+    )
     assert "m0 = copy" in note.get_text()
     assert note.get_window_extent().y1 < axes.get_window_extent().y0  # below the axes, clear of the legend
     assert [tick for tick in axes.get_xticks()] == [1, 2]  # counts: no ticks between them
     bars = axes.containers[1].lines[2][0].get_segments()  # m1's vertical bars, one per point
-    np.testing.assert_allclose([segment[:, 1] for segment in bars], [[0.5, 2.0], [0.5, 3.0]])  # 0.5 below, 1 / 2 above
+    np.testing.assert_allclose(
+        [segment[:, 1] for segment in bars], [[0.5, 2.0], [0.5, 3.0]]
+    )  # 0.5 below, 1 / 2 above
     assert drawn.legend_is_right_of_the_axes()

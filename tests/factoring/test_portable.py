@@ -113,8 +113,9 @@ def test_classifier_keeps_the_projected_states_whose_executions_succeed():
     assert classified_initiation(made, domain, 0.9).initiation_set == {(1, 0)}
     gated = portable_option(option, frozenset(VARIABLES), frame("blue"), "gate")
     assert gated.initiation_set == {(1, 0), (2, 0)}  # type: ignore[union-attr]
-    options, skips = portable_options([option], {"getBlueKey": frozenset(VARIABLES)}, domain,
-                                      PortableSetting(initiation="classifier"), 0.9)
+    options, skips = portable_options(
+        [option], {"getBlueKey": frozenset(VARIABLES)}, domain, PortableSetting(initiation="classifier"), 0.9
+    )
     assert not skips and options[0].initiation_set == {(1, 0)}
 
 

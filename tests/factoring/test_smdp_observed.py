@@ -63,7 +63,9 @@ class NoisyCorridor:
         return np.array([-0.0, 0.0, 1.0])[rng.integers(0, 3, shape)]
 
     def observe(self, state: int, rng: np.random.Generator) -> np.ndarray:
-        return np.concatenate([self.deterministic_table[state].astype(np.float64), self.noise_block(rng, 1)[0]])
+        return np.concatenate(
+            [self.deterministic_table[state].astype(np.float64), self.noise_block(rng, 1)[0]]
+        )
 
     def options(self):
         return self.base.options()
@@ -97,7 +99,11 @@ def both(domain, options, seed, config, block=64):
         episodes_per_block=block,
     )
     reference = smdp_q_learning_reference(
-        domain, options, np.random.default_rng(seed), config, observation_rng=np.random.default_rng(1000 + seed)
+        domain,
+        options,
+        np.random.default_rng(seed),
+        config,
+        observation_rng=np.random.default_rng(1000 + seed),
     )
     return fast, reference
 
@@ -191,10 +197,16 @@ def test_bad_input_is_refused_with_a_reason():
         termination_set=frozenset(),
     )
     with pytest.raises(NoisyOptionError, match="noise1"):
-        smdp_q_learning_observed(domain, [reads_noise], np.random.default_rng(0), observation_rng=np.random.default_rng(0))
+        smdp_q_learning_observed(
+            domain, [reads_noise], np.random.default_rng(0), observation_rng=np.random.default_rng(0)
+        )
     with pytest.raises(TypeError, match="observation_rng"):
         smdp_q_learning_observed(domain, [], np.random.default_rng(0))  # type: ignore[call-arg]
     with pytest.raises(ValueError, match="episodes_per_block"):
         smdp_q_learning_observed(
-            domain, [], np.random.default_rng(0), observation_rng=np.random.default_rng(0), episodes_per_block=0
+            domain,
+            [],
+            np.random.default_rng(0),
+            observation_rng=np.random.default_rng(0),
+            episodes_per_block=0,
         )

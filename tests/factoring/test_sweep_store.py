@@ -33,7 +33,13 @@ def test_a_result_round_trips_and_the_manifest_records_config_and_provenance(tmp
     manifest = json.loads((tmp_path / "manifest.json").read_text())
     assert manifest["config"] == CONFIG
     assert manifest["config_sha256"] == config_hash("grid initial", CONFIG)
-    assert manifest["units"][0] == {"stage": "transfer", "seed": 0, "method": "factored", "n_tasks": None, "part": None}
+    assert manifest["units"][0] == {
+        "stage": "transfer",
+        "seed": 0,
+        "method": "factored",
+        "n_tasks": None,
+        "part": None,
+    }
     assert manifest["package_version"] and manifest["libraries"]["numpy"] == np.__version__
     assert "git_commit" in manifest and "python" in manifest
 
@@ -113,7 +119,9 @@ def test_a_finished_sweep_with_other_settings_is_refused_and_kept(tmp_path):
     for unit in UNITS:
         store.save(unit, unit.seed)
     before = {p.name: p.read_bytes() for p in sorted(tmp_path.rglob("*")) if p.is_file()}
-    with pytest.raises(StoreError, match=r"finished sweep with other settings \(episodes: 10 there, 20 here\)"):
+    with pytest.raises(
+        StoreError, match=r"finished sweep with other settings \(episodes: 10 there, 20 here\)"
+    ):
         ResultStore.check_open(tmp_path, "grid initial", {**CONFIG, "episodes": 20}, resume=False)
     with pytest.raises(StoreError, match="its results are kept"):
         open_store(tmp_path, config={**CONFIG, "episodes": 20})
@@ -243,7 +251,9 @@ def test_an_old_pickle_store_is_refused_for_reading_and_replaced_by_a_new_run(tm
     manifest = json.loads(store.manifest_path.read_text())
     manifest["version"] = 1
     store.manifest_path.write_text(json.dumps(manifest))
-    message = r"a store of format 1 \(pickled results\), which this program does not open; rerun without --resume"
+    message = (
+        r"a store of format 1 \(pickled results\), which this program does not open; rerun without --resume"
+    )
     with pytest.raises(StoreError, match=message):
         ResultStore.read(tmp_path)
     with pytest.raises(StoreError, match=message):

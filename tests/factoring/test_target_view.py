@@ -64,7 +64,9 @@ def tiny_domain(observations: np.ndarray, names=NAMES) -> TabularDomain:
     return TabularDomain(
         variable_names=names,
         variable_groups={v: v.split(".")[0] for v in names},
-        transitions=TransitionTable(np.zeros((n, 1), dtype=int), np.zeros((n, 1)), np.zeros((n, 1), dtype=bool), 0),
+        transitions=TransitionTable(
+            np.zeros((n, 1), dtype=int), np.zeros((n, 1)), np.zeros((n, 1), dtype=bool), 0
+        ),
         observations=observations,
     )
 
@@ -104,7 +106,9 @@ def test_pooled_policy_votes_over_domains_on_the_portable_state():
     assert policy[(1.0, 3.0, 3.0)] == 0  # the first's B_2 (B_1 is farther)
     assert policy[(1.0, 3.0, 1.0)] == 0  # the second's B_1
     assert set(policy) == {(1.0, 2.0, 0.0), (1.0, 3.0, 1.0), (1.0, 3.0, 3.0)}
-    tie = pooled_policy([first, burner_option({(1, -1, 2, 0, 3, 1): 1})], onto, ("B_1", "B_2"), ("distance", "bearing"))
+    tie = pooled_policy(
+        [first, burner_option({(1, -1, 2, 0, 3, 1): 1})], onto, ("B_1", "B_2"), ("distance", "bearing")
+    )
     assert tie[(1.0, 2.0, 0.0)] == 1  # one vote each: the lowest action
 
 
@@ -112,7 +116,9 @@ def test_apply_portable_keeps_sets_over_phi_and_gives_untargeted_options_a_poole
     phi = ("obj.held", "obj.parent")
     first = burner_option({(1, -1, 2, 0, 3, 1): 2})
     second = burner_option({(1, -1, 5, 0, 2, 0): 1, (1, -1, 6, 0, 2, 0): 1})
-    portable, skipped = apply_portable([first], {"place": phi}, {}, ("distance", "bearing"), [[first], [second]])
+    portable, skipped = apply_portable(
+        [first], {"place": phi}, {}, ("distance", "bearing"), [[first], [second]]
+    )
     assert skipped == [] and portable[0].policy_variables == phi
     assert portable[0].policy == {(1.0, -1.0): 1}  # two votes of the second kitchen beat one of the first
     assert portable[0].initiation_set == frozenset({(1.0, -1.0)})

@@ -1,4 +1,4 @@
-"""KitchenSim-PanToStove-v0: gymnasium API, determinism, reward, random starts, frames, close()."""
+"""FactoredSkills/KitchenPanToStove-v0: gymnasium API, determinism, reward, random starts, frames, close()."""
 
 from __future__ import annotations
 
@@ -26,7 +26,9 @@ def env():
 
 
 def test_passes_gymnasium_check_env():
-    made = gym.make("FactoredSkills/KitchenPanToStove-v0", split="test", index=1, render_mode="rgb_array", frame_size=48)
+    made = gym.make(
+        "FactoredSkills/KitchenPanToStove-v0", split="test", index=1, render_mode="rgb_array", frame_size=48
+    )
     try:
         check_env(made.unwrapped, skip_render_check=False)
     finally:

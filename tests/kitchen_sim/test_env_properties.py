@@ -1,4 +1,4 @@
-"""Property tests of ``KitchenSim-PanToStove-v0``: over drawn kitchens, seeds and action sequences the
+"""Property tests of ``FactoredSkills/KitchenPanToStove-v0``: over drawn kitchens, seeds and action sequences the
 agent never stands in a counter or unit or off the floor, and rewards follow the kitchen's rule (+100
 once the pan is on a burner, which ends the episode, -1 otherwise).
 

@@ -23,7 +23,10 @@ def test_renaming_matches_the_target_kitchens_instances():
     assert roles.rename("Pan.visible", groups) == "Mug_1.visible"  # unsuffixed -> the first instance
     assert roles.rename("StoveBurner_1.visible", groups) == "Sink.visible"  # suffix absent -> the one sink
     assert roles.rename("Mug_2.distance", {"Pan_2"}) == "Pan_2.distance"  # the swap goes both ways
-    assert roles.rename("agent.x", groups) == "agent.x" and roles.rename("Bread.visible", groups) == "Bread.visible"
+    assert (
+        roles.rename("agent.x", groups) == "agent.x"
+        and roles.rename("Bread.visible", groups) == "Bread.visible"
+    )
 
 
 def test_carry_renames_reorders_and_recodes_the_sets_and_policy():
@@ -46,7 +49,9 @@ def test_carry_sorts_renamed_variables_into_canonical_order():
     option = _option("pickupMug", phi, [(1.0, 0.0)], [(0.0, 1.0)], {(1.0, 0.0): 2})
     (bread,), _ = roles.carry([option], ["Bread.visible", "Pan.visible"])
     assert bread.factored_state_set == ("Bread.visible", "Pan.visible")
-    assert bread.initiation_set == frozenset({(1.0, 0.0)}) and bread.termination_set == frozenset({(0.0, 1.0)})
+    assert bread.initiation_set == frozenset({(1.0, 0.0)}) and bread.termination_set == frozenset(
+        {(0.0, 1.0)}
+    )
 
 
 def test_colliding_names_and_skills_without_a_role_are_left_out_with_the_reason():
@@ -56,7 +61,10 @@ def test_colliding_names_and_skills_without_a_role_are_left_out_with_the_reason(
     carried, dropped = roles.carry([option], ["Sink.visible"])
     assert carried == [] and "merges variables" in dropped["placeMug"]
     back = role_map("AppleInFridge", "PanToStove")
-    assert "openFridge" not in back.skills and back.skills == {"pickupApple": "pickupPan", "placeApple": "placePan"}
+    assert "openFridge" not in back.skills and back.skills == {
+        "pickupApple": "pickupPan",
+        "placeApple": "placePan",
+    }
     opener = _option("openFridge", ("Fridge.isOpen",), [(0.0,)], [(1.0,)], {(0.0,): 5})
     carried, dropped = back.carry([opener], ["StoveBurner_1.isOpen"])
     assert carried == [] and "no skill of its role" in dropped["openFridge"]

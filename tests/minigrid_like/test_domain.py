@@ -61,7 +61,10 @@ def test_egocentric_state_and_its_portable_frame():
     a, b = domain.colours
     assert domain.variable_names[: len(plain.variable_names)] == plain.variable_names
     assert domain.variable_names[len(plain.variable_names) :] == (
-        f"{a}KeyCell", f"{a}DoorCell", f"{b}KeyCell", f"{b}DoorCell",
+        f"{a}KeyCell",
+        f"{a}DoorCell",
+        f"{b}KeyCell",
+        f"{b}DoorCell",
     )
     frame = domain.portable_frame()
     assert "x" not in frame.portable and "v1" not in frame.portable and f"{b}KeyCell" in frame.portable

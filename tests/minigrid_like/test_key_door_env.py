@@ -269,7 +269,10 @@ def test_resample_draws_a_new_domain_every_reset() -> None:
         ({"n_redundant": 500}, "only"),
         ({"n_redundant": 10**9}, "asked for but the layout has only 50 wall cells"),
         ({"n_noise": 10**9}, "n_noise must be at most 10000, got 1000000000"),
-        ({"n_redundant": 10**9, "resample": True}, r"n_redundant must be at most 100 \(the cells of a 10x10 grid\)"),
+        (
+            {"n_redundant": 10**9, "resample": True},
+            r"n_redundant must be at most 100 \(the cells of a 10x10 grid\)",
+        ),
     ],
 )
 @pytest.mark.filterwarnings("ignore:.*render_mode='ansi'")

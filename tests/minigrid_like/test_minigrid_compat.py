@@ -102,7 +102,9 @@ def test_the_image_encodes_the_layout_as_minigrid_would() -> None:
         layout = base.layout
         if (fx, fy) in layout.walls:
             assert tuple(front) == (OBJECT_TO_IDX["wall"], COLOR_TO_IDX["grey"], 0)
-        for pair, held, opened in zip(layout.pairs, base.latent_state[3::2], base.latent_state[4::2], strict=True):
+        for pair, held, opened in zip(
+            layout.pairs, base.latent_state[3::2], base.latent_state[4::2], strict=True
+        ):
             if (fx, fy) == pair.key and not held:
                 assert tuple(front) == (OBJECT_TO_IDX["key"], COLOR_TO_IDX[pair.colour], 0)
                 seen_key = True

@@ -90,7 +90,12 @@ KINDS = {"grid": GRID, "kitchen": KITCHEN}
 
 #: Any JSON value: small numbers (the range of positions and sizes), huge ones, NaN, strings, nesting.
 json_values = st.recursive(
-    st.none() | st.booleans() | st.integers(-3, 30) | st.integers() | st.floats(-3, 30) | st.floats()
+    st.none()
+    | st.booleans()
+    | st.integers(-3, 30)
+    | st.integers()
+    | st.floats(-3, 30)
+    | st.floats()
     | st.text(max_size=5),
     lambda inner: st.lists(inner, max_size=3) | st.dictionaries(st.text(max_size=3), inner, max_size=3),
     max_leaves=6,

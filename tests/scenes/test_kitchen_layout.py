@@ -159,7 +159,7 @@ def test_files_json_loads_would_mishandle_are_one_layout_error(tmp_path, text, m
 
 
 def test_a_duplicate_key_in_a_real_layout_is_refused(tmp_path):
-    text = small_layout().to_json().replace('{\n', '{\n  "name": "first",\n', 1)
+    text = small_layout().to_json().replace("{\n", '{\n  "name": "first",\n', 1)
     path = tmp_path / "twice.json"
     path.write_text(text, encoding="utf-8")
     with pytest.raises(InvalidLayoutError, match="duplicate key 'name'"):

@@ -113,9 +113,7 @@ def test_every_sampled_kitchen_layout_is_valid_or_a_named_error(params, seed, na
 # --------------------------------------------------------------------------- layout documents
 
 
-
 sampled_documents, parse = KITCHEN.documents, KITCHEN.parse
-
 
 
 @PROPERTY
@@ -199,5 +197,3 @@ def test_two_things_on_one_cell_are_named(doc, data):
     with pytest.raises(LayoutError) as info:
         parse(broken)
     assert expected in assert_one_line_layout_error(info.value)
-
-

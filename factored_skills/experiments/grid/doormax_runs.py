@@ -51,7 +51,11 @@ def doormax_curve(
     kind: Kind, layout: GridLayout, n: int, args: Any, rng: np.random.Generator, wall_seed: int
 ) -> DoormaxCurve:
     """Run DOORMAX in one test domain (see "DOORMAX's budget" in the module docstring)."""
-    env_kwargs: dict[str, object] = {"layout": layout, "view_size": args.view_size, "max_steps": args.max_steps}
+    env_kwargs: dict[str, object] = {
+        "layout": layout,
+        "view_size": args.view_size,
+        "max_steps": args.max_steps,
+    }
     if kind == "noisy":
         env_kwargs["n_noise"] = n
     else:

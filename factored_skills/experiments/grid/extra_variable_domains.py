@@ -22,7 +22,15 @@ from factoring.smdp_observed import smdp_q_learning_observed
 from minigrid_like.domain import GridDomain
 from scenes.grid_layout import GridLayout
 
-__all__ = ["EXPERIMENT_CODE", "Kind", "NoisyGridDomain", "build_domain", "redundant_seed", "seed_layouts", "smdp_learner"]
+__all__ = [
+    "EXPERIMENT_CODE",
+    "Kind",
+    "NoisyGridDomain",
+    "build_domain",
+    "redundant_seed",
+    "seed_layouts",
+    "smdp_learner",
+]
 
 Kind = Literal["redundant", "noisy"]
 EXPERIMENT_CODE = 45  # dissertation section 4.5; shared by both, so N = 0 is the same run in each
@@ -98,9 +106,7 @@ def build_domain(
     raise ValueError(f"unknown kind {kind!r}")
 
 
-def smdp_learner(
-    domain, options, rng: np.random.Generator, config: SMDPConfig
-) -> LearningResult:
+def smdp_learner(domain, options, rng: np.random.Generator, config: SMDPConfig) -> LearningResult:
     """The learner of both experiments: the fast latent-state learner where observations are
     deterministic, the fast observation-keyed one where they carry noise.
 
@@ -113,4 +119,6 @@ def smdp_learner(
     if domain.observation_table() is not None:
         return smdp_q_learning(domain, options, rng, config, key_variables=key)
     (observation_rng,) = rng.spawn(1)
-    return smdp_q_learning_observed(domain, options, rng, config, observation_rng=observation_rng, key_variables=key)
+    return smdp_q_learning_observed(
+        domain, options, rng, config, observation_rng=observation_rng, key_variables=key
+    )

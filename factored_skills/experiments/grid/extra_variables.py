@@ -79,10 +79,17 @@ MAX_N_VALUES = 16
 
 
 @dataclass(frozen=True)
-class AddedVariablesArgs(TestOptionsArgs, GroupArgs, GridTreeArgs, ViewArgs, GridSuiteArgs, LearnerArgs, RunArgs):
+class AddedVariablesArgs(
+    TestOptionsArgs, GroupArgs, GridTreeArgs, ViewArgs, GridSuiteArgs, LearnerArgs, RunArgs
+):
     """Redundant / noisy variables (§4.5): 5x5 view plus N added variables, all five methods, cap 1000."""
 
-    BOUNDS: ClassVar = {"train_episodes": (0, 100_000), "doormax_noisy_steps": (0, 10_000_000), "doormax_gamma": (0.0, 0.999999), "doormax_k": (1, 100)}
+    BOUNDS: ClassVar = {
+        "train_episodes": (0, 100_000),
+        "doormax_noisy_steps": (0, 10_000_000),
+        "doormax_gamma": (0.0, 0.999999),
+        "doormax_k": (1, 100),
+    }
     CHOICES: ClassVar = {"top_level": ("full", "abstraction")}
     RECORDED_WHEN_SET: ClassVar = ("top_level",)
 
@@ -107,7 +114,9 @@ class AddedVariablesArgs(TestOptionsArgs, GroupArgs, GridTreeArgs, ViewArgs, Gri
     out: str = "results/grid-added-variables"
 
     def check(self) -> None:
-        object.__setattr__(self, "n_values", ",".join(map(str, parse_n_values(self.n_values))))  # one spelling
+        object.__setattr__(
+            self, "n_values", ",".join(map(str, parse_n_values(self.n_values)))
+        )  # one spelling
         if self.doormax_noisy_steps != 0 and not self.max_steps <= self.doormax_noisy_steps <= 10_000_000:
             raise ValueError(
                 f"--doormax-noisy-steps must be 0 (no cap) or in --max-steps ({self.max_steps})..10000000 so "
@@ -131,7 +140,9 @@ def parse_n_values(text: str) -> tuple[int, ...]:
     if len(values) > MAX_N_VALUES or any(not 0 <= v <= MAX_ADDED for v in values):
         raise ValueError(f"--n-values: at most {MAX_N_VALUES} numbers, each in 0..{MAX_ADDED}, got {text!r}")
     if len(set(values)) != len(values) or values != sorted(values):
-        raise ValueError(f"--n-values must be distinct non-negative integers in increasing order, got {text!r}")
+        raise ValueError(
+            f"--n-values must be distinct non-negative integers in increasing order, got {text!r}"
+        )
     return tuple(values)
 
 
@@ -192,7 +203,9 @@ def _truth_domain(kind: Kind, args: AddedVariablesArgs, seed: int, domain, layou
     without it (ground truth needs a deterministic observation; noise is never relevant)."""
     if kind == "redundant" or not getattr(domain, "noise_block", None):
         return domain
-    return build_domain(kind, layout, 0, args.view_size, args.policy_scope, redundant_seed(seed, split, index))
+    return build_domain(
+        kind, layout, 0, args.view_size, args.policy_scope, redundant_seed(seed, split, index)
+    )
 
 
 def tested_options(args: AddedVariablesArgs, test, source, sets_for) -> tuple[list[list], list]:
@@ -223,7 +236,9 @@ def evaluate_factored(args: AddedVariablesArgs, test, source, sets_for, rng_for)
     return evaluate(domains, options_for, args.config(), rng_for, learner=smdp_learner), options_for, skips
 
 
-def added_bed(kind: Kind, args: AddedVariablesArgs, seed: int, train, test, layouts, rng_for, first_truths) -> TestBed:
+def added_bed(
+    kind: Kind, args: AddedVariablesArgs, seed: int, train, test, layouts, rng_for, first_truths
+) -> TestBed:
     """The test domains as the methods see them. Options without φ learn in the full test domains; φ
     methods are tested like the learned φ (``--test-options``, ``--top-level``). The oracle is the ground
     truth of the rules of the domain the tested options come from (the first training domain for
@@ -250,7 +265,9 @@ def added_bed(kind: Kind, args: AddedVariablesArgs, seed: int, train, test, layo
         test,
         source,
         learn,
-        factor=lambda j, sets: factored_test_options(args.test_options, test[0 if transferred else j], source, sets)[0],
+        factor=lambda j, sets: factored_test_options(
+            args.test_options, test[0 if transferred else j], source, sets
+        )[0],
         oracle=(lambda j: first) if transferred else oracle_of(own_truth),
         pool=lambda j: (train[0] if transferred else test[j]).variable_names,
         draw=lambda j, stream: rng_for(("test", 0 if transferred else j, stream)),
@@ -275,7 +292,9 @@ def smdp_unit(kind: Kind, args: AddedVariablesArgs, seed: int, n: int) -> dict:
     setting = LearnSetting("transferred", train_config, args.factorer(seed), args.group_threshold())
     loop = learn_factored_sets(train, setting, rng_for, learner=smdp_learner)
     source = list(train[0].options())
-    truths = ground_truth(_truth_domain(kind, args, seed, train[0], train_layouts[0], "train", 0))  # its options
+    truths = ground_truth(
+        _truth_domain(kind, args, seed, train[0], train_layouts[0], "train", 0)
+    )  # its options
     learned = loop[-1].factored_sets
     factored, options_for, skips = evaluate_factored(args, test, source, lambda j: learned, rng_for)
     bed = added_bed(kind, args, seed, train, test, (train_layouts, test_layouts), rng_for, truths)
@@ -325,4 +344,3 @@ def assemble(kind: Kind, args: AddedVariablesArgs, results: Mapping[Unit, object
         test_layouts=test_idx,
         train_colours=[layout.colours for layout in train_layouts],
     )
-

@@ -42,6 +42,7 @@ from factoring.sweep import Unit
 
 __all__ = ["experiment", "findings", "report", "summarise_runs"]
 
+
 def methods() -> tuple[str, ...]:
     """Table order: the learned φ, the baselines, DOORMAX (this experiment's own), then every other
     registered method (:mod:`factoring.methods`)."""
@@ -52,7 +53,13 @@ def methods() -> tuple[str, ...]:
 
 def labels() -> dict[str, str]:
     """Plot label of every method of :func:`methods`."""
-    return {"factored": "factored options", **{m.name: m.label for m in registry.compared()}, "doormax": "DOORMAX (OO-MDP)"}
+    return {
+        "factored": "factored options",
+        **{m.name: m.label for m in registry.compared()},
+        "doormax": "DOORMAX (OO-MDP)",
+    }
+
+
 PLOT_STYLES = {**STYLES, "factored options": {"color": "tab:blue"}, "DOORMAX (OO-MDP)": {"color": "tab:red"}}
 
 
@@ -82,7 +89,9 @@ def _trend(totals: np.ndarray, ns: Sequence[int], first: int, last: int) -> dict
     }
 
 
-def findings(kind: Kind, totals: Mapping[str, np.ndarray], ns: Sequence[int], top_level: str = "full") -> dict:
+def findings(
+    kind: Kind, totals: Mapping[str, np.ndarray], ns: Sequence[int], top_level: str = "full"
+) -> dict:
     """The dissertation's findings for ``kind`` by the rule of :mod:`factoring.statistics`; ``totals`` maps a
     method to its per-seed total rewards ``(seeds, N values)``. With the ``abstraction`` top level, also the
     claim that reading is for (issue 13): factored options hold while Q-learning and unfactored options
@@ -110,7 +119,10 @@ def findings(kind: Kind, totals: Mapping[str, np.ndarray], ns: Sequence[int], to
                 "reproduced": all(c["reproduced"] for per_n in best.values() for c in per_n.values()),
                 "doormax_minus_each_method_per_n": best,
             },
-            "factored_flat_as_n_grows": {"reproduced": trend["factored"]["holds"]["reproduced"], **trend["factored"]},
+            "factored_flat_as_n_grows": {
+                "reproduced": trend["factored"]["holds"]["reproduced"],
+                **trend["factored"],
+            },
             "unfactored_and_q_learning_fall": {
                 "reproduced": falls("unfactored") and falls("none"),
                 "unfactored": trend["unfactored"],
@@ -175,7 +187,10 @@ def summarise_runs(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun
     training = np.stack([r.training for r in runs])  # (seeds, N, tasks, training episodes)
     per_task = {
         str(n): {
-            str(t + 1): {"mean": float(training[:, i, t].sum(axis=-1).mean()), "std": float(training[:, i, t].sum(axis=-1).std())}
+            str(t + 1): {
+                "mean": float(training[:, i, t].sum(axis=-1).mean()),
+                "std": float(training[:, i, t].sum(axis=-1).std()),
+            }
             for t in range(n_max)
         }
         for i, n in enumerate(ns)
@@ -192,7 +207,9 @@ def summarise_runs(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun
     reused = kind == "redundant" and not args.doormax_include_redundant
     return {
         "experiment": f"grid {kind}",
-        "dissertation": "section 4.5, " + ("Fig. 4.9" if kind == "redundant" else "Fig. 4.10") + ", Appendix C",
+        "dissertation": "section 4.5, "
+        + ("Fig. 4.9" if kind == "redundant" else "Fig. 4.10")
+        + ", Appendix C",
         "args": config_of(args),
         "seeds": [r.seed for r in runs],
         "n_values": list(ns),
@@ -206,7 +223,9 @@ def summarise_runs(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun
         ),
         "methods": table,
         "training_domain_total_reward_per_task": per_task,
-        "factored_sets": {str(n): consensus_of([r.factored_sets[i][-1] for r in runs]) for i, n in enumerate(ns)},
+        "factored_sets": {
+            str(n): consensus_of([r.factored_sets[i][-1] for r in runs]) for i, n in enumerate(ns)
+        },
         "added_variables_in_phi": {
             str(n): {
                 "algorithm_1": _added_share(runs, i, prefix, raw=True),
@@ -217,12 +236,16 @@ def summarise_runs(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun
         "skipped_test_options": {
             str(n): dict(sum((Counter(r.skipped[i]) for r in runs), Counter())) for i, n in enumerate(ns)
         },
-        "option_diagnostics": {str(n): merge_profiles(r.diagnostics[i] for r in runs) for i, n in enumerate(ns)},
+        "option_diagnostics": {
+            str(n): merge_profiles(r.diagnostics[i] for r in runs) for i, n in enumerate(ns)
+        },
         "phi_recovery_after_grouping": {
             str(n): {str(t + 1): recovery_of([r.phi_scores[i][t] for r in runs]) for t in range(n_max)}
             for i, n in enumerate(ns)
         },
-        "stuck_executions_per_seed": {str(n): float(np.mean([r.stuck[i] for r in runs])) for i, n in enumerate(ns)},
+        "stuck_executions_per_seed": {
+            str(n): float(np.mean([r.stuck[i] for r in runs])) for i, n in enumerate(ns)
+        },
         "doormax": {
             "max_steps_per_noisy_test_domain": args.doormax_noisy_steps or None,
             "measured_episodes": {
@@ -235,7 +258,9 @@ def summarise_runs(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun
             },
             "curve_filled": bool((measured < args.episodes).any()),
             "fill_rule": f"mean return of the last {DOORMAX_FILL_WINDOW} measured episodes",
-            "mean_steps_per_test_domain": {str(n): float(doormax_steps[:, i].mean()) for i, n in enumerate(ns)},
+            "mean_steps_per_test_domain": {
+                str(n): float(doormax_steps[:, i].mean()) for i, n in enumerate(ns)
+            },
             "run_once_for_every_n": reused,
             "unlearnable_test_domains": unlearnable,
         },
@@ -303,7 +328,9 @@ def report(kind: Kind, args: AddedVariablesArgs, results: Mapping[Unit, object],
             **{
                 f"N={n}": {
                     "after_tasks": {str(t + 1): s for t, s in enumerate(run.factored_sets[i])},
-                    "algorithm_1_before_grouping": {str(t + 1): s for t, s in enumerate(run.raw_factored_sets[i])},
+                    "algorithm_1_before_grouping": {
+                        str(t + 1): s for t, s in enumerate(run.raw_factored_sets[i])
+                    },
                 }
                 for i, n in enumerate(ns)
             },
@@ -320,7 +347,9 @@ def report(kind: Kind, args: AddedVariablesArgs, results: Mapping[Unit, object],
     compact = ("v", "wallDist", "noise")
     for i, n in enumerate(ns):
         title = f"\nN = {n}: phi after {args.n_train} task(s), seed 0 (Algorithm 1 -> after grouping):"
-        lines += phi_lines(title, runs[0].factored_sets[i][-1], before=runs[0].raw_factored_sets[i][-1], compact=compact)
+        lines += phi_lines(
+            title, runs[0].factored_sets[i][-1], before=runs[0].raw_factored_sets[i][-1], compact=compact
+        )
     measured = summary["doormax"]["measured_episodes"]
     lines.append(
         "\nDOORMAX episodes run per test domain (rest of the curve filled): "
@@ -346,7 +375,9 @@ def report(kind: Kind, args: AddedVariablesArgs, results: Mapping[Unit, object],
     )
 
 
-def _payload(kind: Kind, args: AddedVariablesArgs, earlier: Mapping[Unit, object]) -> tuple[Kind, AddedVariablesArgs]:
+def _payload(
+    kind: Kind, args: AddedVariablesArgs, earlier: Mapping[Unit, object]
+) -> tuple[Kind, AddedVariablesArgs]:
     return kind, args
 
 

@@ -50,7 +50,9 @@ VIEW_SIZES = (3, 5, 7)
 
 
 @dataclass(frozen=True)
-class GridsizeArgs(PortableArgs, TestOptionsArgs, GridTreeArgs, GroupArgs, GridSuiteArgs, LearnerArgs, RunArgs):
+class GridsizeArgs(
+    PortableArgs, TestOptionsArgs, GridTreeArgs, GroupArgs, GridSuiteArgs, LearnerArgs, RunArgs
+):
     """Local view size (App. B): the grouping loop with 3x3, 5x5 and 7x7 egocentric views."""
 
     out: str = "results/grid-gridsize"
@@ -62,7 +64,9 @@ def settings(args: GridsizeArgs) -> dict[str, GridSetting]:
     ``--test-options`` names."""
     threshold = args.group_threshold()
     return {
-        f"k{k}": GridSetting(k, args.exploration(), args.test_options, threshold, portable=args.portable_setting())  # type: ignore[arg-type]
+        f"k{k}": GridSetting(
+            k, args.exploration(), args.test_options, threshold, portable=args.portable_setting()
+        )  # type: ignore[arg-type]
         for k in VIEW_SIZES
     }
 
@@ -122,7 +126,9 @@ def report(args: GridsizeArgs, results: Mapping[Unit, object], out: Path) -> Out
     found = {
         **{k: v for k, v in found.items() if k != "rule"},
         "learned_phi_controls": {
-            label[k]: control_findings(factored[k].sum(axis=-1), {n: c.sum(axis=-1) for n, c in baselines[k].items()})
+            label[k]: control_findings(
+                factored[k].sum(axis=-1), {n: c.sum(axis=-1) for n, c in baselines[k].items()}
+            )
             for k in VIEW_SIZES
         },
         "rule": found["rule"],
@@ -134,9 +140,16 @@ def report(args: GridsizeArgs, results: Mapping[Unit, object], out: Path) -> Out
     figures = []
     for k in VIEW_SIZES:
         figures += grid_figures(
-            out, f"{title}: {k}x{k} view", label[k], factored[k], baselines[k], runs[k][0],
-            curves_name=f"learning_curves_view{k}", every_task=False,
-            tree_suffix=f"_view{k}", tree_note=f", {k}x{k} view",
+            out,
+            f"{title}: {k}x{k} view",
+            label[k],
+            factored[k],
+            baselines[k],
+            runs[k][0],
+            curves_name=f"learning_curves_view{k}",
+            every_task=False,
+            tree_suffix=f"_view{k}",
+            tree_note=f", {k}x{k} view",
         )
     comparison = {f"{label[k]}, {n_max} tasks": factored[k][:, n_max - 1] for k in VIEW_SIZES}
     comparison.update(baseline_labelled(baselines[5], ["perfect", "none"]))
@@ -147,7 +160,9 @@ def report(args: GridsizeArgs, results: Mapping[Unit, object], out: Path) -> Out
     )
     for k in VIEW_SIZES:
         recovery = summary["phi_recovery"][label[k]]["after_grouping"]
-        figures.append(recovery_figure(out, f"phi_recovery_view{k}", recovery, f"{title}: phi recovery, {k}x{k} view"))
+        figures.append(
+            recovery_figure(out, f"phi_recovery_view{k}", recovery, f"{title}: phi recovery, {k}x{k} view")
+        )
     lines = []
     for k in VIEW_SIZES:
         heading = f"\n{k}x{k} view: phi after {n_max} tasks, most common over seeds:"

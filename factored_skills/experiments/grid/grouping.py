@@ -54,7 +54,9 @@ LABELS = {"t1": "factored t=1", "half": "factored t=50%"}
 
 
 @dataclass(frozen=True)
-class GroupingArgs(PortableArgs, TestOptionsArgs, GridTreeArgs, ViewArgs, GridSuiteArgs, LearnerArgs, RunArgs):
+class GroupingArgs(
+    PortableArgs, TestOptionsArgs, GridTreeArgs, ViewArgs, GridSuiteArgs, LearnerArgs, RunArgs
+):
     """Variable grouping (§4.4.1): local-view options learned once, grouping threshold t = 1 vs t = 50 %."""
 
     out: str = "results/grid-grouping"
@@ -67,7 +69,11 @@ def settings(args: GroupingArgs) -> dict[str, GridSetting]:
     options or portable ones (``--options``)."""
     return {
         key: GridSetting(
-            args.view_size, args.exploration(), args.test_options, threshold, trees=key == "half",  # type: ignore[arg-type]
+            args.view_size,
+            args.exploration(),
+            args.test_options,
+            threshold,
+            trees=key == "half",  # type: ignore[arg-type]
             portable=args.portable_setting(),
         )
         for key, threshold in THRESHOLDS.items()
@@ -83,7 +89,8 @@ def findings(factored: Mapping[str, np.ndarray], baselines: Mapping[str, np.ndar
     n_max = factored["t1"].shape[1]
     auc = {key: curves.sum(axis=2) for key, curves in factored.items()}
     final = {
-        key: np.array([asymptotic_performance(curve) for curve in curves[:, -1]]) for key, curves in factored.items()
+        key: np.array([asymptotic_performance(curve) for curve in curves[:, -1]])
+        for key, curves in factored.items()
     }
     early = [n for n in (1, 3) if n <= n_max]
     faster = {n: paired_claim(auc["t1"][:, n - 1], auc["half"][:, n - 1], "greater") for n in early}
@@ -123,7 +130,11 @@ def _comparison(out: Path, title: str, factored: Mapping[str, np.ndarray], shown
             curves[label] = factored[key][:, n - 1]
             styles[label] = {"linestyle": linestyle, "color": f"C{shown.index(n)}"}
     return plot_learning_curves(
-        curves, out / "grouping_comparison.png", f"{title}: t=1 dotted, t=50% solid", shade=False, styles=styles
+        curves,
+        out / "grouping_comparison.png",
+        f"{title}: t=1 dotted, t=50% solid",
+        shade=False,
+        styles=styles,
     )
 
 
@@ -141,7 +152,9 @@ def report(args: GroupingArgs, results: Mapping[Unit, object], out: Path) -> Out
         for name, c in stacked(runs[key])[1].items()
         if c.ndim == 3
     }
-    table = method_table({**{LABELS[k]: v for k, v in factored.items()}, **matched}, baselines, args.threshold)
+    table = method_table(
+        {**{LABELS[k]: v for k, v in factored.items()}, **matched}, baselines, args.threshold
+    )
     found = findings(factored, baselines)
     per_seed = {name: c.sum(axis=-1) for name, c in baselines.items()}
     found = {
@@ -161,13 +174,21 @@ def report(args: GroupingArgs, results: Mapping[Unit, object], out: Path) -> Out
     figures = []
     for key in THRESHOLDS:
         figures += grid_figures(
-            out, f"{title}: {LABELS[key]}", LABELS[key], factored[key], baselines, runs[key][0],
-            curves_name=f"learning_curves_{key}", tree_note=f", {LABELS[key]}",
+            out,
+            f"{title}: {LABELS[key]}",
+            LABELS[key],
+            factored[key],
+            baselines,
+            runs[key][0],
+            curves_name=f"learning_curves_{key}",
+            tree_note=f", {LABELS[key]}",
         )
     figures.append(lambda: _comparison(out, title, factored, shown))
     for key in THRESHOLDS:
         recovery = summary["phi_recovery"][LABELS[key]]["after_grouping"]
-        figures.append(recovery_figure(out, f"phi_recovery_{key}", recovery, f"{title}: phi recovery, {LABELS[key]}"))
+        figures.append(
+            recovery_figure(out, f"phi_recovery_{key}", recovery, f"{title}: phi recovery, {LABELS[key]}")
+        )
     lines = []
     for key in THRESHOLDS:
         run = runs[key][0]

@@ -83,7 +83,9 @@ def settings(args: InitialArgs) -> dict[str, GridSetting]:
 UNITS = GridUnits(EXPERIMENT_CODE, settings)
 
 
-def findings(factored: np.ndarray, baselines: Mapping[str, np.ndarray], table: Mapping, runs: list[GridRun]) -> dict:
+def findings(
+    factored: np.ndarray, baselines: Mapping[str, np.ndarray], table: Mapping, runs: list[GridRun]
+) -> dict:
     """§4.3, by the rule of :mod:`factoring.statistics`: factored beats none after 1 task; it rises toward
     perfect by the last task (AUC after the last task above AUC after 1); the learned φ against its
     controls (:mod:`factored_skills.experiments.phi_controls`); φ as in §3.1.1."""
@@ -124,7 +126,9 @@ def report(args: InitialArgs, results: Mapping[Unit, object], out: Path) -> Outp
     for n in sorted({1, n_max}):
         title = f"\nphi after {n} task(s), seed {first.seed}, training colours {first.train_colours[:n]}:"
         lines += phi_lines(title, first.factored_sets[n - 1])
-    lines += consensus_lines(f"\nphi after {n_max} tasks, most common over seeds:", summary["factored_sets"][str(n_max)])
+    lines += consensus_lines(
+        f"\nphi after {n_max} tasks, most common over seeds:", summary["factored_sets"][str(n_max)]
+    )
     title = f"grid initial ({len(runs)} seeds, {args.n_test} test domains each)"
     return grid_outputs(
         args,
@@ -136,7 +140,11 @@ def report(args: InitialArgs, results: Mapping[Unit, object], out: Path) -> Outp
         curves_readme="factored: (seeds, training tasks, episodes); perfect/none/unfactored: (seeds, episodes); "
         "episode rewards averaged over each seed's test domains",
         figures=grid_figures(out, title, "factored", factored, baselines, first)
-        + [recovery_figure(out, "phi_recovery", summary["phi_recovery"]["algorithm_1"], title + ": phi recovery")],
+        + [
+            recovery_figure(
+                out, "phi_recovery", summary["phi_recovery"]["algorithm_1"], title + ": phi recovery"
+            )
+        ],
         out=out,
     )
 

@@ -74,7 +74,9 @@ def _grid_layout(path: str, sha256: str, flag: str) -> GridLayout:
         raise ValueError(f"{flag} {path}: cannot read it ({exc.strerror or exc})") from None
 
 
-def seed_layouts(args: Any, seed: int) -> tuple[list[LayoutId], list[LayoutId], list[GridLayout], list[GridLayout]]:
+def seed_layouts(
+    args: Any, seed: int
+) -> tuple[list[LayoutId], list[LayoutId], list[GridLayout], list[GridLayout]]:
     """The seed's training and evaluated layouts, as ids and layouts: the draw of every grid experiment.
 
     A count draws from the suite as :func:`draw_layouts` does (the same layouts for a seed in every
@@ -84,8 +86,12 @@ def seed_layouts(args: Any, seed: int) -> tuple[list[LayoutId], list[LayoutId], 
     rng = np.random.default_rng([args.suite_seed, seed])
     roles = (
         ("train_domains", suite.fit_indices, suite.train, ""),
-        (args.evaluated_field(), _held_out(suite, args.split), evaluation_layouts(args.suite_seed, args.split),
-         f" for the {args.split} split"),
+        (
+            args.evaluated_field(),
+            _held_out(suite, args.split),
+            evaluation_layouts(args.suite_seed, args.split),
+            f" for the {args.split} split",
+        ),
     )
     drawn: list[tuple[list[LayoutId], list[GridLayout]]] = []
     for name, pool, layouts, where in roles:
@@ -116,7 +122,12 @@ def sample_domains(
     suite = sample_suite(suite_seed)
     train_idx, test_idx = draw_layouts(suite_seed, seed, n_train, n_test, split)
     held_out = evaluation_layouts(suite_seed, split)
-    kwargs = {"view_size": view_size, "policy_scope": policy_scope, "door_initiation": door_initiation, "egocentric": egocentric}
+    kwargs = {
+        "view_size": view_size,
+        "policy_scope": policy_scope,
+        "door_initiation": door_initiation,
+        "egocentric": egocentric,
+    }
     train = [GridDomain(suite.train[i], **kwargs) for i in train_idx]  # type: ignore[arg-type]
     test = [GridDomain(held_out[i], **kwargs) for i in test_idx]  # type: ignore[arg-type]
     return train_idx, test_idx, train, test

@@ -136,7 +136,10 @@ def grid_figures(
     if every_task:
         figures.append(
             lambda: plot_learning_curves(
-                {**task_curves(label, factored, range(1, n_max + 1)), **baseline_labelled(baselines, ["perfect"])},
+                {
+                    **task_curves(label, factored, range(1, n_max + 1)),
+                    **baseline_labelled(baselines, ["perfect"]),
+                },
                 out / f"{curves_name}_all.png",
                 title + ": every number of tasks",
                 shade=False,
@@ -147,14 +150,21 @@ def grid_figures(
     for n, (tree, features) in sorted(run.trees.items()):
         caption = f"{variable} after {n} training domain{'s' * (n > 1)}{tree_note} (seed {run.seed})"
         path = out / f"tree_{variable}_after_{n}{tree_suffix}.png"
-        figures.append(lambda tree=tree, features=features, path=path, caption=caption: plot_decision_tree(tree, features, path, caption))
+        figures.append(
+            lambda tree=tree, features=features, path=path, caption=caption: plot_decision_tree(
+                tree, features, path, caption
+            )
+        )
     return figures
 
 
 def diagnostics_by_task(runs: Sequence[GridRun], n_max: int) -> dict[str, dict[str, dict[str, float]]]:
     """Per task count, per test option: executions by how they ended, completion and stuck rates, and
     initiation precision, summed over seeds and test domains (:mod:`factoring.diagnostics`)."""
-    return {str(n): merge_profiles([run.diagnostics[n - 1] for run in runs if run.diagnostics]) for n in range(1, n_max + 1)}
+    return {
+        str(n): merge_profiles([run.diagnostics[n - 1] for run in runs if run.diagnostics])
+        for n in range(1, n_max + 1)
+    }
 
 
 GridRuns = Sequence[GridRun] | Mapping[str, Sequence[GridRun]]
@@ -222,7 +232,9 @@ def grid_outputs(
         curves_readme=curves_readme,
         figures=[
             *figures,
-            total_reward_figure(out, summary["methods"], summary["experiment"], "number of training tasks (domains)"),
+            total_reward_figure(
+                out, summary["methods"], summary["experiment"], "number of training tasks (domains)"
+            ),
         ],
         lines=head + lines + findings_lines(summary["findings"]),
     )

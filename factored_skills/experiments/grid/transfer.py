@@ -142,7 +142,11 @@ def run_grid_transfer(args: Any, seed: int, setting: GridSetting, experiment_cod
     train_idx, test_idx, train, test = seed_domains(args, seed, setting.view_size, setting.door_initiation)
     rng_for = rng_factory(experiment_code, seed)
     transfer = TransferSetting(
-        setting.explore, setting.test_options, args.config(), args.factorer(seed), setting.threshold,
+        setting.explore,
+        setting.test_options,
+        args.config(),
+        args.factorer(seed),
+        setting.threshold,
         setting.portable,
     )
     steps = sequential_transfer(train, test, transfer, rng_for)
@@ -244,6 +248,8 @@ def method_names() -> list[str]:
     """The methods every grid experiment runs once per seed beside its settings' transfer loops
     (:func:`factoring.methods.once`; the controls matched to φ run inside the transfer loop's unit)."""
     return [m.name for m in registry.once()]
+
+
 #: Every grid experiment's presets: the dissertation's settings, and a small run for a first look.
 GRID_PRESETS: dict[str, dict[str, Any]] = {
     "paper": {},

@@ -35,7 +35,12 @@ from kitchen_sim.tasks.roles import role_map
 
 
 def transferred_options(
-    args: KitchenSettings, test: KitchenDomain, source: KitchenDomain, sets: Mapping[str, Iterable[str]], n: int, unit: EvalUnit
+    args: KitchenSettings,
+    test: KitchenDomain,
+    source: KitchenDomain,
+    sets: Mapping[str, Iterable[str]],
+    n: int,
+    unit: EvalUnit,
 ) -> tuple[list[ExecutableOption], dict[str, str]]:
     """The factored options tested after ``n + 1`` training kitchens, by ``--policy-inputs``, and those left
     out (why).
@@ -108,7 +113,9 @@ def kitchen_bed(
     return TestBed(
         views,
         source,
-        lambda j, options, sets: smdp_q_learning(views[j], options, rng_for(("test", j)), config).episode_rewards,
+        lambda j, options, sets: (
+            smdp_q_learning(views[j], options, rng_for(("test", j)), config).episode_rewards
+        ),
         factor=factor,
         oracle=oracle_of(lambda j: (source_domain, source)),
         pool=lambda j: source_domain.variable_names,
@@ -153,7 +160,9 @@ def evaluate_unit(payload: tuple[KitchenSettings, dict[Unit, EvalUnit]], key: Un
             q_values = result.q_values
     baselines = {
         name: curves.mean(axis=0)
-        for name, curves in compare(kitchen_bed(args, unit, test, source_domain, views, config, rng_for), registry.once()).items()
+        for name, curves in compare(
+            kitchen_bed(args, unit, test, source_domain, views, config, rng_for), registry.once()
+        ).items()
     }
     matched: dict[str, list[np.ndarray]] = {m.name: [] for m in registry.matched()}
     for sets in unit.factored_sets:  # the controls matched to the φ learned by then

@@ -31,8 +31,14 @@ def task_pools(task: str) -> dict[str, list[str]]:
     hosting = [f"train/{i}" for i in split["train"]]
     held = validation_count(len(hosting))
     if len(hosting) <= held:
-        raise ValueError(f"kitchen task {task!r} is hosted by {len(hosting)} training layouts; it needs at least 2")
-    return {"training": hosting[:-held], "validation": hosting[-held:], "test": [f"test/{i}" for i in split["test"]]}
+        raise ValueError(
+            f"kitchen task {task!r} is hosted by {len(hosting)} training layouts; it needs at least 2"
+        )
+    return {
+        "training": hosting[:-held],
+        "validation": hosting[-held:],
+        "test": [f"test/{i}" for i in split["test"]],
+    }
 
 
 def kitchen_pools(split: str, task: str = DEFAULT_TASK) -> tuple[list[str], list[str]]:
@@ -46,9 +52,7 @@ def layout_record(args: KitchenSettings) -> dict[str, object]:
     tasks = dict.fromkeys((args.train_task, args.test_task))
     splits = kitchen_task_splits()
     record: dict[str, object] = {
-        "tasks": {
-            task: {**task_pools(task), "excluded": splits[task]["excluded"]} for task in tasks
-        },
+        "tasks": {task: {**task_pools(task), "excluded": splits[task]["excluded"]} for task in tasks},
         "training_task": args.train_task,
         "evaluated_task": args.test_task,
         "training": task_pools(args.train_task)["training"],
@@ -101,7 +105,10 @@ def seed_design(args: KitchenSettings, seed: int) -> SeedDesign:
     held_out = kitchen_pools(args.split, args.test_task)[1]
     evaluated = args.evaluated_field()
     counts = {"train_layouts": len(fit), evaluated: len(held_out)}
-    if any(not isinstance(getattr(args, name), str) and getattr(args, name) > most for name, most in counts.items()):
+    if any(
+        not isinstance(getattr(args, name), str) and getattr(args, name) > most
+        for name, most in counts.items()
+    ):
         raise ValueError(
             f"--train-layouts must be in 1..{len(fit)} (training kitchens hosting {args.train_task}) and "
             f"--test-layouts in 1..{len(held_out)} ({args.split} kitchens hosting {args.test_task}) for the "

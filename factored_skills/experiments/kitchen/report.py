@@ -107,7 +107,9 @@ def skipped_table(results: Sequence[EvalResult], n_max: int) -> dict[str, dict[s
     return table
 
 
-def findings(table: MetricTable, factored: np.ndarray, methods: Mapping[str, np.ndarray]) -> dict[str, dict[str, Any]]:
+def findings(
+    table: MetricTable, factored: np.ndarray, methods: Mapping[str, np.ndarray]
+) -> dict[str, dict[str, Any]]:
     """The dissertation's finding, by the rule of :mod:`factoring.statistics`: factored beats no options
     after every number of training kitchens, and rises toward perfect options (AUC after the last training
     kitchen above AUC after the first).
@@ -236,7 +238,8 @@ def kitchen_outputs(
         "option_diagnostics": diagnostics_table(results, n_max),
         "phi_recovery": phi_recovery(training, n_max),
         "stuck_rate": {
-            n: {option: round(v["stuck_rate"], 4) for option, v in per_option.items()} for n, per_option in stuck.items()
+            n: {option: round(v["stuck_rate"], 4) for option, v in per_option.items()}
+            for n, per_option in stuck.items()
         },
         "skipped_test_options": skipped_table(results, n_max),
         "training_stops": {str(t.design.seed): t.train_stops for t in training},
@@ -277,7 +280,11 @@ def kitchen_outputs(
         figures=_figures(args, factored, baselines, training[0], out)
         + [
             recovery_figure(
-                out, "phi_recovery", summary["phi_recovery"]["after_grouping"], "kitchen: phi recovery", "training kitchens"
+                out,
+                "phi_recovery",
+                summary["phi_recovery"]["after_grouping"],
+                "kitchen: phi recovery",
+                "training kitchens",
             ),
             total_reward_figure(out, summary["methods"], "kitchen run", "number of training kitchens"),
         ],
@@ -289,7 +296,9 @@ def _ci(bounds: Sequence[float]) -> str:
     return f"{bounds[0]:+.0f}, {bounds[1]:+.0f}"
 
 
-def summary_lines(args: KitchenArgs, summary: Mapping[str, Any], experiment: str = "kitchen run") -> list[str]:
+def summary_lines(
+    args: KitchenArgs, summary: Mapping[str, Any], experiment: str = "kitchen run"
+) -> list[str]:
     """The one-screen summary at the end of a run."""
     n_max = args.n_train
     shown = tasks_shown(n_max)
@@ -307,9 +316,12 @@ def summary_lines(args: KitchenArgs, summary: Mapping[str, Any], experiment: str
         rates = summary["stuck_rate"][str(n)]
         text = ", ".join(f"{o} {100 * r:.0f}%" for o, r in rates.items()) or "no transferred option runs"
         lines.append(f"stuck executions of transferred options after {n} kitchen{'s' * (n > 1)}: {text}")
-    lines += consensus_lines(f"phi after {n_max} kitchens, most common over seeds:", summary["factored_sets"][str(n_max)])
+    lines += consensus_lines(
+        f"phi after {n_max} kitchens, most common over seeds:", summary["factored_sets"][str(n_max)]
+    )
     gain = ", ".join(
-        f"n={n}: {beats['auc_gain_over_none'][n - 1]:+.0f} [{_ci(beats['auc_gain_ci95'][n - 1])}]" for n in shown
+        f"n={n}: {beats['auc_gain_over_none'][n - 1]:+.0f} [{_ci(beats['auc_gain_ci95'][n - 1])}]"
+        for n in shown
     )
     video = summary["video"]
     lines += [

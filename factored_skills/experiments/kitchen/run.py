@@ -131,7 +131,9 @@ def _eval_unit_list(args: KitchenSettings) -> list[Unit]:
     return [Unit("eval", seed, part=j) for seed in range(args.seeds) for j in range(args.n_test)]
 
 
-def _eval_payload(args: KitchenSettings, earlier: Mapping[Unit, object]) -> tuple[KitchenSettings, dict[Unit, EvalUnit]]:
+def _eval_payload(
+    args: KitchenSettings, earlier: Mapping[Unit, object]
+) -> tuple[KitchenSettings, dict[Unit, EvalUnit]]:
     return args, eval_units(args, earlier)  # type: ignore[arg-type]
 
 
@@ -148,7 +150,9 @@ def _film_payload(
     return args, earlier[Unit("train", 0)], eval_units(args, earlier)[first], earlier[first]  # type: ignore[return-value]
 
 
-def film_unit(payload: tuple[KitchenSettings, KitchenTraining, EvalUnit, EvalResult], unit: Unit) -> dict[str, Any]:
+def film_unit(
+    payload: tuple[KitchenSettings, KitchenTraining, EvalUnit, EvalResult], unit: Unit
+) -> dict[str, Any]:
     """Stage 3: film the learned agent (:func:`film_learned_agent`) into a scratch folder and keep what
     was written: ``{"video": summary entry, "files": {"frames/<name>": the file's bytes (uint8)}}``.
 
@@ -178,7 +182,9 @@ def frame_files(film: Mapping[str, Any]) -> dict[str, bytes]:
     for name, data in film["files"].items():
         folder, _, base = name.partition("/")
         if folder != FRAMES or not _FRAME_FILE.fullmatch(base):
-            raise StoreError(f"the stored film holds {name!r}, not a frame or video of {FRAMES}/ (edited by hand?)")
+            raise StoreError(
+                f"the stored film holds {name!r}, not a frame or video of {FRAMES}/ (edited by hand?)"
+            )
         files[name] = np.asarray(data, dtype=np.uint8).tobytes()
     return files
 
@@ -200,7 +206,9 @@ def report(args: KitchenSettings, results: Mapping[Unit, object], out: Path, **s
     evals = eval_units(args, dict(zip(train_units(args), training)))
     outcomes: list[EvalResult] = [results[unit] for unit in evals]  # type: ignore[misc]
     film: Mapping[str, Any] = results[FILM_UNIT]  # type: ignore[assignment]
-    outputs = kitchen_outputs(args, training, list(evals.values()), outcomes, dict(film["video"]), out, **summary)
+    outputs = kitchen_outputs(
+        args, training, list(evals.values()), outcomes, dict(film["video"]), out, **summary
+    )
     outputs.files.update(frame_files(film))
     return outputs
 

@@ -104,11 +104,15 @@ def tree_variables(task: str, variable_names: Sequence[str]) -> tuple[str, ...]:
     stage = get_task(task).stages[0]
 
     def first(kind: str, attribute: str) -> list[str]:
-        found = [v for v in variable_names if v.split(".")[0].split("_")[0] == kind and v.endswith("." + attribute)]
+        found = [
+            v for v in variable_names if v.split(".")[0].split("_")[0] == kind and v.endswith("." + attribute)
+        ]
         return found[:1]
 
     return tuple(
-        first(stage.obj, "isPickedUp") + first(stage.obj, "visible") + first(stage.obj, "bearing")
+        first(stage.obj, "isPickedUp")
+        + first(stage.obj, "visible")
+        + first(stage.obj, "bearing")
         + first(stage.target, "visible")
     )
 
@@ -341,5 +345,3 @@ class EvalResult:
     seconds: float
     initiation: list[dict[str, dict[str, int]]] = field(default_factory=list)
     """Per number of training kitchens, per option: initiable states and how many it completes from."""
-
-

@@ -50,7 +50,10 @@ def train_seed(args: KitchenSettings, seed: int) -> KitchenTraining:
     if args.policy_inputs == "portable":
         logs = [(s.trajectories, d.value_referents()) for s, d in zip(steps, domains)]
         targets = [
-            {name: list(target_groups(logs[:n], name, phi)) for name, phi in steps[n - 1].factored_sets.items()}
+            {
+                name: list(target_groups(logs[:n], name, phi))
+                for name, phi in steps[n - 1].factored_sets.items()
+            }
             for n in range(1, len(steps) + 1)
         ]
     draw = (1, len(steps)) if seed == 0 else ()

@@ -25,7 +25,7 @@ def q_star(domain) -> np.ndarray:
 
 
 def _only(transitions):
-    (p, nxt, r, done), = transitions
+    ((p, nxt, r, done),) = transitions
     assert p == 1.0
     return nxt, r, done
 
@@ -49,8 +49,12 @@ def test_encode_and_decode_are_inverse_on_every_taxi_state(domain):
 def test_touch_conditions_agree_with_the_true_dynamics(domain):
     """touchN/S/E/W(taxi, wall) holds exactly where Taxi's own move in that direction is blocked."""
     names = [t.name for t in domain.description.global_terms]
-    moves = {"touchS(taxi, wall)": SOUTH, "touchN(taxi, wall)": NORTH, "touchE(taxi, wall)": EAST,
-             "touchW(taxi, wall)": WEST}
+    moves = {
+        "touchS(taxi, wall)": SOUTH,
+        "touchN(taxi, wall)": NORTH,
+        "touchE(taxi, wall)": EAST,
+        "touchW(taxi, wall)": WEST,
+    }
     for i in domain.non_terminal_indices():
         state = domain.encode(i)
         bits = domain.description.global_condition(state)

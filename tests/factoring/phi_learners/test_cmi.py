@@ -23,7 +23,9 @@ from tests.factoring.toy_domains import corridor
 
 def explored(domain, seed: int = 0, episodes: int = 60) -> Trajectories:
     """The log of SMDP Q-learning with the domain's own options (as a first training domain is explored)."""
-    return smdp_q_learning(domain, list(domain.options()), np.random.default_rng(seed), SMDPConfig(n_episodes=episodes)).trajectories
+    return smdp_q_learning(
+        domain, list(domain.options()), np.random.default_rng(seed), SMDPConfig(n_episodes=episodes)
+    ).trajectories
 
 
 def relevant(domain) -> dict[str, frozenset[str]]:
@@ -48,10 +50,16 @@ def covering_log(domain) -> Trajectories:
     """Every option executed once from every latent state it can start in: a log that covers the states."""
     options = list(domain.optimal_options())
     observations = observation_matrix(domain)
-    compiled, outcomes = compiled_outcomes(options, domain.variable_names, observations, domain.transition_table(), 0.9)
+    compiled, outcomes = compiled_outcomes(
+        options, domain.variable_names, observations, domain.transition_table(), 0.9
+    )
     o, s = np.nonzero(compiled.available)
     return Trajectories(
-        tuple(domain.variable_names), tuple(compiled.names), observations[s], o, observations[outcomes.end[o, s]]
+        tuple(domain.variable_names),
+        tuple(compiled.names),
+        observations[s],
+        o,
+        observations[outcomes.end[o, s]],
     )
 
 
@@ -100,7 +108,9 @@ def test_fitting_is_deterministic_and_ignores_row_order_and_the_seed():
     assert CMIFactorer(random_state=0).fit(log).factored_sets_ == first
     assert CMIFactorer(random_state=123).fit(log).factored_sets_ == first
     order = np.random.default_rng(2).permutation(len(log))
-    shuffled = Trajectories(log.variable_names, log.option_names, log.start[order], log.option[order], log.end[order])
+    shuffled = Trajectories(
+        log.variable_names, log.option_names, log.start[order], log.option[order], log.end[order]
+    )
     assert CMIFactorer().fit(shuffled).factored_sets_ == first
 
 
@@ -123,7 +133,9 @@ def test_an_option_never_executed_or_rarely_executed_gets_an_empty_phi():
     assert CMIFactorer().fit(few).factored_sets_ == {"grab": frozenset(), "use": frozenset()}
 
 
-@pytest.mark.parametrize("bad", [{"alpha": 0.0}, {"alpha": 1.0}, {"max_parents": -1}, {"min_count": 0}, {"effect_tolerance": 1.0}])
+@pytest.mark.parametrize(
+    "bad", [{"alpha": 0.0}, {"alpha": 1.0}, {"max_parents": -1}, {"min_count": 0}, {"effect_tolerance": 1.0}]
+)
 def test_bad_parameters_are_refused_at_fit(bad):
     with pytest.raises(ValueError):
         CMIFactorer(**bad).fit(conditional_log(np.random.default_rng(4), m=50))
