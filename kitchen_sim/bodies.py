@@ -13,9 +13,9 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-import pybullet as p
 
 from kitchen_sim.appearance import colour
+from kitchen_sim.bullet import p
 from kitchen_sim.geometry import CELL_SIZE
 from kitchen_sim.meshes import ObjectMesh, as_lists, hull_list
 from scenes.kitchen_layout import DIRECTIONS, Rect

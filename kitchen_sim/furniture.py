@@ -14,7 +14,6 @@ from __future__ import annotations
 from collections.abc import Collection
 
 import numpy as np
-import pybullet as p
 
 from kitchen_sim.appearance import colour
 from kitchen_sim.bodies import (
@@ -29,6 +28,7 @@ from kitchen_sim.bodies import (
     rect_box,
     sample_points,
 )
+from kitchen_sim.bullet import p
 from kitchen_sim.geometry import (
     BURNER_HEIGHT,
     BURNER_RADIUS,

@@ -12,8 +12,8 @@ import math
 from collections.abc import Iterable
 
 import numpy as np
-import pybullet as p
 
+from kitchen_sim.bullet import p
 from kitchen_sim.geometry import (
     CAMERA_HEIGHT,
     FIELD_OF_VIEW,

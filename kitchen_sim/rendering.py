@@ -18,8 +18,8 @@ import math
 import pkgutil
 
 import numpy as np
-import pybullet as p
 
+from kitchen_sim.bullet import p
 from kitchen_sim.geometry import FIELD_OF_VIEW, ROOM_SIZE, cell_centre, yaw, yaw_quaternion
 
 __all__ = ["MESH_WARNING", "RENDERERS", "agent_view", "load_egl", "missing_meshes", "topdown_view"]

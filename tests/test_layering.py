@@ -197,3 +197,17 @@ def test_the_kitchen_run_loads_no_grid_module() -> None:
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT)
     assert done.stdout.strip() == "[]", done.stdout
+
+
+def test_only_the_bullet_module_imports_pybullet() -> None:
+    """PyBullet prints a build banner when imported; kitchen_sim.bullet imports it with the banner muted, so
+    every other module must take ``p`` from there (whatever order an import sorter puts imports in)."""
+    modules = find_modules(ROOT, PACKAGES)
+    bad = [
+        f"{path.relative_to(ROOT)}:{imported.line}"
+        for module, (path, is_package) in modules.items()
+        if module != "kitchen_sim.bullet"
+        for imported in imports_of(path, module, is_package)
+        if imported.target.split(".")[0] == "pybullet"
+    ]
+    assert not bad, "import pybullet through kitchen_sim.bullet:\n" + "\n".join(bad)

@@ -7,10 +7,11 @@ from pathlib import Path
 import pytest
 
 from factored_skills.cli import main
+from factoring import methods as registry
 
-# 3 seeds x (1 transfer + 3 baselines + 2 phi ablations) = 18 units of a few hundred ms each.
+# 3 seeds x (1 transfer + one unit per method the registry evaluates once per seed), a few hundred ms each.
 SWEEP = ["grid", "initial", "--seeds", "3", "--train-domains", "2", "--test-domains", "1", "--episodes", "60"]
-N_UNITS = 18
+N_UNITS = 3 * (1 + len(registry.once()))
 
 
 @pytest.fixture(scope="session")

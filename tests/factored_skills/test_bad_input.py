@@ -12,9 +12,14 @@ from pathlib import Path
 import pytest
 
 from factored_skills.cli import main
+from factoring import methods as registry
 from factoring.sweep.store import config_hash
 
 TINY = ["grid", "initial", "--seeds", "2", "--train-domains", "1", "--test-domains", "1", "--episodes", "20"]
+
+#: Units of the 2-seed grid initial run the store tests make: per seed, the transfer loop and one unit per
+#: method the registry evaluates once per seed.
+GRID_UNITS = 2 * (1 + len(registry.once()))
 
 
 def snapshot(folder: Path) -> dict[str, bytes]:
@@ -180,7 +185,7 @@ def test_an_unfinished_sweep_needs_resume(finished, tmp_path, capsys):
     (out / "units" / "baseline-seed001-none.unit").unlink()
     fails_cleanly(
         [*TINY, "--out", str(out)],
-        "holds an unfinished sweep (11 of 12 units done); pass --resume",
+        f"holds an unfinished sweep ({GRID_UNITS - 1} of {GRID_UNITS} units done); pass --resume",
         capsys,
         out,
     )
@@ -219,7 +224,7 @@ def test_report_refuses_a_folder_without_a_store_or_with_a_damaged_unit(finished
     shutil.copytree(finished, out)
     unit = out / "units" / "transfer-seed001-factored.unit"
     unit.write_bytes(unit.read_bytes()[:-1])
-    fails_cleanly(["report", str(out)], "1 of 12 unit results unusable (first: ", capsys, out)
+    fails_cleanly(["report", str(out)], f"1 of {GRID_UNITS} unit results unusable (first: ", capsys, out)
     fails_cleanly(["report", "--bogus", str(out)], "unrecognized arguments: --bogus", capsys, out)
 
 

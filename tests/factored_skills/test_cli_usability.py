@@ -14,12 +14,13 @@ import pytest
 
 from factored_skills.cli import COMMANDS, main
 from factored_skills.experiments.outputs import Outputs, write_outputs
+from factoring import methods as registry
 from factoring.sweep.progress import is_progress_line
 from kitchen_sim import regenerate_layouts
 from scenes.kitchen_dataset import DATA_ROOT, load_kitchen_layout
 
 TINY = ["grid", "initial", "--seeds", "1", "--train-domains", "1", "--test-domains", "1", "--episodes", "20"]
-UNITS = 6  # one seed: the transfer loop, three baselines and two phi ablations
+UNITS = 1 + len(registry.once())  # one seed: the transfer loop, then one unit per method run once per seed
 
 
 def messages(err: str) -> list[str]:
@@ -54,7 +55,7 @@ def test_ctrl_c_during_a_sweep_is_one_line_naming_resume_and_exit_130(tmp_path, 
     lines = messages(capsys.readouterr().err)
     assert len(lines) == 1, lines
     assert (
-        lines[0].startswith("interrupted: Ctrl-C; grid initial: 1 of 6 units finished")
+        lines[0].startswith(f"interrupted: Ctrl-C; grid initial: 1 of {UNITS} units finished")
         and "--resume" in lines[0]
     )
 
@@ -94,9 +95,9 @@ def test_progress_is_a_line_per_unit_when_stderr_is_not_a_terminal(tmp_path, cap
         f"grid initial: unit {k}/{UNITS} done" for k in range(1, UNITS + 1)
     ]
     assert {line.split("(")[1].rstrip(")") for line in progress} == {
-        "transfer-seed000-factored", "baseline-seed000-perfect", "baseline-seed000-none", "baseline-seed000-unfactored",
-        "baseline-seed000-oracle", "baseline-seed000-random",
-    }  # fmt: skip
+        "transfer-seed000-factored",
+        *(f"baseline-seed000-{m.name}" for m in registry.once()),
+    }
 
 
 def test_quiet_prints_only_the_files_written(tmp_path, capsys):
