@@ -25,6 +25,7 @@ import threading
 from collections.abc import Callable, Sequence
 
 from factored_skills.parsing import EXIT_BAD_INPUT, Parser, UsageError
+from factored_skills.tool_parsers import TOOL_DESCRIPTIONS, report_parser, reproduce_parser
 from factoring.loading import load
 
 #: (suite, command) -> "module:function" and a one-line help text.
@@ -108,78 +109,31 @@ def _usage(suite: str | None = None) -> str:
 
 
 def _tool_parser(tool: str) -> Parser:
-    """The options of a tool, for its ``--help`` (the tool builds the same ones; a test compares them)."""
+    """The options of a tool, for its ``--help``: ``report`` and ``reproduce`` parse with these very
+    parsers (:mod:`factored_skills.tool_parsers`); ``tune`` takes an experiment's own options besides."""
+    if tool == "report":
+        return report_parser()
+    if tool == "reproduce":
+        return reproduce_parser()
     from argparse import ArgumentDefaultsHelpFormatter
 
-    kw = {"formatter_class": ArgumentDefaultsHelpFormatter}
-    if tool == "report":
-        parser = Parser(prog="factored-skills report", description=TOOL_DESCRIPTIONS[tool], **kw)
-        parser.add_argument("out", help="the --out folder of a run (holds manifest.json and units/)")
-        parser.add_argument(
-            "--quiet", action="store_true", help="no summary: only errors and the list of files written"
-        )
-    elif tool == "reproduce":
-        parser = Parser(prog="factored-skills reproduce", description=TOOL_DESCRIPTIONS[tool], **kw)
-        parser.add_argument(
-            "--preset", choices=["quick", "paper"], default="quick", help="how long the runs are"
-        )
-        parser.add_argument(
-            "--out", default="results/reproduce", help="output folder (one subfolder per run)"
-        )
-        parser.add_argument(
-            "--only", default="", help="comma-separated experiments to run, e.g. 'grid-initial,kitchen-run'"
-        )
-        parser.add_argument(
-            "--dissertation",
-            choices=["true", "false"],
-            default="true",
-            help="also run the dissertation's settings",
-        )
-        parser.add_argument(
-            "--readings",
-            choices=["true", "false"],
-            default="true",
-            help="also run every other reading (READINGS)",
-        )
-        parser.add_argument("--readme", default="README.md of the repository", help="README to compare with")
-        parser.add_argument("--workers", default=None, help="local worker processes (default: one per core)")
-        parser.add_argument("--ray", default=None, metavar="ADDRESS", help="run on this Ray cluster")
-        parser.add_argument("--resume", action="store_true", help="finish the runs already started in --out")
-        parser.add_argument(
-            "--quiet", action="store_true", help="no progress or summaries: each experiment runs with --quiet"
-        )
-        parser.add_argument(
-            "--paste-into",
-            default=None,
-            metavar="FILE",
-            help="after the report, replace the reproduce blocks of FILE (e.g. README.md) by the report's",
-        )
-    else:
-        parser = Parser(
-            prog="factored-skills tune",
-            usage="factored-skills tune SUITE COMMAND --grid JSON [experiment options] --out DIR",
-            description=TOOL_DESCRIPTIONS[tool],
-            epilog="The experiment options are those of `factored-skills SUITE COMMAND --help`.",
-            **kw,
-        )
-        experiments = sorted(f"{s} {c}" for (s, c), (t, _) in COMMANDS.items() if t.endswith(":EXPERIMENT"))
-        parser.add_argument("suite", choices=sorted({s for s, _ in COMMANDS}), help="the experiment's suite")
-        parser.add_argument("command", help=f"the experiment (one of: {', '.join(experiments)})")
-        parser.add_argument(
-            "--grid", required=True, metavar="JSON", help="settings to try, e.g. '{\"alpha\": [0.1, 0.5]}'"
-        )
-        parser.add_argument(
-            "--out", required=True, metavar="DIR", help="one subfolder per combination, and the choice"
-        )
+    parser = Parser(
+        prog="factored-skills tune",
+        usage="factored-skills tune SUITE COMMAND --grid JSON [experiment options] --out DIR",
+        description=TOOL_DESCRIPTIONS[tool],
+        epilog="The experiment options are those of `factored-skills SUITE COMMAND --help`.",
+        formatter_class=ArgumentDefaultsHelpFormatter,
+    )
+    experiments = sorted(f"{s} {c}" for (s, c), (t, _) in COMMANDS.items() if t.endswith(":EXPERIMENT"))
+    parser.add_argument("suite", choices=sorted({s for s, _ in COMMANDS}), help="the experiment's suite")
+    parser.add_argument("command", help=f"the experiment (one of: {', '.join(experiments)})")
+    parser.add_argument(
+        "--grid", required=True, metavar="JSON", help="settings to try, e.g. '{\"alpha\": [0.1, 0.5]}'"
+    )
+    parser.add_argument(
+        "--out", required=True, metavar="DIR", help="one subfolder per combination, and the choice"
+    )
     return parser
-
-
-#: First line of each tool's help.
-TOOL_DESCRIPTIONS = {
-    "report": "rebuild a sweep's tables and plots from its result store, running nothing",
-    "tune": "choose an experiment's settings on the validation layouts, trying every combination of --grid",
-    "reproduce": "every experiment, one Markdown report",
-}
 
 
 def _tool_help(tool: str) -> str:

@@ -20,8 +20,8 @@ from factored_skills.cli import COMMANDS
 from factored_skills.experiments.args import LAYOUT_FILES, config_of
 from factored_skills.experiments.layout_files import COUNT_OR_PATH
 from factored_skills.experiments.spec import Experiment, rebuild
-from factored_skills.parsing import Parser
 from factored_skills.result_types import RESULT_CODEC
+from factored_skills.tool_parsers import report_parser
 from factoring.loading import load
 from factoring.sweep import ResultStore, StoreError
 from factoring.sweep.store import lock_store
@@ -58,11 +58,7 @@ def _check_types(store: ResultStore, args_class: type) -> None:
 
 
 def main(argv: Sequence[str]) -> int:
-    parser = Parser(prog="factored-skills report", description=(__doc__ or "").splitlines()[0])
-    parser.add_argument("out", help="the --out folder of a run (holds manifest.json and units/)")
-    parser.add_argument(
-        "--quiet", action="store_true", help="no summary: only errors and the list of files written"
-    )
+    parser = report_parser()
     options = parser.parse_args(list(argv))
     store = ResultStore.read(options.out, RESULT_CODEC)
     spec = experiment_spec(store.experiment)

@@ -32,8 +32,8 @@ from factored_skills.experiments.command_line import parse_args
 from factored_skills.experiments.outputs import number, paired_differences
 from factored_skills.experiments.plumbing import prepare_out_dir, write_json
 from factored_skills.experiments.spec import run_parsed
-from factored_skills.parsing import Parser
 from factored_skills.safe_io import check_sub_folder, make_sub_folder
+from factored_skills.tool_parsers import DOCS, reproduce_parser
 from factoring.statistics import RULE, verdict_of
 from factoring.sweep.atomic import atomic_write
 
@@ -50,7 +50,6 @@ __all__ = [
     "unreproduced",
 ]
 
-DOCS = Path(__file__).resolve().parents[1] / "docs"
 """The documentation folder whose pages hold the reproduce blocks: ``--readme``'s default."""
 
 EXPERIMENTS: tuple[tuple[str, str], ...] = (
@@ -344,43 +343,7 @@ def unreproduced(readme: str, report: str) -> list[str]:
 
 
 def main(argv: Sequence[str]) -> int:
-    parser = Parser(prog="factored-skills reproduce", description=(__doc__ or "").splitlines()[0])
-    parser.add_argument("--preset", choices=["quick", "paper"], default="quick")
-    parser.add_argument("--out", default="results/reproduce", help="output folder (one subfolder per run)")
-    parser.add_argument(
-        "--only", default="", help="comma-separated experiments to run, e.g. 'grid-initial,kitchen-run'"
-    )
-    parser.add_argument(
-        "--dissertation",
-        choices=["true", "false"],
-        default="true",
-        help="also run the dissertation's settings",
-    )
-    parser.add_argument(
-        "--readings",
-        choices=["true", "false"],
-        default="true",
-        help="also run every other reading (READINGS)",
-    )
-    parser.add_argument(
-        "--readme",
-        default=str(DOCS),
-        metavar="PATH",
-        help="Markdown file, or folder of pages, whose reproduce blocks the report is compared with (default: the docs folder)",
-    )
-    parser.add_argument("--workers", default=None, help="local worker processes (default: one per core)")
-    parser.add_argument("--ray", default=None, metavar="ADDRESS")
-    parser.add_argument("--resume", action="store_true")
-    parser.add_argument(
-        "--quiet", action="store_true", help="no progress or summaries: each experiment runs with --quiet"
-    )
-    parser.add_argument(
-        "--paste-into",
-        default=None,
-        nargs="+",
-        metavar="PATH",
-        help="after the report, replace the reproduce blocks of each file, or of every *.md page under each folder (e.g. docs), by the report's",
-    )
+    parser = reproduce_parser()
     options = parser.parse_args(list(argv))
     paste = paste_targets(options.paste_into) if options.paste_into is not None else None
     readme = Path(options.readme)

@@ -1,0 +1,81 @@
+"""The command lines of the tools (`report`, `reproduce`), built in one place from the standard library
+only: the tools parse with them, and ``factored-skills TOOL --help`` prints them without importing the
+experiments (an answer in well under a second)."""
+
+from __future__ import annotations
+
+from argparse import ArgumentDefaultsHelpFormatter
+from pathlib import Path
+
+from factored_skills.parsing import Parser
+
+__all__ = ["DOCS", "TOOL_DESCRIPTIONS", "report_parser", "reproduce_parser"]
+
+DOCS = Path(__file__).resolve().parents[1] / "docs"
+"""The documentation folder whose pages hold the reproduce blocks: ``reproduce --readme``'s default."""
+
+#: First line of each tool's help.
+TOOL_DESCRIPTIONS = {
+    "report": "rebuild a sweep's tables and plots from its result store, running nothing",
+    "tune": "choose an experiment's settings on the validation layouts, trying every combination of --grid",
+    "reproduce": "every experiment, one Markdown report",
+}
+
+
+def report_parser() -> Parser:
+    parser = Parser(
+        prog="factored-skills report",
+        description=TOOL_DESCRIPTIONS["report"],
+        formatter_class=ArgumentDefaultsHelpFormatter,
+    )
+    parser.add_argument("out", help="the --out folder of a run (holds manifest.json and units/)")
+    parser.add_argument(
+        "--quiet", action="store_true", help="no summary: only errors and the list of files written"
+    )
+    return parser
+
+
+def reproduce_parser() -> Parser:
+    parser = Parser(
+        prog="factored-skills reproduce",
+        description=TOOL_DESCRIPTIONS["reproduce"],
+        formatter_class=ArgumentDefaultsHelpFormatter,
+    )
+    parser.add_argument("--preset", choices=["quick", "paper"], default="quick", help="how long the runs are")
+    parser.add_argument("--out", default="results/reproduce", help="output folder (one subfolder per run)")
+    parser.add_argument(
+        "--only", default="", help="comma-separated experiments to run, e.g. 'grid-initial,kitchen-run'"
+    )
+    parser.add_argument(
+        "--dissertation",
+        choices=["true", "false"],
+        default="true",
+        help="also run the dissertation's settings",
+    )
+    parser.add_argument(
+        "--readings",
+        choices=["true", "false"],
+        default="true",
+        help="also run every other reading (READINGS)",
+    )
+    parser.add_argument(
+        "--readme",
+        default=str(DOCS),
+        metavar="PATH",
+        help="Markdown file, or folder of pages, whose reproduce blocks the report is compared with",
+    )
+    parser.add_argument("--workers", default=None, help="local worker processes (default: one per core)")
+    parser.add_argument("--ray", default=None, metavar="ADDRESS", help="run on this Ray cluster")
+    parser.add_argument("--resume", action="store_true", help="finish the runs already started in --out")
+    parser.add_argument(
+        "--quiet", action="store_true", help="no progress or summaries: each experiment runs with --quiet"
+    )
+    parser.add_argument(
+        "--paste-into",
+        default=None,
+        nargs="+",
+        metavar="PATH",
+        help="after the report, replace the reproduce blocks of each file, or of every *.md page under each "
+        "folder (e.g. docs), by the report's",
+    )
+    return parser
