@@ -139,15 +139,22 @@ def verdict(reproduced: bool, seeds: int) -> str:
     return "yes" if reproduced else "no"
 
 
-def paired_claim(
-    a: Sequence[float] | np.ndarray, b: Sequence[float] | np.ndarray, direction: Direction
-) -> dict[str, object]:
-    """Is ``a`` greater (or less) than ``b``, paired by seed? The difference, its CI, p-value and verdict."""
+def _paired(
+    a: Sequence[float] | np.ndarray, b: Sequence[float] | np.ndarray
+) -> tuple[np.ndarray, tuple[float, ...]]:
+    """The per-seed differences ``a - b`` and their mean with its 95 % t interval."""
     a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
     if a.shape != b.shape:
         raise ValueError(f"paired values need the same shape, got {a.shape} and {b.shape}")
     d = np.ravel(a - b)
-    mean, low, high = (float(v) for v in t_interval(d))
+    return d, tuple(float(v) for v in t_interval(d))
+
+
+def paired_claim(
+    a: Sequence[float] | np.ndarray, b: Sequence[float] | np.ndarray, direction: Direction
+) -> dict[str, object]:
+    """Is ``a`` greater (or less) than ``b``, paired by seed? The difference, its CI, p-value and verdict."""
+    d, (mean, low, high) = _paired(a, b)
     holds = bool(low > 0 if direction == "greater" else high < 0) and d.size >= MIN_SEEDS
     return {
         "reproduced": holds,
@@ -164,11 +171,7 @@ def equivalent(
     a: Sequence[float] | np.ndarray, b: Sequence[float] | np.ndarray, margin: float
 ) -> dict[str, object]:
     """Does ``a`` stay within ``margin`` of ``b`` (the whole CI of the paired difference in ±margin)?"""
-    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
-    if a.shape != b.shape:
-        raise ValueError(f"paired values need the same shape, got {a.shape} and {b.shape}")
-    d = np.ravel(a - b)
-    mean, low, high = (float(v) for v in t_interval(d))
+    d, (mean, low, high) = _paired(a, b)
     holds = bool(d.size >= MIN_SEEDS and -margin <= low and high <= margin)
     return {
         "reproduced": holds,

@@ -38,15 +38,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from scenes import kitchen_parts
 from scenes.errors import InvalidLayoutError, UnsolvableLayoutError
 from scenes.json_input import JSONInputError, parse, read_capped
 from scenes.kitchen_document import FORMAT, FORMAT_VERSION, document_text, read_document
 from scenes.kitchen_fields import _check_facing
 from scenes.kitchen_grid import CELL_SIZE, DIRECTIONS, GRID_SIZE, Rect
 from scenes.kitchen_parts import (
-    COUNTER_APPLIANCE_TYPES,
     PICKUPABLE_TYPES,
-    UNIT_TYPES,
     AgentStart,
     Counter,
     CounterAppliance,
@@ -54,26 +53,19 @@ from scenes.kitchen_parts import (
     SmallObject,
 )
 
-__all__ = [
+__all__ = [  # with the parts' names, re-exported
     "CELL_SIZE",
-    "COUNTER_APPLIANCE_TYPES",
     "DIRECTIONS",
     "FORMAT",
     "FORMAT_VERSION",
     "GRID_SIZE",
     "NUMBERED_TYPES",
-    "PICKUPABLE_TYPES",
-    "UNIT_TYPES",
-    "AgentStart",
-    "Counter",
-    "CounterAppliance",
-    "FloorUnit",
     "KitchenLayout",
     "Rect",
-    "SmallObject",
     "check_reachable",
     "instance_names",
     "load_layout_file",
+    *kitchen_parts.__all__,
 ]
 
 # The grid, the parts and the file format live in their own modules (imported above) and are

@@ -65,6 +65,9 @@ HEADER_LIMIT = 64 * 2**10
 MAX_STORE_BYTES = 4 * 2**30
 """The most unit payload bytes :meth:`ResultStore.load_all` reads (a paper-scale kitchen sweep holds well
 under 1 GB; decoding reads each array once, so results take about what their files hold)."""
+PathLike = str | os.PathLike[str]
+Config = Mapping[str, Any]
+Codec = ResultCodec | None
 _READ = os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK | os.O_CLOEXEC
 
 
@@ -228,12 +231,7 @@ class ResultStore:
 
     @classmethod
     def check_open(
-        cls,
-        root: str | os.PathLike[str],
-        experiment: str,
-        config: Mapping[str, Any],
-        resume: bool,
-        codec: ResultCodec | None = None,
+        cls, root: PathLike, experiment: str, config: Config, resume: bool, codec: Codec = None
     ) -> None:
         """Raise the :class:`StoreError` that :meth:`open` would, touching nothing: a run checks this
         before it creates ``--out`` or takes its lock, so a refused run leaves the folder as it was."""
@@ -241,12 +239,7 @@ class ResultStore:
 
     @classmethod
     def _existing(
-        cls,
-        root: str | os.PathLike[str],
-        experiment: str,
-        config: Mapping[str, Any],
-        resume: bool,
-        codec: ResultCodec | None,
+        cls, root: PathLike, experiment: str, config: Config, resume: bool, codec: Codec
     ) -> ResultStore | None:
         """The store under ``root`` that a run may reuse or replace, None if there is none; refusals
         (module docstring) raise :class:`StoreError`. Reads only."""

@@ -338,10 +338,7 @@ def test_a_bad_paste_target_is_refused_before_anything_runs(tmp_path, capsys, co
     out = tmp_path / "out"
     argv = [
         "reproduce",
-        "--only",
-        "grid-initial",
-        "--readme",
-        "none",
+        *"--only grid-initial --readme none".split(),
         "--out",
         str(out),
         "--paste-into",

@@ -11,18 +11,7 @@ from factored_skills.cli import main
 from factoring.methods import HISTORY_CONTROLS, METHODS
 from tests.factored_skills.test_bad_input import help_text, refuses_a_file_as_out
 
-TINY = [
-    "--seeds",
-    "1",
-    "--train-domains",
-    "2",
-    "--test-domains",
-    "1",
-    "--episodes",
-    "15",
-    "--max-steps",
-    "80",
-]
+TINY = "--seeds 1 --train-domains 2 --test-domains 1 --episodes 15 --max-steps 80".split()
 #: Every compared method of the registry: each experiment's table must hold them all.
 ONCE = [m.name for m in METHODS]
 MATCHED = [m.name for m in HISTORY_CONTROLS]

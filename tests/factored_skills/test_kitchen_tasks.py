@@ -96,18 +96,12 @@ def test_the_default_task_is_left_out_of_the_summary_args_and_others_kept():
 
 def test_tree_variables_name_the_tasks_object_and_target():
     names = ("Pan.isPickedUp", "Pan.visible", "Pan.bearing", "StoveBurner_1.visible", "StoveBurner_2.visible")
-    assert tree_variables("PanToStove", names) == (
-        "Pan.isPickedUp",
-        "Pan.visible",
-        "Pan.bearing",
-        "StoveBurner_1.visible",
+    assert tree_variables("PanToStove", names) == tuple(
+        "Pan.isPickedUp Pan.visible Pan.bearing StoveBurner_1.visible".split()
     )
     mugs = ("Mug_1.visible", "Mug_2.visible", "Mug_1.isPickedUp", "Mug_1.bearing", "Sink.visible")
-    assert tree_variables("MugToSink", mugs) == (
-        "Mug_1.isPickedUp",
-        "Mug_1.visible",
-        "Mug_1.bearing",
-        "Sink.visible",
+    assert tree_variables("MugToSink", mugs) == tuple(
+        "Mug_1.isPickedUp Mug_1.visible Mug_1.bearing Sink.visible".split()
     )
 
 

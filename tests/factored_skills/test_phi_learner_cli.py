@@ -9,26 +9,12 @@ import pytest
 
 from factored_skills.cli import main
 from factored_skills.experiments.args import GridTreeArgs, KitchenTreeArgs, config_of
-from factored_skills.experiments.initial import InitialArgs
+from factored_skills.experiments.grid.initial import InitialArgs
 from factoring.factorer import OptionFactorer
 from factoring.phi_learners.cmi import CMIFactorer
 from tests.factored_skills.test_bad_input import fails_cleanly
 
-TINY = [
-    "grid",
-    "initial",
-    "--seeds",
-    "1",
-    "--train-domains",
-    "2",
-    "--test-domains",
-    "1",
-    "--episodes",
-    "20",
-    "--workers",
-    "1",
-    "--quiet",
-]
+TINY = "grid initial --seeds 1 --train-domains 2 --test-domains 1 --episodes 20 --workers 1 --quiet".split()
 
 
 def test_grid_initial_runs_with_the_cmi_learner_and_records_it(tmp_path):

@@ -117,10 +117,7 @@ def test_a_folder_with_a_bad_page_is_refused_before_anything_runs(tmp_path, caps
     code = main(
         [
             "reproduce",
-            "--only",
-            "grid-initial",
-            "--readme",
-            "none",
+            *"--only grid-initial --readme none".split(),
             "--out",
             str(out),
             "--paste-into",

@@ -90,21 +90,13 @@ def assert_same(fast, reference) -> None:
 
 
 def both(domain, options, seed, config, block=64):
-    fast = smdp_q_learning_observed(
-        domain,
-        options,
-        np.random.default_rng(seed),
-        config,
-        observation_rng=np.random.default_rng(1000 + seed),
-        episodes_per_block=block,
-    )
-    reference = smdp_q_learning_reference(
-        domain,
-        options,
-        np.random.default_rng(seed),
-        config,
-        observation_rng=np.random.default_rng(1000 + seed),
-    )
+    def rngs():  # the same two streams for each learner
+        return np.random.default_rng(seed), {"observation_rng": np.random.default_rng(1000 + seed)}
+
+    rng, noise = rngs()
+    fast = smdp_q_learning_observed(domain, options, rng, config, **noise, episodes_per_block=block)
+    rng, noise = rngs()
+    reference = smdp_q_learning_reference(domain, options, rng, config, **noise)
     return fast, reference
 
 

@@ -40,11 +40,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import ClassVar
 
-from factored_skills.experiments.kitchen.layouts import layout_record
-from factored_skills.experiments.kitchen.run import STAGES, check_designs, report
-from factored_skills.experiments.kitchen.settings import PRESETS, KitchenSettings
+from factored_skills.experiments.kitchen.run import kitchen_experiment, report
+from factored_skills.experiments.kitchen.settings import KitchenSettings
 from factored_skills.experiments.outputs import Outputs
-from factored_skills.experiments.spec import Experiment
 from factoring.sweep import Unit
 from kitchen_sim.tasks import TASKS
 from kitchen_sim.tasks.roles import role_map
@@ -96,12 +94,4 @@ def cross_task_report(args: CrossTaskArgs, results: Mapping[Unit, object], out: 
     )
 
 
-EXPERIMENT = Experiment(
-    name="kitchen cross-task",
-    args=CrossTaskArgs,
-    presets=PRESETS,
-    stages=STAGES,
-    report=cross_task_report,
-    check=check_designs,
-    layouts=layout_record,
-)
+EXPERIMENT = kitchen_experiment("kitchen cross-task", CrossTaskArgs, cross_task_report)

@@ -220,12 +220,10 @@ STAGES = [
 ]
 """The three stages, shared with the cross-task experiment (whose arguments name two tasks)."""
 
-EXPERIMENT = Experiment(
-    name="kitchen run",
-    args=KitchenArgs,
-    presets=PRESETS,
-    stages=STAGES,
-    report=report,
-    check=check_designs,
-    layouts=layout_record,
-)
+
+def kitchen_experiment(name: str, args: type, report: Any) -> Experiment:
+    """A kitchen experiment: :data:`STAGES`, the kitchen presets, checked designs and the split's record."""
+    return Experiment(name, args, PRESETS, STAGES, report, check=check_designs, layouts=layout_record)
+
+
+EXPERIMENT = kitchen_experiment("kitchen run", KitchenArgs, report)
