@@ -201,4 +201,14 @@ def plot_decision_tree(
     if tree.get_depth() > max_depth:
         title += f" (first {max_depth} of {tree.get_depth()} levels)"
     axes.set_title(title)
+    figure.text(  # what a split of CART's on a 0/1 column means
+        0.5,
+        0.005,
+        "a split 'column <= 0.5' on a 0/1 variable or option column: left = 0 (false / not executed), "
+        "right = 1; 'changed' leaves are where the variable changed",
+        ha="center",
+        va="bottom",
+        fontsize=7,
+        color="dimgrey",
+    )
     return save_figure(figure, path)

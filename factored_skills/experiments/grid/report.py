@@ -148,7 +148,7 @@ def grid_figures(
         )
     variable = figure_variable(run.train_colours)
     for n, (tree, features) in sorted(run.trees.items()):
-        caption = f"{variable} after {n} training domain{'s' * (n > 1)}{tree_note} (seed {run.seed})"
+        caption = f"tree of {variable} (which options change it, and where) after {n} training domain{'s' * (n > 1)}{tree_note} (seed {run.seed})"
         path = out / f"tree_{variable}_after_{n}{tree_suffix}.png"
         figures.append(
             lambda tree=tree, features=features, path=path, caption=caption: plot_decision_tree(
@@ -223,7 +223,7 @@ def grid_outputs(
         f"{summary['experiment']}: {args.seeds} seeds x {args.n_train} training x {args.n_test} "
         f"test domains, {setting}{args.episodes} episodes",
         "\ntotal reward (area under the curve), mean ± std over seeds; n = number of training tasks:",
-        *table_lines(summary["methods"], tasks_shown(args.n_train)),
+        *table_lines(summary["methods"], range(1, args.n_train + 1)),
     ]
     return Outputs(
         summary=summary,

@@ -197,7 +197,7 @@ def _figures(args: KitchenArgs, factored, baselines, training: KitchenTraining, 
     for n, trees in sorted(training.trees.items()):
         for variable, (tree, features) in trees.items():
             path = out / f"tree_{variable}_after_{n}.png"
-            caption = f"{variable} after {n} training kitchen{'s' * (n > 1)} (seed {training.design.seed})"
+            caption = f"tree of {variable} (which options change it, and where) after {n} training kitchen{'s' * (n > 1)} (seed {training.design.seed})"
             figures.append(lambda t=tree, f=features, p=path, c=caption: plot_decision_tree(t, f, p, c))
     return figures
 
@@ -308,7 +308,7 @@ def summary_lines(
         f"\n{experiment}, {args.task_label}: {args.seeds} seeds x {args.n_train} training kitchens, {args.n_test} "
         f"test kitchens x {args.test_starts} starts, {args.episodes} episodes",
         "total reward (area under the curve), mean ± std over seeds; n = number of training kitchens:",
-        *table_lines(summary["methods"], shown),
+        *table_lines(summary["methods"], range(1, n_max + 1)),
         "gap closed, (factored - none) / (perfect - none): "
         + ", ".join(f"n={n}: {rises['gap_closed'][n - 1]:.2f}" for n in shown),
     ]
