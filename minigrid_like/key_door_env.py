@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import itertools
 import os
-import re
 from typing import Any
 
 import gymnasium as gym
@@ -24,24 +23,16 @@ from scenes.grid_files import load_layout
 from scenes.grid_layout import GridLayout
 from scenes.grid_rules import ACTION_NAMES, N_ACTIONS, LatentState
 from scenes.grid_sampler import ThreeRoomSampler, sample_suite, suite_layout
+from scenes.layout_names import parse_layout_name
 
 __all__ = ["DEFAULT_MAX_STEPS", "MAX_NOISE", "KeyDoorEnv", "parse_layout_name"]
 
 DEFAULT_MAX_STEPS = 500
 """The cap of a ``KeyDoorEnv`` made directly without ``max_steps`` (registered ids leave it to ``TimeLimit``)."""
 
-_LAYOUT_NAME = re.compile(r"(train|fit|validation|test)/(\d+)")
-
 # First unseeded reset of each env of a process: consecutive layouts from one random start, so the sub-envs
 # of ``gymnasium.make_vec(id, n)`` (made and reset one after the other) get n different layouts.
 _UNSEEDED_DRAWS = itertools.count(int(np.random.SeedSequence().entropy % 1_000_003))
-
-
-def parse_layout_name(name: str) -> tuple[str, int] | None:
-    """``("train", 3)`` for the layout name ``"train/3"`` (the form both suites use), else ``None``."""
-    match = _LAYOUT_NAME.fullmatch(name)
-    return (match.group(1), int(match.group(2))) if match else None
-
 
 MAX_NOISE = 10_000
 """Most noisy variables an env accepts (§4.5 uses up to a few dozen; each is a float per step)."""

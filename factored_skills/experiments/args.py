@@ -8,8 +8,6 @@ blocks, each a dataclass of its own with its fields, their bounds and choices, a
 - :class:`GridSuiteArgs` — the grid suite and its domain counts; :class:`ViewArgs` — the local view;
 - :class:`GridTreeArgs`, :class:`KitchenTreeArgs` — the per-variable trees → ``factorer(seed)``;
 - :class:`GroupArgs` — Algorithm 2's threshold → :meth:`GroupArgs.group_threshold`;
-- :class:`PortableArgs` — which options the local-view experiments transfer (§4.4's factored options or
-  portable ones, :mod:`factoring.portable`) → :meth:`PortableArgs.portable_setting`.
 - :class:`TestOptionsArgs` — which options are factored and tested in the test domains.
 
 A setting added after an experiment's results were published is listed in its block's ``RECORDED_WHEN_SET``:
@@ -33,12 +31,7 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from factored_skills.experiments.layout_files import COUNT_OR_PATH, file_record, layout_count, overlap
-from factoring.factorer import OptionFactorer
 from factoring.grouping import GroupThreshold
-from factoring.learning import Exploration
-from factoring.phi_learners import PHI_LEARNERS
-from factoring.phi_learners.cmi import CMIFactorer
-from factoring.portable import INITIATIONS, MAPPINGS, PortableSetting
 from factoring.smdp import SMDPConfig
 
 __all__ = [
@@ -47,12 +40,9 @@ __all__ = [
     "NOT_CONFIG",
     "Arguments",
     "GridSuiteArgs",
-    "GridTreeArgs",
     "LAYOUT_FILES",
     "GroupArgs",
-    "KitchenTreeArgs",
     "LearnerArgs",
-    "PortableArgs",
     "RunArgs",
     "SplitArgs",
     "TestOptionsArgs",
@@ -324,91 +314,6 @@ class ViewArgs(Arguments):
 
 #: The φ learner's settings (:mod:`factoring.phi_learners`), on both tree blocks; added after results
 #: were published, so recorded only when set.
-PHI_SETTINGS = ("phi_learner", "phi_alpha", "phi_max_parents")
-PHI_BOUNDS: dict[str, tuple[float, float]] = {"phi_alpha": (1e-12, 0.5), "phi_max_parents": (0, 8)}
-
-
-def check_phi_learner(args: Any) -> None:
-    """The CMI learner's settings apply to it alone: refuse them beside the trees."""
-    if args.phi_learner != "cmi":
-        for name in PHI_SETTINGS[1:]:
-            if getattr(args, name) != next(f.default for f in dataclasses.fields(args) if f.name == name):
-                raise ValueError(f"{flag(name)} applies to --phi-learner cmi only")
-
-
-@dataclass(frozen=True)
-class PhiLearnerArgs(Arguments):
-    """How φ is learned from the logs: the dissertation's trees + Algorithm 1, or per-option G-tests."""
-
-    BOUNDS: ClassVar = dict(PHI_BOUNDS)
-    CHOICES: ClassVar = {"phi_learner": PHI_LEARNERS}
-    RECORDED_WHEN_SET: ClassVar = PHI_SETTINGS
-
-    phi_learner: str = "cart"
-    """how phi is learned from the logs: 'cart' trees + Algorithm 1 (dissertation), or 'cmi' per-option G-tests"""
-    phi_alpha: float = 0.01
-    """--phi-learner cmi: level of its conditional-independence tests"""
-    phi_max_parents: int = 3
-    """--phi-learner cmi: most parents per effect and initiation conditions per option"""
-
-    def check(self) -> None:
-        check_phi_learner(self)
-
-    def factorer(self, seed: int) -> OptionFactorer:
-        """The φ learner of these settings, fitted afresh at every refit (cloned by the learning loop)."""
-        if self.phi_learner == "cmi":
-            return CMIFactorer(alpha=self.phi_alpha, max_parents=self.phi_max_parents)  # type: ignore[return-value]
-        return self.tree_factorer(seed)
-
-    def tree_factorer(self, seed: int) -> OptionFactorer:
-        """The per-variable trees of Algorithm 1 (each suite's block sets their parameters)."""
-        return OptionFactorer(random_state=seed)
-
-
-@dataclass(frozen=True)
-class GridTreeArgs(PhiLearnerArgs):
-    """The per-variable CART trees of the grid experiments and Algorithm 1's reading of them."""
-
-    BOUNDS: ClassVar = {"min_impurity_decrease": (0.0, 1.0)}
-    CHOICES: ClassVar = {"branch": ("any", "executed")}
-
-    min_impurity_decrease: float = 0.0
-    """CART pruning of every variable's tree (0 = fully grown, the dissertation's default)"""
-    branch: str = "any"
-    """Algorithm 1 reading: 'any' option column on a path to a 'changed' leaf, or the 'executed' side only"""
-
-    def tree_factorer(self, seed: int) -> OptionFactorer:
-        return OptionFactorer(
-            random_state=seed,
-            branch=self.branch,
-            min_impurity_decrease=self.min_impurity_decrease,  # type: ignore[arg-type]
-        )
-
-
-@dataclass(frozen=True)
-class KitchenTreeArgs(PhiLearnerArgs):
-    """The kitchen's per-variable trees: a depth limit, single-leaf and branch readings of Algorithm 1."""
-
-    BOUNDS: ClassVar = {"max_depth": (0, 100)}
-    CHOICES: ClassVar = {"single_leaf": ("all", "none"), "branch": ("any", "executed")}
-
-    max_depth: int = 1
-    """depth limit of the per-variable trees; 0 grows them fully (the dissertation's CART)"""
-    single_leaf: str = "all"
-    """a variable whose tree is one 'changed' leaf joins 'all' options' phi, or 'none' (dissertation)"""
-    branch: str = "any"
-    """Algorithm 1 credits an option split on along a path on 'any' side (the dissertation's reading), or on
-    its 'executed' side only"""
-
-    def tree_factorer(self, seed: int) -> OptionFactorer:
-        return OptionFactorer(
-            random_state=seed,
-            branch=self.branch,  # type: ignore[arg-type]
-            single_leaf=self.single_leaf,  # type: ignore[arg-type]
-            max_depth=self.max_depth or None,
-        )
-
-
 @dataclass(frozen=True)
 class GroupArgs(Arguments):
     """Algorithm 2 (§3.3): a group joins φ when φ holds at least the threshold of its variables."""
@@ -443,62 +348,6 @@ class TestOptionsArgs(Arguments):
 
 def _recorded_when_set(args: Any) -> set[str]:
     return {name for cls in type(args).__mro__ for name in cls.__dict__.get("RECORDED_WHEN_SET", ())}
-
-
-@dataclass(frozen=True)
-class PortableArgs(Arguments):
-    """Which options the local-view experiments carry to new domains (issue 13; default: §4.4's).
-
-    ``factored``: the first domain's options with φ applied, policies on the projected state (§4.4).
-    ``portable``: the state gains egocentric object variables (where each key and door sits in the
-    agent's frame) and the options read φ's portable part only (:mod:`factoring.portable`). These
-    settings are left out of the recorded config while at their defaults
-    (``RECORDED_WHEN_SET``, :func:`config_of`), so runs of §4.4's reading are recorded as before.
-    """
-
-    CHOICES: ClassVar = {
-        "options": ("factored", "portable"),
-        "egocentric": ("off", "on"),
-        "initiation": INITIATIONS,
-        "mapping": MAPPINGS,
-        "explore": ("transferred", "own"),
-    }
-    RECORDED_WHEN_SET: ClassVar = ("options", "egocentric", "initiation", "mapping", "explore")
-
-    options: str = "factored"
-    """options carried to new domains: §4.4's 'factored' options, or 'portable' ones (egocentric variables)"""
-    egocentric: str = "off"
-    """'on' appends the egocentric object variables <colour>KeyCell/<colour>DoorCell to the state (always on
-    with --options portable)"""
-    initiation: str = "gate"
-    """portable options' I*: the 'projected' I, that projection gated on the target being in view ('gate'), or
-    the projected states a CART classifier of the first domain's executions predicts to succeed ('classifier')"""
-    mapping: str = "name"
-    """portable options apply to a domain by variable 'name' (§4.4), or by 'role' (key of the first / second pair)"""
-    explore: str = "transferred"
-    """options exploring training domains after the first: the first domain's 'transferred' ones (§4.4) or each
-    domain's 'own' optimal options"""
-
-    def check(self) -> None:
-        if self.options == "factored" and (self.initiation, self.mapping) != ("gate", "name"):
-            raise ValueError("--initiation and --mapping apply to portable options: add --options portable")
-        if self.options == "portable" and getattr(self, "test_options", "transferred") == "own":
-            raise ValueError(
-                "--options portable tests the first domain's portable options: it needs --test-options transferred"
-            )
-
-    def egocentric_state(self) -> bool:
-        """Whether the domains' state carries the egocentric object variables."""
-        return self.options == "portable" or self.egocentric == "on"
-
-    def exploration(self) -> Exploration:
-        return self.explore  # type: ignore[return-value]
-
-    def portable_setting(self) -> PortableSetting | None:
-        """The portable options' setting, or None for §4.4's factored options."""
-        if self.options != "portable":
-            return None
-        return PortableSetting(self.initiation, self.mapping)  # type: ignore[arg-type]
 
 
 def config_of(args: Any) -> dict[str, Any]:

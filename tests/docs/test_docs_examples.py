@@ -58,7 +58,7 @@ BLOCKS = all_blocks()
 
 def test_the_env_quick_starts_are_marked_runnable():
     code = "\n".join(code for _, _, code in BLOCKS)
-    assert 'gym.make("FactoredSkills/' in code and 'gym.make("KitchenSim-' in code
+    assert 'gym.make("FactoredSkills/' in code and 'gym.make("FactoredSkills/Kitchen' in code
     assert {"docs/grid.md", "docs/kitchen.md", "docs/getting-started.md"} <= {page for page, _, _ in BLOCKS}
 
 

@@ -8,8 +8,9 @@ import json
 import pytest
 
 from factored_skills.cli import main
-from factored_skills.experiments.args import GridTreeArgs, KitchenTreeArgs, config_of
+from factored_skills.experiments.args import config_of
 from factored_skills.experiments.grid.initial import InitialArgs
+from factored_skills.experiments.tree_args import GridTreeArgs, KitchenTreeArgs
 from factoring.factorer import OptionFactorer
 from factoring.phi_learners.cmi import CMIFactorer
 from tests.factored_skills.test_bad_input import fails_cleanly

@@ -133,7 +133,8 @@ def test_a_folder_with_a_bad_page_is_refused_before_anything_runs(tmp_path, caps
 
 def test_the_docs_pages_hold_a_block_for_every_experiment():
     """The default comparison, the documentation folder, has one reproduce block per experiment."""
-    from factored_skills.reproduce import DOCS, EXPERIMENTS, _blocks, paste_targets
+    from factored_skills.reproduce import DOCS, EXPERIMENTS, paste_targets
+    from factored_skills.reproduce_blocks import _blocks
 
     names = [name for _, text in paste_targets([DOCS], "--readme") for name in _blocks(text)]
     assert sorted(names) == sorted(f"{s}-{c}" for s, c in EXPERIMENTS)

@@ -4,7 +4,7 @@ A domain is a grid layout observed with the local view plus ``N`` added variable
 (``wallDist1..N``, Manhattan distances from the agent to ``N`` wall cells drawn once per domain — every
 domain draws its own cells, so the same name means a different wall in each) or *noisy* ones
 (``noise1..N``, Normal(10, 10) to 2 dp, redrawn at every step). SMDP Q-learning's Q-table is keyed by the
-full observed state (SPEC step 1), noise included; noisy domains run on
+full observed state, noise included; noisy domains run on
 :func:`factoring.smdp_observed.smdp_q_learning_observed`, the fast learner that gives the reference
 learner's results exactly.
 """

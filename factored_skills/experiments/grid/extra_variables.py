@@ -16,7 +16,7 @@ Per seed, and for every number ``N`` of added variables (``--n-values``):
    Two settings change what the factored options (and the φ ablations, tested like them) learn with:
    ``--test-options`` (``transferred``: the first training domain's options, as above; ``own``: φ applied
    to each test domain's own optimal options, §4.3's rule) and ``--top-level`` (``full``: the top-level
-   Q-table keyed by the whole observation, noise included, SPEC step 1; ``abstraction``: keyed by the
+   Q-table keyed by the whole observation, noise included; ``abstraction``: keyed by the
    abstraction the factoring implies, the agent's variables and the union of φ, :mod:`factoring.
    abstraction`). The baselines always learn over the full observation.
 4. **DOORMAX** learns every test domain from scratch through the grid OO-MDP
@@ -44,7 +44,6 @@ import numpy as np
 
 from factored_skills.experiments.args import (
     GridSuiteArgs,
-    GridTreeArgs,
     GroupArgs,
     LearnerArgs,
     RunArgs,
@@ -61,6 +60,7 @@ from factored_skills.experiments.grid.extra_variable_domains import (
     smdp_learner,
 )
 from factored_skills.experiments.plumbing import rng_factory
+from factored_skills.experiments.tree_args import GridTreeArgs
 from factoring import methods as registry
 from factoring.abstraction import AbstractedDomain, implied_variables
 from factoring.diagnostics import diagnose, merge_profiles
@@ -109,7 +109,7 @@ class AddedVariablesArgs(
     doormax_include_redundant: bool = False
     """describe redundant variables as WallDistance objects in DOORMAX's OO-MDP (run for every N)"""
     top_level: str = "full"
-    """the factored options' top-level Q-table is keyed by the 'full' observation (SPEC step 1), or by the
+    """the factored options' top-level Q-table is keyed by the 'full' observation, or by the
     'abstraction' the factoring implies: agent variables and the union of phi (baselines keep the full one)"""
     out: str = "results/grid-added-variables"
 

@@ -25,21 +25,15 @@ from pathlib import Path
 
 import numpy as np
 
-from factored_skills.experiments.args import (
-    GridSuiteArgs,
-    GridTreeArgs,
-    GroupArgs,
-    LearnerArgs,
-    PortableArgs,
-    RunArgs,
-    TestOptionsArgs,
-)
+from factored_skills.experiments.args import GridSuiteArgs, GroupArgs, LearnerArgs, RunArgs, TestOptionsArgs
+from factored_skills.experiments.grid.portable_args import PortableArgs
 from factored_skills.experiments.grid.report import grid_figures, grid_outputs, grid_summary
 from factored_skills.experiments.grid.transfer import GridSetting, GridUnits, grid_experiment, stacked
 from factored_skills.experiments.method_tables import STYLES, baseline_labelled, method_table
 from factored_skills.experiments.outputs import Outputs, consensus_lines
 from factored_skills.experiments.phi_controls import control_findings
 from factored_skills.experiments.phi_recovery import recovery_figure
+from factored_skills.experiments.tree_args import GridTreeArgs
 from factoring import methods as registry
 from factoring.plots import plot_learning_curves
 from factoring.statistics import RULE, paired_claim

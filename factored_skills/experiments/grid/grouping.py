@@ -27,21 +27,15 @@ from pathlib import Path
 
 import numpy as np
 
-from factored_skills.experiments.args import (
-    GridSuiteArgs,
-    GridTreeArgs,
-    LearnerArgs,
-    PortableArgs,
-    RunArgs,
-    TestOptionsArgs,
-    ViewArgs,
-)
+from factored_skills.experiments.args import GridSuiteArgs, LearnerArgs, RunArgs, TestOptionsArgs, ViewArgs
+from factored_skills.experiments.grid.portable_args import PortableArgs
 from factored_skills.experiments.grid.report import grid_figures, grid_outputs, grid_summary
 from factored_skills.experiments.grid.transfer import GridSetting, GridUnits, grid_experiment, stacked
 from factored_skills.experiments.method_tables import STYLES, method_table, tasks_shown
 from factored_skills.experiments.outputs import Outputs, phi_lines
 from factored_skills.experiments.phi_controls import control_findings
 from factored_skills.experiments.phi_recovery import recovery_figure
+from factored_skills.experiments.tree_args import GridTreeArgs
 from factoring.grouping import HALF_GROUP, ONE_VARIABLE, GroupThreshold
 from factoring.metrics import asymptotic_performance
 from factoring.plots import plot_learning_curves

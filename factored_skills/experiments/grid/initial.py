@@ -31,7 +31,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from factored_skills.experiments.args import GridSuiteArgs, GridTreeArgs, LearnerArgs, RunArgs
+from factored_skills.experiments.args import GridSuiteArgs, LearnerArgs, RunArgs
 from factored_skills.experiments.grid.report import (
     colour_phi_findings,
     grid_figures,
@@ -49,6 +49,7 @@ from factored_skills.experiments.method_tables import gap_closed, method_table
 from factored_skills.experiments.outputs import Outputs, consensus_lines, phi_lines
 from factored_skills.experiments.phi_controls import control_findings
 from factored_skills.experiments.phi_recovery import recovery_figure
+from factored_skills.experiments.tree_args import GridTreeArgs
 from factoring.statistics import RULE, paired_claim
 from factoring.sweep import Unit
 from minigrid_like.options import DOOR_INITIATIONS

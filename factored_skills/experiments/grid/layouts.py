@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from factored_skills.experiments.args import PortableArgs
+from factored_skills.experiments.grid.portable_args import PortableArgs
 from factored_skills.experiments.layout_files import file_record, layout_paths
 from minigrid_like.domain import GridDomain
 from scenes.errors import LayoutError

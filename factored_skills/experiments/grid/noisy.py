@@ -5,7 +5,7 @@ observation is the global state, the 5 x 5 local view and ``noise1..N``, each a 
 Normal(10, 10) rounded to 2 decimals at every step, independent of the state. N in {0, 4, 8, 16, 32},
 episode cap 1000, 10 seeds; methods factored (t = 50 % grouping, after 6 training tasks), perfect,
 none, unfactored and DOORMAX (the noisy variables are Sensor objects of its OO-MDP). The Q-tables of
-SMDP Q-learning are keyed by the full observation, noise included (SPEC step 1), on the fast
+SMDP Q-learning are keyed by the full observation, noise included, on the fast
 observation-keyed learner of :mod:`factoring.smdp_observed`.
 
 Two budgets differ from the redundant experiment, both forced by the noise (the ``added_variables``

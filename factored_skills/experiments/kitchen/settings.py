@@ -81,7 +81,8 @@ from typing import TYPE_CHECKING, ClassVar
 import numpy as np
 from sklearn.tree import DecisionTreeClassifier
 
-from factored_skills.experiments.args import GroupArgs, KitchenTreeArgs, LearnerArgs, RunArgs, SplitArgs
+from factored_skills.experiments.args import GroupArgs, LearnerArgs, RunArgs, SplitArgs
+from factored_skills.experiments.tree_args import KitchenTreeArgs
 from factoring.execution import StopReason
 from kitchen_sim.tasks import TASKS, get_task
 from scenes.kitchen_dataset import load_kitchen_layout
