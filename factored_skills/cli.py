@@ -25,7 +25,7 @@ import threading
 from collections.abc import Callable, Sequence
 
 from factored_skills.parsing import EXIT_BAD_INPUT, Parser, UsageError
-from factored_skills.tool_parsers import TOOL_DESCRIPTIONS, report_parser, reproduce_parser
+from factored_skills.tool_parsers import TOOL_DESCRIPTIONS, power_parser, report_parser, reproduce_parser
 from factoring.loading import load
 
 #: (suite, command) -> "module:function" and a one-line help text.
@@ -115,6 +115,8 @@ def _tool_parser(tool: str) -> Parser:
         return report_parser()
     if tool == "reproduce":
         return reproduce_parser()
+    if tool == "power":
+        return power_parser()
     from argparse import ArgumentDefaultsHelpFormatter
 
     parser = Parser(

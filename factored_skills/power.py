@@ -30,7 +30,8 @@ from typing import Any
 import numpy as np
 from scipy import stats
 
-from factored_skills.parsing import Parser, UsageError
+from factored_skills.parsing import UsageError
+from factored_skills.tool_parsers import power_parser
 from factoring.statistics import MIN_SEEDS, ONE_SIDED_LEVEL
 
 __all__ = ["MAX_SEEDS", "Recovered", "candidates", "claims", "main", "power", "recover", "seeds_needed"]
@@ -234,17 +235,7 @@ def lines(out: Path, effect: float | None, difference: float | None, target: flo
 
 
 def main(argv: Sequence[str]) -> int:
-    parser = Parser(prog="factored-skills power", description=(__doc__ or "").splitlines()[0])
-    parser.add_argument(
-        "out", type=Path, help="the --out folder of a finished run (summary.json, curves.npz)"
-    )
-    parser.add_argument(
-        "--effect", type=float, default=0.5, help="the effect to power for, in sd of d (default 0.5)"
-    )
-    parser.add_argument(
-        "--difference", type=float, default=None, help="the effect in reward units instead of --effect"
-    )
-    parser.add_argument("--power", type=float, default=0.8, help="the power wanted (default 0.8)")
+    parser = power_parser()
     options = parser.parse_args(list(argv))
     if not 0 < options.power < 1:
         raise UsageError(f"--power must be between 0 and 1, got {options.power}")

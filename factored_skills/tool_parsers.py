@@ -9,7 +9,7 @@ from pathlib import Path
 
 from factored_skills.parsing import Parser
 
-__all__ = ["DOCS", "TOOL_DESCRIPTIONS", "report_parser", "reproduce_parser"]
+__all__ = ["DOCS", "TOOL_DESCRIPTIONS", "power_parser", "report_parser", "reproduce_parser"]
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 """The documentation folder whose pages hold the reproduce blocks: ``reproduce --readme``'s default."""
@@ -19,6 +19,7 @@ TOOL_DESCRIPTIONS = {
     "report": "rebuild a sweep's tables and plots from its result store, running nothing",
     "tune": "choose an experiment's settings on the validation layouts, trying every combination of --grid",
     "reproduce": "every experiment, one Markdown report",
+    "power": "seeds each finding of a finished run needs for a given power, from its per-seed differences",
 }
 
 
@@ -32,6 +33,23 @@ def report_parser() -> Parser:
     parser.add_argument(
         "--quiet", action="store_true", help="no summary: only errors and the list of files written"
     )
+    return parser
+
+
+def power_parser() -> Parser:
+    parser = Parser(
+        prog="factored-skills power",
+        description=TOOL_DESCRIPTIONS["power"],
+        formatter_class=ArgumentDefaultsHelpFormatter,
+    )
+    parser.add_argument(
+        "out", type=Path, help="the --out folder of a finished run (summary.json, curves.npz)"
+    )
+    parser.add_argument("--effect", type=float, default=0.5, help="the effect to power for, in sd of d")
+    parser.add_argument(
+        "--difference", type=float, default=None, help="the effect in reward units instead of --effect"
+    )
+    parser.add_argument("--power", type=float, default=0.8, help="the power wanted")
     return parser
 
 

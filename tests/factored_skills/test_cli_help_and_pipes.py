@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from factored_skills import cli
+from factored_skills import cli, tool_parsers
 
 ROOT = Path(__file__).resolve().parents[2]
 ENV = {**os.environ, "PYTHONPATH": str(ROOT)}
@@ -41,18 +41,18 @@ def test_tool_help_exits_0_shows_defaults_and_imports_nothing_heavy(tool) -> Non
 
 
 def test_tool_help_lists_the_options_the_tools_take() -> None:
-    """The help is built in cli.py (no heavy import); each option it shows is one the tool parses."""
+    """The help printed without heavy imports is the very parser each tool parses with."""
+    import factored_skills.power
     import factored_skills.report
     import factored_skills.reproduce
 
-    for tool, module in (("report", factored_skills.report), ("reproduce", factored_skills.reproduce)):
-        source = inspect.getsource(module.main)
-        for action in cli._tool_parser(tool)._actions:
-            for flag in action.option_strings:
-                if flag not in ("-h", "--help"):
-                    assert f'"{flag}"' in source, (tool, flag)
-            if action.choices:
-                assert str(list(action.choices)).replace("'", '"') in source, (tool, action.dest)
+    for tool, module in (
+        ("report", factored_skills.report),
+        ("reproduce", factored_skills.reproduce),
+        ("power", factored_skills.power),
+    ):
+        assert f"parser = {tool}_parser()" in inspect.getsource(module.main), tool
+        assert cli._tool_parser(tool).format_help() == getattr(tool_parsers, f"{tool}_parser")().format_help()
     assert "--grid" in inspect.getsource(
         sys.modules.get("factored_skills.tune") or __import__("factored_skills.tune").tune
     )

@@ -80,7 +80,7 @@ def _documents(out: Path) -> dict[str, bytes]:
 def test_the_lock_is_held_until_the_last_output_is_written(kitchen):
     out, held = kitchen
     assert held == [True]
-    assert not _lock_held(out)  # and released once the run is over
+    assert not (out / ".lock").exists() or not _lock_held(out)  # released (and removed) once the run is over
 
 
 def test_report_rebuilds_every_file_without_the_simulator(kitchen):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy import stats
 
 from factoring import metrics
 
@@ -33,7 +34,9 @@ def test_summarise_over_seeds():
     curves = np.array([[0.0, 10.0], [0.0, 20.0]])
     baselines = np.array([[-10.0, -10.0], [-20.0, -20.0]])
     summary = metrics.summarise(curves, baselines, threshold=5.0, window=1)
-    assert summary["total_reward"] == {"mean": 15.0, "std": 5.0, "ci95": [10.0, 20.0]}
+    half = stats.t.ppf(0.975, df=1) * 5.0  # t interval of the mean of (10, 20): sd 7.07, standard error 5
+    assert summary["total_reward"]["mean"] == 15.0 and summary["total_reward"]["std"] == 5.0
+    assert summary["total_reward"]["ci95"] == pytest.approx([15.0 - half, 15.0 + half])
     assert summary["jumpstart"]["mean"] == 15.0
     assert summary["transfer_ratio"]["mean"] == pytest.approx(1.5)
     assert summary["time_to_threshold"]["mean"] == 1.0
