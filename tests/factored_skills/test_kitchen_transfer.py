@@ -23,7 +23,7 @@ from tests.factored_skills.test_bad_input import refuses_a_file_as_out
 
 METRICS = {"total_reward", "jumpstart", "asymptotic", "transfer_ratio", "time_to_threshold"}
 TINY = [
-    "--seeds", "1", "--train-layouts", "2", "--test-layouts", "1", "--test-starts", "2",
+    "--seeds", "1", "--train-layouts", "2", "--test-layouts", "1", "--test-starts", "3",
     "--train-starts", "2", "--episodes", "30", "--train-episodes", "15", "--max-steps", "120",
     "--frame-size", "32", "--workers", "1",
 ]  # fmt: skip
@@ -142,6 +142,7 @@ def test_end_to_end_tiny_run_writes_every_output(tmp_path, capsys):
             )
     curves = np.load(out / "curves.npz")
     assert curves["factored"].shape == (1, 2, 30) and curves["none"].shape == (1, 30)
+    assert curves["random_matched"].shape == (1, 2, 30)  # one per number of training kitchens, not per start
     assert curves["train"].shape == (1, 2, 15)
     sets = json.loads((out / "factored_sets.json").read_text())
     assert set(sets["0"]["after_layouts"]) == {"1", "2"}

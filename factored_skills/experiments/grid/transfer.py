@@ -159,8 +159,8 @@ def run_grid_transfer(args: Any, seed: int, setting: GridSetting, experiment_cod
     if setting.portable is None:
         for step in steps:
             bed = grid_bed(args, train, test, setting.test_options, rng_for, learned=step.factored_sets)
-            for name, curves in compare(bed, registry.matched()).items():
-                history[name].append(curves.mean(axis=0))
+            for name, per_domain in compare(bed, registry.matched()).items():
+                history[name].append(per_domain.mean(axis=0))
     return GridRun(
         seed=seed,
         history={name: np.vstack(rows) for name, rows in history.items() if rows},

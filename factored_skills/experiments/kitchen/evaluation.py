@@ -167,8 +167,8 @@ def evaluate_unit(payload: tuple[KitchenSettings, dict[Unit, EvalUnit]], key: Un
     matched: dict[str, list[np.ndarray]] = {m.name: [] for m in registry.matched()}
     for sets in unit.factored_sets:  # the controls matched to the φ learned by then
         bed = kitchen_bed(args, unit, test, source_domain, views, config, rng_for, learned=sets)
-        for name, curves in compare(bed, registry.matched()).items():
-            matched[name].append(curves.mean(axis=0))
+        for name, per_start in compare(bed, registry.matched()).items():
+            matched[name].append(per_start.mean(axis=0))
     baselines.update({name: np.vstack(rows) for name, rows in matched.items()})
     return EvalResult(
         factored=np.vstack(curves),
