@@ -9,7 +9,7 @@ averaged over every factored curve the run writes (every factored method and num
 
 The first combination of the grid is the *reference* — put the dissertation's setting first. Another
 combination is chosen only if it beats the reference by the project's statistics rule (paired over seeds,
-the 95 % bootstrap CI of the score difference above 0, :mod:`factoring.statistics`); among those, the one
+the 95 % t interval of the score difference above 0, :mod:`factoring.statistics`); among those, the one
 with the highest mean score. So a setting departs from the dissertation only when validation layouts show
 that it helps. ``OUT/tuning.json`` and ``OUT/tuning.md`` hold the table and the choice; the test layouts are
 then evaluated once, with the chosen settings, by the experiment's own command.

@@ -106,7 +106,7 @@ def gap_closed(value: float, none: float, reference: float) -> float | None:
 def summarise(
     curves: np.ndarray, baselines: np.ndarray, threshold: float, window: int = 10
 ) -> dict[str, dict[str, float]]:
-    """Every metric per seed, then mean, std and the 95 % bootstrap CI of the mean over seeds.
+    """Every metric per seed, then mean, std and the 95 % t interval of the mean over seeds.
 
     ``curves`` and ``baselines`` are ``(seeds, episodes)``: one curve per seed for the method and for the
     no-transfer baseline of the same seed. Returns ``{metric: {"mean", "std", "ci95": [low, high]}}``

@@ -148,7 +148,7 @@ TOTAL_REWARD_FIGURE = "total_reward_vs_tasks.png"
 
 def total_reward_figure(out, table: Mapping[str, Mapping[str, Any]], title: str, xlabel: str) -> Figure:
     """The finding in one picture, drawn later: per method, the total reward (area under the learning
-    curve) against the number of training tasks — the mean over seeds with its 95 % bootstrap interval
+    curve) against the number of training tasks — the mean over seeds with its 95 % t interval
     (:func:`factoring.statistics.mean_ci`, as ``summary.json``'s ``ci95``) as error bars. The baselines do
     not depend on the number of tasks and are flat; methods whose points coincide are named in a note,
     and the legend sits beside the axes (:func:`factoring.plots.plot_metric_versus`)."""

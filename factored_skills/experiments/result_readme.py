@@ -90,7 +90,7 @@ DEFINITIONS: dict[str, str] = {
     "tabulated test domain, no learning)",
     "phi_recovery": "the phi-recovery curve: per number of training tasks, per option and averaged over "
     "options (mean_over_options), phi's precision / recall / f1 against the option's ground-truth effects "
-    "and against effects + preconditions (relevant), each as mean and 95 % bootstrap CI over seeds; for "
+    "and against effects + preconditions (relevant), each as mean and 95 % t interval over seeds; for "
     "Algorithm 1's phi (algorithm_1) and phi after grouping (after_grouping)",
     "phi_recovery_after_grouping": "per N, per number of training tasks: phi after grouping scored as in "
     "phi_recovery",

@@ -8,7 +8,7 @@ grouping threshold, the *gap closed* after ``n`` training tasks,
 
 with AUCs averaged over seeds (0 = no better than primitives, 1 = as good as the test domain's own optimal
 options), the paired difference to no options after 1 task and the rise from 1 task to the last, each
-with its 95 % bootstrap CI (:func:`factoring.statistics.paired_claim`, seeds paired). It runs nothing;
+with its 95 % t interval (:func:`factoring.statistics.paired_claim`, seeds paired). It runs nothing;
 a missing or foreign file is one error line and exit status 2.
 """
 

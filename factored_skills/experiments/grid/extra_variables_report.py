@@ -147,7 +147,7 @@ def findings(
             "while Q-learning without options and unfactored options (full observation) fall",
         }
     result["criterion"] = (
-        f"'falls': total reward at N={last} below N={first}, paired over seeds, the 95 % bootstrap CI of the "
+        f"'falls': total reward at N={last} below N={first}, paired over seeds, the 95 % t interval of the "
         f"difference below 0; 'flat' / 'holds': the whole CI within ±{HOLD_MARGIN:.0%} of the N={first} mean; "
         "'among_n_above_0' applies the same tests from the smallest N > 0"
     )
