@@ -105,13 +105,13 @@ class TestBed:
 def oracle_of(truth: Callable[[int], tuple[Domain, Sequence[Option]]]) -> Callable[[int], PhiSets]:
     """The :attr:`TestBed.oracle` of ``truth(j)`` = (the domain whose rules are the truth for test domain
     ``j``, the options whose truth it is): effects ∪ preconditions, computed once per truth domain."""
-    cache: dict[int, dict[str, frozenset[str]]] = {}
+    cache: dict[int, tuple[Domain, dict[str, frozenset[str]]]] = {}  # the domain kept: its id stays its own
 
     def oracle(j: int) -> PhiSets:
         domain, options = truth(j)
         if id(domain) not in cache:
-            cache[id(domain)] = oracle_sets(ground_truth(domain, options))
-        return cache[id(domain)]
+            cache[id(domain)] = (domain, oracle_sets(ground_truth(domain, options)))
+        return cache[id(domain)][1]
 
     return oracle
 
