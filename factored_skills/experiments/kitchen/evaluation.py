@@ -98,12 +98,13 @@ def kitchen_bed(
     factored with projected policies (whatever ``--policy-inputs``), carried by role across tasks."""
     source = source_domain.options()
     seed_rng = rng_factory(EXPERIMENT_CODE, unit.seed)
-    made: dict[int, list] = {}
+    made: dict[frozenset, list] = {}
 
     def factor(j: int, sets) -> list:
-        if id(sets) not in made:  # the same options at every start
-            made[id(sets)] = factored_options(args, test, source, sets)[0]
-        return made[id(sets)]
+        key = frozenset((option, frozenset(names)) for option, names in sets.items())  # by content
+        if key not in made:  # the same options at every start
+            made[key] = factored_options(args, test, source, sets)[0]
+        return made[key]
 
     def carry(options: list) -> list:
         if args.train_task == args.test_task:
