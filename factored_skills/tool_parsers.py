@@ -23,12 +23,17 @@ TOOL_DESCRIPTIONS = {
 }
 
 
-def report_parser() -> Parser:
-    parser = Parser(
-        prog="factored-skills report",
-        description=TOOL_DESCRIPTIONS["report"],
+def _parser(tool: str) -> Parser:
+    """An empty parser for ``tool``, its defaults shown in ``--help``."""
+    return Parser(
+        prog=f"factored-skills {tool}",
+        description=TOOL_DESCRIPTIONS[tool],
         formatter_class=ArgumentDefaultsHelpFormatter,
     )
+
+
+def report_parser() -> Parser:
+    parser = _parser("report")
     parser.add_argument("out", help="the --out folder of a run (holds manifest.json and units/)")
     parser.add_argument(
         "--quiet", action="store_true", help="no summary: only errors and the list of files written"
@@ -37,11 +42,7 @@ def report_parser() -> Parser:
 
 
 def power_parser() -> Parser:
-    parser = Parser(
-        prog="factored-skills power",
-        description=TOOL_DESCRIPTIONS["power"],
-        formatter_class=ArgumentDefaultsHelpFormatter,
-    )
+    parser = _parser("power")
     parser.add_argument(
         "out", type=Path, help="the --out folder of a finished run (summary.json, curves.npz)"
     )
@@ -54,11 +55,7 @@ def power_parser() -> Parser:
 
 
 def reproduce_parser() -> Parser:
-    parser = Parser(
-        prog="factored-skills reproduce",
-        description=TOOL_DESCRIPTIONS["reproduce"],
-        formatter_class=ArgumentDefaultsHelpFormatter,
-    )
+    parser = _parser("reproduce")
     parser.add_argument("--preset", choices=["quick", "paper"], default="quick", help="how long the runs are")
     parser.add_argument("--out", default="results/reproduce", help="output folder (one subfolder per run)")
     parser.add_argument(
