@@ -28,7 +28,7 @@ from factored_skills.experiments.grid.extra_variables import (
     units,
 )
 from factored_skills.experiments.grid.layouts import layout_record
-from factored_skills.experiments.method_tables import STYLES, consensus_of
+from factored_skills.experiments.method_tables import STYLES, consensus_of, method_labels
 from factored_skills.experiments.outputs import Outputs, findings_lines, phi_lines, table_lines
 from factored_skills.experiments.phi_recovery import recovery_of
 from factored_skills.experiments.plumbing import curve_summary
@@ -55,7 +55,7 @@ def labels() -> dict[str, str]:
     """Plot label of every method of :func:`methods`."""
     return {
         "factored": "factored options",
-        **{m.name: m.label for m in registry.compared()},
+        **method_labels(),
         "doormax": "DOORMAX (OO-MDP)",
     }
 
