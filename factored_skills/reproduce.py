@@ -39,7 +39,7 @@ from factored_skills.reproduce_blocks import (
     write_pasted,
 )
 from factored_skills.safe_io import check_sub_folder, make_sub_folder
-from factored_skills.tool_parsers import DOCS, reproduce_parser
+from factored_skills.tool_parsers import DOCS, DOCS_DEFAULT, reproduce_parser
 from factoring.statistics import RULE, verdict_of
 from factoring.sweep.atomic import atomic_write
 
@@ -189,7 +189,7 @@ def main(argv: Sequence[str]) -> int:
     parser = reproduce_parser()
     options = parser.parse_args(list(argv))
     paste = paste_targets(options.paste_into) if options.paste_into is not None else None
-    readme = Path(options.readme)
+    readme = DOCS if options.readme == DOCS_DEFAULT else Path(options.readme)
     documented = paste_targets([readme], "--readme") if readme.exists() else []
     chosen = [(s, c) for s, c in EXPERIMENTS if not options.only or _name(s, c) in options.only.split(",")]
     unknown = set(filter(None, options.only.split(","))) - {_name(s, c) for s, c in EXPERIMENTS}

@@ -9,10 +9,13 @@ from pathlib import Path
 
 from factored_skills.parsing import Parser
 
-__all__ = ["DOCS", "TOOL_DESCRIPTIONS", "power_parser", "report_parser", "reproduce_parser"]
+__all__ = ["DOCS", "DOCS_DEFAULT", "TOOL_DESCRIPTIONS", "power_parser", "report_parser", "reproduce_parser"]
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 """The documentation folder whose pages hold the reproduce blocks: ``reproduce --readme``'s default."""
+
+DOCS_DEFAULT = "the repository's docs folder"
+"""``--readme``'s default as ``--help`` shows it (the same on every machine); it stands for :data:`DOCS`."""
 
 #: First line of each tool's help.
 TOOL_DESCRIPTIONS = {
@@ -75,7 +78,7 @@ def reproduce_parser() -> Parser:
     )
     parser.add_argument(
         "--readme",
-        default=str(DOCS),
+        default=DOCS_DEFAULT,
         metavar="PATH",
         help="Markdown file, or folder of pages, whose reproduce blocks the report is compared with",
     )
