@@ -51,10 +51,18 @@ COMMANDS: dict[tuple[str, str], tuple[str, str]] = {
         "factored_skills.experiments.grid.noisy:EXPERIMENT",
         "section 4.5: N noisy variables, all methods",
     ),
+    ("grid", "ppo"): (
+        "factored_skills.baselines.ppo_table:grid_main",
+        "PPO ([deep] extra) beside the factored options at equal steps",
+    ),
     ("kitchen", "render"): ("factored_skills.kitchen_render:main", "PNG + MP4 of a pan-to-stove rollout"),
     ("kitchen", "run"): (
         "factored_skills.experiments.kitchen.run:EXPERIMENT",
         "section 4.6: a task's skills (--task, default the pan's) transferred to held-out kitchens",
+    ),
+    ("kitchen", "ppo"): (
+        "factored_skills.baselines.ppo_table:kitchen_main",
+        "PPO on the slots observation ([deep] extra) beside the factored options at equal steps",
     ),
     ("kitchen", "cross-task"): (
         "factored_skills.experiments.kitchen.cross_task:EXPERIMENT",
