@@ -70,7 +70,7 @@ class PPOSettings:
     """environment steps in the training layouts (all of them together) before fine-tuning"""
     steps: int
     """environment steps in the held-out layout, from scratch and fine-tuned alike"""
-    n_envs: int = 8
+    n_envs: int = 16
     """copies of the environment stepped together (the training layouts in turn when pretraining)"""
     n_steps: int = 128
     """steps per copy per rollout"""

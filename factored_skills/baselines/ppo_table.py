@@ -105,7 +105,7 @@ def ppo_parser(suite: str) -> Parser:
         "--window", type=_bounded(1, 100), default=10, help="episodes averaged for both scores"
     )
     parser.add_argument(
-        "--n-envs", type=_bounded(1, 64), default=8, help="environment copies PPO steps together"
+        "--n-envs", type=_bounded(1, 64), default=16, help="environment copies PPO steps together"
     )
     if suite == "kitchen":
         parser.add_argument(
