@@ -41,6 +41,7 @@ nav:
       - Grid grouping (§4.4.1): experiments/grid-grouping.md
       - Grid view size (App. B): experiments/grid-gridsize.md
       - Grid redundant and noisy (§4.5): experiments/grid-redundant-noisy.md
+      - PPO baseline: experiments/ppo.md
   - Reference:
       - Command line: cli.md
       - Bad input: bad-input.md

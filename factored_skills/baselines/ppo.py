@@ -84,7 +84,7 @@ class PPOSettings:
     def kwargs(self) -> dict[str, Any]:
         return {
             "n_steps": self.n_steps,
-            "batch_size": self.batch_size,
+            "batch_size": min(self.batch_size, self.n_steps * self.n_envs),  # a whole number of batches
             "n_epochs": self.n_epochs,
             "learning_rate": self.learning_rate,
             "gamma": self.gamma,

@@ -93,9 +93,12 @@ def test_grid_ppo_writes_its_table_and_is_deterministic(tmp_path, capsys):
     case = document["seeds"][0]["cases"][0]
     assert case["matches_experiment"] is True
     assert set(document["summary"]) == {"factored", "none", "ppo-scratch", "ppo-finetuned", "ppo-pretrained"}
-    for name in ("ppo-scratch", "ppo-finetuned", "factored"):
+    for name in ("ppo-scratch", "ppo-finetuned", "factored", "none"):
         ends = case["episodes"][name]["ends"]
-        assert ends == sorted(ends) and (not ends or ends[-1] <= 300)
+        assert ends == sorted(ends) and len(ends) == len(case["episodes"][name]["returns"])
+        if name.startswith("ppo"):  # PPO's episodes past the budget are dropped; the tabular runs keep all
+            assert not ends or ends[-1] <= 300
+        assert case["metrics"][name]["steps_used"] <= 300
     table = (tmp_path / "a" / "ppo.md").read_text()
     assert table.startswith("`factored-skills grid ppo --seeds 1") and "| PPO from scratch" in table
 
