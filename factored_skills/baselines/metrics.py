@@ -66,8 +66,10 @@ def summarise(per_seed: Mapping[int, Sequence[Mapping[str, Any]]], budget: int) 
     )
     mean, low, high = mean_ci(steps)
     f_mean, f_low, f_high = mean_ci(finals) if finals else (None, None, None)
+    used = [float(np.mean([case.get("steps_used", 0) for case in cases])) for cases in per_seed.values()]
     return {
         "seeds": len(per_seed),
+        "steps_used": int(round(float(np.mean(used)))) if used else 0,
         "reached": int(reached),
         "steps_to_threshold": {
             "mean": mean,

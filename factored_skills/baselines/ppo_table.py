@@ -37,6 +37,10 @@ METHODS = {
     "ppo-finetuned": "PPO pretrained on the training layouts, fine-tuned in the held-out layout",
     "ppo-pretrained": "PPO pretrained on the training layouts, zero-shot (one greedy episode)",
 }
+TABULAR = ("factored", "none")
+"""The tabular learners, also scored over their whole run (``--episodes`` episodes, past the budget)."""
+UNBOUNDED = 10**12
+"""The budget of a whole run: more steps than any run takes."""
 DEFAULTS = {
     "kitchen": {"train_layouts": 4, "episodes": 1000, "out": "results/ppo-kitchen"},
     "grid": {"train_layouts": 6, "episodes": 500, "out": "results/ppo-grid"},
@@ -181,11 +185,27 @@ def table_markdown(summary: dict[str, Any], budget: int, threshold: float, windo
             f"{bound}{_fmt(steps['mean'], 0)} [{_fmt(steps['ci95'][0], 0)}, {_fmt(steps['ci95'][1], 0)}]"
         )
         lines.append(f"| {text} | {steps_text} | {entry['reached']}/{entry['seeds']} | {final_text} |")
+    for name in TABULAR:
+        entry = summary.get(f"{name}-whole-run")
+        if entry is None:
+            continue
+        steps, final = entry["steps_to_threshold"], entry["final_return"]
+        steps_text = (
+            f"{_fmt(steps['mean'], 0)} [{_fmt(steps['ci95'][0], 0)}, {_fmt(steps['ci95'][1], 0)}]"
+            if not steps["censored_at_budget"]
+            else f"not reached by {steps['censored_at_budget']} seed(s)"
+        )
+        final_text = f"{_fmt(final['mean'])} [{_fmt(final['ci95'][0])}, {_fmt(final['ci95'][1])}]"
+        lines.append(
+            f"| {name}, whole run ({entry['steps_used']:,} steps on average) | {steps_text} | "
+            f"{entry['reached']}/{entry['seeds']} | {final_text} |"
+        )
     lines.append("")
     lines.append(
         f"Budget {budget:,} environment steps in the held-out layout per learning run; scores over the last "
         f"{window} episodes finished within it; a run that never reached the return counts as the budget "
-        "(≥: a lower bound). Zero-shot: the greedy return of one episode, before any step in the layout."
+        "(≥: a lower bound). Zero-shot: the greedy return of one episode, before any step in the layout. "
+        "The whole-run rows score the tabular learners' every episode, past the budget."
     )
     return "\n".join(lines)
 
@@ -211,7 +231,9 @@ def _run(suite: str, argv: Sequence[str]) -> int:
 
     settings = PPOSettings(pretrain_steps=options.pretrain_steps, steps=options.steps, n_envs=options.n_envs)
     per_seed: list[dict[str, Any]] = []
-    scores: dict[str, dict[int, list]] = {name: {} for name in METHODS}
+    scores: dict[str, dict[int, list]] = {
+        name: {} for name in [*METHODS, *(f"{t}-whole-run" for t in TABULAR)]
+    }
     for seed in range(options.seeds):
         entries = []
         for case in _cases(suite, options, seed):
@@ -226,6 +248,13 @@ def _run(suite: str, argv: Sequence[str]) -> int:
             metrics["ppo-pretrained"] = {"steps_to_threshold": None, "final_return": ppo["ppo-pretrained"]}
             for name, value in metrics.items():
                 scores[name].setdefault(seed, []).append(value)
+            for name in TABULAR:  # the whole run, past the budget: how many steps the tabular learners needed
+                run = case.runs[name]
+                whole = run_metrics(
+                    run.end_steps(), run.returns, UNBOUNDED, options.threshold, options.window
+                )
+                metrics[f"{name}-whole-run"] = whole
+                scores[f"{name}-whole-run"].setdefault(seed, []).append(whole)
             entries.append(
                 {
                     "train_layouts": case.train_layouts,
@@ -246,7 +275,10 @@ def _run(suite: str, argv: Sequence[str]) -> int:
         per_seed.append({"seed": seed, "cases": entries})
         if not options.quiet:
             print(f"{suite} ppo: seed {seed + 1}/{options.seeds} done", file=sys.stderr, flush=True)
-    summary = {name: summarise(by_seed, options.steps) for name, by_seed in scores.items()}
+    summary = {
+        name: summarise(by_seed, UNBOUNDED if name.endswith("-whole-run") else options.steps)
+        for name, by_seed in scores.items()
+    }
     table = table_markdown(summary, options.steps, options.threshold, options.window)
     command = shlex.join(["factored-skills", suite, "ppo", *argv])
     document = {
