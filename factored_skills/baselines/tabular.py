@@ -18,7 +18,9 @@ keep :attr:`factoring.smdp.LearningResult.episode_lengths` beside the rewards:
   (``matches_experiment``).
 
 Each case also says how PPO meets the same layouts (:class:`Case`): one environment per training
-layout, and the held-out layout starting where the tabular learners start.
+layout, and the held-out layout starting where the tabular learners start. In the kitchen PPO steps
+through the same tabulated transitions as the tabular learners, observed as the ``slots`` table
+(:class:`~factored_skills.baselines.tabulated_kitchen.TabulatedKitchen`).
 """
 
 from __future__ import annotations
@@ -30,7 +32,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from factored_skills.baselines.ppo import FixedStart, Run, Scaled
+from factored_skills.baselines.ppo import Run, Scaled
+from factored_skills.baselines.tabulated_kitchen import TabulatedKitchen, slot_table
 
 __all__ = ["GRID_VIEW", "Case", "grid_case", "kitchen_case"]
 
@@ -65,7 +68,6 @@ def kitchen_case(args: Any, seed: int) -> list[Case]:
     from factored_skills.experiments.kitchen.training import train_seed
     from factored_skills.experiments.plumbing import rng_factory
     from factoring.smdp import smdp_q_learning
-    from kitchen_sim.env import KitchenEnv
 
     training = train_seed(args, seed)
     design = training.design
@@ -74,16 +76,19 @@ def kitchen_case(args: Any, seed: int) -> list[Case]:
     source = kitchen_domain(design.train_refs[0], args, args.train_task)
     cap = config.max_steps
 
-    def kitchen(ref: str, start: tuple[int, int, int] | None = None) -> Callable[[], gym.Env]:
+    slots: dict[str, np.ndarray] = {}
+
+    def kitchen(ref: str, domain, start: int | None = None) -> Callable[[], gym.Env]:
+        if ref not in slots:
+            slots[ref] = slot_table(domain, ref, args.test_task)
+
         def make() -> gym.Env:
-            env: gym.Env = KitchenEnv(task=args.test_task, layout=ref, random_start=True)
-            if start is not None:
-                env = FixedStart(env, {"start": start})
+            env = TabulatedKitchen(domain, slots[ref], start)
             return Scaled(gym.wrappers.TimeLimit(env, max_episode_steps=cap))
 
         return make
 
-    train = [kitchen(ref) for ref in design.train_refs]
+    train = [kitchen(ref, kitchen_domain(ref, args, args.train_task)) for ref in design.train_refs]
     cases = []
     for j, ref in enumerate(design.test_refs):
         test = kitchen_domain(ref, args)
@@ -97,7 +102,15 @@ def kitchen_case(args: Any, seed: int) -> list[Case]:
                 "none": _run(smdp_q_learning(view, [], rng_for(key), config)),
             }
             cases.append(
-                Case(seed, list(design.train_refs), ref, list(start), runs, train, kitchen(ref, start))
+                Case(
+                    seed,
+                    list(design.train_refs),
+                    ref,
+                    list(start),
+                    runs,
+                    train,
+                    kitchen(ref, test, view.start),
+                )
             )
     return cases
 

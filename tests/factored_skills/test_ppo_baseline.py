@@ -111,3 +111,35 @@ def test_kitchen_ppo_reads_the_slots_observation(tmp_path):
     case = document["seeds"][0]["cases"][0]
     assert case["test_layout"].startswith("test/") and len(case["start"]) == 3
     assert document["summary"]["ppo-pretrained"]["final_return"]["mean"] is not None
+
+
+def test_the_tabulated_kitchen_steps_as_the_gymnasium_env():
+    """PPO's kitchen (the tabulated transitions) gives the env's slots observations, rewards and ends."""
+    from factored_skills.baselines.tabulated_kitchen import TabulatedKitchen, slot_table
+    from kitchen_sim.domain import KitchenDomain
+    from kitchen_sim.env import KitchenEnv
+    from scenes.kitchen_dataset import load_kitchen_layout
+
+    domain = KitchenDomain.from_layout(load_kitchen_layout("train/0"), name="train/0")
+    start = int(domain.tables.start_indices[3])
+    pose = tuple(int(v) for v in domain.states[start][:3])
+    table = TabulatedKitchen(domain, slot_table(domain, "train/0", "PanToStove"), start)
+    env = KitchenEnv(layout="train/0")
+    rng = np.random.default_rng(0)
+    try:
+        ours, _ = table.reset(seed=0)
+        theirs, _ = env.reset(seed=0, options={"start": pose})
+        ends = 0
+        for action in rng.integers(env.action_space.n, size=300):
+            ours_step, theirs_step = table.step(action), env.step(int(action))
+            np.testing.assert_array_equal(ours_step[0], theirs_step[0])
+            assert ours_step[1:3] == theirs_step[1:3]
+            assert ours_step[4]["success"] == theirs_step[4]["success"]
+            if theirs_step[2]:
+                ends += 1
+                table.reset()
+                env.reset(options={"start": pose})
+        random_starts = {table.reset()[0][:3].tobytes() for _ in range(20)}
+    finally:
+        env.close()
+    assert len(random_starts) == 1  # a fixed start: every reset returns to it
