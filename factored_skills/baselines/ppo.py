@@ -39,7 +39,6 @@ __all__ = [
     "EpisodeLog",
     "Run",
     "StepClock",
-    "FixedStart",
     "PPOSettings",
     "Scaled",
     "greedy_return",
@@ -109,17 +108,6 @@ class Scaled(gym.ObservationWrapper):
 
     def observation(self, observation):
         return ((np.asarray(observation, dtype=np.float64) - self._low) / self._span).astype(np.float32)
-
-
-class FixedStart(gym.Wrapper):
-    """Every reset starts from the same ``options`` (a held-out kitchen's start pose)."""
-
-    def __init__(self, env: gym.Env, options: dict[str, Any]):
-        super().__init__(env)
-        self._options = dict(options)
-
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        return self.env.reset(seed=seed, options=self._options)
 
 
 class StepClock:
