@@ -92,7 +92,10 @@ def test_grid_ppo_writes_its_table_and_is_deterministic(tmp_path, capsys):
     assert document == again  # every episode of every run, to the last digit
     case = document["seeds"][0]["cases"][0]
     assert case["matches_experiment"] is True
-    assert set(document["summary"]) == {"factored", "none", "ppo-scratch", "ppo-finetuned", "ppo-pretrained"}
+    methods = {"factored", "none", "ppo-scratch", "ppo-finetuned", "ppo-pretrained"}
+    assert set(document["summary"]) == methods | {"factored-whole-run", "none-whole-run"}
+    whole = document["summary"]["factored-whole-run"]
+    assert whole["steps_used"] == sum(case["episodes"]["factored"]["lengths"])  # all 20 episodes, past 300
     for name in ("ppo-scratch", "ppo-finetuned", "factored", "none"):
         ends = case["episodes"][name]["ends"]
         assert ends == sorted(ends) and len(ends) == len(case["episodes"][name]["returns"])
