@@ -12,12 +12,15 @@ and that ``--resume`` finishes it) and exit code 130 (SIGINT) or 143 (SIGTERM), 
 Output into a pipe closed early (``factored-skills report OUT | head``) ends the command quietly with
 exit code 141, as a shell reports SIGPIPE: no traceback, no message.
 
-``--help`` of the tools (``tune``, ``report``, ``reproduce``) is answered here, before the tool's module
-and its numeric stack are imported (:data:`TOOL_HELP`), so it exits 0 at once.
+``--help`` is answered before any numeric stack is imported, so it exits 0 at once: a tool's
+(``tune``, ``report``, ``reproduce``, ``power``) from :mod:`factored_skills.tool_parsers`, an experiment's
+from its command line (:func:`command_line`), built from its arguments and presets alone; the other
+commands' modules import their heavy libraries only once their options are parsed.
 """
 
 from __future__ import annotations
 
+import importlib
 import os
 import signal
 import sys
@@ -62,6 +65,10 @@ COMMANDS: dict[tuple[str, str], tuple[str, str]] = {
     ),
 }
 
+#: Where the experiments of a suite name their command lines (arguments and presets, on the standard library
+#: only): ``COMMAND_LINES["SUITE COMMAND"]`` of this module, for every experiment spec of :data:`COMMANDS`.
+COMMAND_LINE_MODULE = "factored_skills.experiments.{suite}.arguments"
+
 #: Commands that belong to no suite: name -> "module:function" and a one-line help text.
 TOOLS: dict[str, tuple[str, str]] = {
     "report": ("factored_skills.report:main", "rebuild a run's tables and plots: report OUT"),
@@ -79,7 +86,17 @@ TOOLS: dict[str, tuple[str, str]] = {
     ),
 }
 
-__all__ = ["COMMANDS", "EXIT_BAD_INPUT", "TOOLS", "Parser", "UsageError", "main", "resolve", "resolve_spec"]
+__all__ = [
+    "COMMANDS",
+    "COMMAND_LINE_MODULE",
+    "EXIT_BAD_INPUT",
+    "TOOLS",
+    "Parser",
+    "UsageError",
+    "main",
+    "resolve",
+    "resolve_spec",
+]
 
 
 class Terminated(KeyboardInterrupt):
@@ -149,6 +166,32 @@ def _load(target: str) -> Callable[[Sequence[str]], int]:
     from factored_skills.experiments.spec import run  # an experiment spec: the generic run path
 
     return lambda argv: run(found, argv)
+
+
+def command_line(suite: str, command: str):
+    """The command line of experiment ``suite command`` from :data:`COMMAND_LINE_MODULE`, importing no
+    experiment; None for a command that is no experiment spec or names none there."""
+    target, _ = COMMANDS[(suite, command)]
+    if not target.endswith(":EXPERIMENT"):
+        return None
+    try:
+        module = importlib.import_module(COMMAND_LINE_MODULE.format(suite=suite))
+    except ModuleNotFoundError:
+        return None
+    return getattr(module, "COMMAND_LINES", {}).get(f"{suite} {command}")
+
+
+def _experiment_help(suite: str, command: str, argv: Sequence[str]) -> int | None:
+    """``SUITE COMMAND ... --help`` of an experiment from its command line alone (:func:`command_line`): the
+    parser prints its help and exits 0, or refuses a bad option before it as the run would. None when the
+    experiment names no command line (its module is imported, as for a run)."""
+    line = command_line(suite, command)
+    if line is None:
+        return None
+    from factored_skills.experiments.command_line import parse_args
+
+    parse_args(line.args, argv, f"factored-skills {suite} {command}", line.presets)
+    return 0  # pragma: no cover - parse_args exits after printing the help
 
 
 def resolve(suite: str, command: str) -> Callable[[Sequence[str]], int]:
@@ -235,6 +278,10 @@ def _main(argv: Sequence[str] | None) -> int:
             return 0 if len(argv) > 1 else EXIT_BAD_INPUT
         if len(argv) < 2:
             raise UsageError(f"'{argv[0]}' needs a command (see factored-skills --help)")
+        if (argv[0], argv[1]) in COMMANDS and {"-h", "--help"} & set(argv[2:]):
+            answered = _experiment_help(argv[0], argv[1], argv[2:])
+            if answered is not None:
+                return answered
         command = resolve(argv[0], argv[1])
         return int(command(argv[2:]) or 0)
     except BrokenPipeError:

@@ -16,13 +16,13 @@ from __future__ import annotations
 
 import os
 from collections.abc import Sequence
-
-import cv2
-import gymnasium as gym
-import numpy as np
+from typing import TYPE_CHECKING
 
 from factored_skills.parsing import Parser
 from factored_skills.safe_io import check_out_folder, make_out_folder
+
+if TYPE_CHECKING:  # OpenCV, NumPy and gymnasium are imported once the options are parsed: --help needs none
+    import numpy as np
 
 ENV_ID = "FactoredSkills/KeyDoorLocal5x5-v0"
 STRIP_COLUMNS = 8
@@ -30,6 +30,8 @@ STRIP_COLUMNS = 8
 
 def _write_png(path: str, rgb: np.ndarray) -> None:
     """Write an RGB image atomically (temporary file, then rename)."""
+    import cv2
+
     tmp = f"{path}.tmp-{os.getpid()}.png"
     if not cv2.imwrite(tmp, cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)):
         raise OSError(f"could not write {path}")
@@ -38,6 +40,9 @@ def _write_png(path: str, rgb: np.ndarray) -> None:
 
 def _label(image: np.ndarray, text: str) -> np.ndarray:
     """The image with a black caption band above it."""
+    import cv2
+    import numpy as np
+
     band = np.zeros((22, image.shape[1], 3), dtype=np.uint8)
     cv2.putText(band, text, (4, 16), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (255, 255, 255), 1, cv2.LINE_AA)
     return np.concatenate([band, image], axis=0)
@@ -45,6 +50,8 @@ def _label(image: np.ndarray, text: str) -> np.ndarray:
 
 def _sheet(images: list[np.ndarray], columns: int, gap: int = 4) -> np.ndarray:
     """Tile equally sized images into rows of ``columns`` with a white gap."""
+    import numpy as np
+
     h, w = images[0].shape[:2]
     rows = (len(images) + columns - 1) // columns
     cols = min(columns, len(images))
@@ -68,6 +75,8 @@ def main(argv: Sequence[str]) -> int:
     if not 1 <= args.domains <= 50:
         raise ValueError(f"--domains must be between 1 and 50, got {args.domains}")
     check_out_folder(args.out)
+
+    import gymnasium as gym
 
     import minigrid_like  # noqa: F401  (registers the gymnasium ids)
     from minigrid_like.rendering import TileRenderer

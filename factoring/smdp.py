@@ -37,9 +37,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from factoring.domain import Domain, observation_matrix
-from factoring.episode_loop import LatentKeys, LoopSettings, episode_totals, execution_log, run_episodes
+from factoring.episode_loop import LatentKeys, episode_totals, execution_log, run_episodes
 from factoring.execution import compiled_outcomes, dynamics, option_tables
 from factoring.options import ExecutableOption, missing_variables
+from factoring.smdp_config import SMDPConfig
 from factoring.stops import CONTINUE, N_STOP_REASONS, StopReason, first_stop
 from factoring.trajectories import Trajectories
 
@@ -55,38 +56,6 @@ def key_columns(names: Sequence[str], key_variables: Sequence[str] | None) -> np
         raise ValueError(f"key variables not in the observation: {unknown}")
     wanted = set(key_variables)
     return np.array([i for i, name in enumerate(names) if name in wanted], dtype=np.int64)
-
-
-@dataclass(frozen=True)
-class SMDPConfig:
-    """Hyperparameters of SMDP Q-learning (defaults: dissertation §4.3)."""
-
-    gamma: float = 0.9
-    """Discount factor γ."""
-    alpha: float = 0.15
-    """Learning rate α."""
-    epsilon: float = 0.05
-    """Exploration rate of ε-greedy selection."""
-    n_episodes: int = 500
-    """SMDP Q-learning episodes per learning run."""
-    max_steps: int = 500
-    """Episode cap in primitive steps (also inside an option)."""
-
-    def __post_init__(self) -> None:
-        if not 0.0 <= self.gamma <= 1.0:
-            raise ValueError(f"gamma must be in [0, 1], got {self.gamma}")
-        if not 0.0 < self.alpha <= 1.0:
-            raise ValueError(f"alpha must be in (0, 1], got {self.alpha}")
-        if not 0.0 <= self.epsilon <= 1.0:
-            raise ValueError(f"epsilon must be in [0, 1], got {self.epsilon}")
-        if self.n_episodes < 1 or self.max_steps < 1:
-            raise ValueError(
-                f"n_episodes and max_steps must be >= 1, got {self.n_episodes}, {self.max_steps}"
-            )
-
-    def loop_settings(self) -> LoopSettings:
-        """The settings the compiled episode loop reads."""
-        return LoopSettings(float(self.gamma), float(self.alpha), float(self.epsilon), int(self.max_steps))
 
 
 @dataclass(frozen=True, eq=False)

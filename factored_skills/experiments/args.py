@@ -32,7 +32,7 @@ from typing import Any, ClassVar
 
 from factored_skills.experiments.layout_files import COUNT_OR_PATH, file_record, layout_count, overlap
 from factoring.grouping import GroupThreshold
-from factoring.smdp import SMDPConfig
+from factoring.smdp_config import SMDPConfig
 
 __all__ = [
     "MAX_WORKERS",
@@ -122,6 +122,16 @@ def bounds_of(cls: type) -> dict[str, tuple[float, float]]:
     for klass in reversed(cls.__mro__):
         bounds.update(klass.__dict__.get("BOUNDS", {}))
     return bounds
+
+
+def choices_of(cls: type) -> dict[str, tuple[str, ...]]:
+    """Every field's allowed values: those that every block's ``CHOICES`` entry allows (each is checked),
+    in the order of the most derived block's."""
+    choices: dict[str, tuple[str, ...]] = {}
+    for klass in cls.__mro__:
+        for name, allowed in klass.__dict__.get("CHOICES", {}).items():
+            choices[name] = tuple(v for v in choices.get(name, allowed) if v in allowed)
+    return choices
 
 
 @dataclass(frozen=True)

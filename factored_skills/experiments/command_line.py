@@ -18,14 +18,22 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, TypeVar
 
-from factored_skills.experiments.args import MAX_WORKERS, NOT_CONFIG, flag, shown
+from factored_skills.experiments.args import (
+    MAX_WORKERS,
+    NOT_CONFIG,
+    bound_text,
+    bounds_of,
+    choices_of,
+    flag,
+    shown,
+)
 from factored_skills.experiments.layout_files import COUNT_OR_PATH, count_or_path
 from factored_skills.parsing import Parser
-from factoring.sweep.executors import default_workers
+from factoring.cores import default_workers
 from scenes.json_input import JSONInputError, read_capped
 from scenes.json_input import parse as parse_json
 
-__all__ = ["Execution", "field_docs", "parse_args"]
+__all__ = ["CommandLine", "Execution", "field_docs", "parse_args"]
 
 A = TypeVar("A")
 
@@ -59,6 +67,21 @@ def field_docs(cls: type) -> dict[str, str]:
                 if renames.get(f.name, f.name) in theirs:
                     docs.setdefault(f.name, theirs[renames.get(f.name, f.name)])
     return docs
+
+
+@dataclass(frozen=True)
+class CommandLine:
+    """What an experiment's command line is built from: its arguments dataclass and its presets.
+
+    Defined beside the experiment's arguments in a module on the standard library only
+    (:mod:`factored_skills.experiments.grid.arguments`, :mod:`factored_skills.experiments.kitchen.arguments`),
+    so that ``--help`` prints the very parser the experiment parses with, without importing the experiment.
+    """
+
+    args: type
+    """the arguments dataclass (:mod:`factored_skills.experiments.args`)"""
+    presets: Mapping[str, Mapping[str, Any]]
+    """preset name -> field overrides; the first preset is the default one"""
 
 
 @dataclass(frozen=True)
@@ -100,6 +123,35 @@ def _typed(convert: Callable[[str], Any], name: str) -> Callable[[str], Any]:
             raise argparse.ArgumentTypeError(f"invalid {name} value: {shown(text, quote=True)}") from None
 
     return typed
+
+
+def _value_text(value: Any) -> str:
+    """A setting's value as it is typed on the command line."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if value == "":
+        return "''"
+    return str(value)
+
+
+def _setting_help(
+    cls: type, name: str, doc: str, defaults: Mapping[str, Any], presets: Mapping[str, Mapping[str, Any]]
+) -> str:
+    """A field's ``--help`` line: its docstring, then its choices or range, and its default under the
+    default (first) preset and under every preset that changes it."""
+    parts = []
+    choices, bounds = choices_of(cls).get(name), bounds_of(cls).get(name)
+    if choices:
+        parts.append("choices: " + ", ".join(map(_value_text, choices)))
+    elif bounds and max(map(abs, bounds)) < 1e9:  # a bound of 1e9 only says "finite"
+        parts.append(f"in {bound_text(bounds[0])}..{bound_text(bounds[1])}")
+    values = {preset: overrides.get(name, defaults[name]) for preset, overrides in presets.items()}
+    first = next(iter(values))
+    parts.append(f"default: {_value_text(values[first])}")
+    others = [f"{preset}: {_value_text(v)}" for preset, v in values.items() if v != values[first]]
+    if others:
+        parts.append("--preset " + ", ".join(others))
+    return f"{doc} ({'; '.join(parts)})" if doc else f"({'; '.join(parts)})"
 
 
 def _flag_type(name: str, default: Any) -> Callable[[str], Any]:
@@ -179,7 +231,7 @@ def parse_args(
         "--preset",
         choices=list(presets),
         default=next(iter(presets)),
-        help=_escape(f"settings: {presets_help}"),
+        help=_escape(f"settings: {presets_help} (default: {next(iter(presets))})"),
     )
     parser.add_argument(
         "--config", metavar="FILE", help="JSON object of settings, applied after --preset, before flags"
@@ -191,7 +243,7 @@ def parse_args(
             dest=name,
             type=_flag_type(name, default),
             default=argparse.SUPPRESS,
-            help=_escape(docs.get(name, "")),
+            help=_escape(_setting_help(cls, name, docs.get(name, ""), defaults, presets)),
             **(
                 {"metavar": "N|PATH"}
                 if name in COUNT_OR_PATH

@@ -5,12 +5,13 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 from factored_skills.experiments.args import Arguments, flag
-from factoring.factorer import OptionFactorer
 from factoring.phi_learners import PHI_LEARNERS
-from factoring.phi_learners.cmi import CMIFactorer
+
+if TYPE_CHECKING:  # the learners import scikit-learn: imported where they are built, not for --help
+    from factoring.factorer import OptionFactorer
 
 __all__ = ["PHI_SETTINGS", "GridTreeArgs", "KitchenTreeArgs", "PhiLearnerArgs", "check_phi_learner"]
 
@@ -47,11 +48,15 @@ class PhiLearnerArgs(Arguments):
     def factorer(self, seed: int) -> OptionFactorer:
         """The φ learner of these settings, fitted afresh at every refit (cloned by the learning loop)."""
         if self.phi_learner == "cmi":
+            from factoring.phi_learners.cmi import CMIFactorer
+
             return CMIFactorer(alpha=self.phi_alpha, max_parents=self.phi_max_parents)  # type: ignore[return-value]
         return self.tree_factorer(seed)
 
     def tree_factorer(self, seed: int) -> OptionFactorer:
         """The per-variable trees of Algorithm 1 (each suite's block sets their parameters)."""
+        from factoring.factorer import OptionFactorer
+
         return OptionFactorer(random_state=seed)
 
 
@@ -68,6 +73,8 @@ class GridTreeArgs(PhiLearnerArgs):
     """Algorithm 1 reading: 'any' option column on a path to a 'changed' leaf, or the 'executed' side only"""
 
     def tree_factorer(self, seed: int) -> OptionFactorer:
+        from factoring.factorer import OptionFactorer
+
         return OptionFactorer(
             random_state=seed,
             branch=self.branch,
@@ -91,6 +98,8 @@ class KitchenTreeArgs(PhiLearnerArgs):
     its 'executed' side only"""
 
     def tree_factorer(self, seed: int) -> OptionFactorer:
+        from factoring.factorer import OptionFactorer
+
         return OptionFactorer(
             random_state=seed,
             branch=self.branch,  # type: ignore[arg-type]

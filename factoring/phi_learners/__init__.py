@@ -16,9 +16,10 @@ interface for type hints.
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
-from factoring.trajectories import Trajectories
+if TYPE_CHECKING:  # a type hint only: the names of the learners stay importable without NumPy
+    from factoring.trajectories import Trajectories
 
 __all__ = ["PHI_LEARNERS", "PhiLearner"]
 

@@ -26,6 +26,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Protocol
 
+from factoring.cores import default_workers
 from factoring.sweep.errors import WorkerLost
 from factoring.sweep.units import Unit
 from factoring.sweep.workers import bind_to_parent, kill_workers
@@ -45,14 +46,6 @@ class Executor(Protocol):
     ) -> Iterator[tuple[Unit, Any]]: ...
 
     def close(self) -> None: ...
-
-
-def default_workers() -> int:
-    """The cores this process may use (its CPU affinity), at least 1."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # pragma: no cover - not Linux
-        return max(1, os.cpu_count() or 1)
 
 
 # -- local process pool ------------------------------------------------------------------------------------

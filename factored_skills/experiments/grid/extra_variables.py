@@ -38,17 +38,12 @@ from __future__ import annotations
 from collections import Counter
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import ClassVar
 
 import numpy as np
 
-from factored_skills.experiments.args import (
-    GridSuiteArgs,
-    GroupArgs,
-    LearnerArgs,
-    RunArgs,
-    TestOptionsArgs,
-    ViewArgs,
+from factored_skills.experiments.grid.arguments import (
+    AddedVariablesArgs,
+    parse_n_values,
 )
 from factored_skills.experiments.grid.doormax_runs import DoormaxCurve, doormax_n, doormax_unit
 from factored_skills.experiments.grid.extra_variable_domains import (
@@ -60,7 +55,6 @@ from factored_skills.experiments.grid.extra_variable_domains import (
     smdp_learner,
 )
 from factored_skills.experiments.plumbing import rng_factory
-from factored_skills.experiments.tree_args import GridTreeArgs
 from factoring import methods as registry
 from factoring.abstraction import AbstractedDomain, implied_variables
 from factoring.diagnostics import diagnose, merge_profiles
@@ -72,78 +66,6 @@ from factoring.phi_scores import oracle_sets, phi_scores
 from factoring.sweep import Unit
 
 __all__ = ["AddedRun", "AddedVariablesArgs", "assemble", "parse_n_values", "run_unit", "units"]
-
-MAX_ADDED = 256
-"""The most added variables a domain may have (each is a column of every table and log)."""
-MAX_N_VALUES = 16
-
-
-@dataclass(frozen=True)
-class AddedVariablesArgs(
-    TestOptionsArgs, GroupArgs, GridTreeArgs, ViewArgs, GridSuiteArgs, LearnerArgs, RunArgs
-):
-    """Redundant / noisy variables (§4.5): 5x5 view plus N added variables, all five methods, cap 1000."""
-
-    BOUNDS: ClassVar = {
-        "train_episodes": (0, 100_000),
-        "doormax_noisy_steps": (0, 10_000_000),
-        "doormax_gamma": (0.0, 0.999999),
-        "doormax_k": (1, 100),
-    }
-    CHOICES: ClassVar = {"top_level": ("full", "abstraction")}
-    RECORDED_WHEN_SET: ClassVar = ("top_level",)
-
-    seeds: int = 10
-    n_values: str = "0,4,8,16,32"
-    """comma-separated numbers N of added variables"""
-    max_steps: int = 1000
-    train_episodes: int = 0
-    """episodes of exploration in each training domain (0 = as many as --episodes)"""
-    doormax_noisy_steps: int = 0
-    """environment steps DOORMAX runs per noisy test domain (0 = all episodes; deterministic ones always run
-    in full); the rest of its curve is filled"""
-    doormax_gamma: float = 0.95
-    """DOORMAX's planning discount"""
-    doormax_k: int = 3
-    """DOORMAX's maximum number of effects per effect type"""
-    doormax_include_redundant: bool = False
-    """describe redundant variables as WallDistance objects in DOORMAX's OO-MDP (run for every N)"""
-    top_level: str = "full"
-    """the factored options' top-level Q-table is keyed by the 'full' observation, or by the
-    'abstraction' the factoring implies: agent variables and the union of phi (baselines keep the full one)"""
-    out: str = "results/grid-added-variables"
-
-    def check(self) -> None:
-        object.__setattr__(
-            self, "n_values", ",".join(map(str, parse_n_values(self.n_values)))
-        )  # one spelling
-        if self.doormax_noisy_steps != 0 and not self.max_steps <= self.doormax_noisy_steps <= 10_000_000:
-            raise ValueError(
-                f"--doormax-noisy-steps must be 0 (no cap) or in --max-steps ({self.max_steps})..10000000 so "
-                f"that DOORMAX finishes an episode, got {self.doormax_noisy_steps}"
-            )
-        self.config(self.train_episodes or None)
-
-    @property
-    def ns(self) -> tuple[int, ...]:
-        return parse_n_values(self.n_values)
-
-
-def parse_n_values(text: str) -> tuple[int, ...]:
-    """``'0,4,8'`` -> ``(0, 4, 8)``: distinct integers in 0..MAX_ADDED, in increasing order."""
-    try:
-        values = [int(part) for part in text.split(",") if part.strip()]
-    except ValueError:
-        raise ValueError(f"--n-values must be comma-separated integers, got {text!r}") from None
-    if not values:
-        raise ValueError("--n-values needs at least one number")
-    if len(values) > MAX_N_VALUES or any(not 0 <= v <= MAX_ADDED for v in values):
-        raise ValueError(f"--n-values: at most {MAX_N_VALUES} numbers, each in 0..{MAX_ADDED}, got {text!r}")
-    if len(set(values)) != len(values) or values != sorted(values):
-        raise ValueError(
-            f"--n-values must be distinct non-negative integers in increasing order, got {text!r}"
-        )
-    return tuple(values)
 
 
 @dataclass

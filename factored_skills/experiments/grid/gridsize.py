@@ -20,20 +20,17 @@ and ``tree_<variable>_after_<n>_view<k>.png`` (seed 0).
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from factored_skills.experiments.args import GridSuiteArgs, GroupArgs, LearnerArgs, RunArgs, TestOptionsArgs
-from factored_skills.experiments.grid.portable_args import PortableArgs
+from factored_skills.experiments.grid.arguments import GridsizeArgs
 from factored_skills.experiments.grid.report import grid_figures, grid_outputs, grid_summary
 from factored_skills.experiments.grid.transfer import GridSetting, GridUnits, grid_experiment, stacked
 from factored_skills.experiments.method_tables import STYLES, baseline_labelled, method_table
 from factored_skills.experiments.outputs import Outputs, consensus_lines
 from factored_skills.experiments.phi_controls import control_findings
 from factored_skills.experiments.phi_recovery import recovery_figure
-from factored_skills.experiments.tree_args import GridTreeArgs
 from factoring import methods as registry
 from factoring.plots import plot_learning_curves
 from factoring.statistics import RULE, paired_claim
@@ -41,15 +38,6 @@ from factoring.sweep import Unit
 
 EXPERIMENT_CODE = 442  # Appendix B (after section 4.4.1)
 VIEW_SIZES = (3, 5, 7)
-
-
-@dataclass(frozen=True)
-class GridsizeArgs(
-    PortableArgs, TestOptionsArgs, GridTreeArgs, GroupArgs, GridSuiteArgs, LearnerArgs, RunArgs
-):
-    """Local view size (App. B): the grouping loop with 3x3, 5x5 and 7x7 egocentric views."""
-
-    out: str = "results/grid-gridsize"
 
 
 def settings(args: GridsizeArgs) -> dict[str, GridSetting]:

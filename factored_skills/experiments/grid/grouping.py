@@ -22,20 +22,17 @@ dotted, t = 50 % solid) and ``tree_<variable>_after_<n>.png`` (t = 50 %, seed 0)
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from factored_skills.experiments.args import GridSuiteArgs, LearnerArgs, RunArgs, TestOptionsArgs, ViewArgs
-from factored_skills.experiments.grid.portable_args import PortableArgs
+from factored_skills.experiments.grid.arguments import GroupingArgs
 from factored_skills.experiments.grid.report import grid_figures, grid_outputs, grid_summary
 from factored_skills.experiments.grid.transfer import GridSetting, GridUnits, grid_experiment, stacked
 from factored_skills.experiments.method_tables import STYLES, method_table, tasks_shown
 from factored_skills.experiments.outputs import Outputs, phi_lines
 from factored_skills.experiments.phi_controls import control_findings
 from factored_skills.experiments.phi_recovery import recovery_figure
-from factored_skills.experiments.tree_args import GridTreeArgs
 from factoring.grouping import HALF_GROUP, ONE_VARIABLE, GroupThreshold
 from factoring.metrics import asymptotic_performance
 from factoring.plots import plot_learning_curves
@@ -45,15 +42,6 @@ from factoring.sweep import Unit
 EXPERIMENT_CODE = 441  # dissertation section 4.4.1
 THRESHOLDS: dict[str, GroupThreshold] = {"t1": ONE_VARIABLE, "half": HALF_GROUP}
 LABELS = {"t1": "factored t=1", "half": "factored t=50%"}
-
-
-@dataclass(frozen=True)
-class GroupingArgs(
-    PortableArgs, TestOptionsArgs, GridTreeArgs, ViewArgs, GridSuiteArgs, LearnerArgs, RunArgs
-):
-    """Variable grouping (§4.4.1): local-view options learned once, grouping threshold t = 1 vs t = 50 %."""
-
-    out: str = "results/grid-grouping"
 
 
 def settings(args: GroupingArgs) -> dict[str, GridSetting]:

@@ -25,13 +25,11 @@ Fig. 4.2a), ``learning_curves_all.png`` (every task count, Fig. 4.2b), ``tree_<v
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
 from pathlib import Path
-from typing import ClassVar
 
 import numpy as np
 
-from factored_skills.experiments.args import GridSuiteArgs, LearnerArgs, RunArgs
+from factored_skills.experiments.grid.arguments import InitialArgs
 from factored_skills.experiments.grid.report import (
     colour_phi_findings,
     grid_figures,
@@ -49,27 +47,10 @@ from factored_skills.experiments.method_tables import gap_closed, method_table
 from factored_skills.experiments.outputs import Outputs, consensus_lines, phi_lines
 from factored_skills.experiments.phi_controls import control_findings
 from factored_skills.experiments.phi_recovery import recovery_figure
-from factored_skills.experiments.tree_args import GridTreeArgs
 from factoring.statistics import RULE, paired_claim
 from factoring.sweep import Unit
-from minigrid_like.options import DOOR_INITIATIONS
 
 EXPERIMENT_CODE = 43  # dissertation section 4.3: keeps each experiment's random streams apart
-
-
-@dataclass(frozen=True)
-class InitialArgs(GridTreeArgs, GridSuiteArgs, LearnerArgs, RunArgs):
-    """Initial experiments (§4.3): learn φ on training domains, apply it to test domains' optimal options."""
-
-    CHOICES: ClassVar = {"explore_with": ("factored", "own"), "door_initiation": DOOR_INITIATIONS}
-    RECORDED_WHEN_SET: ClassVar = ("door_initiation",)
-
-    explore_with: str = "factored"
-    """training domains after the first are explored with 'factored' options (§3.2) or their 'own' options"""
-    door_initiation: str = "key_held"
-    """door options initiable once their key is 'key_held', or from the 'key_stage' on (p. 20's (0, 0)), so
-    that the trees can learn hasKey as the door's precondition"""
-    out: str = "results/grid-initial"
 
 
 def settings(args: InitialArgs) -> dict[str, GridSetting]:

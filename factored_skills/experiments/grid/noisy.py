@@ -21,21 +21,7 @@ without options fall.
 
 from __future__ import annotations
 
+from factored_skills.experiments.grid.arguments import NOISY_PRESETS as PRESETS
 from factored_skills.experiments.grid.extra_variables_report import experiment
-
-PRESETS = {
-    "paper": {"out": "results/grid-noisy", "train_episodes": 25, "doormax_noisy_steps": 2000},
-    "quick": {
-        "out": "results/grid-noisy-quick",
-        "train_episodes": 25,
-        "doormax_noisy_steps": 1000,
-        "seeds": 2,
-        "n_values": "0,8,32",
-        "train_domains": 3,
-        "test_domains": 2,
-        "episodes": 200,
-    },
-}
-
 
 EXPERIMENT = experiment("noisy", PRESETS)

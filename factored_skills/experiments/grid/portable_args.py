@@ -4,11 +4,14 @@ carry to new domains — §4.4's factored options, or portable ones (:mod:`facto
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import TYPE_CHECKING, ClassVar
 
 from factored_skills.experiments.args import Arguments
-from factoring.learning import Exploration
-from factoring.portable import INITIATIONS, MAPPINGS, PortableSetting
+from factored_skills.experiments.choices import INITIATIONS, MAPPINGS
+
+if TYPE_CHECKING:  # both import the numeric stack: PortableSetting is imported where it is built
+    from factoring.learning import Exploration
+    from factoring.portable import PortableSetting
 
 __all__ = ["PortableArgs"]
 
@@ -66,4 +69,6 @@ class PortableArgs(Arguments):
         """The portable options' setting, or None for §4.4's factored options."""
         if self.options != "portable":
             return None
+        from factoring.portable import PortableSetting
+
         return PortableSetting(self.initiation, self.mapping)  # type: ignore[arg-type]

@@ -17,19 +17,7 @@ Outputs: see :mod:`factored_skills.experiments.grid.extra_variables_report` (``s
 
 from __future__ import annotations
 
+from factored_skills.experiments.grid.arguments import REDUNDANT_PRESETS as PRESETS
 from factored_skills.experiments.grid.extra_variables_report import experiment
-
-PRESETS = {
-    "paper": {"out": "results/grid-redundant"},
-    "quick": {
-        "out": "results/grid-redundant-quick",
-        "seeds": 2,
-        "n_values": "0,8,32",
-        "train_domains": 3,
-        "test_domains": 2,
-        "episodes": 200,
-    },
-}
-
 
 EXPERIMENT = experiment("redundant", PRESETS)

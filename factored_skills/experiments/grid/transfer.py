@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 from sklearn.tree import DecisionTreeClassifier
 
+from factored_skills.experiments.grid.arguments import GRID_PRESETS
 from factored_skills.experiments.grid.layouts import (
     LayoutId,
     check_domain_counts,
@@ -248,13 +249,6 @@ def method_names() -> list[str]:
     """The methods every grid experiment runs once per seed beside its settings' transfer loops
     (:func:`factoring.methods.once`; the controls matched to φ run inside the transfer loop's unit)."""
     return [m.name for m in registry.once()]
-
-
-#: Every grid experiment's presets: the dissertation's settings, and a small run for a first look.
-GRID_PRESETS: dict[str, dict[str, Any]] = {
-    "paper": {},
-    "quick": {"seeds": 2, "train_domains": 3, "test_domains": 2, "episodes": 200},
-}
 
 
 @dataclass(frozen=True)

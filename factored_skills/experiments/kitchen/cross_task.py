@@ -36,50 +36,15 @@ Outputs in ``--out`` (default ``results/kitchen_cross_task``)
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
 from pathlib import Path
-from typing import ClassVar
 
+from factored_skills.experiments.kitchen.arguments import CrossTaskArgs
 from factored_skills.experiments.kitchen.run import kitchen_experiment, report
-from factored_skills.experiments.kitchen.settings import KitchenSettings
 from factored_skills.experiments.outputs import Outputs
 from factoring.sweep import Unit
-from kitchen_sim.tasks import TASKS
 from kitchen_sim.tasks.roles import role_map
 
 __all__ = ["EXPERIMENT", "CrossTaskArgs"]
-
-
-@dataclass(frozen=True)
-class CrossTaskArgs(KitchenSettings):
-    """Cross-task kitchen transfer: skills factored on the source task, carried by role to the target."""
-
-    CHOICES: ClassVar = {"source": tuple(TASKS), "target": tuple(TASKS)}
-
-    source: str = "PanToStove"
-    """task of the training kitchens, whose skills are factored: PanToStove, MugToSink, BreadToToaster or
-    AppleInFridge"""
-    target: str = "MugToSink"
-    """task of the held-out test (or validation) kitchens the skills are carried to"""
-    out: str = "results/kitchen_cross_task"
-
-    def check(self) -> None:
-        if self.source == self.target:
-            raise ValueError(
-                f"--source and --target are both {self.source}; use `kitchen run --task` for one task"
-            )
-
-    @property
-    def train_task(self) -> str:
-        return self.source
-
-    @property
-    def test_task(self) -> str:
-        return self.target
-
-    @property
-    def task_label(self) -> str:
-        return f"{self.source} -> {self.target}"
 
 
 def cross_task_report(args: CrossTaskArgs, results: Mapping[Unit, object], out: Path) -> Outputs:

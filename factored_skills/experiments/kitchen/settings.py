@@ -76,23 +76,25 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
-from typing import TYPE_CHECKING, ClassVar
+from typing import TYPE_CHECKING
 
 import numpy as np
 from sklearn.tree import DecisionTreeClassifier
 
-from factored_skills.experiments.args import GroupArgs, LearnerArgs, RunArgs, SplitArgs
-from factored_skills.experiments.tree_args import KitchenTreeArgs
+from factored_skills.experiments.kitchen.arguments import (  # the arguments, importable from here as before
+    DEFAULT_TASK as DEFAULT_TASK,
+)
+from factored_skills.experiments.kitchen.arguments import PRESETS as PRESETS
+from factored_skills.experiments.kitchen.arguments import KitchenArgs as KitchenArgs
+from factored_skills.experiments.kitchen.arguments import KitchenSettings
 from factoring.execution import StopReason
-from kitchen_sim.tasks import TASKS, get_task
+from kitchen_sim.tasks import get_task
 from scenes.kitchen_dataset import load_kitchen_layout
 
 if TYPE_CHECKING:  # tabulating imports PyBullet; reading results (`factored-skills report`) must not
     from kitchen_sim.domain import KitchenDomain
 
 EXPERIMENT_CODE = 46  # dissertation section 4.6: keeps this experiment's random streams apart
-DEFAULT_TASK = "PanToStove"
-"""The dissertation's task; its ``summary.json`` does not name it, so it stays as it was before ``--task``."""
 
 
 def tree_variables(task: str, variable_names: Sequence[str]) -> tuple[str, ...]:
@@ -120,117 +122,6 @@ def tree_variables(task: str, variable_names: Sequence[str]) -> tuple[str, ...]:
 
 STOP_NAMES = tuple(reason.name.lower() for reason in StopReason)
 """Stop reasons as they appear in ``summary.json``."""
-
-
-@dataclass(frozen=True)
-class KitchenSettings(SplitArgs, GroupArgs, KitchenTreeArgs, LearnerArgs, RunArgs):
-    """What every kitchen transfer experiment sets: kitchens, starts, learning, trees, grouping, frames.
-
-    :class:`KitchenArgs` adds the task; the cross-task experiment a source and a target task. Each
-    subclass names ``train_task`` (whose skills are factored), ``test_task`` (of the test or validation
-    kitchens) and ``task_label`` (for titles). The layout counts are bounded here by the stored split;
-    :func:`seed_design` checks them against the tasks' pools.
-    """
-
-    BOUNDS: ClassVar = {
-        "train_layouts": (1, 16),
-        "test_layouts": (1, 10),
-        "test_starts": (1, 100),
-        "train_starts": (1, 100),
-        "train_episodes": (1, 100_000),
-        "frame_size": (16, 2048),
-    }
-    CHOICES: ClassVar = {"explore": ("own", "transferred"), "policy_inputs": ("phi", "portable")}
-    COUNTS: ClassVar = ("train_layouts", "test_layouts")
-    RECORDED_WHEN_SET: ClassVar = ("policy_inputs",)
-
-    seeds: int = 20
-    """number of seeds (runs); seed i draws its own training and test kitchens and start poses"""
-    train_layouts: int | str = 6
-    """training kitchens explored one after another: a count drawn per seed from the task's hosting training
-    kitchens not kept for validation, or a kitchen layout JSON file or folder of them (all, in file-name order)"""
-    test_layouts: int | str = 3
-    """held-out test kitchens evaluated after each training kitchen: a count drawn per seed from the task's
-    hosting test kitchens, or a kitchen layout file or folder"""
-    test_starts: int = 10
-    """random start poses per test kitchen (one learning run each)"""
-    train_starts: int = 10
-    """random start poses per training kitchen (one exploration run each)"""
-    episodes: int = 2000
-    """SMDP Q-learning episodes per test run"""
-    train_episodes: int = 200
-    """SMDP Q-learning episodes per exploration run in a training kitchen"""
-    alpha: float = 0.1
-    epsilon: float = 0.1
-    grouping: str = "half"
-    """Algorithm 2 threshold: 'half' (t = 50 % of an object's variables), 'one' (t = 1) or 'none'"""
-    explore: str = "own"
-    """training kitchens after the first are explored with their 'own' options or the 'transferred' ones"""
-    bearing: bool = True
-    """give the kitchen state each object's bearing from the agent (<Name>.bearing)"""
-    policy_inputs: str = "phi"
-    """what a transferred option's policy reads: 'phi' (the projected state, fitted in the first kitchen) or
-    'portable' (also the egocentric variables of the objects its effects name, fitted in every training
-    kitchen so far)"""
-    frame_size: int = 256
-    """pixels (square) of the agent-view and top-down frames of the learned agent"""
-    out: str = "results/kitchen"
-
-    def check(self) -> None:
-        self.config(self.train_episodes)
-        if self.policy_inputs == "portable" and self.train_task != self.test_task:  # type: ignore[attr-defined]
-            raise ValueError(
-                "--policy-inputs portable works within one task: its target view names the training task's "
-                "receptacles, which role mapping does not carry"
-            )
-
-
-@dataclass(frozen=True)
-class KitchenArgs(KitchenSettings):
-    """Kitchen transfer (§4.6, Fig. 4.12): a task's options of one kitchen, factored, on held-out kitchens."""
-
-    CHOICES: ClassVar = {"task": tuple(TASKS)}
-
-    task: str = DEFAULT_TASK
-    """the kitchen task: PanToStove, MugToSink, BreadToToaster or AppleInFridge (kitchen_sim.tasks); training,
-    validation and test kitchens are drawn from the layouts hosting it (scenes/data/kitchen/v1/tasks.json)"""
-
-    @property
-    def train_task(self) -> str:
-        return self.task
-
-    @property
-    def test_task(self) -> str:
-        return self.task
-
-    @property
-    def task_label(self) -> str:
-        return self.task
-
-
-PRESETS: dict[str, dict[str, object]] = {
-    "quick": {
-        "seeds": 10,
-        "train_layouts": 4,
-        "test_layouts": 2,
-        "test_starts": 5,
-        "train_starts": 5,
-        "episodes": 1000,
-        "train_episodes": 150,
-    },
-    "tasks": {
-        "seeds": 6,
-        "train_layouts": 2,
-        "test_layouts": 1,
-        "test_starts": 3,
-        "train_starts": 3,
-        "episodes": 500,
-        "train_episodes": 100,
-    },
-    "paper": {},
-}
-"""``tasks`` is small enough to run every task (AppleInFridge has one hosting test layout) and the cross-task
-transfer in minutes: the README's tasks table."""
 
 
 # -- the design of one seed ------------------------------------------------------------------------------
