@@ -134,7 +134,7 @@ def _tool_parser(tool: str) -> Parser:
         return reproduce_parser()
     if tool == "power":
         return power_parser()
-    from argparse import ArgumentDefaultsHelpFormatter
+    from argparse import SUPPRESS, ArgumentDefaultsHelpFormatter
 
     parser = Parser(
         prog="factored-skills tune",
@@ -147,10 +147,18 @@ def _tool_parser(tool: str) -> Parser:
     parser.add_argument("suite", choices=sorted({s for s, _ in COMMANDS}), help="the experiment's suite")
     parser.add_argument("command", help=f"the experiment (one of: {', '.join(experiments)})")
     parser.add_argument(
-        "--grid", required=True, metavar="JSON", help="settings to try, e.g. '{\"alpha\": [0.1, 0.5]}'"
+        "--grid",
+        required=True,
+        default=SUPPRESS,  # required: no default to show
+        metavar="JSON",
+        help="settings to try, e.g. '{\"alpha\": [0.1, 0.5]}'",
     )
     parser.add_argument(
-        "--out", required=True, metavar="DIR", help="one subfolder per combination, and the choice"
+        "--out",
+        required=True,
+        default=SUPPRESS,
+        metavar="DIR",
+        help="one subfolder per combination, and the choice",
     )
     return parser
 

@@ -67,8 +67,8 @@ def main(argv: Sequence[str]) -> int:
     parser.add_argument(
         "--out", required=True, help="directory to write the pictures into (created if missing)"
     )
-    parser.add_argument("--seed", type=int, default=0, help="suite seed (default 0)")
-    parser.add_argument("--domains", type=int, default=6, help="training domains to draw, 1..50 (default 6)")
+    parser.add_argument("--seed", type=int, default=0, help="suite seed (default: 0)")
+    parser.add_argument("--domains", type=int, default=6, help="training domains to draw, 1..50 (default: 6)")
     args = parser.parse_args(list(argv))
     if args.seed < 0:
         raise ValueError(f"--seed must be >= 0, got {args.seed}")

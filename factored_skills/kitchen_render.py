@@ -58,22 +58,26 @@ def main(argv: Sequence[str]) -> int:
     parser.add_argument(
         "--layout",
         default="test/0",
-        help="stored layout as split/index (train/0-19, test/0-9) or a layout JSON file",
+        help="stored layout as split/index (train/0-19, test/0-9) or a layout JSON file (default: test/0)",
     )
     parser.add_argument("--out", required=True, help="folder for the PNG frames and rollout.mp4")
-    parser.add_argument("--size", default=256, type=_size, help="frame width and height in pixels (256)")
+    parser.add_argument(
+        "--size", default=256, type=_size, help="frame width and height in pixels, 16..2048 (default: 256)"
+    )
     parser.add_argument(
         "--seed",
         default=None,
         type=_seed,
         help="draw a random start pose with this seed (default: the layout's own start)",
     )
-    parser.add_argument("--fps", default=4.0, type=_fps, help="frames per second of the MP4, 1..240 (4)")
+    parser.add_argument(
+        "--fps", default=4.0, type=_fps, help="frames per second of the MP4, 1..240 (default: 4)"
+    )
     parser.add_argument(
         "--renderer",
         default="tiny",
         choices=("tiny", "egl", "auto"),
-        help="tiny: CPU TinyRenderer (default); egl: hardware via EGL; auto: EGL if it loads",
+        help="tiny: CPU TinyRenderer; egl: hardware via EGL; auto: EGL if it loads (default: tiny)",
     )
     args = parser.parse_args(list(argv))
     check_out_folder(args.out)  # before anything is loaded or written

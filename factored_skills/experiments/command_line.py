@@ -234,7 +234,9 @@ def parse_args(
         help=_escape(f"settings: {presets_help} (default: {next(iter(presets))})"),
     )
     parser.add_argument(
-        "--config", metavar="FILE", help="JSON object of settings, applied after --preset, before flags"
+        "--config",
+        metavar="FILE",
+        help="JSON object of settings, applied after --preset, before flags (default: none)",
     )
     defaults = {f.name: f.default for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
     for name, default in defaults.items():
@@ -266,7 +268,8 @@ def parse_args(
         "--ray",
         metavar="ADDRESS",
         default=None,
-        help="run units on Ray: 'auto' (this machine's cluster), 'local' (a private instance) or host:port",
+        help="run units on Ray: 'auto' (this machine's cluster), 'local' (a private instance) or host:port "
+        "(default: none, the local worker pool)",
     )
     execution.add_argument(
         "--resume",

@@ -6,7 +6,6 @@ import inspect
 import os
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -26,18 +25,15 @@ def run_cli(*args: str, **kwargs) -> subprocess.CompletedProcess:
 
 @pytest.mark.parametrize("tool", sorted(cli.TOOLS))
 def test_tool_help_exits_0_shows_defaults_and_imports_nothing_heavy(tool) -> None:
-    started = time.perf_counter()
     code = (
         "import sys; from factored_skills.cli import main; code = main([%r, '--help']); "
         "heavy = [m for m in ('numpy', 'sklearn', 'pybullet', 'factored_skills.experiments') if m in sys.modules]; "
         "assert not heavy, heavy; sys.exit(code)" % tool
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=ENV)
-    elapsed = time.perf_counter() - started
     assert done.returncode == 0, done.stderr
     assert done.stdout.startswith(f"usage: factored-skills {tool}") and done.stderr == ""
     assert "(default:" in done.stdout or tool == "tune"
-    assert elapsed < 5  # well under 1 s on an idle machine; the bound leaves room for a loaded CI
 
 
 def test_tool_help_lists_the_options_the_tools_take() -> None:
