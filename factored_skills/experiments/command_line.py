@@ -11,11 +11,13 @@ from __future__ import annotations
 import argparse
 import ast
 import dataclasses
+import functools
 import inspect
 import json
 import textwrap
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, TypeVar
 
 from factored_skills.experiments.args import (
@@ -38,6 +40,25 @@ __all__ = ["CommandLine", "Execution", "field_docs", "parse_args"]
 A = TypeVar("A")
 
 
+@functools.lru_cache(maxsize=None)
+def _module_classes(path: str) -> dict[str, ast.ClassDef]:
+    """The classes defined at the top of the module file ``path``, by name (each file is parsed once:
+    ``inspect.getsource`` would parse the whole module again for every class)."""
+    tree = ast.parse(Path(path).read_text(encoding="utf-8"))
+    return {node.name: node for node in tree.body if isinstance(node, ast.ClassDef)}
+
+
+def _class_definition(klass: type) -> ast.ClassDef:
+    """The syntax tree of ``klass``'s definition, read from its module's source."""
+    found = None
+    if "." not in klass.__qualname__:
+        found = _module_classes(inspect.getfile(klass)).get(klass.__name__)
+    if found is None:  # a nested class: inspect finds it
+        found = ast.parse(textwrap.dedent(inspect.getsource(klass))).body[0]
+    assert isinstance(found, ast.ClassDef)
+    return found
+
+
 def field_docs(cls: type) -> dict[str, str]:
     """The docstring under each field of a dataclass and its bases (a subclass's own docstring wins).
 
@@ -49,8 +70,7 @@ def field_docs(cls: type) -> dict[str, str]:
     for klass in cls.__mro__:
         if not dataclasses.is_dataclass(klass):
             continue
-        body = ast.parse(textwrap.dedent(inspect.getsource(klass))).body[0]
-        assert isinstance(body, ast.ClassDef)
+        body = _class_definition(klass)
         for current, following in zip(body.body, body.body[1:]):
             if (
                 isinstance(current, ast.AnnAssign)
