@@ -30,6 +30,7 @@ from sklearn.tree import DecisionTreeClassifier, plot_tree
 from factoring.metrics import rolling_mean
 
 __all__ = [
+    "SPLIT_NOTE",
     "coinciding",
     "plot_decision_tree",
     "plot_learning_curves",
@@ -167,6 +168,14 @@ def _frontier(tree: DecisionTreeClassifier, max_depth: int) -> int:
     return count
 
 
+#: Under every tree picture: what a threshold of CART's means on the 0/1 columns of the logs.
+SPLIT_NOTE = (
+    "'column <= 0.5' on a 0/1 variable or option column: left = 0 (false / not executed), right = 1\n"
+    "'variable <= -0.5': left = -1, the variable absent from that domain (joined logs fill it with -1;\n"
+    "a parentReceptacle is -1 while held); 'changed' leaves are where the variable changed"
+)
+
+
 def plot_decision_tree(
     tree: DecisionTreeClassifier,
     feature_names: Sequence[str],
@@ -201,11 +210,10 @@ def plot_decision_tree(
     if tree.get_depth() > max_depth:
         title += f" (first {max_depth} of {tree.get_depth()} levels)"
     axes.set_title(title)
-    figure.text(  # what a split of CART's on a 0/1 column means
+    figure.text(  # what CART's splits at 0.5 and -0.5 mean on 0/1 columns
         0.5,
         0.005,
-        "a split 'column <= 0.5' on a 0/1 variable or option column: left = 0 (false / not executed), "
-        "right = 1; 'changed' leaves are where the variable changed",
+        SPLIT_NOTE,
         ha="center",
         va="bottom",
         fontsize=7,

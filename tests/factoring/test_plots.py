@@ -102,6 +102,16 @@ def test_a_single_leaf_tree_picture_names_its_class(monkeypatch, tmp_path):
     assert len(boxes) == log_tree.tree_.node_count and all("class = " in text for text in boxes)
 
 
+def test_a_tree_picture_says_what_splits_at_half_and_minus_half_mean(monkeypatch, tmp_path):
+    drawn = Drawn(monkeypatch)
+    tree = DecisionTreeClassifier(random_state=0).fit(np.array([[-1.0], [0.0], [1.0]]), np.array([0, 0, 1]))
+    plot_decision_tree(tree, ["hasBlueKey"], tmp_path / "t.png", "tree of hasBlueKey")
+    notes = " ".join(text.get_text() for text in drawn.figures[-1].texts)
+    assert "'column <= 0.5'" in notes and "left = 0" in notes
+    assert "'variable <= -0.5'" in notes and "absent from that domain" in notes and "-1" in notes
+    assert drawn.figures[-1].axes[0].get_title() == "tree of hasBlueKey"
+
+
 def test_a_long_legend_puts_the_note_under_the_axes_and_bars_may_be_asymmetric(monkeypatch, tmp_path):
     drawn = Drawn(monkeypatch)
     series = {f"m{i}": ([float(i), float(i)], [[0.5, 0.5], [1.0, 2.0]]) for i in range(plots.LEGEND_ROOM)}
