@@ -42,7 +42,12 @@ def test_the_registry_holds_both_suites() -> None:
     assert set(minigrid_like.ENV_IDS) | set(minigrid_like.MINIGRID_IDS) | set(kitchen_sim.TASK_IDS) == set(
         CURRENT
     )
-    assert len(CURRENT) == 14 + 4 and set(ALL_IDS) == set(CURRENT) | set(DEPRECATED)
+    # Counted from the suites' own tables, so that a task or grid variant added later is expected here too.
+    from kitchen_sim.tasks import TASKS
+
+    assert set(kitchen_sim.TASK_IDS.values()) == set(TASKS) and len(kitchen_sim.TASK_IDS) == len(TASKS)
+    assert set(minigrid_like.MINIGRID_IDS.values()) == set(minigrid_like.ENV_IDS)
+    assert set(ALL_IDS) == set(CURRENT) | set(DEPRECATED) and len(DEPRECATED) == len(TASKS)
 
 
 @pytest.fixture(scope="module", params=ALL_IDS)
