@@ -271,12 +271,7 @@ def _main(argv: Sequence[str] | None) -> int:
         return 0
     try:
         if argv[0] in TOOLS:
-            if (
-                len(argv) > 1
-                and argv[1] in ("-h", "--help")
-                or argv[0] == "tune"
-                and argv[1:2] in (["-h"], ["--help"])
-            ):
+            if {"-h", "--help"} & set(argv[1:]):  # anywhere, as argparse reads it: `tune grid initial --help`
                 print(_tool_help(argv[0]))
                 return 0
             return int(_load(TOOLS[argv[0]][0])(argv[1:]) or 0)

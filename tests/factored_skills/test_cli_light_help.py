@@ -134,6 +134,12 @@ def test_the_light_choices_equal_their_sources() -> None:
     assert choices.KITCHEN_TASKS == tuple(TASKS)
 
 
+def test_help_anywhere_on_a_tool_line_is_the_tools_help() -> None:
+    answer = help_of(["tune", "grid", "initial"])
+    assert answer["code"] == 0 and answer["help"].startswith("usage: factored-skills tune")
+    assert not [name for name in HEAVY if name in answer["modules"]]
+
+
 def test_a_bad_option_before_help_is_refused_as_in_a_run() -> None:
     done = subprocess.run(
         [sys.executable, "-m", "factored_skills", "grid", "initial", "--seeds", "x", "--help"],
