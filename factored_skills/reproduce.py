@@ -151,20 +151,36 @@ MAX_DETAILS = 6
 """Paired differences shown per finding in the report; the rest are counted and left to ``summary.json``."""
 
 
+def _p_cell(entry: Mapping[str, Any]) -> str:
+    """``p`` of a declared finding, raw and Holm-adjusted (``–`` for one that has none)."""
+    if "p_holm" not in entry:
+        return "–"
+    return f"{entry['p_value']:.2g} / {entry['p_holm']:.2g}"
+
+
 def findings_table(
     findings: Mapping[str, Any], columns: Sequence[str] = (), seeds: int | None = None
 ) -> list[str]:
-    """Every finding with a verdict: its name, reproduced? (yes / no / too few seeds, by
-    :func:`factoring.statistics.verdict_of`; ``seeds`` the run's seed count), its paired differences [95 % CI]."""
-    lines = ["| finding | reproduced? | paired difference [95 % CI] |", "|---|---|---|"]
-    for name, entry in findings.items():
-        if not isinstance(entry, Mapping) or "reproduced" not in entry:
-            continue
+    """Every finding with a verdict: its name, its role (primary: declared before the run and run at its
+    primary reading; exploratory otherwise), reproduced? (yes / no / too few seeds, by
+    :func:`factoring.statistics.verdict_of`, the declared findings' from their Holm-adjusted p; ``seeds``
+    the run's seed count), the declared findings' raw and Holm-adjusted p, its paired differences [95 % CI].
+    The primary findings come first."""
+    lines = [
+        "| finding | role | reproduced? | p / Holm p | paired difference [95 % CI] |",
+        "|---|---|---|---|---|",
+    ]
+    entries = [(n, e) for n, e in findings.items() if isinstance(e, Mapping) and "reproduced" in e]
+    entries.sort(key=lambda item: item[1].get("role") != "primary")  # stable: primaries first
+    for name, entry in entries:
         details = paired_differences(entry, columns)
         shown = details[:MAX_DETAILS]
         if len(details) > MAX_DETAILS:
             shown.append(f"{len(details) - MAX_DETAILS} more in summary.json")
-        lines.append(f"| {name} | {verdict_of(entry, seeds)} | {'; '.join(shown) or '–'} |")
+        role = entry.get("role", "exploratory")
+        lines.append(
+            f"| {name} | {role} | {verdict_of(entry, seeds)} | {_p_cell(entry)} | {'; '.join(shown) or '–'} |"
+        )
     return lines
 
 

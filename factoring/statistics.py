@@ -55,6 +55,8 @@ __all__ = [
     "RULE",
     "TOO_FEW_SEEDS",
     "equivalent",
+    "finding_p_value",
+    "gap_claim",
     "holm",
     "holm_claims",
     "mean_ci",
@@ -173,15 +175,70 @@ def equivalent(
     """Does ``a`` stay within ``margin`` of ``b`` (the whole CI of the paired difference in ±margin)?"""
     d, (mean, low, high) = _paired(a, b)
     holds = bool(d.size >= MIN_SEEDS and -margin <= low and high <= margin)
+    # two one-sided tests: d > -margin and d < margin; the equivalence's p-value is the larger of the two
+    tost = max(float(one_sided_p(d + margin, "greater")), float(one_sided_p(d - margin, "less")))
     return {
         "reproduced": holds,
         "verdict": verdict(holds, d.size),
         "difference": mean,
         "ci95": [low, high],
+        "p_value": tost,
         "margin": float(margin),
         "seeds": int(d.size),
         "claim": "|a - b| within margin",
     }
+
+
+def gap_claim(
+    learned: Sequence[float] | np.ndarray,
+    none: Sequence[float] | np.ndarray,
+    reference: Sequence[float] | np.ndarray,
+    threshold: float,
+) -> dict[str, object]:
+    """Does ``learned`` close at least ``threshold`` of the gap from ``none`` to ``reference``, paired by seed?
+
+    "Approaches optimal" as a test: the claim is ``(learned - none) > threshold · (reference - none)`` on the
+    mean, i.e. the paired t claim on ``d_i = (learned_i - none_i) - threshold · (reference_i - none_i)``,
+    linear in each seed's scores, so its error rate is the rule's. ``gap_closed`` is the ratio of the means,
+    ``(mean learned - mean none) / (mean reference - mean none)`` (None where reference and none tie).
+    """
+    learned, none, reference = (np.asarray(x, dtype=np.float64) for x in (learned, none, reference))
+    claim = paired_claim(learned - none, threshold * (reference - none), "greater")
+    span = float(reference.mean() - none.mean())
+    closed = float(learned.mean() - none.mean()) / span if span != 0 else None
+    return {
+        **claim,
+        "claim": f"gap closed > {threshold:g} (learned - none > {threshold:g} x (reference - none))",
+        "threshold": float(threshold),
+        "gap_closed": closed,
+    }
+
+
+def finding_p_value(finding: Mapping[str, Any]) -> float:
+    """One p-value for a finding made of one claim or several that must all hold (intersection-union).
+
+    A finding's own ``p_value`` if it has one, else the largest ``p_value`` of the claims inside it: a
+    finding "A and B" is rejected only when each part is, so its level is that of its weakest part. NaN when
+    it holds no p-value.
+    """
+    if isinstance(finding.get("p_value"), float | int) and not isinstance(finding.get("p_value"), bool):
+        return float(finding["p_value"])
+    found: list[float] = []
+
+    def walk(entry: Any) -> None:
+        if isinstance(entry, Mapping):
+            p = entry.get("p_value")
+            if isinstance(p, float | int) and not isinstance(p, bool):
+                found.append(float(p))
+                return
+            for value in entry.values():
+                walk(value)
+        elif isinstance(entry, list | tuple):
+            for value in entry:
+                walk(value)
+
+    walk(finding)
+    return float("nan") if not found or any(np.isnan(found)) else max(found)
 
 
 def _claim_seeds(entry: Any) -> list[int]:

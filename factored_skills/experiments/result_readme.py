@@ -130,6 +130,23 @@ DEFINITIONS: dict[str, str] = {
     "of": "how many seeds learned the option at all (the denominator of seeds)",
     "reproduced": "whether the claim holds by the rule stated in the finding's note",
     "note": "how the finding is judged",
+    "role": "primary (declared in the experiment's spec before the run, and this run is its primary reading) "
+    "or exploratory (not declared, or declared but run at another reading: see why_exploratory)",
+    "why_exploratory": "why a finding is exploratory: not declared before the run, or the settings where this "
+    "run departs from the declared primary reading",
+    "declared": "the finding as declared before the run: claim, test, preset and settings of its primary "
+    "reading, and the equivalence margin where it has one",
+    "test_layouts": "in a finding: how its test layouts enter (drawn per seed from the fixed held-out pool, "
+    "or fixed files); in factored_sets: the test layouts evaluated",
+    "p_value": "the one-sided paired t test's p-value of the claim (a finding of several claims that must all "
+    "hold: the largest of theirs; an equivalence: the larger of its two one-sided tests)",
+    "p_holm": "the p-value Holm-adjusted over the experiment's declared findings (family); the verdict of a "
+    "declared finding is reproduced when p_holm <= 0.025",
+    "family": "how many declared findings the Holm correction was over",
+    "reproduced_unadjusted": "the verdict of the finding's own 95 % interval, before the Holm correction",
+    "verdict_unadjusted": "yes / no / too few seeds, before the Holm correction",
+    "verdict": "yes / no / too few seeds (fewer seeds than the rule needs: no claim either way)",
+    "threshold": "the share of the gap a gap-closed claim must close (declared with the finding)",
     "gap_closed": "(AUC_factored - AUC_none) / (AUC_perfect - AUC_none) on the means: 0 = no better than no "
     "options, 1 = as good as the perfect options; null when there is no gap to close",
     "learned_phi_beats_random_phi": "the learned phi against a random phi of the same size per option at the "

@@ -23,11 +23,12 @@ from typing import Any
 
 from factored_skills.experiments.command_line import Execution, parse_args
 from factored_skills.experiments.outputs import Outputs, write_outputs
+from factored_skills.experiments.primary import Primary, declare, primary_lines
 from factored_skills.experiments.sweep import Sweep
 from factoring.sweep import Unit
 from factoring.sweep.interrupts import Interrupted
 
-__all__ = ["Experiment", "Stage", "rebuild", "run", "run_parsed"]
+__all__ = ["Experiment", "Primary", "Stage", "rebuild", "run", "run_parsed"]
 
 
 def _args_payload(args: Any, earlier: Mapping[Unit, Any]) -> Any:
@@ -63,6 +64,9 @@ class Experiment:
     """Checks that need more than the arguments' own (e.g. domain counts against the suite)."""
     layouts: Callable[[Any], Mapping[str, Any]] | None = None
     """Which layouts are trained on, held out for validation and evaluated on (recorded in the manifest)."""
+    primary: Sequence[Primary] = ()
+    """The findings declared before the run (:mod:`.primary`): labelled primary at their reading and
+    Holm-corrected together; every other finding is labelled exploratory."""
 
     @classmethod
     def of_units(
@@ -75,9 +79,10 @@ class Experiment:
         report: Callable[[Any, Mapping[Unit, Any], Path], Outputs],
         check: Callable[[Any], None] = lambda args: None,
         layouts: Callable[[Any], Mapping[str, Any]] | None = None,
+        primary: Sequence[Primary] = (),
     ) -> Experiment:
         """An experiment of one stage whose units all receive the arguments."""
-        return cls(name, args, presets, [Stage(name, units, run_unit)], report, check, layouts)
+        return cls(name, args, presets, [Stage(name, units, run_unit)], report, check, layouts, primary)
 
     def units(self, args: Any) -> list[Unit]:
         """Every unit of every stage, in order."""
@@ -141,9 +146,14 @@ def run_parsed(experiment: Experiment, args: Any, execution: Execution) -> Outpu
 
 
 def _write(experiment: Experiment, args: Any, results: Mapping[Unit, Any], out: Path, quiet: bool) -> Outputs:
-    """The outputs; with ``quiet``, whatever the report prints on its way (status lines) is dropped."""
+    """The outputs, their findings labelled primary / exploratory and the declared ones Holm-corrected
+    (:func:`.primary.declare`); with ``quiet``, whatever the report prints on its way is dropped."""
     with contextlib.redirect_stdout(io.StringIO()) if quiet else contextlib.nullcontext():
         outputs = experiment.report(args, results, out)
+    if isinstance(outputs.summary.get("findings"), Mapping):
+        found = declare(experiment.primary, args, experiment.presets, outputs.summary["findings"])
+        outputs.summary["findings"] = found
+        outputs.lines = [*outputs.lines, *primary_lines(found)]
     write_outputs(outputs, out, quiet=quiet)
     return outputs
 

@@ -55,7 +55,7 @@ def test_power_prints_the_sd_and_seeds_needed_of_each_recovered_claim(run, capsy
     assert f"at effect 1 sd {brute_force_seeds(1.0)}" in text
     # the rise from 1 to 2 tasks: two columns of the same array
     rise = curves["factored"][:, 1].sum(axis=-1) - curves["factored"][:, 0].sum(axis=-1)
-    assert f"sd = {rise.std(ddof=1):.4g}," in block(printed, "factored_approaches_perfect_by_2_tasks")
+    assert f"sd = {rise.std(ddof=1):.4g}," in block(printed, "factored_rises_by_2_tasks")
     assert "recovered from curves.npz: " in printed and "not recovered: " in printed
 
 

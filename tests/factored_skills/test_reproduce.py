@@ -167,13 +167,15 @@ def test_every_verdict_shows_its_paired_differences():
         },
         "many": {"reproduced": False, **{f"m{i}": claim for i in range(MAX_DETAILS + 2)}},
         "not_a_verdict": {"note": "no reproduced key"},
+        "declared": {**claim, "role": "primary", "p_value": 0.004, "p_holm": 0.012},
     }
     rows = findings_table(findings, ["1", "4"])
-    assert rows[2] == "| grid_style | yes | per_n/3: 1,234 [200, 2,500] |"
-    assert "auc_gain_over_none n = 4: -300 [-500, -100]" in rows[3]
-    assert "auc_rise_last_minus_first: 7.00 [1.00, 9.00]" in rows[3]
-    assert rows[4].endswith("; 2 more in summary.json |")
-    assert len(rows) == 5
+    assert rows[2] == "| declared | primary | yes | 0.004 / 0.012 | a - b: 1,234 [200, 2,500] |"  # first
+    assert rows[3] == "| grid_style | exploratory | yes | – | per_n/3: 1,234 [200, 2,500] |"
+    assert "auc_gain_over_none n = 4: -300 [-500, -100]" in rows[4]
+    assert "auc_rise_last_minus_first: 7.00 [1.00, 9.00]" in rows[4]
+    assert rows[5].endswith("; 2 more in summary.json |")
+    assert len(rows) == 6
 
 
 def test_paste_replaces_blocks_keeps_the_rest_and_drops_figures():

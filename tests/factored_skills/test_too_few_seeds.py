@@ -31,7 +31,7 @@ def test_findings_lines_say_too_few_seeds_not_no():
 
 def test_the_reproduce_table_says_too_few_seeds():
     rows = findings_table(FINDINGS, seeds=3)
-    assert rows[2].startswith("| single | too few seeds |") and rows[3].startswith(
-        "| nested | too few seeds |"
-    )
-    assert rows[4].startswith("| failed | no |") and rows[5].startswith("| kitchen_style | too few seeds |")
+    assert rows[2].startswith("| single | exploratory | too few seeds |")
+    assert rows[3].startswith("| nested | exploratory | too few seeds |")
+    assert rows[4].startswith("| failed | exploratory | no |")
+    assert rows[5].startswith("| kitchen_style | exploratory | too few seeds |")

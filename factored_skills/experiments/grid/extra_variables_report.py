@@ -32,6 +32,7 @@ from factored_skills.experiments.method_tables import STYLES, consensus_of, meth
 from factored_skills.experiments.outputs import Outputs, findings_lines, phi_lines, table_lines
 from factored_skills.experiments.phi_recovery import recovery_of
 from factored_skills.experiments.plumbing import curve_summary
+from factored_skills.experiments.primary import Primary
 from factored_skills.experiments.spec import Experiment, Stage
 from factoring import methods as registry
 from factoring.diagnostics import merge_profiles
@@ -381,8 +382,10 @@ def _payload(
     return kind, args
 
 
-def experiment(kind: Kind, presets: Mapping[str, Mapping[str, object]]) -> Experiment:
-    """The spec of `grid redundant` or `grid noisy`."""
+def experiment(
+    kind: Kind, presets: Mapping[str, Mapping[str, object]], primary: Sequence[Primary] = ()
+) -> Experiment:
+    """The spec of `grid redundant` or `grid noisy`, with its declared ``primary`` findings."""
     return Experiment(
         name=f"grid {kind}",
         args=AddedVariablesArgs,
@@ -391,4 +394,5 @@ def experiment(kind: Kind, presets: Mapping[str, Mapping[str, object]]) -> Exper
         report=partial(report, kind),
         check=partial(seed_layouts, seed=0),
         layouts=layout_record,
+        primary=primary,
     )

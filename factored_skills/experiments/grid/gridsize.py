@@ -33,6 +33,7 @@ from factored_skills.experiments.method_tables import STYLES, baseline_labelled,
 from factored_skills.experiments.outputs import Outputs, consensus_lines
 from factored_skills.experiments.phi_controls import control_findings
 from factored_skills.experiments.phi_recovery import recovery_figure
+from factored_skills.experiments.primary import Primary
 from factored_skills.experiments.tree_args import GridTreeArgs
 from factoring import methods as registry
 from factoring.plots import plot_learning_curves
@@ -178,4 +179,14 @@ def report(args: GridsizeArgs, results: Mapping[Unit, object], out: Path) -> Out
     )
 
 
-EXPERIMENT = grid_experiment("grid gridsize", GridsizeArgs, UNITS, report)
+PRIMARY = (
+    Primary(
+        "five_by_five_transfers_best",
+        "the 5 x 5 local view transfers best (Appendix B)",
+        "one-sided paired t over seeds, each of: AUC 5x5 - AUC 3x3 > 0 and AUC 5x5 - AUC 7x7 > 0, after "
+        "the last task and averaged over task counts",
+    ),
+)
+"""The finding declared before the run (:mod:`factored_skills.experiments.primary`)."""
+
+EXPERIMENT = grid_experiment("grid gridsize", GridsizeArgs, UNITS, report, PRIMARY)

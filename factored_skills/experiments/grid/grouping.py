@@ -35,6 +35,7 @@ from factored_skills.experiments.method_tables import STYLES, method_table, task
 from factored_skills.experiments.outputs import Outputs, phi_lines
 from factored_skills.experiments.phi_controls import control_findings
 from factored_skills.experiments.phi_recovery import recovery_figure
+from factored_skills.experiments.primary import Primary
 from factored_skills.experiments.tree_args import GridTreeArgs
 from factoring.grouping import HALF_GROUP, ONE_VARIABLE, GroupThreshold
 from factoring.metrics import asymptotic_performance
@@ -203,4 +204,18 @@ def report(args: GroupingArgs, results: Mapping[Unit, object], out: Path) -> Out
     )
 
 
-EXPERIMENT = grid_experiment("grid grouping", GroupingArgs, UNITS, report)
+PRIMARY = (
+    Primary(
+        "t1_learns_faster_early",
+        "grouping with t = 1 learns faster early than t = 50 % (§4.4.1)",
+        "one-sided paired t over seeds, after 1 and after 3 tasks: AUC t=1 - AUC t=50% > 0",
+    ),
+    Primary(
+        "half_ends_higher_after_{n}",
+        "grouping with t = 50 % ends higher than t = 1 (§4.4.1)",
+        "one-sided paired t over seeds after the last task: asymptotic performance t=50% - t=1 > 0",
+    ),
+)
+"""The findings declared before the run (:mod:`factored_skills.experiments.primary`)."""
+
+EXPERIMENT = grid_experiment("grid grouping", GroupingArgs, UNITS, report, PRIMARY)

@@ -12,7 +12,9 @@ first training domain's options, unchanged — executable only where the full na
 key_stage`` every domain's door options are also initiable before their key is held (p. 20's "(0, 0)"), so
 executions from both sides of hasKey reach the trees.
 
-Expected (§4.3): factored beats no options after 1 task and approaches the optimal options by 6;
+Expected (§4.3): factored beats no options after 1 task and approaches the optimal options by 6 (closes at
+least 90 % of the gap from no options to the perfect options and to the oracle; declared in
+:data:`PRIMARY`, with the learned φ against a random φ of its size);
 φ(getBlueKey) converges to {hasBlueKey}; φ(openBlueDoor) = {hasBlueKey, blueDoorOpen}.
 
 Outputs in ``--out``: ``summary.json`` (metrics per method and number of tasks, φ consensus, findings),
@@ -49,8 +51,9 @@ from factored_skills.experiments.method_tables import gap_closed, method_table
 from factored_skills.experiments.outputs import Outputs, consensus_lines, phi_lines
 from factored_skills.experiments.phi_controls import control_findings
 from factored_skills.experiments.phi_recovery import recovery_figure
+from factored_skills.experiments.primary import Primary
 from factored_skills.experiments.tree_args import GridTreeArgs
-from factoring.statistics import RULE, paired_claim
+from factoring.statistics import RULE, gap_claim, paired_claim
 from factoring.sweep import Unit
 from minigrid_like.options import DOOR_INITIATIONS
 
@@ -84,15 +87,26 @@ def settings(args: InitialArgs) -> dict[str, GridSetting]:
 UNITS = GridUnits(EXPERIMENT_CODE, settings)
 
 
+APPROACH_THRESHOLD = 0.9
+"""Declared with the finding: "approaches the optimal options" means closing at least 90 % of the gap
+from no options to the perfect options (and to the oracle's φ)."""
+
+
 def findings(
     factored: np.ndarray, baselines: Mapping[str, np.ndarray], table: Mapping, runs: list[GridRun]
 ) -> dict:
-    """§4.3, by the rule of :mod:`factoring.statistics`: factored beats none after 1 task; it rises toward
-    perfect by the last task (AUC after the last task above AUC after 1); the learned φ against its
-    controls (:mod:`factored_skills.experiments.phi_controls`); φ as in §3.1.1."""
+    """§4.3, by the rule of :mod:`factoring.statistics`: factored beats none after 1 task; it approaches
+    perfect by the last task — closes at least :data:`APPROACH_THRESHOLD` of the gap from none to perfect,
+    and to the oracle (:func:`factoring.statistics.gap_claim`) — and, beside it, rises (AUC after the last
+    task above AUC after 1); the learned φ against its controls
+    (:mod:`factored_skills.experiments.phi_controls`); φ as in §3.1.1."""
     n_max = factored.shape[1]
     auc = factored.sum(axis=2)  # (seeds, tasks)
     none = baselines["none"].sum(axis=1)
+    references = {name: baselines[name].sum(axis=1) for name in ("perfect", "oracle") if name in baselines}
+    closes = {
+        f"to_{name}": gap_claim(auc[:, -1], none, ref, APPROACH_THRESHOLD) for name, ref in references.items()
+    }
     return {
         "factored_beats_none_after_1_task": {
             **paired_claim(auc[:, 0], none, "greater"),
@@ -100,18 +114,48 @@ def findings(
             "none_auc": float(none.mean()),
         },
         f"factored_approaches_perfect_by_{n_max}_tasks": {
+            "reproduced": all(claim["reproduced"] for claim in closes.values()),
+            "claim": f"after {n_max} tasks the factored options close at least {APPROACH_THRESHOLD:g} of the "
+            "gap from no options to the perfect options and to the oracle's phi",
+            "threshold": APPROACH_THRESHOLD,
+            **closes,
+            "gap_closed_after_1_task": gap_closed(table, "factored", 1),
+            "factored_auc": float(auc[:, -1].mean()),
+            "perfect_auc": float(references["perfect"].mean()),
+            "note": "gap_closed = (AUC_factored - AUC_none) / (AUC_reference - AUC_none); 1 = as good as it",
+        },
+        f"factored_rises_by_{n_max}_tasks": {
             **paired_claim(auc[:, -1], auc[:, 0], "greater"),
             "claim": f"AUC after {n_max} tasks > AUC after 1 task",
             "gap_closed": gap_closed(table, "factored", n_max),
-            "gap_closed_after_1_task": gap_closed(table, "factored", 1),
-            "factored_auc": float(auc[:, -1].mean()),
-            "perfect_auc": float(baselines["perfect"].sum(axis=1).mean()),
-            "note": "gap_closed = (AUC_factored - AUC_none) / (AUC_perfect - AUC_none); 1 = as good as perfect",
         },
         **control_findings(auc, {name: curves.sum(axis=-1) for name, curves in baselines.items()}),
         f"phi_after_{n_max}_tasks": colour_phi_findings(runs, n_max),
         "rule": RULE,
     }
+
+
+PRIMARY = (
+    Primary(
+        "factored_beats_none_after_1_task",
+        "factored options beat learning without options after 1 training task (§4.3)",
+        "one-sided paired t over seeds: AUC factored after 1 task - AUC none > 0",
+    ),
+    Primary(
+        "factored_approaches_perfect_by_{n}_tasks",
+        "factored options approach the optimal options by the last training task (§4.3)",
+        f"one-sided paired t over seeds, each of: (AUC factored - AUC none) - {APPROACH_THRESHOLD:g} x "
+        "(AUC reference - AUC none) > 0, reference = perfect and oracle",
+        parts=("to_perfect", "to_oracle"),
+    ),
+    Primary(
+        "learned_phi_beats_random_phi",
+        "learning which variables each option depends on beats a random phi of the same size",
+        "one-sided paired t over seeds, after 1 task and after the last: AUC learned - AUC random_matched > 0",
+    ),
+)
+"""The findings declared before the run (:mod:`factored_skills.experiments.primary`), at the paper preset
+and the command's defaults; every other finding is exploratory."""
 
 
 def report(args: InitialArgs, results: Mapping[Unit, object], out: Path) -> Outputs:
@@ -150,4 +194,4 @@ def report(args: InitialArgs, results: Mapping[Unit, object], out: Path) -> Outp
     )
 
 
-EXPERIMENT = grid_experiment("grid initial", InitialArgs, UNITS, report)
+EXPERIMENT = grid_experiment("grid initial", InitialArgs, UNITS, report, PRIMARY)

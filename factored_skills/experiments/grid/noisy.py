@@ -21,7 +21,8 @@ without options fall.
 
 from __future__ import annotations
 
-from factored_skills.experiments.grid.extra_variables_report import experiment
+from factored_skills.experiments.grid.extra_variables_report import HOLD_MARGIN, experiment
+from factored_skills.experiments.primary import Primary
 
 PRESETS = {
     "paper": {"out": "results/grid-noisy", "train_episodes": 25, "doormax_noisy_steps": 2000},
@@ -38,4 +39,21 @@ PRESETS = {
 }
 
 
-EXPERIMENT = experiment("noisy", PRESETS)
+PRIMARY = (
+    Primary(
+        "factored_holds",
+        "the factored options hold their total reward as noisy variables are added (§4.5)",
+        "equivalence (two one-sided paired t tests) of total reward at the largest N against N = 0",
+        margin=f"±{HOLD_MARGIN:.0%} of the N = 0 mean",
+        parts=("holds",),
+    ),
+    Primary(
+        "doormax_unfactored_and_q_learning_fall",
+        "DOORMAX, unfactored options and Q-learning without options fall as noisy variables are added (§4.5)",
+        "one-sided paired t over seeds, each: total reward at the largest N - at N = 0 < 0",
+        parts=("doormax/falls", "unfactored/falls", "none/falls"),
+    ),
+)
+"""The findings declared before the run (:mod:`factored_skills.experiments.primary`)."""
+
+EXPERIMENT = experiment("noisy", PRESETS, PRIMARY)

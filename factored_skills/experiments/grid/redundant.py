@@ -17,7 +17,8 @@ Outputs: see :mod:`factored_skills.experiments.grid.extra_variables_report` (``s
 
 from __future__ import annotations
 
-from factored_skills.experiments.grid.extra_variables_report import experiment
+from factored_skills.experiments.grid.extra_variables_report import HOLD_MARGIN, experiment
+from factored_skills.experiments.primary import Primary
 
 PRESETS = {
     "paper": {"out": "results/grid-redundant"},
@@ -32,4 +33,26 @@ PRESETS = {
 }
 
 
-EXPERIMENT = experiment("redundant", PRESETS)
+PRIMARY = (
+    Primary(
+        "factored_flat_as_n_grows",
+        "the factored options' total reward stays flat as redundant variables are added (§4.5)",
+        "equivalence (two one-sided paired t tests) of total reward at the largest N against N = 0",
+        margin=f"±{HOLD_MARGIN:.0%} of the N = 0 mean",
+        parts=("holds",),
+    ),
+    Primary(
+        "unfactored_and_q_learning_fall",
+        "unfactored options and Q-learning without options fall as redundant variables are added (§4.5)",
+        "one-sided paired t over seeds, each: total reward at the largest N - at N = 0 < 0",
+        parts=("unfactored/falls", "none/falls"),
+    ),
+    Primary(
+        "doormax_best",
+        "DOORMAX does best with redundant variables (§4.5)",
+        "one-sided paired t over seeds, at every N, against every other method: DOORMAX - method > 0",
+    ),
+)
+"""The findings declared before the run (:mod:`factored_skills.experiments.primary`)."""
+
+EXPERIMENT = experiment("redundant", PRESETS, PRIMARY)

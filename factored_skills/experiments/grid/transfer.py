@@ -323,11 +323,14 @@ class GridUnits:
         check_domain_counts(args, next(iter(self.settings(args).values())).view_size)
 
 
-def grid_experiment(name: str, args: type, units: GridUnits, report: Callable[..., Any]) -> Experiment:
+def grid_experiment(
+    name: str, args: type, units: GridUnits, report: Callable[..., Any], primary: Sequence[Any] = ()
+) -> Experiment:
     """A grid experiment of one stage: ``units``' transfer loops and baselines, :data:`GRID_PRESETS`,
-    checked domain counts and the suite's split recorded in the manifest."""
+    checked domain counts, the suite's split recorded in the manifest, and its declared ``primary``
+    findings (:class:`~factored_skills.experiments.primary.Primary`)."""
     return Experiment.of_units(
-        name, args, GRID_PRESETS, units.units, units, report, units.check, layout_record
+        name, args, GRID_PRESETS, units.units, units, report, units.check, layout_record, primary
     )
 
 

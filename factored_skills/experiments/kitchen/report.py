@@ -52,7 +52,7 @@ from factoring import methods as registry
 from factoring.diagnostics import merge_profiles, with_totals
 from factoring.metrics import gap_closed
 from factoring.plots import plot_decision_tree, plot_learning_curves
-from factoring.statistics import RULE, paired_claim
+from factoring.statistics import RULE, paired_claim, verdict_of
 
 __all__ = ["findings", "kitchen_outputs", "skipped_table", "stuck_table"]
 
@@ -134,6 +134,7 @@ def findings(
             "after_each_n": [b["reproduced"] for b in beats],
             "auc_gain_over_none": [b["difference"] for b in beats],
             "auc_gain_ci95": [b["ci95"] for b in beats],
+            "p_value": max(b["p_value"] for b in beats),
             "factored_auc": [float(a) for a in areas.mean(axis=0)],
             "none_auc": none_mean,
         },
@@ -142,6 +143,7 @@ def findings(
             "gap_closed": gap,
             "auc_rise_last_minus_first": rise["difference"],
             "auc_rise_ci95": rise["ci95"],
+            "p_value": rise["p_value"] if n_max > 1 else float("nan"),
             "perfect_auc": perfect,
         },
         **control_findings(areas, {name: curves.sum(axis=-1) for name, curves in methods.items()}),
@@ -325,9 +327,9 @@ def summary_lines(
     )
     video = summary["video"]
     lines += [
-        f"factored beats no options (AUC gain [95% CI] paired over seeds): {'yes' if beats['reproduced'] else 'no'}; {gain}",
+        f"factored beats no options (AUC gain [95% CI] paired over seeds): {verdict_of(beats, args.seeds)}; {gain}",
         "factored rises with training kitchens (AUC last - first [95% CI]): "
-        f"{'yes' if rises['reproduced'] else 'no'}; "
+        f"{verdict_of(rises, args.seeds)}; "
         f"{rises['auc_rise_last_minus_first']:+.0f} [{_ci(rises['auc_rise_ci95'])}]",
         f"learned agent in {video['layout']} from (x, y, rotation) = {tuple(video['start'])}: {video['steps']} steps "
         f"(shortest {video['shortest_steps']}), reward {video['reward']:+.0f}, "

@@ -24,7 +24,7 @@ from __future__ import annotations
 import os
 import re
 import tempfile
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -42,6 +42,7 @@ from factored_skills.experiments.kitchen.settings import (
     kitchen_domain,
 )
 from factored_skills.experiments.outputs import Outputs
+from factored_skills.experiments.primary import Primary
 from factored_skills.experiments.spec import Experiment, Stage
 from factoring.sweep import StoreError, Unit
 
@@ -221,9 +222,31 @@ STAGES = [
 """The three stages, shared with the cross-task experiment (whose arguments name two tasks)."""
 
 
-def kitchen_experiment(name: str, args: type, report: Any) -> Experiment:
-    """A kitchen experiment: :data:`STAGES`, the kitchen presets, checked designs and the split's record."""
-    return Experiment(name, args, PRESETS, STAGES, report, check=check_designs, layouts=layout_record)
+def kitchen_experiment(name: str, args: type, report: Any, primary: Sequence[Primary] = ()) -> Experiment:
+    """A kitchen experiment: :data:`STAGES`, the kitchen presets, checked designs, the split's record and
+    its declared ``primary`` findings."""
+    return Experiment(
+        name, args, PRESETS, STAGES, report, check=check_designs, layouts=layout_record, primary=primary
+    )
 
 
-EXPERIMENT = kitchen_experiment("kitchen run", KitchenArgs, report)
+PRIMARY = (
+    Primary(
+        "factored_beats_none",
+        "factored options beat learning without options after every number of training kitchens (§4.6)",
+        "one-sided paired t over seeds, at every n: AUC factored - AUC none > 0",
+    ),
+    Primary(
+        "factored_rises_toward_perfect",
+        "factored options improve with training kitchens (§4.6)",
+        "one-sided paired t over seeds: AUC after the last training kitchen - after the first > 0",
+    ),
+    Primary(
+        "learned_phi_beats_random_phi",
+        "learning which variables each option depends on beats a random phi of the same size",
+        "one-sided paired t over seeds, after 1 kitchen and after the last: AUC learned - AUC random_matched > 0",
+    ),
+)
+"""The findings declared before the run (:mod:`factored_skills.experiments.primary`)."""
+
+EXPERIMENT = kitchen_experiment("kitchen run", KitchenArgs, report, PRIMARY)
