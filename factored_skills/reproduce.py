@@ -258,7 +258,8 @@ def main(argv: Sequence[str]) -> int:
                 figures = sorted(os.path.relpath(p, root) for p in (root / folder).glob("*.png"))[:4]
         lines += [f"## {name}", "", *block(name, options.preset, summaries, figures), ""]
     report = "\n".join(lines)
-    missing = [line for _, page_text in documented for line in unreproduced(page_text, report)]
+    ran = [_name(suite, command) for suite, command, *_ in plans]
+    missing = [line for _, page_text in documented for line in unreproduced(page_text, report, ran)]
     lines += ["## Wall time", "", "| run | seconds |", "|---|---|"]
     lines += [f"| {folder} | {s:,.0f} |" for folder, s in seconds.items()] + [
         f"| all | {sum(seconds.values()):,.0f} |",

@@ -167,11 +167,16 @@ def write_pasted(target: Path, old: str, new: str) -> bool:
     return True
 
 
-def unreproduced(readme: str, report: str) -> list[str]:
-    """Lines of a documented page's reproduce blocks that the report's blocks do not contain."""
+def unreproduced(readme: str, report: str, ran: Sequence[str] | None = None) -> list[str]:
+    """Lines of a documented page's reproduce blocks that the report's blocks do not contain.
+
+    With ``ran`` (the names of the blocks this run made), only those blocks are checked: a run of some
+    experiments (``--only``) says nothing about the others' lines."""
     ours = _blocks(report)
     missing = []
     for name, lines in _blocks(readme).items():
+        if ran is not None and name not in ran:
+            continue
         have = set(ours.get(name, []))
         missing += [
             f"{name}: {line}"

@@ -14,7 +14,9 @@ with the highest mean score. So a setting departs from the dissertation only whe
 that it helps. ``OUT/tuning.json`` and ``OUT/tuning.md`` hold the table and the choice; the test layouts are
 then evaluated once, with the chosen settings, by the experiment's own command.
 
-``--grid`` is a JSON object mapping setting names to non-empty lists of values, at most
+``--grid`` is a JSON object mapping setting names to non-empty lists of values (every combination), or a
+JSON list of objects, each one combination of settings (a setting one leaves out keeps its value: for
+combinations that are not a product, e.g. ``--mapping`` only with portable options); at most
 :data:`MAX_COMBINATIONS` combinations; each value is checked like a ``--config`` value.
 """
 
@@ -44,7 +46,7 @@ from factoring.sweep.atomic import atomic_write
 from scenes.json_input import JSONInputError
 from scenes.json_input import parse as parse_json
 
-__all__ = ["MAX_COMBINATIONS", "choose", "main", "parse_grid", "seed_scores"]
+__all__ = ["MAX_COMBINATIONS", "choose", "main", "parse_grid", "plan", "seed_scores"]
 
 MAX_COMBINATIONS = 64
 _FIXED = ("split", "out", "seeds")  # the split is what tuning sets; seeds and --out are not settings to tune
@@ -56,22 +58,31 @@ def parse_grid(text: str, experiment: Experiment) -> list[dict[str, Any]]:
         grid = parse_json(text)
     except (json.JSONDecodeError, JSONInputError) as exc:
         raise ValueError(f"--grid: not a valid JSON object ({exc})") from None
-    if not isinstance(grid, dict) or not grid:
-        raise ValueError("--grid must be a non-empty JSON object of setting -> list of values")
+    listed = isinstance(grid, list) and bool(grid) and all(isinstance(c, dict) and c for c in grid)
+    if not listed and (not isinstance(grid, dict) or not grid):
+        raise ValueError(
+            "--grid must be a non-empty JSON object of setting -> list of values, or a list of objects"
+        )
+    if listed and len(grid) > MAX_COMBINATIONS:
+        raise ValueError(f"--grid has {len(grid)} combinations; at most {MAX_COMBINATIONS}")
     defaults = {
         f.name: f.default for f in dataclasses.fields(experiment.args)
     }  # settings, not class attributes
     names = []
-    for key, values in grid.items():
+    for key, values in grid.items() if not listed else ((k, [v]) for c in grid for k, v in c.items()):
         name = key.replace("-", "_")
         if name not in defaults or name in _FIXED or name in NOT_CONFIG:
             known = ", ".join(k for k in defaults if k not in _FIXED and k not in NOT_CONFIG)
             raise ValueError(f"--grid: {shown(key, quote=True)} is not a setting to tune (known: {known})")
+        if listed:
+            continue
         if not isinstance(values, list) or not values:
             raise ValueError(
                 f"--grid: {shown(key, quote=True)} needs a non-empty list of values, got {shown(json.dumps(values))}"
             )
         names.append(name)
+    if listed:
+        return [{k.replace("-", "_"): v for k, v in combo.items()} for combo in grid]
     combinations = 1
     for values in grid.values():
         combinations *= len(values)
@@ -126,7 +137,7 @@ def choose(rows: Sequence[Mapping[str, Any]]) -> tuple[int, list[dict[str, Any]]
 
 
 def _markdown(experiment: str, rows: Sequence[Mapping[str, Any]], chosen: int) -> str:
-    names = list(rows[0]["settings"])
+    names = list(dict.fromkeys(n for row in rows for n in row["settings"]))  # every row's, in order
     lines = [
         f"# Tuning `{experiment}` on validation layouts",
         "",
@@ -141,7 +152,7 @@ def _markdown(experiment: str, rows: Sequence[Mapping[str, Any]], chosen: int) -
             if i == 0
             else f"{diff['difference']:+,.0f} [{diff['ci95'][0]:+,.0f}, {diff['ci95'][1]:+,.0f}]"
         )
-        cells = [json.dumps(row["settings"][n]) for n in names]
+        cells = [json.dumps(row["settings"][n]) if n in row["settings"] else "(kept)" for n in names]
         mark = "**chosen**" if i == chosen else ""
         lines.append(
             "| "
@@ -157,7 +168,9 @@ def _markdown(experiment: str, rows: Sequence[Mapping[str, Any]], chosen: int) -
     return "\n".join(lines) + "\n"
 
 
-def main(argv: Sequence[str]) -> int:
+def plan(argv: Sequence[str]) -> tuple[Experiment, list[dict[str, Any]], list[Any], Any, Any]:
+    """Everything `tune` checks before any work: the experiment, the grid's combinations, each one's
+    arguments (on validation layouts, checked by the experiment), the base arguments and execution."""
     argv = list(argv)
     if len(argv) < 2 or argv[0].startswith("-"):
         raise UsageError(
@@ -177,6 +190,11 @@ def main(argv: Sequence[str]) -> int:
     for combo, args in zip(combos, runs):
         experiment.check(args)
         check_sub_folder(Path(base.out), _slug(combo))  # a planted link is refused before any run
+    return experiment, combos, runs, base, execution
+
+
+def main(argv: Sequence[str]) -> int:
+    experiment, combos, runs, base, execution = plan(argv)
     root = prepare_out_dir(base.out)
     rows: list[dict[str, Any]] = []
     for combo, args in zip(combos, runs):

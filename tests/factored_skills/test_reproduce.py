@@ -148,6 +148,15 @@ def test_a_line_present_in_both_is_reproduced():
     assert unreproduced(block, block.replace("| a | 1 |", "| a | 2 |")) == ["x: | a | 1 |"]
 
 
+def test_only_the_blocks_a_run_made_are_checked():
+    """`--only grid-initial` says nothing about the kitchen's lines: they are not reported as missing."""
+    docs = "<!-- reproduce:x -->\n| a | 1 |\n<!-- /reproduce:x -->\n<!-- reproduce:y -->\n| b |\n<!-- /reproduce:y -->\n"
+    report = "<!-- reproduce:x -->\n| a | 2 |\n<!-- /reproduce:x -->\n"
+    assert unreproduced(docs, report) == ["x: | a | 1 |", "y: | b |"]
+    assert unreproduced(docs, report, ran=["x"]) == ["x: | a | 1 |"]
+    assert unreproduced(docs, report, ran=[]) == []
+
+
 def test_unknown_experiments_are_one_line(tmp_path, capsys):
     assert main(["reproduce", "--only", "grid-everything", "--out", str(tmp_path / "o")]) == 2
     assert "unknown experiments ['grid-everything']" in capsys.readouterr().err

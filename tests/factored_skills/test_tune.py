@@ -62,3 +62,43 @@ def test_bad_grids_are_one_line_and_write_nothing(tmp_path, capsys, grid, messag
     err = capsys.readouterr().err.strip()
     assert err.startswith("error:") and message in err and "\n" not in err
     assert not out.exists()
+
+
+def _documented_tune_commands() -> list[list[str]]:
+    """Every `factored-skills tune ...` command of the README and the docs pages (code blocks and inline
+    spans, joined across line breaks), but the pages that show commands failing on purpose."""
+    import re
+    import shlex
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    pages = [root / "README.md", *sorted((root / "docs").rglob("*.md"))]
+    found = []
+    for page in pages:
+        if page.name in ("cli.md", "bad-input.md"):
+            continue
+        text = page.read_text(encoding="utf-8")
+        spans = re.findall(r"`(factored-skills tune [^`]*)`", text, re.S)
+        spans += re.findall(r"^(factored-skills tune .*)$", text, re.M)
+        for span in spans:
+            words = shlex.split(" ".join(span.split("#")[0].split()))
+            if words[2] in ("grid", "kitchen"):  # not the placeholder SUITE COMMAND of the prose
+                found.append(words[1:])
+    return found
+
+
+def test_every_documented_tune_command_passes_its_checks(tmp_path):
+    """A documented choice can be regenerated: its `tune` command parses and every combination passes the
+    experiment's own checks (the grouping choice's portable-only `--mapping` once failed at once)."""
+    from factored_skills.tune import plan
+
+    commands = _documented_tune_commands()
+    assert any("grouping" in c for c in commands) and len(commands) >= 5
+    for words in commands:
+        words = (
+            [*words[: words.index("--out")], *words[words.index("--out") + 2 :]]
+            if "--out" in words
+            else words
+        )
+        experiment, combos, runs, _, _ = plan([*words[1:], "--out", str(tmp_path / "t")])
+        assert len(runs) == len(combos) >= 2 and all(r.split == "validation" for r in runs), words
