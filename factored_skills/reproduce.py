@@ -85,12 +85,10 @@ DISSERTATION: dict[tuple[str, str], dict[str, Any]] = {
 
 
 #: Readings beside the chosen settings that the documentation reports too: per experiment, settings that change
-#: what is measured (not budgets), each run on its own with the preset's other settings.
+#: what is measured (not budgets), each run on its own with the preset's other settings. The settings an
+#: experiment's spec says were chosen on validation (``Experiment.chosen``) run as well, always, where the
+#: defaults do not carry them.
 READINGS: dict[tuple[str, str], tuple[dict[str, Any], ...]] = {
-    ("kitchen", "run"): ({"policy_inputs": "portable"},),
-    # The per-option G-test learner, chosen over the trees on validation layouts (tune grid initial --grid
-    # '{"phi_learner": ["cart", "cmi"]}' --preset paper); the default stays the dissertation's trees.
-    ("grid", "initial"): ({"phi_learner": "cmi"},),
     ("grid", "grouping"): ({"test_options": "own"},),
     ("grid", "gridsize"): ({"test_options": "own"},),
     ("grid", "redundant"): ({"test_options": "own"},),
@@ -102,6 +100,10 @@ READINGS: dict[tuple[str, str], tuple[dict[str, Any], ...]] = {
         {"top_level": "abstraction", "min_impurity_decrease": 0.0003},
     ),
 }
+
+
+CHOSEN_LABEL = "chosen settings (validation)"
+"""The label of the run with the settings chosen on validation layouts."""
 
 
 def _reading_folder(name: str, reading: Mapping[str, Any]) -> str:
@@ -227,11 +229,16 @@ def main(argv: Sequence[str]) -> int:
             spec.presets,
         )
         name = _name(suite, command)
-        runs = [("chosen settings (validation)", name, args)]
+        choice = {k: v for k, v in spec.chosen.items() if getattr(args, k) != v}
+        shown = ", ".join(f"{k}={v}" for k, v in choice.items())
+        default_label = f"default, not the validation choice ({shown}: below)" if choice else CHOSEN_LABEL
+        runs = [(default_label, name, args)]
         departs = {k: v for k, v in DISSERTATION[(suite, command)].items() if getattr(args, k) != v}
         if options.dissertation == "true" and departs:
             label = "dissertation's settings: " + ", ".join(f"{k}={v}" for k, v in departs.items())
             runs.append((label, f"{name}-dissertation", replace(args, **departs)))
+        if choice:  # the validation choice runs whatever --readings says: it is the result
+            runs.append((f"{CHOSEN_LABEL}: {shown}", _reading_folder(name, choice), replace(args, **choice)))
         for reading in READINGS.get((suite, command), ()) if options.readings == "true" else ():
             label = "reading: " + ", ".join(f"{k}={v}" for k, v in reading.items())
             runs.append((label, _reading_folder(name, reading), replace(args, **reading)))

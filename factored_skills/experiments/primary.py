@@ -70,9 +70,17 @@ class Primary:
         return max(values) if not any(v != v for v in values) else float("nan")
 
 
-def primary_args(args_type: type, presets: Mapping[str, Mapping[str, Any]], primary: Primary) -> Any:
-    """The arguments of ``primary``'s reading: the command's defaults, its preset, then its settings."""
-    return dataclasses.replace(args_type(), **{**presets[primary.preset], **primary.reading})
+def primary_args(
+    args_type: type,
+    presets: Mapping[str, Mapping[str, Any]],
+    primary: Primary,
+    chosen: Mapping[str, Any] | None = None,
+) -> Any:
+    """The arguments of ``primary``'s reading: the command's defaults, its preset, the settings chosen on
+    validation layouts (``chosen``, the experiment's), then the finding's own settings."""
+    return dataclasses.replace(
+        args_type(), **{**presets[primary.preset], **(chosen or {}), **primary.reading}
+    )
 
 
 def _departures(args: Any, wanted: Any) -> dict[str, Any]:
@@ -99,6 +107,7 @@ def declare(
     args: Any,
     presets: Mapping[str, Mapping[str, Any]],
     findings: Mapping[str, Any],
+    chosen: Mapping[str, Any] | None = None,
 ) -> dict[str, Any]:
     """``findings`` with every finding labelled primary or exploratory and the declared ones Holm-adjusted.
 
@@ -110,7 +119,7 @@ def declare(
     raw_p = [p.p_value(out[p.key(args)]) for p in family]
     adjusted = holm(raw_p)
     for p, p_raw, p_holm in zip(family, raw_p, adjusted):
-        wanted = primary_args(type(args), presets, p)
+        wanted = primary_args(type(args), presets, p, chosen)
         departs = _departures(args, wanted)
         entry = dict(out[p.key(args)])
         raw = verdict_of(entry, getattr(args, "seeds", None))
@@ -121,7 +130,7 @@ def declare(
                 "claim": p.claim,
                 "test": p.test,
                 "preset": p.preset,
-                "reading": dict(p.reading),
+                "reading": {**(chosen or {}), **p.reading},
                 "seeds": getattr(wanted, "seeds", None),
                 "test_layouts_per_seed": _count(wanted),
             }

@@ -67,6 +67,10 @@ class Experiment:
     primary: Sequence[Primary] = ()
     """The findings declared before the run (:mod:`.primary`): labelled primary at their reading and
     Holm-corrected together; every other finding is labelled exploratory."""
+    chosen: Mapping[str, Any] = field(default_factory=dict)
+    """Settings chosen on validation layouts that the command's defaults do not (all) carry: the primary
+    reading of its findings, and a run of its own in ``reproduce``, whose default run is then labelled
+    "default, not the validation choice". Empty: the defaults are the validation choices."""
 
     @classmethod
     def of_units(
@@ -80,9 +84,11 @@ class Experiment:
         check: Callable[[Any], None] = lambda args: None,
         layouts: Callable[[Any], Mapping[str, Any]] | None = None,
         primary: Sequence[Primary] = (),
+        chosen: Mapping[str, Any] | None = None,
     ) -> Experiment:
         """An experiment of one stage whose units all receive the arguments."""
-        return cls(name, args, presets, [Stage(name, units, run_unit)], report, check, layouts, primary)
+        stages = [Stage(name, units, run_unit)]
+        return cls(name, args, presets, stages, report, check, layouts, primary, dict(chosen or {}))
 
     def units(self, args: Any) -> list[Unit]:
         """Every unit of every stage, in order."""
@@ -151,7 +157,9 @@ def _write(experiment: Experiment, args: Any, results: Mapping[Unit, Any], out: 
     with contextlib.redirect_stdout(io.StringIO()) if quiet else contextlib.nullcontext():
         outputs = experiment.report(args, results, out)
     if isinstance(outputs.summary.get("findings"), Mapping):
-        found = declare(experiment.primary, args, experiment.presets, outputs.summary["findings"])
+        found = declare(
+            experiment.primary, args, experiment.presets, outputs.summary["findings"], experiment.chosen
+        )
         outputs.summary["findings"] = found
         outputs.lines = [*outputs.lines, *primary_lines(found)]
     write_outputs(outputs, out, quiet=quiet)

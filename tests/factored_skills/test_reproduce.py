@@ -12,6 +12,7 @@ from factored_skills.reproduce import MAX_DETAILS, findings_table, paste_blocks,
 
 
 def test_reproduce_one_experiment_with_the_dissertation_beside(tmp_path, monkeypatch):
+    from factored_skills import reproduce
     from factored_skills.experiments.grid import initial
 
     tiny = {"seeds": 2, "train_domains": 1, "test_domains": 1, "episodes": 8, "min_impurity_decrease": 0.02}
@@ -48,9 +49,10 @@ def test_reproduce_one_experiment_with_the_dissertation_beside(tmp_path, monkeyp
     ).exists()
     record = json.loads((out / "reproduce.json").read_text())
     assert record["unreproduced"] == ["grid-initial: | factored | 1 |"]
-    assert (
-        set(record["seconds"]) == {"grid-initial", "grid-initial-dissertation"} and "## Wall time" in report
-    )
+    lacks = {k: v for k, v in initial.EXPERIMENT.chosen.items() if getattr(initial.InitialArgs(), k) != v}
+    chosen = {reproduce._reading_folder("grid-initial", lacks)} if lacks else set()  # the choice's own run
+    assert set(record["seconds"]) == {"grid-initial", "grid-initial-dissertation", *chosen}
+    assert "## Wall time" in report
     # pasting the report's blocks into the docs folder makes every line reproduced; other pages stay as they were
     index_before = (docs / "index.md").stat()
     assert main([*argv, "--out", str(out), "--resume", "--paste-into", str(docs)]) == 0
@@ -241,7 +243,8 @@ def test_quiet_reaches_every_experiment(tmp_path, monkeypatch, capsys):
     loud = capsys.readouterr().out
     assert main([*argv, "--quiet", "--out", str(tmp_path / "quiet")]) == 0
     quiet = capsys.readouterr()
-    assert seen == [False, True]
+    runs = len(seen) // 2  # the default run, and the validation choice's where the defaults lack it
+    assert seen == [False] * runs + [True] * runs and runs >= 1
     assert "reproduce: grid-initial" in loud and "reproduce: grid-initial" not in quiet.out
     assert "grid initial: 1 seeds" in loud and "grid initial: 1 seeds" not in quiet.out
     assert quiet.err == "" and "REPORT.md" in quiet.out
@@ -310,3 +313,38 @@ def test_every_reading_runs_into_its_own_folder_and_report_table(tmp_path, monke
     ran.clear()
     assert main([*argv, "--out", str(tmp_path / "only"), "--readings", "false"]) == 0
     assert [folder for folder, *_ in ran] == ["grid-noisy"]
+
+
+def test_a_validation_choice_the_defaults_lack_runs_always_and_labels_the_default_run(tmp_path, monkeypatch):
+    """Grid initial's spec says validation chose a setting; where the defaults do not carry it, reproduce
+    runs it even with --readings false and labels the default run 'default, not the validation choice';
+    where they do, one run labelled as the validation choice (read from the actual defaults)."""
+    from types import SimpleNamespace
+
+    from factored_skills import reproduce
+    from factored_skills.cli import resolve_spec
+
+    spec = resolve_spec("grid", "initial")
+    assert spec.chosen, "grid initial names the settings chosen on validation"
+    ran = []
+
+    def fake_run(spec, args, execution):
+        ran.append((args.out.rsplit("/", 1)[-1], {k: getattr(args, k) for k in spec.chosen}))
+        total = {"mean": 1.0, "ci95": [0.0, 2.0]}
+        return SimpleNamespace(
+            summary={"methods": {"factored": {"0": {"total_reward": total}}}, "findings": {}}
+        )
+
+    monkeypatch.setattr(reproduce, "run_parsed", fake_run)
+    argv = ["reproduce", "--preset", "quick", "--only", "grid-initial", "--readings", "false"]
+    assert main([*argv, "--readme", str(tmp_path / "none.md"), "--out", str(tmp_path / "o")]) == 0
+    report = (tmp_path / "o" / "REPORT.md").read_text()
+    defaults = {k: getattr(spec.args(), k) for k in spec.chosen}
+    if defaults == dict(spec.chosen):
+        assert [settings for _, settings in ran] == [dict(spec.chosen)]
+        assert "**chosen settings (validation)** (`grid-initial`)" in report
+        assert "not the validation choice" not in report
+    else:
+        assert [settings for _, settings in ran] == [defaults, dict(spec.chosen)]
+        assert "**default, not the validation choice (" in report
+        assert "**chosen settings (validation): " in report and ran[1][0].startswith("grid-initial-")

@@ -218,4 +218,8 @@ PRIMARY = (
 )
 """The findings declared before the run (:mod:`factored_skills.experiments.primary`)."""
 
-EXPERIMENT = grid_experiment("grid grouping", GroupingArgs, UNITS, report, PRIMARY)
+CHOSEN = {"options": "portable", "mapping": "role", "explore": "own"}
+"""Chosen on validation layouts (the docs' ``tune grid grouping`` command): portable options with role
+mapping, training domains after the first explored with their own options."""
+
+EXPERIMENT = grid_experiment("grid grouping", GroupingArgs, UNITS, report, PRIMARY, CHOSEN)

@@ -194,4 +194,8 @@ def report(args: InitialArgs, results: Mapping[Unit, object], out: Path) -> Outp
     )
 
 
-EXPERIMENT = grid_experiment("grid initial", InitialArgs, UNITS, report, PRIMARY)
+CHOSEN = {"phi_learner": "cmi"}
+"""Chosen on validation layouts (``tune grid initial --grid '{"phi_learner": ["cart", "cmi"]}' --preset
+paper``): the per-option G-test learner over the dissertation's trees."""
+
+EXPERIMENT = grid_experiment("grid initial", InitialArgs, UNITS, report, PRIMARY, CHOSEN)

@@ -324,13 +324,19 @@ class GridUnits:
 
 
 def grid_experiment(
-    name: str, args: type, units: GridUnits, report: Callable[..., Any], primary: Sequence[Any] = ()
+    name: str,
+    args: type,
+    units: GridUnits,
+    report: Callable[..., Any],
+    primary: Sequence[Any] = (),
+    chosen: Mapping[str, Any] | None = None,
 ) -> Experiment:
     """A grid experiment of one stage: ``units``' transfer loops and baselines, :data:`GRID_PRESETS`,
-    checked domain counts, the suite's split recorded in the manifest, and its declared ``primary``
-    findings (:class:`~factored_skills.experiments.primary.Primary`)."""
+    checked domain counts, the suite's split recorded in the manifest, its declared ``primary`` findings
+    (:class:`~factored_skills.experiments.primary.Primary`) and the settings ``chosen`` on validation
+    layouts that its defaults do not carry (:attr:`~factored_skills.experiments.spec.Experiment.chosen`)."""
     return Experiment.of_units(
-        name, args, GRID_PRESETS, units.units, units, report, units.check, layout_record, primary
+        name, args, GRID_PRESETS, units.units, units, report, units.check, layout_record, primary, chosen
     )
 
 

@@ -222,11 +222,25 @@ STAGES = [
 """The three stages, shared with the cross-task experiment (whose arguments name two tasks)."""
 
 
-def kitchen_experiment(name: str, args: type, report: Any, primary: Sequence[Primary] = ()) -> Experiment:
-    """A kitchen experiment: :data:`STAGES`, the kitchen presets, checked designs, the split's record and
-    its declared ``primary`` findings."""
+def kitchen_experiment(
+    name: str,
+    args: type,
+    report: Any,
+    primary: Sequence[Primary] = (),
+    chosen: Mapping[str, Any] | None = None,
+) -> Experiment:
+    """A kitchen experiment: :data:`STAGES`, the kitchen presets, checked designs, the split's record, its
+    declared ``primary`` findings and the settings ``chosen`` on validation that its defaults do not carry."""
     return Experiment(
-        name, args, PRESETS, STAGES, report, check=check_designs, layouts=layout_record, primary=primary
+        name,
+        args,
+        PRESETS,
+        STAGES,
+        report,
+        check=check_designs,
+        layouts=layout_record,
+        primary=primary,
+        chosen=dict(chosen or {}),
     )
 
 
@@ -249,4 +263,8 @@ PRIMARY = (
 )
 """The findings declared before the run (:mod:`factored_skills.experiments.primary`)."""
 
-EXPERIMENT = kitchen_experiment("kitchen run", KitchenArgs, report, PRIMARY)
+CHOSEN = {"policy_inputs": "portable"}
+"""Chosen on the validation kitchens (``tune kitchen run --preset quick --grid '{"policy_inputs": ["phi",
+"portable"]}'``); the default stays ``phi`` so that earlier results stay byte for byte."""
+
+EXPERIMENT = kitchen_experiment("kitchen run", KitchenArgs, report, PRIMARY, CHOSEN)
