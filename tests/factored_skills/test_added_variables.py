@@ -187,10 +187,15 @@ def test_own_options_over_the_abstraction_are_recorded_and_judged(tmp_path, both
     assert summary["args"]["test_options"] == "own" and summary["args"]["top_level"] == "abstraction"
     assert "test_options" not in default["args"] and "top_level" not in default["args"]
     claim = summary["findings"]["abstraction_factored_holds_while_none_and_unfactored_fall"]
-    assert (
-        isinstance(claim["reproduced"], bool)
-        and "abstraction_factored_holds_while_none_and_unfactored_fall" not in default["findings"]
-    )
+    trend = summary["findings"]["trend_per_method"]
+    parts = {
+        "factored_holds": trend["factored"]["holds"]["reproduced"],
+        "none_falls": trend["none"]["falls"]["reproduced"],
+        "unfactored_falls": trend["unfactored"]["falls"]["reproduced"],
+    }
+    assert {k: claim[k] for k in parts} == parts  # the finding is made of the run's own trend claims
+    assert claim["reproduced"] == all(parts.values())
+    assert "abstraction_factored_holds_while_none_and_unfactored_fall" not in default["findings"]
     for method in ("perfect", "none", "unfactored", "doormax"):
         assert summary["total_reward"][method] == default["total_reward"][method]
 
@@ -210,3 +215,34 @@ def test_the_abstraction_keys_the_factored_top_level_only():
     assert abstracted.key_variables == ("x", "y", "direction", "v2", "noise3")
     with pytest.raises(ValueError, match="--top-level"):
         AddedVariablesArgs(top_level="some")
+
+
+def _totals(falling: dict[str, bool], ns=(0, 8, 32), seeds: int = 10) -> dict[str, np.ndarray]:
+    """Per-seed total rewards ``(seeds, N values)``: flat at -1000 (± small seed noise), or falling by 40 %
+    from N = 0 to the largest N, per method."""
+    from factored_skills.experiments.grid.extra_variables_report import methods
+
+    noise = np.random.default_rng(5).normal(0.0, 5.0, (seeds, len(ns)))
+    slope = np.linspace(0.0, 1.0, len(ns))
+    return {m: -1000.0 - (400.0 * slope if falling.get(m, False) else 0.0 * slope) + noise for m in methods()}
+
+
+def test_a_finding_flips_when_its_input_is_made_to_flip():
+    """The abstraction's and the noisy experiment's findings from constructed totals: reproduced when
+    factored holds and the others fall, not reproduced once one of its inputs is made to hold or fall."""
+    from factored_skills.experiments.grid.extra_variables_report import findings
+
+    ns = (0, 8, 32)
+    falls = {"none": True, "unfactored": True, "doormax": True}
+    found = findings("noisy", _totals(falls, ns), ns, "abstraction")
+    assert found["abstraction_factored_holds_while_none_and_unfactored_fall"]["reproduced"] is True
+    assert (
+        found["factored_holds"]["reproduced"]
+        and found["doormax_unfactored_and_q_learning_fall"]["reproduced"]
+    )
+    none_holds = findings("noisy", _totals({**falls, "none": False}, ns), ns, "abstraction")
+    assert not none_holds["abstraction_factored_holds_while_none_and_unfactored_fall"]["reproduced"]
+    assert not none_holds["doormax_unfactored_and_q_learning_fall"]["reproduced"]
+    factored_falls = findings("noisy", _totals({**falls, "factored": True}, ns), ns, "abstraction")
+    assert not factored_falls["factored_holds"]["reproduced"]
+    assert not factored_falls["abstraction_factored_holds_while_none_and_unfactored_fall"]["reproduced"]

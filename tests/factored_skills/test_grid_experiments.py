@@ -110,7 +110,14 @@ def test_gridsize_end_to_end(tmp_path):
     methods = ["perfect", "none"] + [f"{m} {k}x{k}" for k in (3, 5, 7) for m in per_view]
     check_summary(summary, methods)
     assert (out / "total_reward_vs_tasks.png").exists()
-    assert summary["findings"]["five_by_five_transfers_best"]["best_after_all_tasks"] in ("3x3", "5x5", "7x7")
+    best = summary["findings"]["five_by_five_transfers_best"]
+    n_max = str(summary["n_tasks"][-1])
+    auc = {k: summary["methods"][f"factored {k}x{k}"][n_max]["total_reward"]["mean"] for k in (3, 5, 7)}
+    assert best["best_after_all_tasks"] == "{0}x{0}".format(max(auc, key=auc.get))  # the table's own best
+    for k in (3, 7):  # each claim is the table's difference of means, and the verdict is theirs together
+        assert best[f"5x5_minus_{k}x{k}_after_all_tasks"]["difference"] == pytest.approx(auc[5] - auc[k])
+    claims = [v for key, v in best.items() if key.startswith("5x5_minus_")]
+    assert len(claims) == 4 and best["reproduced"] == all(c["reproduced"] for c in claims)
 
 
 def test_results_do_not_depend_on_the_number_of_workers(tmp_path):
