@@ -38,6 +38,7 @@ from factored_skills.reproduce_blocks import (
     unreproduced,
     write_pasted,
 )
+from factored_skills.reproduce_tuning import tuning_block, tuning_plans
 from factored_skills.safe_io import check_sub_folder, make_sub_folder
 from factored_skills.tool_parsers import DOCS, DOCS_DEFAULT, reproduce_parser
 from factoring.statistics import RULE, verdict_of
@@ -247,6 +248,14 @@ def main(argv: Sequence[str]) -> int:
         for _, folder, _ in runs:
             check_sub_folder(Path(options.out), folder)  # a planted link is refused before any run
         plans.append((suite, command, spec, execution, runs))
+    tunings = []
+    if options.tuning == "true":  # every documented tune command, checked before anything is written
+        from factored_skills import tune
+
+        for block_name, tune_argv in tuning_plans(Path(options.out), execution_flags):
+            if not options.only or _name(*tune_argv[:2]) in options.only.split(","):
+                tune.plan(tune_argv)
+                tunings.append((block_name, tune_argv))
     root = prepare_out_dir(options.out)
     seconds: dict[str, float] = {}  # wall time per run, figures and report included
     lines = [f"# factored-skills reproduce --preset {options.preset}", "", f"Statistics rule: {RULE}.", ""]
@@ -264,8 +273,18 @@ def main(argv: Sequence[str]) -> int:
             if i == 0:
                 figures = sorted(os.path.relpath(p, root) for p in (root / folder).glob("*.png"))[:4]
         lines += [f"## {name}", "", *block(name, options.preset, summaries, figures), ""]
+    if tunings:
+        from factored_skills import tune
+
+        lines += ["## Settings chosen on validation layouts", ""]
+    for block_name, tune_argv in tunings:
+        started = time.perf_counter()
+        tune.main(tune_argv)
+        seconds[block_name] = round(time.perf_counter() - started, 1)
+        lines += [f"`factored-skills tune {' '.join(tune_argv[:2])}` ({block_name})", ""]
+        lines += [*tuning_block(block_name, Path(tune_argv[-1])), ""]
     report = "\n".join(lines)
-    ran = [_name(suite, command) for suite, command, *_ in plans]
+    ran = [_name(suite, command) for suite, command, *_ in plans] + [name for name, _ in tunings]
     missing = [line for _, page_text in documented for line in unreproduced(page_text, report, ran)]
     lines += ["## Wall time", "", "| run | seconds |", "|---|---|"]
     lines += [f"| {folder} | {s:,.0f} |" for folder, s in seconds.items()] + [

@@ -77,6 +77,12 @@ def reproduce_parser() -> Parser:
         help="also run every other reading (READINGS)",
     )
     parser.add_argument(
+        "--tuning",
+        choices=["true", "false"],
+        default="false",
+        help="also run every documented tune command (reproduce_tuning.TUNING: hours at their budgets)",
+    )
+    parser.add_argument(
         "--readme",
         default=DOCS_DEFAULT,
         metavar="PATH",

@@ -4,6 +4,7 @@ documentation pages that hold the reproduce blocks."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -136,12 +137,15 @@ def test_a_folder_with_a_bad_page_is_refused_before_anything_runs(tmp_path, caps
 
 
 def test_the_docs_pages_hold_a_block_for_every_experiment():
-    """The default comparison, the documentation folder, has one reproduce block per experiment."""
+    """The default comparison, the documentation folder, has one reproduce block per experiment and per
+    documented tuning (``reproduce --tuning true``)."""
     from factored_skills.reproduce import DOCS, EXPERIMENTS, paste_targets
     from factored_skills.reproduce_blocks import _blocks
+    from factored_skills.reproduce_tuning import TUNING
 
     names = [name for _, text in paste_targets([DOCS], "--readme") for name in _blocks(text)]
-    assert sorted(names) == sorted(f"{s}-{c}" for s, c in EXPERIMENTS)
+    expected = [f"{s}-{c}" for s, c in EXPERIMENTS] + [f"tune-{name}" for name in TUNING]
+    assert sorted(names) == sorted(expected)
 
 
 def test_a_line_present_in_both_is_reproduced():
@@ -348,3 +352,35 @@ def test_a_validation_choice_the_defaults_lack_runs_always_and_labels_the_defaul
         assert [settings for _, settings in ran] == [defaults, dict(spec.chosen)]
         assert "**default, not the validation choice (" in report
         assert "**chosen settings (validation): " in report and ran[1][0].startswith("grid-initial-")
+
+
+def test_tuning_runs_each_documented_tune_command_into_its_block(tmp_path, monkeypatch):
+    """`--tuning true --only grid-initial`: grid initial's tune commands run (stubbed: this checks the
+    plan), each into its own folder and block; only those blocks are compared with the docs."""
+    from factored_skills import tune
+    from factored_skills.reproduce_tuning import TUNING
+
+    _stub_runs(monkeypatch)
+    tuned = []
+
+    def fake_tune(argv):
+        out = Path(argv[argv.index("--out") + 1])
+        out.mkdir(parents=True)
+        (out / "tuning.md").write_text("# Tuning\n\n| x | score |\n|---|---|\n| 1 | 2 |\n")
+        tuned.append(out.name)
+        return 0
+
+    monkeypatch.setattr(tune, "main", fake_tune)
+    docs = tmp_path / "page.md"
+    docs.write_text(
+        "<!-- reproduce:tune-grid-initial-phi-learner -->\n| old | 1 |\n<!-- /reproduce:tune-grid-initial-phi-learner -->\n"
+        "<!-- reproduce:tune-kitchen-trees -->\n| kitchen | 1 |\n<!-- /reproduce:tune-kitchen-trees -->\n"
+    )
+    argv = ["reproduce", "--only", "grid-initial", "--tuning", "true", "--readme", str(docs)]
+    assert main([*argv, "--out", str(tmp_path / "o")]) == 0
+    expected = [f"tune-{n}" for n, a in TUNING.items() if a[:2] == ("grid", "initial")]
+    assert tuned == expected and len(expected) == 2
+    report = (tmp_path / "o" / "REPORT.md").read_text()
+    assert "<!-- reproduce:tune-grid-initial-phi-learner -->\n| x | score |" in report
+    record = json.loads((tmp_path / "o" / "reproduce.json").read_text())
+    assert record["unreproduced"] == ["tune-grid-initial-phi-learner: | old | 1 |"]  # the kitchen's not run
