@@ -86,7 +86,8 @@ def primary_args(
 def _departures(args: Any, wanted: Any) -> dict[str, Any]:
     """The settings where ``args`` differs from the primary reading ``wanted`` (``out`` aside)."""
     ours, theirs = config_of(args), config_of(wanted)
-    return {k: ours.get(k) for k in sorted(set(ours) | set(theirs)) if ours.get(k) != theirs.get(k)}
+    differ = sorted(k for k in set(ours) | set(theirs) if ours.get(k) != theirs.get(k))
+    return {k: getattr(args, k, ours.get(k)) for k in differ}  # the run's value, recorded or not
 
 
 def _count(args: Any) -> Any:
