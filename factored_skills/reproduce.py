@@ -90,8 +90,14 @@ DISSERTATION: dict[tuple[str, str], dict[str, Any]] = {
 #: experiment's spec says were chosen on validation (``Experiment.chosen``) run as well, always, where the
 #: defaults do not carry them.
 READINGS: dict[tuple[str, str], tuple[dict[str, Any], ...]] = {
+    # door options initiable from the key stage on (p. 20's "(0, 0)"): the grid initial page's door table
+    ("grid", "initial"): ({"door_initiation": "key_stage"},),
     ("grid", "grouping"): ({"test_options": "own"},),
-    ("grid", "gridsize"): ({"test_options": "own"},),
+    # the portable reading chosen for grouping, on every view size: the view size page's portable table
+    ("grid", "gridsize"): (
+        {"test_options": "own"},
+        {"options": "portable", "mapping": "role", "explore": "own"},
+    ),
     ("grid", "redundant"): ({"test_options": "own"},),
     # The abstraction's trees prune splits that explain less than 0.0003 of the impurity: chosen on the
     # validation layouts under the abstraction (docs, redundant and noisy variables); fully grown trees
