@@ -38,6 +38,7 @@ from factored_skills.reproduce_blocks import (
     unreproduced,
     write_pasted,
 )
+from factored_skills.reproduce_tuning import tuning_block, tuning_plans
 from factored_skills.safe_io import check_sub_folder, make_sub_folder
 from factored_skills.tool_parsers import DOCS, DOCS_DEFAULT, reproduce_parser
 from factoring.statistics import RULE, verdict_of
@@ -85,14 +86,18 @@ DISSERTATION: dict[tuple[str, str], dict[str, Any]] = {
 
 
 #: Readings beside the chosen settings that the documentation reports too: per experiment, settings that change
-#: what is measured (not budgets), each run on its own with the preset's other settings.
+#: what is measured (not budgets), each run on its own with the preset's other settings. The settings an
+#: experiment's spec says were chosen on validation (``Experiment.chosen``) run as well, always, where the
+#: defaults do not carry them.
 READINGS: dict[tuple[str, str], tuple[dict[str, Any], ...]] = {
-    ("kitchen", "run"): ({"policy_inputs": "portable"},),
-    # The per-option G-test learner, chosen over the trees on validation layouts (tune grid initial --grid
-    # '{"phi_learner": ["cart", "cmi"]}' --preset paper); the default stays the dissertation's trees.
-    ("grid", "initial"): ({"phi_learner": "cmi"},),
+    # door options initiable from the key stage on (p. 20's "(0, 0)"): the grid initial page's door table
+    ("grid", "initial"): ({"door_initiation": "key_stage"},),
     ("grid", "grouping"): ({"test_options": "own"},),
-    ("grid", "gridsize"): ({"test_options": "own"},),
+    # the portable reading chosen for grouping, on every view size: the view size page's portable table
+    ("grid", "gridsize"): (
+        {"test_options": "own"},
+        {"options": "portable", "mapping": "role", "explore": "own"},
+    ),
     ("grid", "redundant"): ({"test_options": "own"},),
     # The abstraction's trees prune splits that explain less than 0.0003 of the impurity: chosen on the
     # validation layouts under the abstraction (docs, redundant and noisy variables); fully grown trees
@@ -102,6 +107,10 @@ READINGS: dict[tuple[str, str], tuple[dict[str, Any], ...]] = {
         {"top_level": "abstraction", "min_impurity_decrease": 0.0003},
     ),
 }
+
+
+CHOSEN_LABEL = "chosen settings (validation)"
+"""The label of the run with the settings chosen on validation layouts."""
 
 
 def _reading_folder(name: str, reading: Mapping[str, Any]) -> str:
@@ -151,20 +160,36 @@ MAX_DETAILS = 6
 """Paired differences shown per finding in the report; the rest are counted and left to ``summary.json``."""
 
 
+def _p_cell(entry: Mapping[str, Any]) -> str:
+    """``p`` of a declared finding, raw and Holm-adjusted (``–`` for one that has none)."""
+    if "p_holm" not in entry:
+        return "–"
+    return f"{entry['p_value']:.2g} / {entry['p_holm']:.2g}"
+
+
 def findings_table(
     findings: Mapping[str, Any], columns: Sequence[str] = (), seeds: int | None = None
 ) -> list[str]:
-    """Every finding with a verdict: its name, reproduced? (yes / no / too few seeds, by
-    :func:`factoring.statistics.verdict_of`; ``seeds`` the run's seed count), its paired differences [95 % CI]."""
-    lines = ["| finding | reproduced? | paired difference [95 % CI] |", "|---|---|---|"]
-    for name, entry in findings.items():
-        if not isinstance(entry, Mapping) or "reproduced" not in entry:
-            continue
+    """Every finding with a verdict: its name, its role (primary: declared before the run and run at its
+    primary reading; exploratory otherwise), reproduced? (yes / no / too few seeds, by
+    :func:`factoring.statistics.verdict_of`, the declared findings' from their Holm-adjusted p; ``seeds``
+    the run's seed count), the declared findings' raw and Holm-adjusted p, its paired differences [95 % CI].
+    The primary findings come first."""
+    lines = [
+        "| finding | role | reproduced? | p / Holm p | paired difference [95 % CI] |",
+        "|---|---|---|---|---|",
+    ]
+    entries = [(n, e) for n, e in findings.items() if isinstance(e, Mapping) and "reproduced" in e]
+    entries.sort(key=lambda item: item[1].get("role") != "primary")  # stable: primaries first
+    for name, entry in entries:
         details = paired_differences(entry, columns)
         shown = details[:MAX_DETAILS]
         if len(details) > MAX_DETAILS:
             shown.append(f"{len(details) - MAX_DETAILS} more in summary.json")
-        lines.append(f"| {name} | {verdict_of(entry, seeds)} | {'; '.join(shown) or '–'} |")
+        role = entry.get("role", "exploratory")
+        lines.append(
+            f"| {name} | {role} | {verdict_of(entry, seeds)} | {_p_cell(entry)} | {'; '.join(shown) or '–'} |"
+        )
     return lines
 
 
@@ -211,11 +236,16 @@ def main(argv: Sequence[str]) -> int:
             spec.presets,
         )
         name = _name(suite, command)
-        runs = [("chosen settings (validation)", name, args)]
+        choice = {k: v for k, v in spec.chosen.items() if getattr(args, k) != v}
+        shown = ", ".join(f"{k}={v}" for k, v in choice.items())
+        default_label = f"default, not the validation choice ({shown}: below)" if choice else CHOSEN_LABEL
+        runs = [(default_label, name, args)]
         departs = {k: v for k, v in DISSERTATION[(suite, command)].items() if getattr(args, k) != v}
         if options.dissertation == "true" and departs:
             label = "dissertation's settings: " + ", ".join(f"{k}={v}" for k, v in departs.items())
             runs.append((label, f"{name}-dissertation", replace(args, **departs)))
+        if choice:  # the validation choice runs whatever --readings says: it is the result
+            runs.append((f"{CHOSEN_LABEL}: {shown}", _reading_folder(name, choice), replace(args, **choice)))
         for reading in READINGS.get((suite, command), ()) if options.readings == "true" else ():
             label = "reading: " + ", ".join(f"{k}={v}" for k, v in reading.items())
             runs.append((label, _reading_folder(name, reading), replace(args, **reading)))
@@ -224,6 +254,14 @@ def main(argv: Sequence[str]) -> int:
         for _, folder, _ in runs:
             check_sub_folder(Path(options.out), folder)  # a planted link is refused before any run
         plans.append((suite, command, spec, execution, runs))
+    tunings = []
+    if options.tuning == "true":  # every documented tune command, checked before anything is written
+        from factored_skills import tune
+
+        for block_name, tune_argv in tuning_plans(Path(options.out), execution_flags):
+            if not options.only or _name(*tune_argv[:2]) in options.only.split(","):
+                tune.plan(tune_argv)
+                tunings.append((block_name, tune_argv))
     root = prepare_out_dir(options.out)
     seconds: dict[str, float] = {}  # wall time per run, figures and report included
     lines = [f"# factored-skills reproduce --preset {options.preset}", "", f"Statistics rule: {RULE}.", ""]
@@ -241,8 +279,19 @@ def main(argv: Sequence[str]) -> int:
             if i == 0:
                 figures = sorted(os.path.relpath(p, root) for p in (root / folder).glob("*.png"))[:4]
         lines += [f"## {name}", "", *block(name, options.preset, summaries, figures), ""]
+    if tunings:
+        from factored_skills import tune
+
+        lines += ["## Settings chosen on validation layouts", ""]
+    for block_name, tune_argv in tunings:
+        started = time.perf_counter()
+        tune.main(tune_argv)
+        seconds[block_name] = round(time.perf_counter() - started, 1)
+        lines += [f"`factored-skills tune {' '.join(tune_argv[:2])}` ({block_name})", ""]
+        lines += [*tuning_block(block_name, Path(tune_argv[-1])), ""]
     report = "\n".join(lines)
-    missing = [line for _, page_text in documented for line in unreproduced(page_text, report)]
+    ran = [_name(suite, command) for suite, command, *_ in plans] + [name for name, _ in tunings]
+    missing = [line for _, page_text in documented for line in unreproduced(page_text, report, ran)]
     lines += ["## Wall time", "", "| run | seconds |", "|---|---|"]
     lines += [f"| {folder} | {s:,.0f} |" for folder, s in seconds.items()] + [
         f"| all | {sum(seconds.values()):,.0f} |",

@@ -4,6 +4,7 @@ documentation pages that hold the reproduce blocks."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -12,6 +13,7 @@ from factored_skills.reproduce import MAX_DETAILS, findings_table, paste_blocks,
 
 
 def test_reproduce_one_experiment_with_the_dissertation_beside(tmp_path, monkeypatch):
+    from factored_skills import reproduce
     from factored_skills.experiments.grid import initial
 
     tiny = {"seeds": 2, "train_domains": 1, "test_domains": 1, "episodes": 8, "min_impurity_decrease": 0.02}
@@ -48,9 +50,10 @@ def test_reproduce_one_experiment_with_the_dissertation_beside(tmp_path, monkeyp
     ).exists()
     record = json.loads((out / "reproduce.json").read_text())
     assert record["unreproduced"] == ["grid-initial: | factored | 1 |"]
-    assert (
-        set(record["seconds"]) == {"grid-initial", "grid-initial-dissertation"} and "## Wall time" in report
-    )
+    lacks = {k: v for k, v in initial.EXPERIMENT.chosen.items() if getattr(initial.InitialArgs(), k) != v}
+    chosen = {reproduce._reading_folder("grid-initial", lacks)} if lacks else set()  # the choice's own run
+    assert set(record["seconds"]) == {"grid-initial", "grid-initial-dissertation", *chosen}
+    assert "## Wall time" in report
     # pasting the report's blocks into the docs folder makes every line reproduced; other pages stay as they were
     index_before = (docs / "index.md").stat()
     assert main([*argv, "--out", str(out), "--resume", "--paste-into", str(docs)]) == 0
@@ -134,18 +137,30 @@ def test_a_folder_with_a_bad_page_is_refused_before_anything_runs(tmp_path, caps
 
 
 def test_the_docs_pages_hold_a_block_for_every_experiment():
-    """The default comparison, the documentation folder, has one reproduce block per experiment."""
+    """The default comparison, the documentation folder, has one reproduce block per experiment and per
+    documented tuning (``reproduce --tuning true``)."""
     from factored_skills.reproduce import DOCS, EXPERIMENTS, paste_targets
     from factored_skills.reproduce_blocks import _blocks
+    from factored_skills.reproduce_tuning import TUNING
 
     names = [name for _, text in paste_targets([DOCS], "--readme") for name in _blocks(text)]
-    assert sorted(names) == sorted(f"{s}-{c}" for s, c in EXPERIMENTS)
+    expected = [f"{s}-{c}" for s, c in EXPERIMENTS] + [f"tune-{name}" for name in TUNING]
+    assert sorted(names) == sorted(expected)
 
 
 def test_a_line_present_in_both_is_reproduced():
     block = "<!-- reproduce:x -->\n*x, preset `paper`*\n| a | 1 |\n<!-- /reproduce:x -->\n"
     assert unreproduced(block, block) == []
     assert unreproduced(block, block.replace("| a | 1 |", "| a | 2 |")) == ["x: | a | 1 |"]
+
+
+def test_only_the_blocks_a_run_made_are_checked():
+    """`--only grid-initial` says nothing about the kitchen's lines: they are not reported as missing."""
+    docs = "<!-- reproduce:x -->\n| a | 1 |\n<!-- /reproduce:x -->\n<!-- reproduce:y -->\n| b |\n<!-- /reproduce:y -->\n"
+    report = "<!-- reproduce:x -->\n| a | 2 |\n<!-- /reproduce:x -->\n"
+    assert unreproduced(docs, report) == ["x: | a | 1 |", "y: | b |"]
+    assert unreproduced(docs, report, ran=["x"]) == ["x: | a | 1 |"]
+    assert unreproduced(docs, report, ran=[]) == []
 
 
 def test_unknown_experiments_are_one_line(tmp_path, capsys):
@@ -167,13 +182,15 @@ def test_every_verdict_shows_its_paired_differences():
         },
         "many": {"reproduced": False, **{f"m{i}": claim for i in range(MAX_DETAILS + 2)}},
         "not_a_verdict": {"note": "no reproduced key"},
+        "declared": {**claim, "role": "primary", "p_value": 0.004, "p_holm": 0.012},
     }
     rows = findings_table(findings, ["1", "4"])
-    assert rows[2] == "| grid_style | yes | per_n/3: 1,234 [200, 2,500] |"
-    assert "auc_gain_over_none n = 4: -300 [-500, -100]" in rows[3]
-    assert "auc_rise_last_minus_first: 7.00 [1.00, 9.00]" in rows[3]
-    assert rows[4].endswith("; 2 more in summary.json |")
-    assert len(rows) == 5
+    assert rows[2] == "| declared | primary | yes | 0.004 / 0.012 | a - b: 1,234 [200, 2,500] |"  # first
+    assert rows[3] == "| grid_style | exploratory | yes | – | per_n/3: 1,234 [200, 2,500] |"
+    assert "auc_gain_over_none n = 4: -300 [-500, -100]" in rows[4]
+    assert "auc_rise_last_minus_first: 7.00 [1.00, 9.00]" in rows[4]
+    assert rows[5].endswith("; 2 more in summary.json |")
+    assert len(rows) == 6
 
 
 def test_paste_replaces_blocks_keeps_the_rest_and_drops_figures():
@@ -230,7 +247,8 @@ def test_quiet_reaches_every_experiment(tmp_path, monkeypatch, capsys):
     loud = capsys.readouterr().out
     assert main([*argv, "--quiet", "--out", str(tmp_path / "quiet")]) == 0
     quiet = capsys.readouterr()
-    assert seen == [False, True]
+    runs = len(seen) // 2  # the default run, and the validation choice's where the defaults lack it
+    assert seen == [False] * runs + [True] * runs and runs >= 1
     assert "reproduce: grid-initial" in loud and "reproduce: grid-initial" not in quiet.out
     assert "grid initial: 1 seeds" in loud and "grid initial: 1 seeds" not in quiet.out
     assert quiet.err == "" and "REPORT.md" in quiet.out
@@ -299,3 +317,70 @@ def test_every_reading_runs_into_its_own_folder_and_report_table(tmp_path, monke
     ran.clear()
     assert main([*argv, "--out", str(tmp_path / "only"), "--readings", "false"]) == 0
     assert [folder for folder, *_ in ran] == ["grid-noisy"]
+
+
+def test_a_validation_choice_the_defaults_lack_runs_always_and_labels_the_default_run(tmp_path, monkeypatch):
+    """Grid initial's spec says validation chose a setting; where the defaults do not carry it, reproduce
+    runs it even with --readings false and labels the default run 'default, not the validation choice';
+    where they do, one run labelled as the validation choice (read from the actual defaults)."""
+    from types import SimpleNamespace
+
+    from factored_skills import reproduce
+    from factored_skills.cli import resolve_spec
+
+    spec = resolve_spec("grid", "initial")
+    assert spec.chosen, "grid initial names the settings chosen on validation"
+    ran = []
+
+    def fake_run(spec, args, execution):
+        ran.append((args.out.rsplit("/", 1)[-1], {k: getattr(args, k) for k in spec.chosen}))
+        total = {"mean": 1.0, "ci95": [0.0, 2.0]}
+        return SimpleNamespace(
+            summary={"methods": {"factored": {"0": {"total_reward": total}}}, "findings": {}}
+        )
+
+    monkeypatch.setattr(reproduce, "run_parsed", fake_run)
+    argv = ["reproduce", "--preset", "quick", "--only", "grid-initial", "--readings", "false"]
+    assert main([*argv, "--readme", str(tmp_path / "none.md"), "--out", str(tmp_path / "o")]) == 0
+    report = (tmp_path / "o" / "REPORT.md").read_text()
+    defaults = {k: getattr(spec.args(), k) for k in spec.chosen}
+    if defaults == dict(spec.chosen):
+        assert [settings for _, settings in ran] == [dict(spec.chosen)]
+        assert "**chosen settings (validation)** (`grid-initial`)" in report
+        assert "not the validation choice" not in report
+    else:
+        assert [settings for _, settings in ran] == [defaults, dict(spec.chosen)]
+        assert "**default, not the validation choice (" in report
+        assert "**chosen settings (validation): " in report and ran[1][0].startswith("grid-initial-")
+
+
+def test_tuning_runs_each_documented_tune_command_into_its_block(tmp_path, monkeypatch):
+    """`--tuning true --only grid-initial`: grid initial's tune commands run (stubbed: this checks the
+    plan), each into its own folder and block; only those blocks are compared with the docs."""
+    from factored_skills import tune
+    from factored_skills.reproduce_tuning import TUNING
+
+    _stub_runs(monkeypatch)
+    tuned = []
+
+    def fake_tune(argv):
+        out = Path(argv[argv.index("--out") + 1])
+        out.mkdir(parents=True)
+        (out / "tuning.md").write_text("# Tuning\n\n| x | score |\n|---|---|\n| 1 | 2 |\n")
+        tuned.append(out.name)
+        return 0
+
+    monkeypatch.setattr(tune, "main", fake_tune)
+    docs = tmp_path / "page.md"
+    docs.write_text(
+        "<!-- reproduce:tune-grid-initial-phi-learner -->\n| old | 1 |\n<!-- /reproduce:tune-grid-initial-phi-learner -->\n"
+        "<!-- reproduce:tune-kitchen-trees -->\n| kitchen | 1 |\n<!-- /reproduce:tune-kitchen-trees -->\n"
+    )
+    argv = ["reproduce", "--only", "grid-initial", "--tuning", "true", "--readme", str(docs)]
+    assert main([*argv, "--out", str(tmp_path / "o")]) == 0
+    expected = [f"tune-{n}" for n, a in TUNING.items() if a[:2] == ("grid", "initial")]
+    assert tuned == expected and len(expected) == 2
+    report = (tmp_path / "o" / "REPORT.md").read_text()
+    assert "<!-- reproduce:tune-grid-initial-phi-learner -->\n| x | score |" in report
+    record = json.loads((tmp_path / "o" / "reproduce.json").read_text())
+    assert record["unreproduced"] == ["tune-grid-initial-phi-learner: | old | 1 |"]  # the kitchen's not run

@@ -317,11 +317,20 @@ class GridUnits:
         check_domain_counts(args, next(iter(self.settings(args).values())).view_size)
 
 
-def grid_experiment(name: str, args: type, units: GridUnits, report: Callable[..., Any]) -> Experiment:
+def grid_experiment(
+    name: str,
+    args: type,
+    units: GridUnits,
+    report: Callable[..., Any],
+    primary: Sequence[Any] = (),
+    chosen: Mapping[str, Any] | None = None,
+) -> Experiment:
     """A grid experiment of one stage: ``units``' transfer loops and baselines, :data:`GRID_PRESETS`,
-    checked domain counts and the suite's split recorded in the manifest."""
+    checked domain counts, the suite's split recorded in the manifest, its declared ``primary`` findings
+    (:class:`~factored_skills.experiments.primary.Primary`) and the settings ``chosen`` on validation
+    layouts that its defaults do not carry (:attr:`~factored_skills.experiments.spec.Experiment.chosen`)."""
     return Experiment.of_units(
-        name, args, GRID_PRESETS, units.units, units, report, units.check, layout_record
+        name, args, GRID_PRESETS, units.units, units, report, units.check, layout_record, primary, chosen
     )
 
 
