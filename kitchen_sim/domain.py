@@ -80,11 +80,22 @@ class KitchenDomain:
         visibility_distance: float = VISIBILITY_DISTANCE,
         bearing: bool = True,
         task: str | KitchenTask = "PanToStove",
+        variables: str = "instance",
     ) -> KitchenDomain:
-        """Tabulate ``task`` on ``layout`` (see :func:`tabulate_kitchen`); start from the layout's start."""
+        """Tabulate ``task`` on ``layout`` (see :func:`tabulate_kitchen`); start from the layout's start.
+
+        ``variables="lifted"`` names objects by class (:mod:`factoring.lifted`), ``"instance"`` per object.
+        """
         return cls(
             tabulate_kitchen(
-                layout, name, put_pan_on, receptacle_code, visibility_distance, bearing=bearing, task=task
+                layout,
+                name,
+                put_pan_on,
+                receptacle_code,
+                visibility_distance,
+                bearing=bearing,
+                task=task,
+                variables=variables,
             )
         )
 
@@ -144,8 +155,19 @@ class KitchenDomain:
         return EGOCENTRIC_ATTRIBUTES if with_bearing else EGOCENTRIC_ATTRIBUTES[:2]
 
     def value_referents(self) -> Mapping[str, Mapping[float, tuple[str, ...]]]:
-        """Per ``parentReceptacle`` variable, per value: the receptacle objects it names in this kitchen."""
+        """Per ``parentReceptacle`` variable, per value: the receptacle objects it names in this kitchen;
+        with lifted variables, per relation ``C.on.R``: value 1 names the class ``R``."""
         return self.tables.referents
+
+    @property
+    def object_classes(self) -> Mapping[str, str]:
+        """Every object of this kitchen -> its class (``Mug_2`` -> ``Mug``)."""
+        return self.tables.classes
+
+    @property
+    def lifted(self) -> bool:
+        """Whether the observation names objects by class (:mod:`factoring.lifted`)."""
+        return self.tables.variables == "lifted"
 
     # -- extras ----------------------------------------------------------------------------------------
 

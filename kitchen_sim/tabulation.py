@@ -26,15 +26,18 @@ from dataclasses import dataclass
 import numpy as np
 
 from factoring.domain import TransitionTable, tabulate
+from factoring.lifted import ObjectClasses, lift
 from kitchen_sim.geometry import VISIBILITY_DISTANCE
 from kitchen_sim.state import KitchenState
 from kitchen_sim.tasks import KitchenTask, get_task
 from kitchen_sim.tasks.model import RECEPTACLE_CODINGS, TaskModel
 from scenes.kitchen_layout import KitchenLayout
 
-__all__ = ["PUT_PAN_ON", "RECEPTACLE_CODINGS", "KitchenTables", "tabulate_kitchen"]
+__all__ = ["PUT_PAN_ON", "RECEPTACLE_CODINGS", "VARIABLES", "KitchenTables", "tabulate_kitchen"]
 
 PUT_PAN_ON = ("burner", "any")
+VARIABLES = ("lifted", "instance")
+"""How the observation names objects: by class (:mod:`factoring.lifted`) or per instance (``Mug_2``)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -65,7 +68,16 @@ class KitchenTables:
     """Wall time of the tabulation (PyBullet queries included)."""
     referents: dict[str, dict[float, tuple[str, ...]]] = dataclasses.field(default_factory=dict)
     """Per ``parentReceptacle`` variable, per value: the receptacles it names
-    (:meth:`TaskModel.value_referents`)."""
+    (:meth:`TaskModel.value_referents`); lifted: per relation ``C.on.R``, value 1 names the class ``R``."""
+    classes: dict[str, str] = dataclasses.field(default_factory=dict)
+    """Every object of the layout -> its class (``Mug_2`` -> ``Mug``)."""
+    bound: dict[str, np.ndarray] = dataclasses.field(default_factory=dict)
+    """Lifted only: per class, the instance (index into ``instances[class]``) its egocentric variables read
+    in each latent state (:attr:`factoring.lifted.LiftedTable.bound`)."""
+    instances: dict[str, tuple[str, ...]] = dataclasses.field(default_factory=dict)
+    """Per class: its objects in this layout, sorted."""
+    variables: str = "instance"
+    """``'lifted'`` or ``'instance'`` (:data:`VARIABLES`)."""
 
 
 def tabulate_kitchen(
@@ -77,17 +89,24 @@ def tabulate_kitchen(
     max_states: int = 100_000,
     bearing: bool = True,
     task: str | KitchenTask = "PanToStove",
+    variables: str = "instance",
 ) -> KitchenTables:
     """Enumerate ``task``'s states on ``layout`` (module docstring) and tabulate them.
 
     ``put_pan_on="any"`` lets the task's object go down on any receptacle (any task, despite the name).
-    Raises ValueError for an unknown option value, a layout that cannot host the task, or more than
+    ``variables="lifted"`` reads the observation through object-class variables (:mod:`factoring.lifted`:
+    ``Mug.distance`` of the nearest mug, ``Mug.isPickedUp`` when some mug is held, ``Mug.on.Sink``);
+    ``"instance"`` names every object (``Mug_2.distance``). Raises ValueError for an unknown option value, a layout that cannot host the task, or more than
     ``max_states`` reachable states.
     """
     if put_pan_on not in PUT_PAN_ON:
         raise ValueError(f"put_pan_on must be one of {PUT_PAN_ON}, got {put_pan_on!r}")
     if receptacle_code not in RECEPTACLE_CODINGS:
         raise ValueError(f"receptacle_code must be one of {RECEPTACLE_CODINGS}, got {receptacle_code!r}")
+    if variables not in VARIABLES:
+        raise ValueError(f"variables must be one of {VARIABLES}, got {variables!r}")
+    if variables == "lifted" and receptacle_code != "type":
+        raise ValueError("lifted variables read receptacle type codes: use receptacle_code='type'")
     task = get_task(task)
     if put_pan_on == "any":
         task = dataclasses.replace(task, put_anywhere=True)
@@ -114,8 +133,16 @@ def tabulate_kitchen(
         success.setflags(write=False)
         names, groups = model.variable_names, dict(model.variable_groups)
         referents = model.value_referents()
+        classes = dict(model.object_types)
     finally:
         model.close()
+    bound: dict[str, np.ndarray] = {}
+    instances: dict[str, tuple[str, ...]] = {}
+    if variables == "lifted":
+        egocentric = ("distance", "visible", "bearing") if bearing else ("distance", "visible")
+        lifted = lift(names, groups, observations, ObjectClasses(classes, egocentric, referents))
+        names, groups, observations = lifted.variable_names, lifted.variable_groups, lifted.observations
+        referents, bound, instances = lifted.referents, lifted.bound, lifted.instances
     start_indices = np.array([index[s] for s in starts], dtype=np.int64)
     start_indices.setflags(write=False)
     return KitchenTables(
@@ -132,4 +159,8 @@ def tabulate_kitchen(
         success=success,
         seconds=time.perf_counter() - started,
         referents=referents,
+        classes=classes,
+        bound=bound,
+        instances=instances,
+        variables=variables,
     )

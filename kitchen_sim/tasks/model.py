@@ -66,6 +66,8 @@ class TaskModel:
         self.actions = task.actions
         world = dynamics.world
         types = {name: world.objects[world.index(name)].type for name in world.names}
+        self.object_types: dict[str, str] = {name: types[name] for name in dynamics.names}
+        """Every object group of the observation -> its class (AI2-THOR type): ``Mug_2`` -> ``Mug``."""
         self.pick_types = tuple(types[name] for name in dynamics.pickupables)
         self.receptacle_types = tuple(types[name] for name in dynamics.receptacles)
         self._stage_objects = [
