@@ -103,26 +103,26 @@ def option_roles(
     starts: np.ndarray,
     ends: np.ndarray,
     variable_names: Sequence[str],
-    groups: Mapping[str, str],
     referents: Mapping[str, Mapping[float, tuple[str, ...]]],
     egocentric: Sequence[str],
     classes: frozenset[str],
 ) -> OptionRoles:
     """The roles and signature of one option from its executions (``starts[i]`` -> ``ends[i]`` rows).
 
-    Only variables of the object ``classes`` count (the agent's pose is nobody's role).
+    Only variables of the object ``classes`` (the part of a name before the first dot) count: the agent's
+    pose is nobody's role.
     """
     effects: dict[str, float] = {}
     if len(starts):
         changed = ends != starts
         for j, variable in enumerate(variable_names):
-            if groups.get(variable) not in classes or variable.rsplit(".", 1)[-1] in egocentric:
+            if variable.partition(".")[0] not in classes or variable.rsplit(".", 1)[-1] in egocentric:
                 continue
             if 2 * int(changed[:, j].sum()) < len(starts):
                 continue
             values, counts = np.unique(ends[changed[:, j], j], return_counts=True)
             effects[variable] = float(values[np.argmax(counts)])
-    classes = Counter(groups[v] for v in effects)
+    classes = Counter(v.partition(".")[0] for v in effects)
     object_class = min(classes, key=lambda c: (-classes[c], c)) if classes else None
     named = sorted(
         {c for v, value in effects.items() for c in referents.get(v, {}).get(value, ())} - {object_class}
@@ -137,10 +137,9 @@ def _roles(domain: Domain, options: Sequence[ExecutableOption], gamma: float) ->
     log = execution_log(domain, options, gamma)
     referents = getattr(domain, "value_referents", dict)()
     egocentric = getattr(domain, "egocentric_attributes", ())
-    groups = domain.variable_groups
     classes = frozenset(getattr(domain, "object_classes", {}).values())
     names = domain.variable_names
-    return [option_roles(n, s, e, names, groups, referents, egocentric, classes) for n, (s, e) in log.items()]
+    return [option_roles(n, s, e, names, referents, egocentric, classes) for n, (s, e) in log.items()]
 
 
 def bind_options(

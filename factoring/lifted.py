@@ -25,7 +25,9 @@ other variables               kept as they are (``agent.x``)
 Instance ids are used only to **bind** the lifted variables in a given layout (:attr:`LiftedTable.bound`:
 which instance of each class the egocentric variables read in each state); φ is learned and stored over
 the lifted names, so it carries from a kitchen with one mug to a kitchen with four by name. Each lifted
-variable's group (Algorithm 2) is its class. The relation ``C.on.R`` names the class ``R``
+variable's group (Algorithm 2) is its class, except the relations ``C.on.R``, grouped as ``C.on``: a
+kitchen has a relation per receptacle class, and in the class's group they would outnumber the object's
+own variables, so that Algorithm 2's threshold would read the count of receptacle classes. The relation ``C.on.R`` names the class ``R``
 (:attr:`LiftedTable.referents`): the portable reading (:mod:`factoring.target_view`) then finds an
 option's target class from its logged effects and reads ``R.distance`` etc. directly.
 
@@ -148,7 +150,7 @@ def lift(
                         hit |= values == value
             for target_class in sorted(on):
                 name = relation_name(kind, target_class)
-                emit(name, kind, on[target_class])
+                emit(name, f"{kind}.on", on[target_class])
                 referents[name] = {1.0: (target_class,)}
     observations = np.column_stack(blocks) if blocks else np.zeros((table.shape[0], 0))
     observations.setflags(write=False)

@@ -12,7 +12,14 @@ Protocol (per seed)
     training kitchen's source skills, factored with φ, are then carried to the target task by role and
     learned with in the target's test kitchens (SMDP Q-learning from every start).
 
-How source skills map to target skills (:mod:`kitchen_sim.tasks.roles`)
+How source skills map to target skills (:mod:`factoring.binding`, the default ``--variables lifted``)
+    By the binding learned from both tasks' option executions: a source skill is bound to the target skill
+    whose effects, with the object's class written as a role, match best (``placePan``: the object leaves
+    the hand and ends on its target → ``placeMug``), and the classes follow (``Pan`` → ``Mug``,
+    ``StoveBurner`` → ``Sink``); φ's class-level variables are renamed so (``Pan.on.StoveBurner`` →
+    ``Mug.on.Sink``). No table is written by hand. ``summary.json`` records the binding as ``binding``.
+
+How source skills map to target skills with ``--variables instance`` (:mod:`kitchen_sim.tasks.roles`)
     By role: a pick-up skill becomes the target's pick-up skill, a place skill its place skill, an open
     skill its open skill (``pickupPan`` → ``pickupMug``, ``placePan`` → ``placeMug``); a target skill
     with no source counterpart (``openFridge`` from ``PanToStove``) is not offered. φ's variables are
@@ -83,14 +90,20 @@ class CrossTaskArgs(KitchenSettings):
 
 
 def cross_task_report(args: CrossTaskArgs, results: Mapping[Unit, object], out: Path) -> Outputs:
-    """`kitchen run`'s outputs, named for this experiment, with the role mapping in ``summary.json``."""
+    """`kitchen run`'s outputs, named for this experiment, with the mapping used in ``summary.json``: the
+    binding learned in seed 0's first test kitchen (lifted variables) or the hand-written role table."""
+    if args.variables == "lifted":
+        first = results[Unit("eval", 0, part=0)]
+        extra = {"binding": dict(getattr(first, "binding", {}))}
+    else:
+        extra = {"roles": role_map(args.source, args.target).record()}
     return report(
         args,
         results,
         out,
         experiment="kitchen cross-task",
         dissertation="not in the dissertation: section 4.6's protocol, skills carried to another task",
-        extra={"roles": role_map(args.source, args.target).record()},
+        extra=extra,
     )
 
 

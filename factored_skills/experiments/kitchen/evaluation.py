@@ -2,8 +2,10 @@
 kitchens (the protocol is in :mod:`factored_skills.experiments.kitchen.settings`).
 
 The factored options are the source kitchen's options with φ applied (``--policy-inputs phi``) or with a target view
-(``portable``), carried by role across tasks; the baselines (perfect, none, unfactored) and the φ ablations
-(oracle, random) run from the same starts with the same random numbers.
+(``portable``), carried across tasks by the binding learned from both tasks' option executions
+(:mod:`factoring.binding`, lifted variables) or by the hand-written role table (:mod:`kitchen_sim.tasks.roles`,
+``--variables instance``); the baselines (perfect, none, unfactored) and the φ ablations (oracle, random) run from
+the same starts with the same random numbers.
 """
 
 from __future__ import annotations
@@ -23,15 +25,54 @@ from factored_skills.experiments.kitchen.settings import (
 from factored_skills.experiments.kitchen.training import stop_counts
 from factored_skills.experiments.plumbing import rng_factory
 from factoring import methods as registry
+from factoring.binding import ClassBinding, bind_options, carry_bound
 from factoring.diagnostics import initiation_precision
 from factoring.evaluation import evaluate, factored_test_options
 from factoring.methods import TestBed, compare, oracle_of
-from factoring.options import ExecutableOption, FactoredOption, Option, missing_variables
+from factoring.options import ExecutableOption, FactoredOption, missing_variables
 from factoring.smdp import smdp_q_learning
 from factoring.sweep import Unit
 from factoring.target_view import apply_portable, with_target_view
 from kitchen_sim.domain import KitchenDomain
 from kitchen_sim.tasks.roles import role_map
+
+_BINDINGS: dict[tuple[str, str, str, str], ClassBinding] = {}
+
+
+def learned_binding(args: KitchenSettings, source: KitchenDomain, test: KitchenDomain) -> ClassBinding:
+    """The binding of the source kitchen's skills to the test kitchen's (:func:`factoring.binding.bind_options`),
+    computed once per pair of kitchens and tasks."""
+    key = (source.name, source.task, test.name, test.task)
+    if key not in _BINDINGS:
+        gamma = args.config().gamma
+        _BINDINGS[key] = bind_options(source, source.options(), test, test.options(), gamma)
+    return _BINDINGS[key]
+
+
+def carry_across(
+    args: KitchenSettings, options: list, source: KitchenDomain, test: KitchenDomain
+) -> tuple[list, dict[str, str]]:
+    """Options of the training task as the test task gets them: unchanged within one task; across tasks by
+    the learned binding (lifted variables) or the hand-written role table (instance variables)."""
+    if args.train_task == args.test_task:
+        return options, {}
+    if test.lifted:
+        return carry_bound(options, learned_binding(args, source, test))
+    return role_map(args.train_task, args.test_task).carry(options, test.variable_names)
+
+
+def view_targets(
+    args: KitchenSettings, targets: Mapping[str, Sequence[str]], source: KitchenDomain, test: KitchenDomain
+) -> dict[str, list[str]]:
+    """An option's target classes (``placePan``: StoveBurner) named as the test task's (``placeMug``: Sink)."""
+    if args.train_task == args.test_task:
+        return {o: list(g) for o, g in targets.items()}
+    binding = learned_binding(args, source, test)
+    return {
+        binding.options[o]: [binding.classes.get(g, g) for g in groups]
+        for o, groups in targets.items()
+        if o in binding.options
+    }
 
 
 def transferred_options(
@@ -50,36 +91,47 @@ def transferred_options(
     kitchens are then seen through :func:`evaluated_views`.
     """
     if args.policy_inputs == "phi":
-        return factored_options(args, test, source.options(), sets)
+        return factored_options(args, test, source, sets)
     peers = [kitchen_domain(ref, args, args.train_task).options() for ref in unit.train_refs[: n + 1]]
     targets, attributes = unit.policy_targets[n], source.egocentric_attributes
     options, skips = apply_portable(source.options(), sets, targets, attributes, peers)
-    return options, {skip.option: skip.reason for skip in skips}  # type: ignore[return-value]
+    reasons = {skip.option: skip.reason for skip in skips}
+    options, dropped = carry_across(args, options, source, test)
+    return options, {**reasons, **dropped}  # type: ignore[return-value]
 
 
-def evaluated_views(args: KitchenSettings, views: list[KitchenDomain], unit: EvalUnit, n: int) -> list:
+def evaluated_views(
+    args: KitchenSettings,
+    views: list[KitchenDomain],
+    unit: EvalUnit,
+    n: int,
+    source: KitchenDomain | None = None,
+) -> list:
     """The test kitchens as the options tested after ``n + 1`` training kitchens see them.
 
-    ``portable``: with the target view of :func:`factoring.target_view.with_target_view` appended.
+    ``portable``: with the target view of :func:`factoring.target_view.with_target_view` appended (the
+    targets named as the test task's across tasks).
     """
     if args.policy_inputs == "phi":
         return views
-    return [with_target_view(v, unit.policy_targets[n], v.egocentric_attributes) for v in views]
+    if source is None and args.train_task != args.test_task:
+        raise ValueError("across tasks the target view needs the source kitchen (to bind its targets)")
+    targets = view_targets(args, unit.policy_targets[n], source, views[0])  # type: ignore[arg-type]
+    return [with_target_view(v, targets, v.egocentric_attributes) for v in views]
 
 
 def factored_options(
-    args: KitchenSettings, test: KitchenDomain, source: Sequence[Option], sets: Mapping[str, Iterable[str]]
+    args: KitchenSettings, test: KitchenDomain, source: KitchenDomain, sets: Mapping[str, Iterable[str]]
 ) -> tuple[list[FactoredOption], dict[str, str]]:
     """The source kitchen's options factored with ``sets``, for ``test``, and those left out (why).
 
-    Across tasks (training task ≠ test task) they are then carried to the test task by role
-    (:mod:`kitchen_sim.tasks.roles`: ``pickupPan`` → ``pickupMug``, ``Pan.*`` → ``Mug.*``).
+    Across tasks (training task ≠ test task) they are then carried to the test task (:func:`carry_across`:
+    ``pickupPan`` → ``pickupMug``, ``Pan.*`` → ``Mug.*``).
     """
-    options, skips = factored_test_options("transferred", test, source, sets)
+    options, skips = factored_test_options("transferred", test, source.options(), sets)
     reasons = {skip.option: skip.reason for skip in skips}
-    if args.train_task != args.test_task:
-        options, dropped = role_map(args.train_task, args.test_task).carry(options, test.variable_names)
-        reasons.update(dropped)
+    options, dropped = carry_across(args, options, source, test)
+    reasons.update(dropped)
     return options, reasons
 
 
@@ -103,13 +155,11 @@ def kitchen_bed(
     def factor(j: int, sets) -> list:
         key = frozenset((option, frozenset(names)) for option, names in sets.items())  # by content
         if key not in made:  # the same options at every start
-            made[key] = factored_options(args, test, source, sets)[0]
+            made[key] = factored_options(args, test, source_domain, sets)[0]
         return made[key]
 
     def carry(options: list) -> list:
-        if args.train_task == args.test_task:
-            return options
-        return role_map(args.train_task, args.test_task).carry(options, views[0].variable_names)[0]
+        return carry_across(args, options, source_domain, test)[0]
 
     return TestBed(
         views,
@@ -145,12 +195,12 @@ def evaluate_unit(payload: tuple[KitchenSettings, dict[Unit, EvalUnit]], key: Un
     for n, sets in enumerate(unit.factored_sets):
         options, reasons = transferred_options(args, test, source_domain, sets, n, unit)
         keep_q = unit.keep_q and n == len(unit.factored_sets) - 1
-        seen = evaluated_views(args, views, unit, n)
+        seen = evaluated_views(args, views, unit, n, source_domain)
         result = evaluate(seen, [options] * len(views), config, rng_for, keep_q=keep_q)
         curves.append(result.rewards.mean(axis=0))
         names = [o.name for o in options]
         stops.append(stop_counts(np.sum(result.stop_counts, axis=0), names) if names else {})
-        seen_test = evaluated_views(args, [test], unit, n)[0]
+        seen_test = evaluated_views(args, [test], unit, n, source_domain)[0]
         for option in options:  # φ is checked against the source kitchen; the test kitchen may lack some
             absent = missing_variables(option, seen_test.variable_names)
             if absent:
@@ -180,4 +230,9 @@ def evaluate_unit(payload: tuple[KitchenSettings, dict[Unit, EvalUnit]], key: Un
         states=test.transition_table().n_states,
         seconds=time.perf_counter() - started,
         initiation=initiation,
+        binding=(
+            learned_binding(args, source_domain, test).record()
+            if test.lifted and args.train_task != args.test_task
+            else {}
+        ),
     )

@@ -75,7 +75,7 @@ def film_learned_agent(
     source = kitchen_domain(design.train_refs[0], args, args.train_task)
     last = len(training.factored_sets) - 1
     options, _ = transferred_options(args, view, source, training.factored_sets[last], last, unit)
-    seen = evaluated_views(args, [view], unit, last)[0]
+    seen = evaluated_views(args, [view], unit, last, source)[0]
     rollout = greedy_rollout(seen, options, result.q_values[k], args.max_steps, view.tables.actions)
     written = film_rollout(load_kitchen_layout(design.test_refs[0]), view, rollout, folder, args.frame_size)
     return {

@@ -140,9 +140,14 @@ class KitchenSettings(SplitArgs, GroupArgs, KitchenTreeArgs, LearnerArgs, RunArg
         "train_episodes": (1, 100_000),
         "frame_size": (16, 2048),
     }
-    CHOICES: ClassVar = {"explore": ("own", "transferred"), "policy_inputs": ("phi", "portable")}
+    CHOICES: ClassVar = {
+        "explore": ("own", "transferred"),
+        "policy_inputs": ("phi", "portable"),
+        "variables": ("lifted", "instance"),
+    }
     COUNTS: ClassVar = ("train_layouts", "test_layouts")
-    RECORDED_WHEN_SET: ClassVar = ("policy_inputs",)
+    # policy_inputs and variables are always recorded: their defaults changed (portable, lifted), so a run at
+    # the defaults is not the run it was before and a store of the earlier defaults must not be resumed
 
     seeds: int = 20
     """number of seeds (runs); seed i draws its own training and test kitchens and start poses"""
@@ -168,20 +173,25 @@ class KitchenSettings(SplitArgs, GroupArgs, KitchenTreeArgs, LearnerArgs, RunArg
     """training kitchens after the first are explored with their 'own' options or the 'transferred' ones"""
     bearing: bool = True
     """give the kitchen state each object's bearing from the agent (<Name>.bearing)"""
-    policy_inputs: str = "phi"
-    """what a transferred option's policy reads: 'phi' (the projected state, fitted in the first kitchen) or
-    'portable' (also the egocentric variables of the objects its effects name, fitted in every training
-    kitchen so far)"""
+    policy_inputs: str = "portable"
+    """what a transferred option's policy reads: 'portable' (chosen on validation kitchens: also the egocentric
+    variables of the objects its effects name, fitted in every training kitchen so far) or 'phi' (the
+    projected state, fitted in the first kitchen)"""
+    variables: str = "lifted"
+    """how the kitchen state names objects: 'lifted' (by class: the nearest mug's distance, some mug held,
+    on(Mug, Sink); factoring.lifted) or 'instance' (per object: Mug_2.distance)"""
     frame_size: int = 256
     """pixels (square) of the agent-view and top-down frames of the learned agent"""
     out: str = "results/kitchen"
 
     def check(self) -> None:
         self.config(self.train_episodes)
-        if self.policy_inputs == "portable" and self.train_task != self.test_task:  # type: ignore[attr-defined]
+        crossing = self.train_task != self.test_task  # type: ignore[attr-defined]
+        if self.policy_inputs == "portable" and crossing and self.variables == "instance":
             raise ValueError(
-                "--policy-inputs portable works within one task: its target view names the training task's "
-                "receptacles, which role mapping does not carry"
+                "--policy-inputs portable with --variables instance works within one task: its target view "
+                "names the training task's receptacles; use --variables lifted (learned binding) or "
+                "--policy-inputs phi"
             )
 
 
@@ -256,7 +266,7 @@ def kitchen_domain(ref: str, args: KitchenSettings, task: str | None = None) -> 
     kitchen with its source kitchen — so each is tabulated once per process. Domains are immutable and
     tabulation is deterministic, so sharing one changes no number.
     """
-    return _tabulated(ref, args.bearing, task or args.test_task, content_key(ref))
+    return _tabulated(ref, args.bearing, task or args.test_task, content_key(ref), args.variables)
 
 
 def content_key(ref: str) -> str:
@@ -268,10 +278,12 @@ def content_key(ref: str) -> str:
 
 
 @lru_cache(maxsize=40)  # the 30 stored kitchens, with room to spare
-def _tabulated(ref: str, bearing: bool, task: str, content: str) -> KitchenDomain:
+def _tabulated(ref: str, bearing: bool, task: str, content: str, variables: str = "lifted") -> KitchenDomain:
     from kitchen_sim.domain import KitchenDomain
 
-    return KitchenDomain.from_layout(load_kitchen_layout(ref), name=ref, bearing=bearing, task=task)
+    return KitchenDomain.from_layout(
+        load_kitchen_layout(ref), name=ref, bearing=bearing, task=task, variables=variables
+    )
 
 
 # -- phase 1: the training kitchens of one seed (sequential) ----------------------------------------------
@@ -346,3 +358,5 @@ class EvalResult:
     seconds: float
     initiation: list[dict[str, dict[str, int]]] = field(default_factory=list)
     """Per number of training kitchens, per option: initiable states and how many it completes from."""
+    binding: dict[str, object] = field(default_factory=dict)
+    """Across tasks with lifted variables: the learned binding (:meth:`factoring.binding.ClassBinding.record`)."""

@@ -49,9 +49,12 @@ def train_seed(args: KitchenSettings, seed: int) -> KitchenTraining:
     targets = []
     if args.policy_inputs == "portable":
         logs = [(s.trajectories, d.value_referents()) for s, d in zip(steps, domains)]
+        # lifted: the receptacle class an option's end state names is read from its relations (on(Mug, Sink))
+        # whether or not phi holds them; instance variables: from phi's parentReceptacle, as before
+        relations = {v for d in domains if d.lifted for v in d.value_referents()}
         targets = [
             {
-                name: list(target_groups(logs[:n], name, phi))
+                name: list(target_groups(logs[:n], name, set(phi) | relations))
                 for name, phi in steps[n - 1].factored_sets.items()
             }
             for n in range(1, len(steps) + 1)
