@@ -26,7 +26,11 @@ def test_a_tiny_budget_run_learns_on_the_source_and_tests_on_the_target(run):
     summary = json.loads((run / "summary.json").read_text())
     assert summary["experiment"] == "kitchen cross-task"
     assert summary["args"]["source"] == "PanToStove" and summary["args"]["target"] == "MugToSink"
-    assert summary["roles"]["skills"] == {"pickupPan": "pickupMug", "placePan": "placeMug"}
+    assert summary["binding"]["options"] == {"pickupPan": "pickupMug", "placePan": "placeMug"}  # learned
+    assert (
+        summary["binding"]["classes"]["Pan"] == "Mug"
+        and summary["binding"]["classes"]["StoveBurner"] == "Sink"
+    )
     assert set(summary["methods"]) == {"factored", *(m.name for m in METHODS + HISTORY_CONTROLS)}
     assert "pickupPan" in summary["factored_sets"]["2"]  # phi is learned on the source's skills
     carried = set(summary["stuck"]["2"]) | {o.split(":")[0] for o in summary["skipped_test_options"]["2"]}

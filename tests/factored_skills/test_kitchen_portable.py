@@ -1,4 +1,4 @@
-"""`kitchen run --policy-inputs portable`: placePan's targets from the logs, its target view, the default kept."""
+"""`kitchen run --policy-inputs portable` (the default): placePan's targets from the logs, its target view."""
 
 from __future__ import annotations
 
@@ -16,13 +16,22 @@ from factoring.ground_truth import completable
 from factoring.options import missing_variables
 
 PORTABLE = replace(
-    KitchenArgs(), policy_inputs="portable", train_layouts=2, train_starts=2, train_episodes=20, seeds=1
+    KitchenArgs(),
+    policy_inputs="portable",
+    variables="instance",
+    train_layouts=2,
+    train_starts=2,
+    train_episodes=20,
+    seeds=1,
 )
+LIFTED = replace(PORTABLE, variables="lifted")
 
 
-def test_the_new_setting_is_left_out_of_the_default_config_only():
-    assert "policy_inputs" not in config_of(KitchenArgs())
-    assert config_of(PORTABLE)["policy_inputs"] == "portable"
+def test_the_defaults_are_portable_inputs_over_lifted_variables_and_always_recorded():
+    assert KitchenArgs().policy_inputs == "portable" and KitchenArgs().variables == "lifted"
+    config = config_of(KitchenArgs())
+    assert config["policy_inputs"] == "portable" and config["variables"] == "lifted"
+    assert config_of(PORTABLE)["variables"] == "instance"
 
 
 def test_place_pan_targets_are_the_burners_and_pick_up_pan_has_none():
@@ -32,6 +41,11 @@ def test_place_pan_targets_are_the_burners_and_pick_up_pan_has_none():
         assert targets["pickupPan"] == []  # it ends with the pan held: parentReceptacle -1 names nothing
         assert targets["placePan"] and all(name.startswith("StoveBurner_") for name in targets["placePan"])
     assert train_seed(replace(PORTABLE, policy_inputs="phi"), 0).policy_targets == []
+
+
+def test_with_lifted_variables_place_pan_targets_the_burner_class():
+    for targets in train_seed(LIFTED, 0).policy_targets:
+        assert targets["pickupPan"] == [] and targets["placePan"] == ["StoveBurner"]
 
 
 def completion_from_held_states(args: KitchenArgs, unit: EvalUnit, test_ref: str) -> float:

@@ -42,7 +42,8 @@ def test_phi_after_six_kitchens_holds_the_pan_and_no_apple_or_toaster(seed):
     and bearing. No apple, toaster or other object variable survives six kitchens. placePan gets no
     StoveBurner variable: both options change the pan, and burner visibility changes under both.
     """
-    args = KitchenArgs()  # paper settings: 6 training kitchens, 10 starts x 200 episodes each
+    # paper settings (6 training kitchens, 10 starts x 200 episodes each), per-instance variables
+    args = replace(KitchenArgs(), variables="instance")
     training = train_seed(args, seed)
     assert len(training.factored_sets) == 6
     pan = {"Pan.visible", "Pan.distance", "Pan.isPickedUp", "Pan.parentReceptacle", "Pan.bearing"}

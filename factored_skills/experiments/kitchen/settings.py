@@ -51,13 +51,18 @@ Choices this experiment makes, all flags
     - ``--explore own``: training kitchens after the first are explored with their own options;
       ``transferred`` explores them with the factored options instead (as §4.4 does in the grid), whose
       stuck executions then teach the trees that the options change nothing.
-    - ``--policy-inputs phi`` (default): a transferred option's policy reads φ, built from the first
-      kitchen's option. ``portable`` (:mod:`factoring.target_view`, issue 13): it also reads the egocentric
-      variables (``visible``, ``distance``, ``bearing``) of the objects its effects name — found from the
-      logged executions: ``placePan`` ends with ``Pan.parentReceptacle`` = the StoveBurner code, which
-      names both burners — and is fitted by majority vote over that option in every training kitchen so
-      far. ``I*`` and ``β*`` stay over φ. With ``explore=own`` the agent has those options while it
-      explores the training kitchens, so no test kitchen is read.
+    - ``--policy-inputs portable`` (default, chosen on the validation kitchens): a transferred option's
+      policy also reads the egocentric variables (``visible``, ``distance``, ``bearing``) of the objects
+      its effects name (:mod:`factoring.target_view`) — found from the logged executions: ``placePan``
+      ends with ``Pan.on.StoveBurner`` = 1, which names the burner class — and is fitted by majority vote
+      over that option in every training kitchen so far. ``I*`` and ``β*`` stay over φ. ``phi``: the
+      policy reads φ, built from the first kitchen's option. With ``explore=own`` the agent has those
+      options while it explores the training kitchens, so no test kitchen is read.
+    - ``--variables lifted`` (default): the kitchen state names objects by class (:mod:`factoring.lifted`:
+      ``Mug.distance`` of the nearest mug, ``Mug.isPickedUp`` when some mug is held, ``Mug.on.Sink``), so
+      φ is the same whatever the number of mugs, and across tasks skills are carried by the binding learned
+      from their executions (:mod:`factoring.binding`). ``instance``: one variable per object (``Mug_2``),
+      the dissertation's reading, carried across tasks by the hand-written role table.
 
 Outputs in ``--out`` (default ``results/kitchen``)
     ``summary.json`` (metrics per method and number of training kitchens, φ, stuck counts, findings),
