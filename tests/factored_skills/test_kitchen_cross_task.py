@@ -60,6 +60,8 @@ def test_the_manifest_records_both_tasks_and_keeps_validation_out_of_test(run):
             "1..3 (training kitchens hosting BreadToToaster)",
         ),
         (["--target", "Omelette"], "--target must be one of"),
+        (["--variables", "instance"], "use --variables lifted (learned binding) or --policy-inputs phi"),
+        (["--variables", "objects"], "--variables must be one of"),
     ],
 )
 def test_bad_tasks_and_counts_are_one_error_line(flags, message, tmp_path, capsys):
