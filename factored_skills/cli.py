@@ -58,7 +58,7 @@ COMMANDS: dict[tuple[str, str], tuple[str, str]] = {
     ),
     ("kitchen", "cross-task"): (
         "factored_skills.experiments.kitchen.cross_task:EXPERIMENT",
-        "skills factored on one task (--source), carried by role to another (--target)",
+        "skills factored on one task (--source), carried to another (--target) by a learned binding",
     ),
 }
 

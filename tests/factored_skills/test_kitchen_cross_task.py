@@ -1,4 +1,4 @@
-"""`factored-skills kitchen cross-task`: skills factored on one task, carried by role to another."""
+"""`factored-skills kitchen cross-task`: skills factored on one task, carried to another by a learned binding."""
 
 from __future__ import annotations
 

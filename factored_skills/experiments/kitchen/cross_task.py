@@ -59,7 +59,7 @@ __all__ = ["EXPERIMENT", "CrossTaskArgs"]
 
 @dataclass(frozen=True)
 class CrossTaskArgs(KitchenSettings):
-    """Cross-task kitchen transfer: skills factored on the source task, carried by role to the target."""
+    """Cross-task kitchen transfer: skills factored on the source task, carried to the target by a learned binding."""
 
     CHOICES: ClassVar = {"source": tuple(TASKS), "target": tuple(TASKS)}
 
