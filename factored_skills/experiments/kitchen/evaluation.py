@@ -20,6 +20,7 @@ from factored_skills.experiments.kitchen.settings import (
     EvalResult,
     EvalUnit,
     KitchenSettings,
+    content_key,
     kitchen_domain,
 )
 from factored_skills.experiments.kitchen.training import stop_counts
@@ -36,13 +37,13 @@ from factoring.target_view import apply_portable, with_target_view
 from kitchen_sim.domain import KitchenDomain
 from kitchen_sim.tasks.roles import role_map
 
-_BINDINGS: dict[tuple[str, str, str, str], ClassBinding] = {}
+_BINDINGS: dict[tuple[str, ...], ClassBinding] = {}
 
 
 def learned_binding(args: KitchenSettings, source: KitchenDomain, test: KitchenDomain) -> ClassBinding:
     """The binding of the source kitchen's skills to the test kitchen's (:func:`factoring.binding.bind_options`),
-    computed once per pair of kitchens and tasks."""
-    key = (source.name, source.task, test.name, test.task)
+    computed once per pair of kitchens and tasks (a layout file's content is part of the key)."""
+    key = (source.name, content_key(source.name), source.task, test.name, content_key(test.name), test.task)
     if key not in _BINDINGS:
         gamma = args.config().gamma
         _BINDINGS[key] = bind_options(source, source.options(), test, test.options(), gamma)
