@@ -1,4 +1,4 @@
-"""`factored-skills kitchen cross-task`: skills factored on one task, carried by role to another."""
+"""`factored-skills kitchen cross-task`: skills factored on one task, carried to another by a learned binding."""
 
 from __future__ import annotations
 
@@ -26,7 +26,11 @@ def test_a_tiny_budget_run_learns_on_the_source_and_tests_on_the_target(run):
     summary = json.loads((run / "summary.json").read_text())
     assert summary["experiment"] == "kitchen cross-task"
     assert summary["args"]["source"] == "PanToStove" and summary["args"]["target"] == "MugToSink"
-    assert summary["roles"]["skills"] == {"pickupPan": "pickupMug", "placePan": "placeMug"}
+    assert summary["binding"]["options"] == {"pickupPan": "pickupMug", "placePan": "placeMug"}  # learned
+    assert (
+        summary["binding"]["classes"]["Pan"] == "Mug"
+        and summary["binding"]["classes"]["StoveBurner"] == "Sink"
+    )
     assert set(summary["methods"]) == {"factored", *(m.name for m in METHODS + HISTORY_CONTROLS)}
     assert "pickupPan" in summary["factored_sets"]["2"]  # phi is learned on the source's skills
     carried = set(summary["stuck"]["2"]) | {o.split(":")[0] for o in summary["skipped_test_options"]["2"]}
@@ -56,6 +60,8 @@ def test_the_manifest_records_both_tasks_and_keeps_validation_out_of_test(run):
             "1..3 (training kitchens hosting BreadToToaster)",
         ),
         (["--target", "Omelette"], "--target must be one of"),
+        (["--variables", "instance"], "use --variables lifted (learned binding) or --policy-inputs phi"),
+        (["--variables", "objects"], "--variables must be one of"),
     ],
 )
 def test_bad_tasks_and_counts_are_one_error_line(flags, message, tmp_path, capsys):

@@ -41,9 +41,14 @@ class KitchenSettings(SplitArgs, GroupArgs, KitchenTreeArgs, LearnerArgs, RunArg
         "train_episodes": (1, 100_000),
         "frame_size": (16, 2048),
     }
-    CHOICES: ClassVar = {"explore": ("own", "transferred"), "policy_inputs": ("phi", "portable")}
+    CHOICES: ClassVar = {
+        "explore": ("own", "transferred"),
+        "policy_inputs": ("phi", "portable"),
+        "variables": ("lifted", "instance"),
+    }
     COUNTS: ClassVar = ("train_layouts", "test_layouts")
-    RECORDED_WHEN_SET: ClassVar = ("policy_inputs",)
+    # policy_inputs and variables are always recorded: their defaults changed (portable, lifted), so a run at
+    # the defaults is not the run it was before and a store of the earlier defaults must not be resumed
 
     seeds: int = 20
     """number of seeds (runs); seed i draws its own training and test kitchens and start poses"""
@@ -69,20 +74,25 @@ class KitchenSettings(SplitArgs, GroupArgs, KitchenTreeArgs, LearnerArgs, RunArg
     """training kitchens after the first are explored with their 'own' options or the 'transferred' ones"""
     bearing: bool = True
     """give the kitchen state each object's bearing from the agent (<Name>.bearing)"""
-    policy_inputs: str = "phi"
-    """what a transferred option's policy reads: 'phi' (the projected state, fitted in the first kitchen) or
-    'portable' (also the egocentric variables of the objects its effects name, fitted in every training
-    kitchen so far)"""
+    policy_inputs: str = "portable"
+    """what a transferred option's policy reads: 'portable' (chosen on validation kitchens: also the egocentric
+    variables of the objects its effects name, fitted in every training kitchen so far) or 'phi' (the
+    projected state, fitted in the first kitchen)"""
+    variables: str = "lifted"
+    """how the kitchen state names objects: 'lifted' (by class: the nearest mug's distance, some mug held,
+    on(Mug, Sink); factoring.lifted) or 'instance' (per object: Mug_2.distance)"""
     frame_size: int = 256
     """pixels (square) of the agent-view and top-down frames of the learned agent"""
     out: str = "results/kitchen"
 
     def check(self) -> None:
         self.config(self.train_episodes)
-        if self.policy_inputs == "portable" and self.train_task != self.test_task:  # type: ignore[attr-defined]
+        crossing = self.train_task != self.test_task  # type: ignore[attr-defined]
+        if self.policy_inputs == "portable" and crossing and self.variables == "instance":
             raise ValueError(
-                "--policy-inputs portable works within one task: its target view names the training task's "
-                "receptacles, which role mapping does not carry"
+                "--policy-inputs portable with --variables instance works within one task: its target view "
+                "names the training task's receptacles; use --variables lifted (learned binding) or "
+                "--policy-inputs phi"
             )
 
 
@@ -136,7 +146,7 @@ transfer in minutes: the README's tasks table."""
 
 @dataclass(frozen=True)
 class CrossTaskArgs(KitchenSettings):
-    """Cross-task kitchen transfer: skills factored on the source task, carried by role to the target."""
+    """Cross-task kitchen transfer: skills factored on the source task, carried to the target by a learned binding."""
 
     CHOICES: ClassVar = {"source": KITCHEN_TASKS, "target": KITCHEN_TASKS}
 

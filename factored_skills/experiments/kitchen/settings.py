@@ -51,13 +51,18 @@ Choices this experiment makes, all flags
     - ``--explore own``: training kitchens after the first are explored with their own options;
       ``transferred`` explores them with the factored options instead (as §4.4 does in the grid), whose
       stuck executions then teach the trees that the options change nothing.
-    - ``--policy-inputs phi`` (default): a transferred option's policy reads φ, built from the first
-      kitchen's option. ``portable`` (:mod:`factoring.target_view`, issue 13): it also reads the egocentric
-      variables (``visible``, ``distance``, ``bearing``) of the objects its effects name — found from the
-      logged executions: ``placePan`` ends with ``Pan.parentReceptacle`` = the StoveBurner code, which
-      names both burners — and is fitted by majority vote over that option in every training kitchen so
-      far. ``I*`` and ``β*`` stay over φ. With ``explore=own`` the agent has those options while it
-      explores the training kitchens, so no test kitchen is read.
+    - ``--policy-inputs portable`` (default, chosen on the validation kitchens): a transferred option's
+      policy also reads the egocentric variables (``visible``, ``distance``, ``bearing``) of the objects
+      its effects name (:mod:`factoring.target_view`) — found from the logged executions: ``placePan``
+      ends with ``Pan.on.StoveBurner`` = 1, which names the burner class — and is fitted by majority vote
+      over that option in every training kitchen so far. ``I*`` and ``β*`` stay over φ. ``phi``: the
+      policy reads φ, built from the first kitchen's option. With ``explore=own`` the agent has those
+      options while it explores the training kitchens, so no test kitchen is read.
+    - ``--variables lifted`` (default): the kitchen state names objects by class (:mod:`factoring.lifted`:
+      ``Mug.distance`` of the nearest mug, ``Mug.isPickedUp`` when some mug is held, ``Mug.on.Sink``), so
+      φ is the same whatever the number of mugs, and across tasks skills are carried by the binding learned
+      from their executions (:mod:`factoring.binding`). ``instance``: one variable per object (``Mug_2``),
+      the dissertation's reading, carried across tasks by the hand-written role table.
 
 Outputs in ``--out`` (default ``results/kitchen``)
     ``summary.json`` (metrics per method and number of training kitchens, φ, stuck counts, findings),
@@ -147,7 +152,7 @@ def kitchen_domain(ref: str, args: KitchenSettings, task: str | None = None) -> 
     kitchen with its source kitchen — so each is tabulated once per process. Domains are immutable and
     tabulation is deterministic, so sharing one changes no number.
     """
-    return _tabulated(ref, args.bearing, task or args.test_task, content_key(ref))
+    return _tabulated(ref, args.bearing, task or args.test_task, content_key(ref), args.variables)
 
 
 def content_key(ref: str) -> str:
@@ -159,10 +164,12 @@ def content_key(ref: str) -> str:
 
 
 @lru_cache(maxsize=40)  # the 30 stored kitchens, with room to spare
-def _tabulated(ref: str, bearing: bool, task: str, content: str) -> KitchenDomain:
+def _tabulated(ref: str, bearing: bool, task: str, content: str, variables: str = "lifted") -> KitchenDomain:
     from kitchen_sim.domain import KitchenDomain
 
-    return KitchenDomain.from_layout(load_kitchen_layout(ref), name=ref, bearing=bearing, task=task)
+    return KitchenDomain.from_layout(
+        load_kitchen_layout(ref), name=ref, bearing=bearing, task=task, variables=variables
+    )
 
 
 # -- phase 1: the training kitchens of one seed (sequential) ----------------------------------------------
@@ -237,3 +244,5 @@ class EvalResult:
     seconds: float
     initiation: list[dict[str, dict[str, int]]] = field(default_factory=list)
     """Per number of training kitchens, per option: initiable states and how many it completes from."""
+    binding: dict[str, object] = field(default_factory=dict)
+    """Across tasks with lifted variables: the learned binding (:meth:`factoring.binding.ClassBinding.record`)."""
