@@ -76,6 +76,8 @@ DISSERTATION: dict[tuple[str, str], dict[str, Any]] = {
         "branch": "any",
         "explore": "transferred",
         "bearing": False,
+        "policy_inputs": "phi",
+        "variables": "instance",
     },
     ("grid", "initial"): {"min_impurity_decrease": 0.0},
     ("grid", "grouping"): {"min_impurity_decrease": 0.0},
@@ -90,6 +92,8 @@ DISSERTATION: dict[tuple[str, str], dict[str, Any]] = {
 #: experiment's spec says were chosen on validation (``Experiment.chosen``) run as well, always, where the
 #: defaults do not carry them.
 READINGS: dict[tuple[str, str], tuple[dict[str, Any], ...]] = {
+    # objects named per instance (Mug_2), the chosen settings otherwise: what the class-level names add
+    ("kitchen", "run"): ({"variables": "instance"},),
     # door options initiable from the key stage on (p. 20's "(0, 0)"): the grid initial page's door table
     ("grid", "initial"): ({"door_initiation": "key_stage"},),
     ("grid", "grouping"): ({"test_options": "own"},),

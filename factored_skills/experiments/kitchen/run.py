@@ -265,6 +265,6 @@ PRIMARY = (
 
 CHOSEN = {"policy_inputs": "portable"}
 """Chosen on the validation kitchens (``tune kitchen run --preset quick --grid '{"policy_inputs": ["phi",
-"portable"]}'``); the default stays ``phi`` so that earlier results stay byte for byte."""
+"portable"]}'``), and the default since objects are named by class (``variables="lifted"``)."""
 
 EXPERIMENT = kitchen_experiment("kitchen run", KitchenArgs, report, PRIMARY, CHOSEN)
