@@ -88,9 +88,9 @@ DISSERTATION: dict[tuple[str, str], dict[str, Any]] = {
 #: what is measured (not budgets), each run on its own with the preset's other settings.
 READINGS: dict[tuple[str, str], tuple[dict[str, Any], ...]] = {
     ("kitchen", "run"): ({"policy_inputs": "portable"},),
-    # The per-option G-test learner, chosen over the trees on validation layouts (tune grid initial --grid
-    # '{"phi_learner": ["cart", "cmi"]}' --preset paper); the default stays the dissertation's trees.
-    ("grid", "initial"): ({"phi_learner": "cmi"},),
+    # The default is the per-option G-test learner, chosen over the trees on validation layouts (tune grid
+    # initial --grid '{"phi_learner": ["cart", "cmi"]}' --preset paper); the dissertation's trees are read too.
+    ("grid", "initial"): ({"phi_learner": "cart"},),
     ("grid", "grouping"): ({"test_options": "own"},),
     ("grid", "gridsize"): ({"test_options": "own"},),
     ("grid", "redundant"): ({"test_options": "own"},),

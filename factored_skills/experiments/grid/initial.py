@@ -64,6 +64,9 @@ class InitialArgs(GridTreeArgs, GridSuiteArgs, LearnerArgs, RunArgs):
     CHOICES: ClassVar = {"explore_with": ("factored", "own"), "door_initiation": DOOR_INITIATIONS}
     RECORDED_WHEN_SET: ClassVar = ("door_initiation",)
 
+    phi_learner: str = "cmi"
+    """how phi is learned from the logs: 'cmi' per-option G-tests (chosen on the validation layouts), or
+    'cart' trees + Algorithm 1 (the dissertation's)"""
     explore_with: str = "factored"
     """training domains after the first are explored with 'factored' options (§3.2) or their 'own' options"""
     door_initiation: str = "key_held"
