@@ -55,7 +55,8 @@ Preconditions, by intervention
     ``getBlueKey`` too: it is initiable only without the key).
 
 :class:`GroundTruth` holds the result per option; ``relevant = effects | preconditions`` is what an ideal
-φ would hold. Scoring a learned φ against it, and the oracle-φ / random-φ ablations, are in
+φ would hold where φ projects ``I`` and ``β`` only (the truth of that use); where the policy reads φ too,
+its truth is ``policy`` (:func:`factoring.policy_truth.with_policy`). Scoring a learned φ against it, and the oracle-φ / random-φ ablations, are in
 :mod:`factoring.phi_scores`.
 """
 
@@ -90,6 +91,8 @@ class GroundTruth:
     """Of those, states from which its execution ends in ``β``."""
     evidence: Mapping[str, str] = field(default_factory=dict, compare=False)
     """Per precondition, the first tier that showed it: ``'exact'``, ``'incidental'`` or ``'coupled'``."""
+    policy: frozenset[str] | None = None
+    """The truth of φ where the policy reads it (:mod:`factoring.policy_truth`), when computed."""
 
     @property
     def relevant(self) -> frozenset[str]:
@@ -107,6 +110,7 @@ class GroundTruth:
             "initiable": self.initiable,
             "completed": self.completed,
             "evidence": dict(sorted(self.evidence.items())),
+            **({} if self.policy is None else {"policy": sorted(self.policy)}),
         }
 
 

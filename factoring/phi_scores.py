@@ -33,8 +33,9 @@ from factoring.ground_truth import GroundTruth
 
 __all__ = ["mean_phi_scores", "oracle_sets", "phi_scores", "random_sets", "score_phi", "set_scores"]
 
-TARGETS = ("effects", "relevant")
-"""What φ is scored against: the effects, and effects ∪ preconditions."""
+TARGETS = ("effects", "relevant", "policy")
+"""What φ is scored against: the effects, effects ∪ preconditions (the truth where φ projects I and β),
+and the policy truth where it was computed (:mod:`factoring.policy_truth`: φ read by the policy)."""
 
 
 def set_scores(predicted: Iterable[str], truth: Iterable[str]) -> dict[str, float]:
@@ -50,7 +51,10 @@ def set_scores(predicted: Iterable[str], truth: Iterable[str]) -> dict[str, floa
 def score_phi(phi: Iterable[str], truth: GroundTruth) -> dict[str, dict[str, float]]:
     """Scores of one option's φ: ``{"effects": {...}, "relevant": {...}}`` (each from :func:`set_scores`)."""
     phi = set(phi)
-    return {"effects": set_scores(phi, truth.effects), "relevant": set_scores(phi, truth.relevant)}
+    scores = {"effects": set_scores(phi, truth.effects), "relevant": set_scores(phi, truth.relevant)}
+    if truth.policy is not None:
+        scores["policy"] = set_scores(phi, truth.policy)
+    return scores
 
 
 def phi_scores(
@@ -65,12 +69,14 @@ def phi_scores(
 
 def mean_phi_scores(scores: Mapping[str, Mapping[str, Mapping[str, float]]]) -> dict[str, dict[str, float]]:
     """The mean over options of :func:`phi_scores` (macro average); NaN when there are no options."""
+    with_policy = bool(scores) and all("policy" in s for s in scores.values())
     return {
         target: {
             metric: float(np.mean([s[target][metric] for s in scores.values()])) if scores else float("nan")
             for metric in ("precision", "recall", "f1")
         }
         for target in TARGETS
+        if target != "policy" or with_policy
     }
 
 

@@ -15,21 +15,25 @@ that, over the reachable states of every tabulated domain the option is used in,
 
 The domains are read *together*: one function of φ must give the source option's actions in its own
 domain and the same-named optimal option's actions in each test domain, since one projected policy is
-carried to all of them. In the source domain the factored option then *is* the option (every execution
-the same, step for step), which :func:`policy_truths` confirms by compiling it; in a test domain it acts
-as that domain's optimal option wherever its φ-tuple was met in the source domain.
+carried to all of them; and every φ-tuple a test domain's option starts or acts in must be met in the
+source domain (3, coverage: the voted policy knows only the source's tuples). In the source domain the
+factored option then *is* the option (every execution the same, step for step), which
+:func:`policy_truths` confirms by compiling it; in a test domain it acts as that domain's optimal option.
+Where no set meets 1–3 in every domain (a test kitchen shows tuples no source state has), the truth is the
+set with the fewest violations the greedy search finds, and ``kept`` is False.
 
 Search: subsets of the varying variables in increasing size (variables splitting the states alike are one
 candidate, the first in preference order standing for them), the ``preferred`` variables first within a
 size, then the source domain's order. When the exhaustive search would pass :data:`SEARCH_BUDGET`
-subsets, a greedy forward selection (fewest groups with two labels) then backward elimination gives an
-irreducible set, and ``exact`` is False. Nothing is learned and nothing is random.
+subsets, a greedy forward selection (fewest violations: states whose label the projection gets wrong, test states whose tuple the
+source lacks)
+then backward elimination gives an irreducible set, and ``exact`` is False. Nothing is learned and nothing is random.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass, replace
 from itertools import combinations
 from math import comb
 
@@ -37,9 +41,14 @@ import numpy as np
 
 from factoring.domain import Domain, observation_matrix
 from factoring.execution import compile_options
+from factoring.ground_truth import GroundTruth, ground_truth
 from factoring.options import Option, factor_option
 
-__all__ = ["SEARCH_BUDGET", "PolicyTruth", "policy_truths"]
+__all__ = ["SEARCH_BUDGET", "PolicyTruth", "policy_oracle_of", "policy_truths", "with_policy"]
+
+Uses = Sequence[tuple[Domain, Sequence[Option]]]
+"""The domains a projected policy is used in, each with its options: the source domain (whose options are
+factored) first, then the test domains with their optimal options."""
 
 SEARCH_BUDGET = 2500
 """Most subsets the exhaustive search tests before it falls back to greedy selection."""
@@ -53,11 +62,11 @@ class PolicyTruth:
     variables: frozenset[str]
     exact: bool
     """True when the exhaustive search proved no smaller set keeps the option."""
+    kept: bool = True
+    """True when the set meets conditions 1–3 in every domain (module docstring)."""
 
 
-def policy_truths(
-    uses: Sequence[tuple[Domain, Sequence[Option]]], preferred: Mapping[str, Iterable[str]] | None = None
-) -> dict[str, PolicyTruth]:
+def policy_truths(uses: Uses, preferred: Mapping[str, Iterable[str]] | None = None) -> dict[str, PolicyTruth]:
     """``{option name: PolicyTruth}`` of the options of ``uses[0]`` (the source domain and the options
     whose φ is sought), kept in every domain of ``uses`` with that domain's same-named option;
     ``preferred[name]`` are tried first among subsets of one size."""
@@ -82,8 +91,10 @@ def policy_truths(
             else:  # not used in this domain: nothing to keep there
                 parts.append(_Labels.nothing(table.n_states))
         labels = _Labels.joined(parts)
+        source_rows = np.zeros(len(labels.acting), dtype=bool)
+        source_rows[: blocks[0][2].n_states] = True
         order = _candidates(codes, common, set((preferred or {}).get(option.name, ())))
-        search = _Search(option, source, common, codes, labels)
+        search = _Search(option, source, common, codes, labels, source_rows)
         found[option.name] = search.smallest(order)
     return found
 
@@ -162,18 +173,28 @@ def _candidates(codes: np.ndarray, names: Sequence[str], preferred: set[str]) ->
 
 
 def _conflicts(group: np.ndarray, label: np.ndarray) -> int:
-    """How many groups hold more than one label."""
+    """How many states carry another label than the most common one of their group (the states whose
+    label a function of the group gets wrong)."""
     if not len(group):
         return 0
-    pairs = np.unique(group * (int(label.max()) + 2) + label + 1)
-    return int(len(pairs) - len(np.unique(pairs // (int(label.max()) + 2))))
+    pair = _combine(group, label - label.min())
+    first = np.zeros(int(pair.max()) + 1, dtype=np.int64)
+    first[pair] = group  # the group of each pair
+    most = np.zeros(int(group.max()) + 1, dtype=np.int64)
+    np.maximum.at(most, first, np.bincount(pair))
+    return int(len(group) - most.sum())
 
 
 class _Search:
-    def __init__(self, option: Option, source: Domain, names, codes, labels: _Labels) -> None:
+    def __init__(self, option: Option, source: Domain, names, codes, labels: _Labels, source_rows) -> None:
         self.option, self.names, self.codes, self.labels = option, names, codes, labels
         self.source = source
-        self.rows = source.transition_table().n_states  # the source domain's rows come first
+        self.rows = int(source_rows.sum())  # the source domain's rows come first
+        self.source_rows = source_rows
+        available = (labels.start_stop >= 2) & labels.anywhere
+        self.test_starts = available & ~source_rows
+        self.test_acting = labels.acting & ~source_rows
+        self.source_acting = labels.acting & source_rows
         self.groups: dict[tuple[int, ...], np.ndarray] = {(): np.zeros(len(codes), dtype=np.int64)}
 
     def group(self, columns: tuple[int, ...]) -> np.ndarray:
@@ -183,8 +204,13 @@ class _Search:
 
     def violations(self, columns: tuple[int, ...]) -> int:
         group, labels = self.group(tuple(sorted(columns))), self.labels
-        return _conflicts(group[labels.anywhere], labels.start_stop[labels.anywhere]) + _conflicts(
-            group[labels.acting], labels.action[labels.acting]
+        uncovered = (~np.isin(group[self.test_starts], group[self.source_rows])).sum() + (
+            ~np.isin(group[self.test_acting], group[self.source_acting])
+        ).sum()
+        return (
+            _conflicts(group[labels.anywhere], labels.start_stop[labels.anywhere])
+            + _conflicts(group[labels.acting], labels.action[labels.acting])
+            + int(uncovered)
         )
 
     def keeps(self, columns: tuple[int, ...]) -> bool:
@@ -212,18 +238,54 @@ class _Search:
             for subset in combinations(order, size):
                 if self.keeps(subset):
                     return self._truth(subset, exact=True)
-        return self._truth(order, exact=False)
+        return self._truth(order, exact=False, kept=False)
 
     def _greedy(self, order: list[int]) -> PolicyTruth:
         chosen: tuple[int, ...] = ()
+        score = self.violations(chosen)
         while len(chosen) < len(order) and not self.keeps(chosen):
             rest = [j for j in order if j not in chosen]
-            chosen = (*chosen, min(rest, key=lambda j: self.violations((*chosen, j))))
+            best = min(rest, key=lambda j: self.violations((*chosen, j)))
+            if self.violations((*chosen, best)) >= score:
+                break  # no variable removes a violation: the fewest this search reaches
+            chosen, score = (*chosen, best), self.violations((*chosen, best))
+        kept = self.keeps(chosen)
         for j in sorted(chosen, key=order.index, reverse=True):  # drop what is not needed, latest first
             fewer = tuple(k for k in chosen if k != j)
-            if self.keeps(fewer):
+            if self.keeps(fewer) if kept else fewer and self.violations(fewer) <= score:
                 chosen = fewer
-        return self._truth(chosen, exact=False)
+        return self._truth(chosen, exact=False, kept=kept)
 
-    def _truth(self, columns: Iterable[int], exact: bool) -> PolicyTruth:
-        return PolicyTruth(self.option.name, frozenset(self.names[j] for j in columns), exact)
+    def _truth(self, columns: Iterable[int], exact: bool, kept: bool = True) -> PolicyTruth:
+        return PolicyTruth(self.option.name, frozenset(self.names[j] for j in columns), exact, kept)
+
+
+def with_policy(truths: Mapping[str, GroundTruth], uses: Uses) -> dict[str, GroundTruth]:
+    """``truths`` (of the options of ``uses[0]``) with their :attr:`GroundTruth.policy` filled in, the
+    relevant variables tried first."""
+    found = policy_truths(uses, {name: truth.relevant for name, truth in truths.items()})
+    return {
+        name: replace(truth, policy=found[name].variables) if name in found else truth
+        for name, truth in truths.items()
+    }
+
+
+def policy_oracle_of(uses_for: Callable[[int], Uses]) -> Callable[[int], dict[str, frozenset[str]]]:
+    """The :attr:`factoring.methods.TestBed.oracle` of a test bed whose policies read φ: φ of test domain
+    ``j`` = the policy truth of ``uses_for(j)``, computed once per tuple of domains (kept, so their ids
+    stay their own)."""
+    cache: dict[tuple[int, ...], tuple[Uses, dict[str, frozenset[str]]]] = {}
+
+    def oracle(j: int) -> dict[str, frozenset[str]]:
+        uses = uses_for(j)
+        key = tuple(id(domain) for domain, _ in uses)
+        if key not in cache:
+            relevant = {}
+            source, options = uses[0]
+            if source.observation_table() is not None:
+                relevant = {n: t.relevant for n, t in ground_truth(source, options).items()}
+            found = policy_truths(uses, relevant)
+            cache[key] = (uses, {name: truth.variables for name, truth in found.items()})
+        return cache[key][1]
+
+    return oracle

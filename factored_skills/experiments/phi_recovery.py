@@ -23,9 +23,9 @@ def recovery_of(per_seed: Sequence[Mapping[str, Mapping[str, Mapping[str, float]
             for truth, values in against.items():
                 for name, value in values.items():
                     by_option.setdefault(option, {}).setdefault(truth, {}).setdefault(name, []).append(value)
-        for truth in ("effects", "relevant"):
+        for truth in ("effects", "relevant", "policy"):
             for name in ("precision", "recall", "f1"):
-                values = [against[truth][name] for against in scores.values()]
+                values = [against[truth][name] for against in scores.values() if truth in against]
                 if values:
                     means.setdefault(truth, {}).setdefault(name, []).append(float(np.mean(values)))
 
@@ -58,7 +58,7 @@ def recovery_figure(out, name: str, recovery: Mapping[str, Any], title: str, xla
     training tasks, against effects and against effects ∪ preconditions (bars: 95 % CI half-widths)."""
     counts = sorted(recovery, key=int)
     series = {}
-    for truth in ("effects", "relevant"):
+    for truth in ("effects", "relevant", "policy"):
         for score in ("precision", "recall"):
             entries = [recovery[n]["mean_over_options"].get(truth, {}).get(score) for n in counts]
             if any(e is None for e in entries):
@@ -67,7 +67,8 @@ def recovery_figure(out, name: str, recovery: Mapping[str, Any], title: str, xla
             half = [
                 0.0 if not np.isfinite(e["ci95"][0]) else (e["ci95"][1] - e["ci95"][0]) / 2 for e in entries
             ]
-            series[f"{score} vs {'effects' if truth == 'effects' else 'effects + preconditions'}"] = (
+            against = {"effects": "effects", "relevant": "effects + preconditions", "policy": "policy truth"}
+            series[f"{score} vs {against[truth]}"] = (
                 means,
                 half,
             )

@@ -93,9 +93,11 @@ def kitchen_bed(
     rng_for,
     learned=None,
 ) -> TestBed:
-    """The test kitchen's starts as the methods see them: the source kitchen is the truth and the pool of
-    random φ (drawn once per test kitchen, ``("test", slot, stream)``); φ methods get the source options
-    factored with projected policies (whatever ``--policy-inputs``), carried by role across tasks."""
+    """The test kitchen's starts as the methods see them: the source kitchen is the pool of random φ (drawn
+    once per test kitchen, ``("test", slot, stream)``); φ methods get the source options factored with
+    projected policies (whatever ``--policy-inputs``), carried by role across tasks. The policies read φ, so
+    the oracle's φ is the policy truth of the unit (:attr:`EvalUnit.oracle_sets`), or the source kitchen's
+    I/β truth where none was computed (across tasks)."""
     source = source_domain.options()
     seed_rng = rng_factory(EXPERIMENT_CODE, unit.seed)
     made: dict[frozenset, list] = {}
@@ -118,7 +120,11 @@ def kitchen_bed(
             smdp_q_learning(views[j], options, rng_for(("test", j)), config).episode_rewards
         ),
         factor=factor,
-        oracle=oracle_of(lambda j: (source_domain, source)),
+        oracle=(
+            (lambda j: {name: frozenset(phi) for name, phi in unit.oracle_sets.items()})
+            if unit.oracle_sets
+            else oracle_of(lambda j: (source_domain, source))
+        ),
         pool=lambda j: source_domain.variable_names,
         draw=lambda j, stream: seed_rng(("test", unit.slot, stream)),
         carry=carry,

@@ -123,6 +123,7 @@ def eval_units(args: KitchenSettings, training: Mapping[Unit, KitchenTraining]) 
                 keep_q=seed == 0 and j == 0,
                 train_refs=tuple(t.design.train_refs),
                 policy_targets=t.policy_targets,
+                oracle_sets=t.policy_truth,
             )
     return evals
 

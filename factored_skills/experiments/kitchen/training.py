@@ -23,6 +23,7 @@ from factored_skills.experiments.plumbing import phi_per_step, rng_factory
 from factoring.ground_truth import ground_truth
 from factoring.learning import LearnSetting, learn_factored_sets
 from factoring.multistart import MultiStartLearner
+from factoring.policy_truth import with_policy
 from factoring.target_view import target_groups
 
 
@@ -46,6 +47,13 @@ def train_seed(args: KitchenSettings, seed: int) -> KitchenTraining:
     )
     steps = learn_factored_sets(domains, setting, rng_factory(EXPERIMENT_CODE, seed), explorer)
     truths = ground_truth(domains[0], domains[0].options())  # the options' own kitchen's rules
+    if (
+        args.train_task == args.test_task
+    ):  # the policy truth: the source kitchen's and the seed's test kitchens'
+        tests = [kitchen_domain(ref, args) for ref in design.test_refs]
+        truths = with_policy(
+            truths, [(domains[0], domains[0].options())] + [(t, t.optimal_options()) for t in tests]
+        )
     targets = []
     if args.policy_inputs == "portable":
         logs = [(s.trajectories, d.value_referents()) for s, d in zip(steps, domains)]
@@ -82,4 +90,5 @@ def train_seed(args: KitchenSettings, seed: int) -> KitchenTraining:
         trees=trees,
         seconds=time.perf_counter() - started,
         policy_targets=targets,
+        policy_truth={name: sorted(t.policy) for name, t in truths.items() if t.policy is not None},
     )
