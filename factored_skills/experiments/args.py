@@ -347,7 +347,16 @@ class TestOptionsArgs(Arguments):
 
 
 def _recorded_when_set(args: Any) -> set[str]:
-    return {name for cls in type(args).__mro__ for name in cls.__dict__.get("RECORDED_WHEN_SET", ())}
+    """The ``RECORDED_WHEN_SET`` names of ``args``' classes, less those whose default ``args``' class
+    changed from the declaring class's: a changed default is always recorded, so results run before the
+    change never read as run with the new default."""
+    own = {f.name: f.default for f in dataclasses.fields(args)}
+    names = set()
+    for cls in type(args).__mro__:
+        declared = cls.__dict__.get("RECORDED_WHEN_SET", ())
+        base = {f.name: f.default for f in dataclasses.fields(cls)} if dataclasses.is_dataclass(cls) else own
+        names.update(name for name in declared if base.get(name, own.get(name)) == own.get(name))
+    return names
 
 
 def config_of(args: Any) -> dict[str, Any]:

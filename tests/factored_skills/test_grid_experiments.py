@@ -54,12 +54,19 @@ def test_initial_end_to_end(tmp_path, capsys):
         "learning_curves_all.png",
         "total_reward_vs_tasks.png",
     } <= names
-    assert sum(name.startswith("tree_has") for name in names) == 2  # after 1 and after 2 domains
+    assert not any(name.startswith("tree_") for name in names)  # the default G-test learner grows no trees
     curves = np.load(out / "curves.npz")
     assert curves["factored"].shape == (1, 2, 15) and curves["none"].shape == (1, 15)
     printed = capsys.readouterr().out
     assert "phi(get" in printed and "phi(open" in printed
     assert "findings" in summary and "factored_sets" in summary
+
+
+def test_initial_with_the_dissertations_trees_draws_them(tmp_path):
+    out, summary = run(tmp_path, "initial", "--phi-learner", "cart")
+    assert summary["args"]["phi_learner"] == "cart"
+    names = {p.name for p in out.iterdir()}
+    assert sum(name.startswith("tree_has") for name in names) == 2  # after 1 and after 2 domains
 
 
 def test_grouping_end_to_end(tmp_path):

@@ -1,5 +1,6 @@
 """`--phi-learner cmi` end to end: the grid learning loop runs with the CMI φ learner and records it;
-runs at the default learner record nothing new (their summary's args are what they always were)."""
+runs at a block's default learner record nothing new (their summary's args are what they always were),
+except grid initial, whose default changed to the learner validation chose and is always recorded."""
 
 from __future__ import annotations
 
@@ -31,7 +32,7 @@ def test_grid_initial_runs_with_the_cmi_learner_and_records_it(tmp_path):
     assert not list(out.glob("tree_*.png"))  # no trees to draw
 
 
-@pytest.mark.parametrize("block", [InitialArgs, GridTreeArgs, KitchenTreeArgs])
+@pytest.mark.parametrize("block", [GridTreeArgs, KitchenTreeArgs])
 def test_the_default_learner_records_no_new_setting(block):
     args = block()
     assert not {"phi_learner", "phi_alpha", "phi_max_parents"} & set(config_of(args))
@@ -41,11 +42,22 @@ def test_the_default_learner_records_no_new_setting(block):
     assert config_of(block(phi_learner="cmi"))["phi_learner"] == "cmi"
 
 
+def test_grid_initial_learns_with_the_cmi_learner_by_default_and_always_records_it():
+    """Validation chose the G-test learner for grid initial: its default, recorded (a changed default), so
+    a run before the change never reads as one with it; the dissertation's trees stay one flag away."""
+    args = InitialArgs()
+    assert isinstance(args.factorer(0), CMIFactorer)
+    assert config_of(args)["phi_learner"] == "cmi"
+    assert not {"phi_alpha", "phi_max_parents"} & set(config_of(args))
+    trees = InitialArgs(phi_learner="cart")
+    assert isinstance(trees.factorer(0), OptionFactorer) and config_of(trees)["phi_learner"] == "cart"
+
+
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
         (["--phi-learner", "lasso"], "--phi-learner must be one of"),
-        (["--phi-alpha", "0.05"], "--phi-alpha applies to --phi-learner cmi only"),
+        (["--phi-learner", "cart", "--phi-alpha", "0.05"], "--phi-alpha applies to --phi-learner cmi only"),
         (["--phi-learner", "cmi", "--phi-max-parents", "9"], "--phi-max-parents must be in 0..8"),
         (["--phi-learner", "cmi", "--phi-alpha", "0.9"], "--phi-alpha must be in"),
     ],
