@@ -30,6 +30,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from factoring.controls import effects_only
 from factoring.domain import Domain
 from factoring.execution import compiled_options
 from factoring.ground_truth import ground_truth
@@ -41,6 +42,7 @@ from factoring.smdp import SMDPConfig, smdp_q_learning
 __all__ = [
     "BASELINES",
     "CONTROLS",
+    "EffectsOnlyPhi",
     "HISTORY_CONTROLS",
     "METHODS",
     "AllVariables",
@@ -100,6 +102,9 @@ class TestBed:
     """The source options made usable in the test task (across tasks: by role); identity within a task."""
     learned: PhiSets | None = None
     """The learned φ after the number of training tasks being evaluated (history methods)."""
+    learned_effects: PhiSets | None = None
+    """What the φ learner says each option changes, at the same number of tasks
+    (:func:`factoring.controls.learned_effects`)."""
 
 
 def oracle_of(truth: Callable[[int], tuple[Domain, Sequence[Option]]]) -> Callable[[int], PhiSets]:
@@ -190,7 +195,10 @@ class Unfactored(Method):
 class OraclePhi(PhiMethod):
     name = "oracle"
     label = "oracle phi"
-    glossary = "φ = each option's ground truth, effects ∪ preconditions, from the domain's rules."
+    glossary = (
+        "φ = each option's ground truth for the use the experiment makes of φ: effects ∪ preconditions"
+        " where φ projects initiation and termination, the policy truth where the policy reads φ."
+    )
 
     def sets(self, bed: TestBed, j: int) -> PhiSets:
         if bed.oracle is None:
@@ -246,6 +254,21 @@ class AllVariables(PhiMethod):
         return {option: every for option in OraclePhi().sets(bed, j)}
 
 
+class EffectsOnlyPhi(PhiMethod):
+    name = "effects_only"
+    label = "effects-only phi"
+    glossary = (
+        "the learned φ after the same number of training tasks cut down to what the learner says the option"
+        " changes: what the learned conditions (preconditions, parents) add."
+    )
+    uses_history = True
+
+    def sets(self, bed: TestBed, j: int) -> PhiSets:
+        if bed.learned is None or bed.learned_effects is None:
+            raise ValueError("the effects-only control needs the learned phi and its effects")
+        return effects_only(bed.learned, bed.learned_effects)
+
+
 #: The baselines: methods that ignore φ.
 BASELINES: tuple[Method, ...] = (Perfect(), NoOptions(), Unfactored())
 #: The controls of φ itself that do not depend on what was learned, tested the same way as the learned φ.
@@ -253,7 +276,7 @@ CONTROLS: tuple[Method, ...] = (OraclePhi(), RandomPhi(), AllVariables())
 #: Every built-in method beside the learned φ evaluated once per seed, in table order.
 METHODS: tuple[Method, ...] = BASELINES + CONTROLS
 #: The controls matched to the learned φ: evaluated after every number of training tasks.
-HISTORY_CONTROLS: tuple[Method, ...] = (SizeMatchedRandomPhi(),)
+HISTORY_CONTROLS: tuple[Method, ...] = (SizeMatchedRandomPhi(), EffectsOnlyPhi())
 
 #: The registry every experiment reads (through :func:`compared`, :func:`once`, :func:`matched`), in
 #: table order. A new method is one class above and one entry here (or :func:`register` at run time).

@@ -63,6 +63,7 @@ from factored_skills.experiments.plumbing import rng_factory
 from factored_skills.experiments.tree_args import GridTreeArgs
 from factoring import methods as registry
 from factoring.abstraction import AbstractedDomain, implied_variables
+from factoring.controls import learned_effects
 from factoring.diagnostics import diagnose, merge_profiles
 from factoring.evaluation import evaluate, factored_test_options
 from factoring.ground_truth import ground_truth
@@ -300,6 +301,7 @@ def smdp_unit(kind: Kind, args: AddedVariablesArgs, seed: int, n: int) -> dict:
     bed = added_bed(kind, args, seed, train, test, (train_layouts, test_layouts), rng_for, truths)
     compared = compare(bed, registry.once())
     bed.learned = learned  # the controls matched to the φ learned after the last task
+    bed.learned_effects = learned_effects(loop[-1].factorer)
     compared.update(compare(bed, registry.matched()))
     return {
         "factored": factored.rewards.mean(axis=0),

@@ -40,6 +40,7 @@ from factored_skills.experiments.grid.layouts import (
 from factored_skills.experiments.plumbing import phi_per_step, rng_factory
 from factored_skills.experiments.spec import Experiment
 from factoring import methods as registry
+from factoring.controls import learned_effects
 from factoring.diagnostics import merge_profiles
 from factoring.evaluation import TestOptions, factored_test_options
 from factoring.ground_truth import ground_truth
@@ -159,6 +160,7 @@ def run_grid_transfer(args: Any, seed: int, setting: GridSetting, experiment_cod
     if setting.portable is None:
         for step in steps:
             bed = grid_bed(args, train, test, setting.test_options, rng_for, learned=step.factored_sets)
+            bed.learned_effects = learned_effects(step.factorer)
             for name, per_domain in compare(bed, registry.matched()).items():
                 history[name].append(per_domain.mean(axis=0))
     return GridRun(

@@ -172,8 +172,9 @@ def evaluate_unit(payload: tuple[KitchenSettings, dict[Unit, EvalUnit]], key: Un
         ).items()
     }
     matched: dict[str, list[np.ndarray]] = {m.name: [] for m in registry.matched()}
-    for sets in unit.factored_sets:  # the controls matched to the φ learned by then
+    for n, sets in enumerate(unit.factored_sets):  # the controls matched to the φ learned by then
         bed = kitchen_bed(args, unit, test, source_domain, views, config, rng_for, learned=sets)
+        bed.learned_effects = {name: frozenset(v) for name, v in unit.learned_effects[n].items()}
         for name, per_start in compare(bed, registry.matched()).items():
             matched[name].append(per_start.mean(axis=0))
     baselines.update({name: np.vstack(rows) for name, rows in matched.items()})

@@ -124,6 +124,7 @@ def eval_units(args: KitchenSettings, training: Mapping[Unit, KitchenTraining]) 
                 train_refs=tuple(t.design.train_refs),
                 policy_targets=t.policy_targets,
                 oracle_sets=t.policy_truth,
+                learned_effects=t.learned_effects,
             )
     return evals
 

@@ -304,6 +304,9 @@ class KitchenTraining:
     policy_targets: list[dict[str, list[str]]] = field(default_factory=list)
     """With ``--policy-inputs portable``, per training kitchen count, per option: the objects its effects
     name (:func:`factoring.target_view.target_groups`); empty otherwise."""
+    learned_effects: list[dict[str, list[str]]] = field(default_factory=list)
+    """Per training kitchen count, per option: what the φ learner says it changes
+    (:func:`factoring.controls.learned_effects`, read by the effects-only control)."""
     policy_truth: dict[str, list[str]] = field(default_factory=dict)
     """Per option, the truth of φ read by its transferred policy in the source kitchen and the seed's test
     kitchens (:mod:`factoring.policy_truth`): what φ is scored against and the oracle uses."""
@@ -329,6 +332,8 @@ class EvalUnit:
     """The seed's training kitchens, in order (their options vote on portable policies)."""
     policy_targets: list[dict[str, list[str]]] = field(default_factory=list)
     """:attr:`KitchenTraining.policy_targets` (portable policies only)."""
+    learned_effects: list[dict[str, list[str]]] = field(default_factory=list)
+    """:attr:`KitchenTraining.learned_effects`."""
     oracle_sets: dict[str, list[str]] = field(default_factory=dict)
     """:attr:`KitchenTraining.policy_truth`: the oracle's φ (empty: the source kitchen's I/β truth)."""
 

@@ -20,6 +20,7 @@ from factored_skills.experiments.kitchen.settings import (
     tree_variables,
 )
 from factored_skills.experiments.plumbing import phi_per_step, rng_factory
+from factoring.controls import learned_effects
 from factoring.ground_truth import ground_truth
 from factoring.learning import LearnSetting, learn_factored_sets
 from factoring.multistart import MultiStartLearner
@@ -90,5 +91,6 @@ def train_seed(args: KitchenSettings, seed: int) -> KitchenTraining:
         trees=trees,
         seconds=time.perf_counter() - started,
         policy_targets=targets,
+        learned_effects=[{k: sorted(v) for k, v in learned_effects(s.factorer).items()} for s in steps],
         policy_truth={name: sorted(t.policy) for name, t in truths.items() if t.policy is not None},
     )
