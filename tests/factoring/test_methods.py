@@ -18,7 +18,7 @@ METHODS_PAGE = (
 )  # its "methods every experiment compares"
 
 
-def bed(learned=None):
+def bed(learned=None, effects=None):
     """Two corridor test domains, the red corridor's options transferred, a learner that records calls."""
     source = corridor(colour="red").options()
     test = [corridor(colour="red"), corridor(length=9, key=3, door=5, start=1, colour="red")]
@@ -38,6 +38,7 @@ def bed(learned=None):
         pool=lambda j: names,
         draw=lambda j, stream: np.random.default_rng([j, stream]),
         learned=learned,
+        learned_effects=effects if effects is not None else learned,
     ), calls
 
 
@@ -77,6 +78,22 @@ def test_compare_runs_each_method_in_each_test_domain_in_order():
     assert list(curves) == [m.name for m in methods.compared()]
     assert all(c.shape == (2, 3) for c in curves.values())
     assert [j for j, _, _ in calls] == sorted(j for j, _, _ in calls)  # domain by domain
+
+
+def test_the_effects_only_control_keeps_the_learned_phi_that_the_learner_says_changes():
+    learned = {
+        "getRedKey": frozenset({"x", "hasRedKey"}),
+        "openRedDoor": frozenset({"hasRedKey", "redDoorOpen"}),
+    }
+    effects = {"getRedKey": frozenset({"hasRedKey"}), "openRedDoor": frozenset({"redDoorOpen", "x"})}
+    b, _ = bed(learned, effects)
+    assert methods.EffectsOnlyPhi().sets(b, 0) == {
+        "getRedKey": frozenset({"hasRedKey"}),
+        "openRedDoor": frozenset({"redDoorOpen"}),  # x is an effect the learned phi does not hold
+    }
+    b.learned_effects = None
+    with pytest.raises(ValueError, match="effects"):
+        methods.EffectsOnlyPhi().sets(b, 0)
 
 
 def test_register_adds_a_method_every_reader_sees_and_refuses_a_second_of_one_name():
