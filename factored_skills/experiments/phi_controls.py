@@ -14,14 +14,14 @@ learning curves), by the rule of :mod:`factoring.statistics`:
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
 from factoring.metrics import gap_closed
 from factoring.statistics import paired_claim
 
-__all__ = ["control_findings"]
+__all__ = ["control_findings", "per_n_control_findings"]
 
 
 def control_findings(factored: np.ndarray, aucs: Mapping[str, np.ndarray]) -> dict[str, dict]:
@@ -59,4 +59,25 @@ def control_findings(factored: np.ndarray, aucs: Mapping[str, np.ndarray]) -> di
             str(n): gap_closed(factored[:, n - 1].mean(), at("none", n).mean(), at("oracle", n).mean())
             for n in range(1, n_tasks + 1)
         }
+    return found
+
+
+def per_n_control_findings(totals: Mapping[str, np.ndarray], ns: Sequence[int]) -> dict[str, dict]:
+    """:func:`control_findings` at every number ``N`` of added variables, of experiments that evaluate the
+    φ learned after the last training task only (grid redundant / noisy): ``totals`` maps a method
+    (``factored`` included) to its per-seed total rewards ``(seeds, N values)``. Each finding's one
+    comparison is the learned φ after the last task against the control (keyed ``after_last_task``;
+    ``gap_closed_to_oracle`` under ``last``)."""
+    found: dict[str, dict] = {}
+    for i, n in enumerate(ns):
+        one = control_findings(
+            np.asarray(totals["factored"])[:, i : i + 1],
+            {name: np.asarray(values)[:, i] for name, values in totals.items() if name != "factored"},
+        )
+        for finding in one.values():
+            if "after_1_task" in finding:
+                finding["after_last_task"] = finding.pop("after_1_task")
+        if "gap_closed_to_oracle" in one:
+            one["gap_closed_to_oracle"] = {"last": one["gap_closed_to_oracle"]["1"]}
+        found[f"N={n}"] = one
     return found

@@ -66,6 +66,11 @@ def test_outputs_exist_and_parse(both_runs, kind):
             assert set(value) == {"mean", "std", "ci95"} and np.isfinite(value["mean"])
     assert set(summary["methods"]["doormax"]["2"]) >= {"total_reward", "jumpstart", "asymptotic"}
     assert "reproduced" in json.dumps(summary["findings"])
+    controls = summary["findings"]["learned_phi_controls"]
+    assert set(controls) == {"N=0", "N=2"}
+    for per_n in controls.values():  # one seed: the findings are stated, too few seeds to claim
+        assert set(per_n["learned_phi_beats_random_phi"]) == {"reproduced", "claim", "after_last_task"}
+        assert set(per_n["gap_closed_to_oracle"]) == {"last"}
     for name in ("total_reward_vs_n.png", "learning_curves_n0.png", "learning_curves_n2.png"):
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     curves = np.load(out / "curves.npz")

@@ -30,6 +30,7 @@ from factored_skills.experiments.grid.extra_variables import (
 from factored_skills.experiments.grid.layouts import layout_record
 from factored_skills.experiments.method_tables import STYLES, consensus_of, method_labels
 from factored_skills.experiments.outputs import Outputs, findings_lines, phi_lines, table_lines
+from factored_skills.experiments.phi_controls import per_n_control_findings
 from factored_skills.experiments.phi_recovery import recovery_of
 from factored_skills.experiments.plumbing import curve_summary
 from factored_skills.experiments.spec import Experiment, Stage
@@ -151,6 +152,7 @@ def findings(
         f"difference below 0; 'flat' / 'holds': the whole CI within ±{HOLD_MARGIN:.0%} of the N={first} mean; "
         "'among_n_above_0' applies the same tests from the smallest N > 0"
     )
+    result["learned_phi_controls"] = per_n_control_findings(totals, ns)
     result["rule"] = RULE
     result["trend_per_method"] = trend
     return result
