@@ -90,8 +90,11 @@ DEFINITIONS: dict[str, str] = {
     "tabulated test domain, no learning)",
     "phi_recovery": "the phi-recovery curve: per number of training tasks, per option and averaged over "
     "options (mean_over_options), phi's precision / recall / f1 against the option's ground-truth effects "
-    "and against effects + preconditions (relevant), each as mean and 95 % t interval over seeds; for "
-    "Algorithm 1's phi (algorithm_1) and phi after grouping (after_grouping)",
+    "and against effects + preconditions (relevant), and where computed against the policy truth (policy: "
+    "the fewest variables whose projection keeps the option's actions and completion), each as mean and "
+    "95 % t interval over seeds; for Algorithm 1's phi (algorithm_1) and phi after grouping (after_grouping)",
+    "policy_truth": "per seed, per option: the policy truth of phi (factoring.policy_truth) in the source "
+    "kitchen and the seed's test kitchens together, which the oracle uses and phi is scored against",
     "phi_recovery_after_grouping": "per N, per number of training tasks: phi after grouping scored as in "
     "phi_recovery",
     "roles": "kitchen cross-task: how the source task's skills were carried to the target task by role "

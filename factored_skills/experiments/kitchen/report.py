@@ -237,6 +237,7 @@ def kitchen_outputs(
         "stuck": stuck,
         "option_diagnostics": diagnostics_table(results, n_max),
         "phi_recovery": phi_recovery(training, n_max),
+        "policy_truth": {str(t.design.seed): t.policy_truth for t in training if t.policy_truth},
         "stuck_rate": {
             n: {option: round(v["stuck_rate"], 4) for option, v in per_option.items()}
             for n, per_option in stuck.items()
