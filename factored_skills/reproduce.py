@@ -94,8 +94,9 @@ DISSERTATION: dict[tuple[str, str], dict[str, Any]] = {
 READINGS: dict[tuple[str, str], tuple[dict[str, Any], ...]] = {
     # objects named per instance (Mug_2), the chosen settings otherwise: what the class-level names add
     ("kitchen", "run"): ({"variables": "instance"},),
-    # door options initiable from the key stage on (p. 20's "(0, 0)"): the grid initial page's door table
-    ("grid", "initial"): ({"door_initiation": "key_stage"},),
+    # door options initiable from the key stage on (p. 20's "(0, 0)"): the grid initial page's door table;
+    # the dissertation's trees (the default is the per-option G-test learner, chosen on validation layouts)
+    ("grid", "initial"): ({"door_initiation": "key_stage"}, {"phi_learner": "cart"}),
     ("grid", "grouping"): ({"test_options": "own"},),
     # the portable reading chosen for grouping, on every view size: the view size page's portable table
     ("grid", "gridsize"): (

@@ -146,9 +146,11 @@ def kitchen_bed(
     rng_for,
     learned=None,
 ) -> TestBed:
-    """The test kitchen's starts as the methods see them: the source kitchen is the truth and the pool of
-    random φ (drawn once per test kitchen, ``("test", slot, stream)``); φ methods get the source options
-    factored with projected policies (whatever ``--policy-inputs``), carried by role across tasks."""
+    """The test kitchen's starts as the methods see them: the source kitchen is the pool of random φ (drawn
+    once per test kitchen, ``("test", slot, stream)``); φ methods get the source options factored with
+    projected policies (whatever ``--policy-inputs``), carried by role across tasks. The policies read φ, so
+    the oracle's φ is the policy truth of the unit (:attr:`EvalUnit.oracle_sets`), or the source kitchen's
+    I/β truth where none was computed (across tasks)."""
     source = source_domain.options()
     seed_rng = rng_factory(EXPERIMENT_CODE, unit.seed)
     made: dict[frozenset, list] = {}
@@ -169,7 +171,11 @@ def kitchen_bed(
             smdp_q_learning(views[j], options, rng_for(("test", j)), config).episode_rewards
         ),
         factor=factor,
-        oracle=oracle_of(lambda j: (source_domain, source)),
+        oracle=(
+            (lambda j: {name: frozenset(phi) for name, phi in unit.oracle_sets.items()})
+            if unit.oracle_sets
+            else oracle_of(lambda j: (source_domain, source))
+        ),
         pool=lambda j: source_domain.variable_names,
         draw=lambda j, stream: seed_rng(("test", unit.slot, stream)),
         carry=carry,
@@ -217,8 +223,9 @@ def evaluate_unit(payload: tuple[KitchenSettings, dict[Unit, EvalUnit]], key: Un
         ).items()
     }
     matched: dict[str, list[np.ndarray]] = {m.name: [] for m in registry.matched()}
-    for sets in unit.factored_sets:  # the controls matched to the φ learned by then
+    for n, sets in enumerate(unit.factored_sets):  # the controls matched to the φ learned by then
         bed = kitchen_bed(args, unit, test, source_domain, views, config, rng_for, learned=sets)
+        bed.learned_effects = {name: frozenset(v) for name, v in unit.learned_effects[n].items()}
         for name, per_start in compare(bed, registry.matched()).items():
             matched[name].append(per_start.mean(axis=0))
     baselines.update({name: np.vstack(rows) for name, rows in matched.items()})
