@@ -92,7 +92,7 @@ def kitchen_case(args: Any, seed: int) -> list[Case]:
     cases = []
     for j, ref in enumerate(design.test_refs):
         test = kitchen_domain(ref, args)
-        options = factored_options(args, test, source.options(), training.factored_sets[-1])[0]
+        options = factored_options(args, test, source, training.factored_sets[-1])[0]
         for k, position in enumerate(design.test_starts[j]):
             view = test.with_start(int(test.tables.start_indices[position]))
             key = ("test", j * len(design.test_starts[j]) + k)

@@ -31,13 +31,32 @@ def slot_table(domain: Any, ref: str, task: str) -> np.ndarray:
 
     env = KitchenEnv(task=task, layout=ref)
     try:
-        if tuple(env.variable_names) != tuple(domain.variable_names):
-            raise ValueError(f"{ref}: the env's named vector differs from the tabulated kitchen's")
+        named_like_env = _named_like(env, domain, ref, task)
         encoder: SlotEncoder = env.slots
     finally:
         env.close()
-    named = observation_matrix(domain)
+    named = observation_matrix(named_like_env)
     return np.stack([encoder.encode(row) for row in named])
+
+
+def _named_like(env: Any, domain: Any, ref: str, task: str) -> Any:
+    """``domain``, or where it names objects by class (``variables="lifted"``) the same kitchen tabulated with
+    the env's per-instance names: the same latent states and transitions (checked), named as the env's
+    vector is, which the slots encoder reads."""
+    if tuple(env.variable_names) == tuple(domain.variable_names):
+        return domain
+    from kitchen_sim.domain import KitchenDomain
+    from scenes.kitchen_dataset import load_kitchen_layout
+
+    instance = KitchenDomain.from_layout(
+        load_kitchen_layout(ref), name=ref, bearing=True, task=task, variables="instance"
+    )
+    ours, theirs = domain.transition_table(), instance.transition_table()
+    if tuple(env.variable_names) != tuple(instance.variable_names) or not (
+        np.array_equal(ours.next_state, theirs.next_state) and np.array_equal(ours.reward, theirs.reward)
+    ):
+        raise ValueError(f"{ref}: the env's named vector differs from the tabulated kitchen's")
+    return instance
 
 
 class TabulatedKitchen(gym.Env):

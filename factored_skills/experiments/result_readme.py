@@ -97,6 +97,9 @@ DEFINITIONS: dict[str, str] = {
     "kitchen and the seed's test kitchens together, which the oracle uses and phi is scored against",
     "phi_recovery_after_grouping": "per N, per number of training tasks: phi after grouping scored as in "
     "phi_recovery",
+    "binding": "kitchen cross-task with object-class variables: the binding learned from the logged executions "
+    "(factoring.binding) in seed 0's first test kitchen: which target option each source option became and the "
+    "object and receptacle classes it acts on",
     "roles": "kitchen cross-task: how the source task's skills were carried to the target task by role "
     "(kitchen_sim.tasks.roles): skills (source name -> target name; pick-up -> pick-up, place -> place), "
     "types (object and receptacle types that trade places when variables are renamed, e.g. Pan <-> Mug) "
