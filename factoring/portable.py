@@ -1,5 +1,5 @@
 """Portable options: factored options whose policy and sets read only variables that mean the same thing
-in every domain (issue 13, the reading of §4.4 under local observability).
+in every domain (the reading of §4.4 under local observability).
 
 A factored option of §4.4 keeps φ as Algorithm 1 and 2 give it — in a local-view domain that is the
 agent's absolute pose and the whole view — and its projected policy then almost never meets a state it

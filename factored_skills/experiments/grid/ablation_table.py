@@ -1,6 +1,6 @@
 """`python -m factored_skills.experiments.grid.ablation_table LABEL=OUT ...`: the gap each reading closes.
 
-An ablation of the local-view readings (§4.4; issue 13's portable options) is a set of ``grid grouping``
+An ablation of the local-view readings (§4.4; portable options among them) is a set of ``grid grouping``
 runs that differ in one setting each. This table reads their ``curves.npz`` and gives, per run and
 grouping threshold, the *gap closed* after ``n`` training tasks,
 

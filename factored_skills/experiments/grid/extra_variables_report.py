@@ -96,7 +96,7 @@ def findings(
 ) -> dict:
     """The dissertation's findings for ``kind`` by the rule of :mod:`factoring.statistics`; ``totals`` maps a
     method to its per-seed total rewards ``(seeds, N values)``. With the ``abstraction`` top level, also the
-    claim that reading is for (issue 13): factored options hold while Q-learning and unfactored options
+    claim that reading is for: factored options hold while Q-learning and unfactored options
     fall."""
     ns = list(ns)
     first, last = ns[0], ns[-1]
