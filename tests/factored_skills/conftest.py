@@ -10,12 +10,7 @@ from factored_skills.cli import main
 from factoring import methods as registry
 
 # 3 seeds x (1 transfer + one unit per method the registry evaluates once per seed), a few hundred ms each.
-# The trees' learner (slower than the default G-tests) and 100 episodes, so that a stop sent once two units are
-# stored still finds the sweep running on a busy machine.
-SWEEP = [
-    *("grid", "initial", "--seeds", "3", "--train-domains", "2", "--test-domains", "1", "--episodes", "100"),
-    *("--phi-learner", "cart"),
-]
+SWEEP = ["grid", "initial", "--seeds", "3", "--train-domains", "2", "--test-domains", "1", "--episodes", "60"]
 N_UNITS = 3 * (1 + len(registry.once()))
 
 

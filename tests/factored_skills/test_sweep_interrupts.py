@@ -40,11 +40,22 @@ def children(pid: int) -> list[int]:
     return found
 
 
+def _ctrl_c_reaches_it() -> None:
+    """In the child: Ctrl-C's default action, as in a terminal's foreground job. A shell without job control
+    starts background jobs with SIGINT ignored, which the child would inherit and Python then keeps."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def start_sweep(out: Path) -> tuple[subprocess.Popen, list[int], dict[str, bytes]]:
     """The sweep running in a 2-worker pool, once at least two units are stored."""
     command = [sys.executable, "-m", "factored_skills", *SWEEP, "--workers", "2", "--out", str(out)]
     process = subprocess.Popen(
-        command, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
+        command,
+        start_new_session=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=_ctrl_c_reaches_it,
     )
     assert wait_until(lambda: len(unit_files(out)) >= 2 or process.poll() is not None, 300)
     workers = [pid for pid in children(process.pid) if alive(pid)]
