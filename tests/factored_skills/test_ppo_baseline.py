@@ -20,7 +20,7 @@ from factored_skills.cli import main
 HAS_DEEP = all(importlib.util.find_spec(name) is not None for name in ("stable_baselines3", "torch"))
 needs_deep = pytest.mark.skipif(
     not HAS_DEEP,
-    reason=f"the PPO runs need the [deep] extra: {DEEP_EXTRA}, then python -m pytest {__file__.split('tests/')[-1]}",
+    reason=f"the PPO runs need the [deep] extra: {DEEP_EXTRA}, then python -m pytest tests/{__file__.split('tests/')[-1]}",
 )
 TINY = ["--seeds", "1", "--steps", "300", "--pretrain-steps", "300", "--episodes", "20", "--n-envs", "2"]
 
