@@ -32,10 +32,10 @@ import numpy as np
 
 from factoring.controls import effects_only
 from factoring.domain import Domain
-from factoring.execution import compiled_options
+from factoring.execution import initiable_nowhere
 from factoring.ground_truth import ground_truth
 from factoring.learning import Learner, RngFor
-from factoring.options import ExecutableOption, Option, unfactored
+from factoring.options import ExecutableOption, Option, on_shared_variables, unfactored
 from factoring.phi_scores import oracle_sets, random_sets
 from factoring.smdp import SMDPConfig, smdp_q_learning
 
@@ -181,15 +181,27 @@ class NoOptions(Method):
 
 
 class Unfactored(Method):
+    """The source options without factoring, read over all they share with the test domain by name
+    (:func:`factoring.options.on_shared_variables`, after carrying by role across tasks): source variables
+    the test domain lacks (kitchen objects it does not hold, flags of key colours it does not use) are
+    projected out, test variables the source never had are not read. An option starts wherever the shared
+    values match its initiation set, so nowhere where they never recur (a redundant wall distance measures
+    another wall in every layout); an option sharing no variable is left out.
+    """
+
     name = "unfactored"
     label = "unfactored options"
     glossary = (
-        "the first training domain's options as they are: executable only where the full state matches."
+        "the first training domain's options without factoring, over every variable the test domain shares"
+        " with it by name: they start wherever those variables' values match their initiation set."
     )
     may_start_nowhere = True
 
     def options_for(self, bed: TestBed, j: int) -> tuple[list[ExecutableOption], PhiSets | None]:
-        return bed.carry([unfactored(o) for o in bed.source_options]), None
+        names = bed.test[j].variable_names
+        carried = bed.carry([unfactored(o) for o in bed.source_options])
+        shared = (on_shared_variables(option, names) for option in carried)
+        return [option for option in shared if option is not None], None
 
 
 class OraclePhi(PhiMethod):
@@ -345,9 +357,9 @@ def glossary() -> dict[str, str]:
 def compare(bed: TestBed, methods: Sequence[Method]) -> dict[str, np.ndarray]:
     """Learning curves ``(test domains, episodes)`` of each method on ``bed``, in the order given.
 
-    Where none of a method's options can start in any state of a test domain (the usual case for
-    unfactored options: the full named state of the first training domain never recurs in another
-    layout), its run *is* the run without options — the learners choose among the primitives and the
+    Where none of a method's options can start in any state of a test domain (unfactored options where
+    the values of the variables shared with the first training domain never recur), its run *is* the run
+    without options — the learners choose among the primitives and the
     initiable options only, from the same random numbers — so an already-learned ``none`` curve is
     reused instead of learning it twice.
     """
@@ -381,16 +393,3 @@ def baseline_curves(
     if any(not isinstance(m, (Perfect, NoOptions, Unfactored)) for m in chosen):
         raise ValueError(f"baseline_curves runs baselines only ({', '.join(m.name for m in BASELINES)})")
     return compare(TestBed(test_domains, source_options, learn), chosen)
-
-
-def initiable_nowhere(domain: Domain, options: Sequence[ExecutableOption]) -> bool:
-    """True when none of ``options`` can start in any latent state of ``domain`` (then learning with them
-    is learning without them). False whenever that cannot be told: a domain with no table of its
-    noise-free observations."""
-    names, observations = domain.variable_names, domain.observation_table()
-    if observations is None:
-        names = getattr(domain, "deterministic_names", None)
-        observations = getattr(domain, "deterministic_table", None)
-        if names is None or observations is None:
-            return False
-    return not compiled_options(options, names, np.asarray(observations)).available.any()

@@ -43,6 +43,7 @@ __all__ = [
     "canonical_variables",
     "factor_option",
     "missing_variables",
+    "on_shared_variables",
     "project_policy",
     "project_states",
     "state_tuple",
@@ -169,13 +170,19 @@ def project_policy(option: Option, onto: Sequence[str]) -> dict[State, int]:
     Several full states can share one projection and disagree on the action; the action chosen in most of
     them wins, ties going to the lowest action index, so the result is deterministic.
     """
-    position = {name: i for i, name in enumerate(option.variables)}
-    absent = [name for name in onto if name not in position]
+    absent = [name for name in onto if name not in option.variables]
     if absent:
         raise ValueError(f"option {option.name!r} has no variables {absent}")
+    return _vote(option.policy, option.variables, onto)
+
+
+def _vote(policy: Mapping[State, int], variables: Sequence[str], onto: Sequence[str]) -> dict[State, int]:
+    """``policy`` (keyed by states over ``variables``) keyed by their projection onto ``onto``: the
+    action chosen in most of the states that share a projection, ties to the lowest action."""
+    position = {name: i for i, name in enumerate(variables)}
     index = [position[name] for name in onto]
     votes: dict[State, Counter[int]] = defaultdict(Counter)
-    for state, action in option.policy.items():
+    for state, action in policy.items():
         votes[tuple(state[i] for i in index)][int(action)] += 1
     return {key: min(counts, key=lambda a: (-counts[a], a)) for key, counts in votes.items()}
 
@@ -230,6 +237,36 @@ def unfactored(option: Option) -> FactoredOption:
         termination_set=reorder(option.termination_set),
         policy_variables=option.variables,
         source_variables=option.variables,
+    )
+
+
+def on_shared_variables(option: FactoredOption, variable_names: Iterable[str]) -> FactoredOption | None:
+    """``option`` read over the variables it shares, by name, with a domain of ``variable_names``.
+
+    Its initiation and termination sets are projected onto the variables of its sets that the domain has,
+    its policy onto the variables of its policy that the domain has (majority vote, as
+    :func:`project_policy`); variables the domain has and the option never read stay unread. The option
+    itself is returned when the domain has every variable it reads, None when it shares no variable of its
+    sets or of its policy (it could start nowhere there). A name is taken to mean the same in both domains:
+    whether it does (``wallDist1`` measures another wall cell in every grid layout) is not known without a
+    factoring, so such a variable's value must recur for the option to start.
+    """
+    present = set(variable_names)
+    phi = tuple(name for name in option.factored_state_set if name in present)
+    inputs = tuple(name for name in option.policy_variables if name in present)
+    if not phi or not inputs:
+        return None
+    if phi == option.factored_state_set and inputs == option.policy_variables:
+        return option
+    sets = option.factored_state_set
+    return FactoredOption(
+        name=option.name,
+        factored_state_set=phi,
+        initiation_set=project_states(option.initiation_set, sets, phi),
+        policy=_vote(option.policy, option.policy_variables, inputs),
+        termination_set=project_states(option.termination_set, sets, phi),
+        policy_variables=inputs,
+        source_variables=option.source_variables,
     )
 
 

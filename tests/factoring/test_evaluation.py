@@ -1,4 +1,4 @@
-"""The unfactored baseline reuses the run without options exactly where it is that run."""
+"""The unfactored baseline: the source options over the variables a test domain shares with them, and the\nrun without options reused exactly where that is their run."""
 
 from __future__ import annotations
 
@@ -20,29 +20,55 @@ def unfactored_options(domain, source):
     return method("unfactored").options_for(TestBed([domain], source, learn=None), 0)[0]
 
 
-def test_options_of_a_colour_the_domain_lacks_start_nowhere_and_reuse_the_none_curve():
+def test_options_read_the_shared_variables_and_start_where_their_values_recur():
+    # A green corridor shares only x with the red one: the red options, read over x, start there.
     source = corridor(colour="red").options()
-    red, green = corridor(length=9, key=3, door=5, start=1, colour="red"), corridor(colour="green")
-    assert not initiable_nowhere(red, unfactored_options(red, source))
-    assert initiable_nowhere(green, unfactored_options(green, source))
-    assert initiable_nowhere(green, [])
-
-    curves = baseline_curves(source, [red, green], CONFIG, rng_for)
-    # What the shortcut stands for: learning with options that never start is learning without them.
-    direct = smdp_q_learning(green, unfactored_options(green, source), rng_for(("test", 1)), CONFIG)
-    np.testing.assert_array_equal(curves["unfactored"][1], direct.episode_rewards)
-    np.testing.assert_array_equal(curves["unfactored"][1], curves["none"][1])
-    # Where they do start, the run is learned, and differs from the run without options.
-    learned = smdp_q_learning(red, unfactored_options(red, source), rng_for(("test", 0)), CONFIG)
+    green = corridor(colour="green")
+    options = unfactored_options(green, source)
+    assert [o.factored_state_set for o in options] == [("x",), ("x",)]
+    assert all(o.policy_variables == ("x",) for o in options)
+    assert not initiable_nowhere(green, options)
+    curves = baseline_curves(source, [green], CONFIG, rng_for)
+    learned = smdp_q_learning(green, options, rng_for(("test", 0)), CONFIG)
     np.testing.assert_array_equal(curves["unfactored"][0], learned.episode_rewards)
     assert not np.array_equal(curves["unfactored"][0], curves["none"][0])
 
 
-def test_without_the_none_curve_unfactored_is_learned():
+def test_a_domain_with_every_source_variable_gets_the_options_as_they_are():
     source = corridor(colour="red").options()
-    green = corridor(colour="green")
-    only = baseline_curves(source, [green], CONFIG, rng_for, methods=("unfactored",))
-    both = baseline_curves(source, [green], CONFIG, rng_for)
+    red = corridor(length=9, key=3, door=5, start=1, colour="red")
+    options = unfactored_options(red, source)
+    assert [o.factored_state_set for o in options] == [tuple(sorted(red.variable_names))] * 2
+    assert [o.policy for o in options] == [o.policy for o in source]
+
+
+def test_options_whose_shared_values_never_recur_start_nowhere_and_reuse_the_none_curve():
+    # Both corridors have `wall` by name, but it holds another value in each: no source state recurs.
+    source = corridor(colour="red", extras={"wall": 3}).options()
+    other = corridor(length=9, key=3, door=5, start=1, colour="red", extras={"wall": 5})
+    options = unfactored_options(other, source)
+    assert all("wall" in o.factored_state_set for o in options)
+    assert initiable_nowhere(other, options)
+    assert initiable_nowhere(other, [])
+    curves = baseline_curves(source, [other], CONFIG, rng_for)
+    # What the shortcut stands for: learning with options that never start is learning without them.
+    direct = smdp_q_learning(other, options, rng_for(("test", 0)), CONFIG)
+    np.testing.assert_array_equal(curves["unfactored"][0], direct.episode_rewards)
+    np.testing.assert_array_equal(curves["unfactored"][0], curves["none"][0])
+
+
+def test_options_sharing_no_variable_are_left_out():
+    class Elsewhere:  # a domain named in other words: nothing the red options read
+        variable_names = ("position", "hasGreenKey", "greenDoorOpen")
+
+    assert unfactored_options(Elsewhere(), corridor(colour="red").options()) == []
+
+
+def test_without_the_none_curve_unfactored_is_learned():
+    source = corridor(colour="red", extras={"wall": 3}).options()
+    other = corridor(colour="red", extras={"wall": 5})
+    only = baseline_curves(source, [other], CONFIG, rng_for, methods=("unfactored",))
+    both = baseline_curves(source, [other], CONFIG, rng_for)
     np.testing.assert_array_equal(only["unfactored"], both["unfactored"])
 
 

@@ -13,6 +13,7 @@ from factoring.options import (
     apply_factoring,
     factor_option,
     missing_variables,
+    on_shared_variables,
     project_policy,
     project_states,
     unfactored,
@@ -150,3 +151,21 @@ def test_projected_policy_transfers_to_a_new_layout_and_counts_stuck_runs():
 def test_apply_factoring_leaves_out_options_with_an_empty_phi():
     factored, skipped = apply_factoring([blue_key_option()], {"getBlueKey": set()})
     assert factored == [] and skipped[0].reason == "empty factored state set"
+
+
+def test_on_shared_variables_projects_the_sets_and_votes_the_policy():
+    option = unfactored(
+        Option(
+            "go",
+            ("x", "wall"),
+            frozenset({(0, 1), (0, 2), (1, 2)}),
+            {(0, 1): 3, (0, 2): 1, (1, 2): 1, (2, 2): 0},
+            frozenset({(2, 2)}),
+        )
+    )
+    assert on_shared_variables(option, ("x", "wall", "extra")) is option
+    shared = on_shared_variables(option, ("x", "extra"))
+    assert shared.factored_state_set == ("x",) and shared.policy_variables == ("x",)
+    assert shared.initiation_set == {(0,), (1,)} and shared.termination_set == {(2,)}
+    assert shared.policy == {(0,): 1, (1,): 1, (2,): 0}  # x = 0: actions 3 and 1 tie, the lowest wins
+    assert on_shared_variables(option, ("extra",)) is None
