@@ -129,7 +129,8 @@ def _name(suite: str, command: str) -> str:
 
 def _interval(entry: Mapping[str, Any]) -> str:
     low, high = entry.get("ci95", [None, None])
-    return f"{number(entry['mean'])} [{number(low)}, {number(high)}]"
+    text = f"{number(entry['mean'])} [{number(low)}, {number(high)}]"
+    return f"{text} ({entry['note']})" if entry.get("note") else text  # e.g. a partly imputed curve
 
 
 def _columns(summary: Mapping[str, Any]) -> list[str]:

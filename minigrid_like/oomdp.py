@@ -33,12 +33,14 @@ Choices, and why:
   over four directions it would not be a conjunction DOORMAX can learn.
 * **Goal** and ``on(agent, goal)`` are an addition to Table 4.1: DOORMAX here learns rewards too, and
   "+100 for entering the goal" is the literal ``on(agent, goal)`` of the next state.
-* Noisy variables are objects of a Sensor class: they are in every observation, so an OO-MDP of the
-  observation must carry them, and their random values make every (action, Sensor.value) unlearnable —
-  the failure §4.5 describes. Redundant wall distances are functions of the agent's and walls' positions
-  the description already holds, so by default they are left out (a hand-made OO-MDP would not describe
-  them); ``include_redundant=True`` adds them as WallDistance objects, which DOORMAX finds unlearnable
-  (their change under a move depends on which side the wall cell lies, not a conjunction of the terms).
+* Noisy variables are objects of a Sensor class by default (``include_noise``): they are in every
+  observation, so an OO-MDP of the observation carries them, and their random values make every
+  (action, Sensor.value) unlearnable — the failure §4.5 describes. ``include_noise=False`` leaves them
+  out, as a hand-made description that knows them to be noise would. Redundant wall distances are
+  functions of the agent's and walls' positions the description already holds, so by default they are
+  left out (a hand-made OO-MDP would not describe them); ``include_redundant=True`` adds them as
+  WallDistance objects, which DOORMAX finds unlearnable (their change under a move depends on which side
+  the wall cell lies, not a conjunction of the terms).
 """
 
 from __future__ import annotations
@@ -198,9 +200,17 @@ class GridOODomain(EnvOODomain):
     The OO state is read from the env's latent state and layout; noisy variables from the observation;
     redundant ones (if ``include_redundant``) from the observation and ``env.unwrapped.wall_cells``.
     The local view cells are not described: they are functions of the objects already in the state.
+    ``include_noise=False`` describes no Sensor: the noisy variables stay in the env's observation only.
     """
 
-    def __init__(self, env: gym.Env | None = None, *, include_redundant: bool = False, **env_kwargs):
+    def __init__(
+        self,
+        env: gym.Env | None = None,
+        *,
+        include_redundant: bool = False,
+        include_noise: bool = True,
+        **env_kwargs,
+    ):
         if env is not None and env_kwargs:
             raise ValueError("give either an env or KeyDoorEnv keyword arguments, not both")
         self.env = env if env is not None else KeyDoorEnv(**env_kwargs)
@@ -209,6 +219,7 @@ class GridOODomain(EnvOODomain):
             raise TypeError(f"GridOODomain needs a KeyDoorEnv, got {type(base).__name__}")
         self._base = base
         self.include_redundant = bool(include_redundant)
+        self.include_noise = bool(include_noise)
         self.n_noise = base._noise.n
         self._sensor_names = tuple(f"noise{i + 1}" for i in range(self.n_noise))
         self.n_redundant = base.n_redundant
@@ -239,7 +250,7 @@ class GridOODomain(EnvOODomain):
                 distances = tuple(zip(self._base.wall_cells, (int(v) for v in values), strict=True))
             state = grid_oo_state(layout, latent, distances=distances, walls=self._walls)
             self._states[latent] = state
-        if not self.n_noise:
+        if not (self.n_noise and self.include_noise):
             return state
         noise = observation[len(observation) - self.n_noise :].tolist()
         sensors = [OOObject(name, SENSOR, (v,)) for name, v in zip(self._sensor_names, noise)]

@@ -143,15 +143,20 @@ def table_lines(
     metric: str = "total_reward",
     methods: Iterable[str] | None = None,
 ) -> list[str]:
-    """``metric`` (mean ± std) per method and column (number of tasks, or N added variables)."""
+    """``metric`` (mean ± std) per method and column (number of tasks, or N added variables); a cell whose
+    entry carries a ``note`` (a partly filled curve) is marked ``*`` and its note printed below the table."""
     lines = [f"{'method':<24}" + "".join(f"{column + '=' + str(c):>22}" for c in columns)]
+    notes: list[str] = []
     for method in methods if methods is not None else table:
         cells = []
         for c in columns:
             value = table[method][str(c)][metric]
-            cells.append(f"{value['mean']:>12.0f} ±{value['std']:<8.0f}")
+            mark = "*" if value.get("note") else " "
+            cells.append(f"{value['mean']:>12.0f}{mark}±{value['std']:<8.0f}")
+            if value.get("note"):
+                notes.append(f"  * {method}, {column}={c}: {value['note']}")
         lines.append(f"{method:<24}" + "".join(cells))
-    return lines
+    return lines + notes
 
 
 def phi_lines(

@@ -23,9 +23,10 @@ def _column(summary: Mapping[str, Any], key: str) -> str:
 
 def _cell(value: Any) -> str:
     try:
-        return f"{value['mean']:,.0f} ± {value['std']:,.0f}"
+        text = f"{value['mean']:,.0f} ± {value['std']:,.0f}"
     except (KeyError, TypeError, ValueError):
         return "n/a"  # a null (non-finite) mean or std
+    return f"{text} ({value['note']})" if value.get("note") else text  # e.g. a partly imputed curve
 
 
 def summary_markdown(summary: Mapping[str, Any], metric: str = "total_reward") -> str | None:

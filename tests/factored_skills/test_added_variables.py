@@ -63,8 +63,9 @@ def test_outputs_exist_and_parse(both_runs, kind):
     for per_n in summary["total_reward"].values():
         assert set(per_n) == {"0", "2"}
         for value in per_n.values():
-            assert set(value) == {"mean", "std", "ci95"} and np.isfinite(value["mean"])
-    assert set(summary["methods"]["doormax"]["2"]) >= {"total_reward", "jumpstart", "asymptotic"}
+            assert set(value) - {"note"} == {"mean", "std", "ci95"} and np.isfinite(value["mean"])
+    for variant in ("doormax", "doormax_added_in"):
+        assert set(summary["methods"][variant]["2"]) >= {"total_reward", "jumpstart", "asymptotic"}
     assert "reproduced" in json.dumps(summary["findings"])
     controls = summary["findings"]["learned_phi_controls"]
     assert set(controls) == {"N=0", "N=2"}
@@ -99,24 +100,69 @@ def test_without_added_variables_both_experiments_are_the_same_run(both_runs):
         np.testing.assert_array_equal(redundant[method][:, 0], noisy[method][:, 0])
 
 
-def test_noisy_doormax_is_capped_and_its_curve_filled(both_runs):
+def test_noisy_doormax_is_capped_only_where_it_is_given_the_noise_and_says_so(both_runs):
     out, summary = both_runs["noisy"]
-    measured = summary["doormax"]["measured_episodes"]
-    assert measured["0"]["min"] == 6  # deterministic: always all episodes
-    assert measured["2"]["max"] == 1  # 60 steps = one capped episode, then filled
+    given = summary["doormax"]["doormax_added_in"]
+    assert given["measured_episodes"]["0"]["min"] == 6  # deterministic: always all episodes
+    assert given["measured_episodes"]["2"]["max"] == 1  # 60 steps = one capped episode, then filled
+    assert given["imputed"] == {
+        "0": None,
+        "2": "imputed: 1 of 6 episodes run per test domain, the rest filled with the mean of the last 10 run",
+    }
+    left_out = summary["doormax"]["doormax"]
+    assert left_out["measured_episodes"]["2"]["min"] == 6 and not left_out["curve_filled"]
     curves = np.load(out / "curves.npz")
-    assert np.all(curves["doormax"][0, 1] == curves["doormax"][0, 1, 0])
-    assert curves["doormax_measured_episodes"].tolist() == [[[6], [1]]]
+    assert np.all(curves["doormax_added_in"][0, 1] == curves["doormax_added_in"][0, 1, 0])
+    assert curves["doormax_added_in_measured_episodes"].tolist() == [[[6], [1]]]
+    assert curves["doormax_measured_episodes"].tolist() == [[[6], [6]]]
+    # the note stands beside the number in the summary's table, the terminal table and summary.md
+    cell = summary["methods"]["doormax_added_in"]["2"]
+    assert all(entry["note"] == given["imputed"]["2"] for entry in cell.values())
+    assert "note" not in summary["methods"]["doormax"]["2"]["total_reward"]
+    table = (out / "summary.md").read_text()
+    row = next(line for line in table.splitlines() if line.startswith("| doormax_added_in |"))
+    assert row.endswith(f"({given['imputed']['2']}) |") and given["imputed"]["2"] not in row.split("|")[2]
 
 
-def test_redundant_doormax_is_run_once_and_that_is_exact():
-    """DOORMAX's description leaves the redundant variables out, so N does not change its run."""
+def test_the_imputation_note_reaches_the_reproduce_report():
+    from factored_skills.reproduce import methods_table
+
+    note = "imputed: 1 of 6 episodes run per test domain, the rest filled with the mean of the last 10 run"
+    summary = {
+        "n_values": [0, 2],
+        "methods": {
+            "doormax_added_in": {
+                "0": {"total_reward": {"mean": 5.0, "ci95": [4.0, 6.0]}},
+                "2": {"total_reward": {"mean": -6.0, "ci95": [-6.0, -6.0], "note": note}},
+            }
+        },
+    }
+    (row,) = methods_table(summary)[2:]
+    cells = [c.strip() for c in row.split("|")[1:-1]]
+    assert note not in cells[1] and cells[2].endswith(f"({note})")
+
+
+def test_doormax_without_the_added_variables_is_run_once_and_that_is_exact():
+    """Its description leaves the added variables out, so N does not change its run, in either kind."""
     args = AddedVariablesArgs(episodes=3, max_steps=80)
     layout = sample_suite(0).test[0]
     seed = redundant_seed(0, "test", 0)
-    runs = [doormax_curve("redundant", layout, n, args, np.random.default_rng(5), seed) for n in (0, 6)]
-    np.testing.assert_array_equal(runs[0].curve, runs[1].curve)
-    assert runs[0].steps == runs[1].steps
+    for kind in ("redundant", "noisy"):
+        runs = [
+            doormax_curve(kind, layout, n, args, np.random.default_rng(5), seed, added_in=False)
+            for n in (0, 6)
+        ]
+        np.testing.assert_array_equal(runs[0].curve, runs[1].curve)
+        assert runs[0].steps == runs[1].steps and runs[0].measured == 3
+
+
+def test_doormax_given_the_noise_finds_the_sensors_unlearnable():
+    args = AddedVariablesArgs(episodes=2, max_steps=80)
+    layout = sample_suite(0).test[0]
+    given = doormax_curve("noisy", layout, 3, args, np.random.default_rng(5), 0, added_in=True)
+    assert given.unlearnable and all("/Sensor/" in name for name in given.unlearnable)
+    left_out = doormax_curve("noisy", layout, 3, args, np.random.default_rng(5), 0, added_in=False)
+    assert left_out.unlearnable == []
 
 
 def test_the_seed_draws_the_layouts_of_every_grid_experiment():
@@ -201,7 +247,7 @@ def test_own_options_over_the_abstraction_are_recorded_and_judged(tmp_path, both
     assert {k: claim[k] for k in parts} == parts  # the finding is made of the run's own trend claims
     assert claim["reproduced"] == all(parts.values())
     assert "abstraction_factored_holds_while_none_and_unfactored_fall" not in default["findings"]
-    for method in ("perfect", "none", "unfactored", "doormax"):
+    for method in ("perfect", "none", "unfactored", "doormax", "doormax_added_in"):
         assert summary["total_reward"][method] == default["total_reward"][method]
 
 
@@ -238,7 +284,7 @@ def test_a_finding_flips_when_its_input_is_made_to_flip():
     from factored_skills.experiments.grid.extra_variables_report import findings
 
     ns = (0, 8, 32)
-    falls = {"none": True, "unfactored": True, "doormax": True}
+    falls = {"none": True, "unfactored": True, "doormax_added_in": True}
     found = findings("noisy", _totals(falls, ns), ns, "abstraction")
     assert found["abstraction_factored_holds_while_none_and_unfactored_fall"]["reproduced"] is True
     assert (

@@ -109,14 +109,12 @@ class AddedVariablesArgs(
     train_episodes: int = 0
     """episodes of exploration in each training domain (0 = as many as --episodes)"""
     doormax_noisy_steps: int = 0
-    """environment steps DOORMAX runs per noisy test domain (0 = all episodes; deterministic ones always run
-    in full); the rest of its curve is filled"""
+    """environment steps DOORMAX runs per noisy test domain when its OO-MDP describes the noise (0 = all
+    episodes; every other DOORMAX run is in full); the rest of its curve is filled, and marked as such"""
     doormax_gamma: float = 0.95
     """DOORMAX's planning discount"""
     doormax_k: int = 3
     """DOORMAX's maximum number of effects per effect type"""
-    doormax_include_redundant: bool = False
-    """describe redundant variables as WallDistance objects in DOORMAX's OO-MDP (run for every N)"""
     top_level: str = "full"
     """the factored options' top-level Q-table is keyed by the 'full' observation, or by the
     'abstraction' the factoring implies: agent variables and the union of phi (baselines keep the full one)"""

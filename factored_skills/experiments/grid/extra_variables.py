@@ -19,12 +19,14 @@ Per seed, and for every number ``N`` of added variables (``--n-values``):
    Q-table keyed by the whole observation, noise included; ``abstraction``: keyed by the
    abstraction the factoring implies, the agent's variables and the union of φ, :mod:`factoring.
    abstraction`). The baselines always learn over the full observation.
-4. **DOORMAX** learns every test domain from scratch through the grid OO-MDP
+4. **DOORMAX** learns every test domain from scratch through the grid OO-MDP, both without the added
+   variables (``doormax``) and with them described (``doormax_added_in``)
    (:mod:`factored_skills.experiments.grid.doormax_runs`).
 
 Two budgets exist because noise makes parts of the protocol expensive; the noisy preset trims both and
-``summary.json``'s ``args`` records them. ``--doormax-noisy-steps`` caps DOORMAX's steps per noisy test
-domain (it never sees a state twice there, so it explores at random for whole episodes).
+``summary.json``'s ``args`` records them. ``--doormax-noisy-steps`` caps the steps of ``doormax_added_in``
+per noisy test domain (it never sees a state twice there, so it explores at random for whole episodes);
+the tables mark the curves it filled.
 ``--train-episodes`` sets the exploration episodes per training domain apart from the test domains'
 ``--episodes``: with noise no observation repeats, random exploration logs an execution for nearly every
 step, and refitting trees over continuous noise columns on such logs grows with their size. The README
@@ -45,7 +47,13 @@ from factored_skills.experiments.grid.arguments import (
     AddedVariablesArgs,
     parse_n_values,
 )
-from factored_skills.experiments.grid.doormax_runs import DoormaxCurve, doormax_n, doormax_unit
+from factored_skills.experiments.grid.doormax_runs import (
+    DOORMAX_VARIANTS,
+    DoormaxCurve,
+    doormax_unit,
+    doormax_units,
+    unit_of,
+)
 from factored_skills.experiments.grid.extra_variable_domains import (
     EXPERIMENT_CODE,
     Kind,
@@ -80,13 +88,13 @@ class AddedRun:
     training: np.ndarray
     """``(N values, training tasks, training episodes)``: the learning curves in the training domains."""
     baselines: dict[str, np.ndarray]
-    """``perfect`` / ``none`` / ``unfactored`` / ``doormax`` -> ``(N values, episodes)``."""
-    doormax_measured: np.ndarray
-    """``(N values, test domains)``: DOORMAX episodes actually run (the rest of the curve is filled)."""
-    doormax_steps: np.ndarray
-    """``(N values, test domains)``: DOORMAX environment steps."""
-    doormax_unlearnable: list[dict[str, int]]
-    """Per N: unlearnable (action/class/attribute) -> in how many test domains."""
+    """Every registered method and each DOORMAX variant -> ``(N values, episodes)``."""
+    doormax_measured: dict[str, np.ndarray]
+    """Per DOORMAX variant, ``(N values, test domains)``: episodes actually run (the rest is filled)."""
+    doormax_steps: dict[str, np.ndarray]
+    """Per DOORMAX variant, ``(N values, test domains)``: environment steps."""
+    doormax_unlearnable: dict[str, list[dict[str, int]]]
+    """Per DOORMAX variant, per N: unlearnable (action/class/attribute) -> in how many test domains."""
     factored_sets: list[list[dict[str, list[str]]]]
     """Per N, per task count: φ per option after grouping."""
     raw_factored_sets: list[list[dict[str, list[str]]]]
@@ -106,19 +114,18 @@ class AddedRun:
 
 
 def units(kind: Kind, args: AddedVariablesArgs) -> list[Unit]:
-    """Per seed: the SMDP methods at every N (``smdp``, method ``n<N>``), then DOORMAX at every N it sees."""
+    """Per seed: the SMDP methods at every N (``smdp``, method ``n<N>``), then DOORMAX's runs
+    (:func:`~factored_skills.experiments.grid.doormax_runs.doormax_units`)."""
     smdp = [Unit("smdp", seed, f"n{n}") for seed in range(args.seeds) for n in args.ns]
-    doormax_ns = sorted({doormax_n(kind, args, n) for n in args.ns})
-    return smdp + [Unit("doormax", seed, f"n{n}") for seed in range(args.seeds) for n in doormax_ns]
+    return smdp + [Unit("doormax", seed, u) for seed in range(args.seeds) for u in doormax_units(args.ns)]
 
 
 def run_unit(payload: tuple[Kind, AddedVariablesArgs], unit: Unit) -> dict | list[DoormaxCurve]:
     """One unit: the SMDP methods for one (seed, N), or DOORMAX in the seed's test domains at one N."""
     kind, args = payload
-    n = int(unit.method[1:])
     if unit.stage == "doormax":
-        return doormax_unit(kind, args, unit.seed, n)
-    return smdp_unit(kind, args, unit.seed, n)
+        return doormax_unit(kind, args, unit.seed, unit.method)
+    return smdp_unit(kind, args, unit.seed, int(unit.method[1:]))
 
 
 def _truth_domain(kind: Kind, args: AddedVariablesArgs, seed: int, domain, layout, split: str, index: int):
@@ -245,7 +252,10 @@ def assemble(kind: Kind, args: AddedVariablesArgs, results: Mapping[Unit, object
     """One seed's :class:`AddedRun` from its units' results."""
     train_idx, test_idx, train_layouts, _ = seed_layouts(args, seed)
     parts = [results[Unit("smdp", seed, f"n{n}")] for n in args.ns]
-    doormax = [results[Unit("doormax", seed, f"n{doormax_n(kind, args, n)}")] for n in args.ns]
+    doormax = {
+        variant: [results[Unit("doormax", seed, unit_of(variant, n))] for n in args.ns]
+        for variant in DOORMAX_VARIANTS
+    }
     return AddedRun(
         seed=seed,
         n_values=args.ns,
@@ -253,11 +263,23 @@ def assemble(kind: Kind, args: AddedVariablesArgs, results: Mapping[Unit, object
         training=np.stack([p["training"] for p in parts]),
         baselines={
             **{m.name: np.stack([p[m.name] for p in parts]) for m in registry.compared()},
-            "doormax": np.stack([np.mean([r.curve for r in runs], axis=0) for runs in doormax]),
+            **{
+                variant: np.stack([np.mean([r.curve for r in runs], axis=0) for runs in per_n])
+                for variant, per_n in doormax.items()
+            },
         },
-        doormax_measured=np.array([[r.measured for r in runs] for runs in doormax], dtype=np.int64),
-        doormax_steps=np.array([[r.steps for r in runs] for runs in doormax], dtype=np.int64),
-        doormax_unlearnable=[dict(Counter(name for r in runs for name in r.unlearnable)) for runs in doormax],
+        doormax_measured={
+            v: np.array([[r.measured for r in runs] for runs in per_n], dtype=np.int64)
+            for v, per_n in doormax.items()
+        },
+        doormax_steps={
+            v: np.array([[r.steps for r in runs] for runs in per_n], dtype=np.int64)
+            for v, per_n in doormax.items()
+        },
+        doormax_unlearnable={
+            v: [dict(Counter(name for r in runs for name in r.unlearnable)) for runs in per_n]
+            for v, per_n in doormax.items()
+        },
         factored_sets=[p["factored_sets"] for p in parts],
         raw_factored_sets=[p["raw_factored_sets"] for p in parts],
         skipped=[p["skipped"] for p in parts],

@@ -2,7 +2,7 @@
 
 Outputs in ``--out``: ``summary.json`` (total reward per method per N with mean and std, all metrics, the
 training domains' total reward per task, φ consensus, the share of φ holding added variables, DOORMAX's
-budget and unlearnable attributes, findings), ``curves.npz`` (every curve behind every point, described by
+budget and unlearnable attributes per variant, findings), ``curves.npz`` (every curve behind every point, described by
 its ``curves_readme``; the training-domain curves too), ``factored_sets.json`` (per seed, N and task count),
 ``total_reward_vs_n.png`` (Fig. 4.9 / 4.10, std bars) and ``learning_curves_n<N>.png`` (Appendix C: every
 method at one N).
@@ -18,7 +18,9 @@ from pathlib import Path
 import numpy as np
 
 from factored_skills.experiments.args import config_of
-from factored_skills.experiments.grid.doormax_runs import DOORMAX_FILL_WINDOW
+from factored_skills.experiments.grid.doormax_report import LABELS as DOORMAX_LABELS
+from factored_skills.experiments.grid.doormax_report import doormax_summary, mark_imputed, measured_of
+from factored_skills.experiments.grid.doormax_runs import DOORMAX_VARIANTS
 from factored_skills.experiments.grid.extra_variable_domains import Kind, seed_layouts
 from factored_skills.experiments.grid.extra_variables import (
     AddedRun,
@@ -46,11 +48,11 @@ __all__ = ["experiment", "findings", "report", "summarise_runs"]
 
 
 def methods() -> tuple[str, ...]:
-    """Table order: the learned φ, the baselines, DOORMAX (this experiment's own), then every other
-    registered method (:mod:`factoring.methods`)."""
+    """Table order: the learned φ, the baselines, DOORMAX both ways (this experiment's own), then every
+    other registered method (:mod:`factoring.methods`)."""
     baselines = [m.name for m in BASELINES]
     others = [m.name for m in registry.compared() if m.name not in baselines]
-    return ("factored", *baselines, "doormax", *others)
+    return ("factored", *baselines, *DOORMAX_VARIANTS, *others)
 
 
 def labels() -> dict[str, str]:
@@ -58,11 +60,16 @@ def labels() -> dict[str, str]:
     return {
         "factored": "factored options",
         **method_labels(),
-        "doormax": "DOORMAX (OO-MDP)",
+        **DOORMAX_LABELS,
     }
 
 
-PLOT_STYLES = {**STYLES, "factored options": {"color": "tab:blue"}, "DOORMAX (OO-MDP)": {"color": "tab:red"}}
+PLOT_STYLES = {
+    **STYLES,
+    "factored options": {"color": "tab:blue"},
+    DOORMAX_LABELS["doormax"]: {"color": "tab:red"},
+    DOORMAX_LABELS["doormax_added_in"]: {"color": "tab:pink"},
+}
 
 
 def _curves(runs: Sequence[AddedRun]) -> dict[str, np.ndarray]:
@@ -134,9 +141,9 @@ def findings(
     else:
         result = {
             "factored_holds": {"reproduced": trend["factored"]["holds"]["reproduced"], **trend["factored"]},
-            "doormax_unfactored_and_q_learning_fall": {
-                "reproduced": all(falls(m) for m in ("doormax", "unfactored", "none")),
-                **{m: trend[m] for m in ("doormax", "unfactored", "none")},
+            "doormax_unfactored_and_q_learning_fall": {  # the DOORMAX that is given the noise, as §4.5's
+                "reproduced": all(falls(m) for m in ("doormax_added_in", "unfactored", "none")),
+                **{m: trend[m] for m in ("doormax_added_in", "unfactored", "none")},
             },
         }
     if top_level == "abstraction":
@@ -199,15 +206,7 @@ def summarise_runs(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun
         for i, n in enumerate(ns)
     }
     prefix = "wallDist" if kind == "redundant" else "noise"
-    measured = np.stack([r.doormax_measured for r in runs])  # (seeds, N, test domains)
-    doormax_steps = np.stack([r.doormax_steps for r in runs])
-    unlearnable: dict[str, dict[str, int]] = {}
-    for i, n in enumerate(ns):
-        merged: Counter[str] = Counter()
-        for run in runs:
-            merged.update(run.doormax_unlearnable[i])
-        unlearnable[str(n)] = dict(sorted(merged.items()))
-    reused = kind == "redundant" and not args.doormax_include_redundant
+    mark_imputed(table, runs, args)
     return {
         "experiment": f"grid {kind}",
         "dissertation": "section 4.5, "
@@ -249,24 +248,7 @@ def summarise_runs(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun
         "stuck_executions_per_seed": {
             str(n): float(np.mean([r.stuck[i] for r in runs])) for i, n in enumerate(ns)
         },
-        "doormax": {
-            "max_steps_per_noisy_test_domain": args.doormax_noisy_steps or None,
-            "measured_episodes": {
-                str(n): {
-                    "mean": float(measured[:, i].mean()),
-                    "min": int(measured[:, i].min()),
-                    "max": int(measured[:, i].max()),
-                }
-                for i, n in enumerate(ns)
-            },
-            "curve_filled": bool((measured < args.episodes).any()),
-            "fill_rule": f"mean return of the last {DOORMAX_FILL_WINDOW} measured episodes",
-            "mean_steps_per_test_domain": {
-                str(n): float(doormax_steps[:, i].mean()) for i, n in enumerate(ns)
-            },
-            "run_once_for_every_n": reused,
-            "unlearnable_test_domains": unlearnable,
-        },
+        "doormax": doormax_summary(args, runs),
         "findings": findings(kind, {m: curves[m].sum(axis=-1) for m in methods()}, ns, args.top_level),
     }
 
@@ -293,23 +275,26 @@ def _plots(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun], summa
         )
     ]
     curves = _curves(runs)
-    measured = np.stack([r.doormax_measured for r in runs])
+    measured = {variant: measured_of(runs, variant) for variant in DOORMAX_VARIANTS}
     for i, n in enumerate(ns):
-        shown = int(measured[:, i].min())
-        doormax_label = LABELS["doormax"]
-        if shown < args.episodes:
-            doormax_label += f": {shown}+ episode{'s' * (shown > 1)} run, rest filled (dashed)"
+        dashed = {}  # a DOORMAX variant's label -> its curve, marked where it was filled
+        for variant in DOORMAX_VARIANTS:
+            shown = int(measured[variant][:, i].min())
+            label = LABELS[variant]
+            if shown < args.episodes:
+                label += f": {shown}+ episode{'s' * (shown > 1)} run, rest filled (dashed)"
+            dashed[label] = (variant, shown < args.episodes)
         labelled = {
             f"{LABELS['factored']} ({args.n_train} tasks)": curves["factored"][:, i],
             **{LABELS[m.name]: curves[m.name][:, i] for m in registry.compared()},
-            doormax_label: curves["doormax"][:, i],
+            **{label: curves[variant][:, i] for label, (variant, _) in dashed.items()},
         }
         styles = {
             **PLOT_STYLES,
             f"{LABELS['factored']} ({args.n_train} tasks)": PLOT_STYLES["factored options"],
-            doormax_label: {
-                **PLOT_STYLES["DOORMAX (OO-MDP)"],
-                **({"linestyle": "--"} if shown < args.episodes else {}),
+            **{
+                label: {**PLOT_STYLES[LABELS[variant]], **({"linestyle": "--"} if filled else {})}
+                for label, (variant, filled) in dashed.items()
             },
         }
         title = f"grid {kind}, N = {n} {what} variables ({len(runs)} seeds)"
@@ -353,26 +338,27 @@ def report(kind: Kind, args: AddedVariablesArgs, results: Mapping[Unit, object],
         lines += phi_lines(
             title, runs[0].factored_sets[i][-1], before=runs[0].raw_factored_sets[i][-1], compact=compact
         )
-    measured = summary["doormax"]["measured_episodes"]
-    lines.append(
-        "\nDOORMAX episodes run per test domain (rest of the curve filled): "
-        + ", ".join(f"N={n}: {measured[str(n)]['min']}..{measured[str(n)]['max']}" for n in ns)
-    )
+    for variant in DOORMAX_VARIANTS:
+        measured = summary["doormax"][variant]["measured_episodes"]
+        lines.append(
+            f"\n{variant}: episodes run per test domain of {args.episodes} (rest of the curve filled): "
+            + ", ".join(f"N={n}: {measured[str(n)]['min']}..{measured[str(n)]['max']}" for n in ns)
+        )
     return Outputs(
         summary=summary,
         factored_sets=factored_sets,
         curves={
             **_curves(runs),
             "training": np.stack([r.training for r in runs]),
-            "doormax_measured_episodes": np.stack([r.doormax_measured for r in runs]),
+            **{f"{v}_measured_episodes": measured_of(runs, v) for v in DOORMAX_VARIANTS},
             "n_values": np.array(ns),
             "seeds": np.array([r.seed for r in runs]),
         },
-        curves_readme="factored (after the last training task), perfect, none, unfactored, doormax: (seeds, N "
-        "values, episodes), each averaged over the seed's test domains; training: (seeds, N values, training "
-        "tasks, training episodes), the curves in the training domains; doormax_measured_episodes: (seeds, N "
-        "values, test domains), the DOORMAX episodes actually run (later episodes of its curve are filled, see "
-        "summary.json)",
+        curves_readme="factored (after the last training task), every other method, doormax and doormax_added_in: "
+        "(seeds, N values, episodes), each averaged over the seed's test domains; training: (seeds, N values, "
+        "training tasks, training episodes), the curves in the training domains; <variant>_measured_episodes: "
+        "(seeds, N values, test domains), the episodes that DOORMAX variant actually ran (later episodes of its "
+        "curve are filled, see summary.json)",
         figures=_plots(kind, args, runs, summary, out),
         lines=lines + findings_lines(summary["findings"], skip=("trend_per_method",)),
     )

@@ -5,8 +5,8 @@ observation is the global state, the 5 x 5 local view and ``wallDist1..N``, the 
 the agent to ``N`` wall cells drawn once per domain (so the same name measures the distance to a different
 wall in every domain) — deterministic functions of the agent's position, irrelevant to the task. N in
 {0, 4, 8, 16, 32}, episode cap 1000, 10 seeds; methods factored (t = 50 % grouping, after 6 training
-tasks), perfect, none, unfactored and DOORMAX, whose hand-made OO-MDP does not describe the added
-variables.
+tasks), perfect, none, unfactored and DOORMAX both ways: ``doormax``, whose hand-made OO-MDP does not
+describe the added variables (the finding's), and ``doormax_added_in``, with them as WallDistance objects.
 
 Expected (§4.5): DOORMAX is best; the factored options stay flat as N grows; unfactored options and
 Q-learning without options fall.
