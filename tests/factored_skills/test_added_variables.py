@@ -59,12 +59,13 @@ def test_outputs_exist_and_parse(both_runs, kind):
     out, summary = both_runs[kind]
     assert summary["experiment"] == f"grid {kind}"
     assert summary["n_values"] == [0, 2]
-    assert set(summary["total_reward"]) == set(methods())
+    shown = methods() if kind == "noisy" else methods(("doormax",))  # redundant: on request (a flag)
+    assert set(summary["total_reward"]) == set(shown)
     for per_n in summary["total_reward"].values():
         assert set(per_n) == {"0", "2"}
         for value in per_n.values():
             assert set(value) - {"note"} == {"mean", "std", "ci95"} and np.isfinite(value["mean"])
-    for variant in ("doormax", "doormax_added_in"):
+    for variant in (m for m in shown if m.startswith("doormax")):
         assert set(summary["methods"][variant]["2"]) >= {"total_reward", "jumpstart", "asymptotic"}
     assert "reproduced" in json.dumps(summary["findings"])
     controls = summary["findings"]["learned_phi_controls"]
@@ -75,7 +76,7 @@ def test_outputs_exist_and_parse(both_runs, kind):
     for name in ("total_reward_vs_n.png", "learning_curves_n0.png", "learning_curves_n2.png"):
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     curves = np.load(out / "curves.npz")
-    for method in methods():
+    for method in shown:
         assert curves[method].shape == (1, 2, 6)
     assert curves["training"].shape == (1, 2, 2, 4)
     sets = json.loads((out / "factored_sets.json").read_text())
@@ -85,7 +86,7 @@ def test_outputs_exist_and_parse(both_runs, kind):
 def test_the_total_reward_is_the_area_under_the_saved_curves(both_runs):
     out, summary = both_runs["redundant"]
     curves = np.load(out / "curves.npz")
-    for method in methods():
+    for method in methods(("doormax",)):
         for i, n in enumerate(summary["n_values"]):
             assert summary["total_reward"][method][str(n)]["mean"] == pytest.approx(
                 curves[method][0, i].sum()
@@ -96,7 +97,7 @@ def test_without_added_variables_both_experiments_are_the_same_run(both_runs):
     """N = 0 is the plain 5x5 view in both, with the same random streams: every method agrees exactly."""
     redundant = np.load(both_runs["redundant"][0] / "curves.npz")
     noisy = np.load(both_runs["noisy"][0] / "curves.npz")
-    for method in methods():
+    for method in methods(("doormax",)):
         np.testing.assert_array_equal(redundant[method][:, 0], noisy[method][:, 0])
 
 
@@ -154,6 +155,16 @@ def test_doormax_without_the_added_variables_is_run_once_and_that_is_exact():
         ]
         np.testing.assert_array_equal(runs[0].curve, runs[1].curve)
         assert runs[0].steps == runs[1].steps and runs[0].measured == 3
+
+
+def test_redundant_runs_doormax_with_the_wall_distances_described_on_request():
+    from factored_skills.experiments.grid.extra_variables import units
+
+    plain = AddedVariablesArgs(seeds=1, n_values="0,4,8")
+    asked = AddedVariablesArgs(seeds=1, n_values="0,4,8", doormax_include_redundant=True)
+    assert [u.method for u in units("redundant", plain) if u.stage == "doormax"] == ["n0"]
+    assert [u.method for u in units("redundant", asked) if u.stage == "doormax"] == ["n0", "in4", "in8"]
+    assert [u.method for u in units("noisy", plain) if u.stage == "doormax"] == ["n0", "in4", "in8"]
 
 
 def test_doormax_given_the_noise_finds_the_sensors_unlearnable():

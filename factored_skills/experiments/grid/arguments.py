@@ -115,6 +115,9 @@ class AddedVariablesArgs(
     """DOORMAX's planning discount"""
     doormax_k: int = 3
     """DOORMAX's maximum number of effects per effect type"""
+    doormax_include_redundant: bool = False
+    """grid redundant: also run DOORMAX with the wall distances described as WallDistance objects
+    (doormax_added_in, every N; about 10 times DOORMAX's time at N = 32); grid noisy always runs both"""
     top_level: str = "full"
     """the factored options' top-level Q-table is keyed by the 'full' observation, or by the
     'abstraction' the factoring implies: agent variables and the union of phi (baselines keep the full one)"""

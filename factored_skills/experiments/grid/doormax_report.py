@@ -1,8 +1,8 @@
 """DOORMAX's part of the outputs of `grid redundant` and `grid noisy`: both variants' budgets, and the
 note every table prints beside a number whose curves were partly filled.
 
-The two variants (:data:`~factored_skills.experiments.grid.doormax_runs.DOORMAX_VARIANTS`) are curves of
-their own in every table and figure. A capped run fills its curve after the episodes it ran
+The variants a run made (:func:`~factored_skills.experiments.grid.doormax_runs.doormax_variants`) are curves
+of their own in every table and figure. A capped run fills its curve after the episodes it ran
 (:mod:`factored_skills.experiments.grid.doormax_runs`); :func:`mark_imputed` writes the
 :func:`~factored_skills.experiments.grid.doormax_runs.imputed_note` into each metric of such a cell of
 ``summary.json``'s ``methods`` table, so the terminal table, ``summary.md`` and the reproduce report each
@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from factored_skills.experiments.grid.doormax_runs import DOORMAX_FILL_WINDOW, DOORMAX_VARIANTS, imputed_note
+from factored_skills.experiments.grid.doormax_runs import DOORMAX_FILL_WINDOW, imputed_note
 
 __all__ = ["LABELS", "doormax_summary", "mark_imputed", "measured_of"]
 
@@ -37,7 +37,7 @@ def mark_imputed(
     table: Mapping[str, Mapping[str, Mapping[str, dict]]], runs: Sequence[Any], args: Any
 ) -> None:
     """Write the imputation note into every metric of each DOORMAX cell (variant, N) that was filled."""
-    for variant in DOORMAX_VARIANTS:
+    for variant in runs[0].doormax_measured:
         measured = measured_of(runs, variant)
         for i, n in enumerate(args.ns):
             note = imputed_note(measured[:, i], args.episodes)
@@ -55,12 +55,13 @@ def doormax_summary(args: Any, runs: Sequence[Any]) -> dict:
             "doormax": "the OO-MDP of Table 4.1 without the added variables: one run per seed and test domain, "
             "the same OO-MDP at every N",
             "doormax_added_in": "the added variables described in the OO-MDP (noise as Sensor objects, wall "
-            "distances as WallDistance objects): run at every N > 0, the run above at N = 0",
+            "distances as WallDistance objects): run at every N > 0, the run above at N = 0; always in grid "
+            "noisy, in grid redundant with --doormax-include-redundant",
         },
         "max_steps_per_noisy_test_domain": args.doormax_noisy_steps or None,
         "fill_rule": f"mean return of the last {DOORMAX_FILL_WINDOW} measured episodes",
     }
-    for variant in DOORMAX_VARIANTS:
+    for variant in runs[0].doormax_measured:
         measured = measured_of(runs, variant)
         steps = np.stack([r.doormax_steps[variant] for r in runs])
         unlearnable: dict[str, dict[str, int]] = {}

@@ -13,7 +13,8 @@ both experiments:
     is exact).
 ``doormax_added_in`` (the added variables described)
     Noisy variables as Sensor objects, redundant ones as WallDistance objects: an OO-MDP of the whole
-    observation. Run at every ``N > 0``; at ``N = 0`` it is the run above. With noise no state repeats, so
+    observation. Run at every ``N > 0``; at ``N = 0`` it is the run above. Always in `grid noisy`; in
+    `grid redundant` with ``--doormax-include-redundant true`` (:func:`doormax_variants`). With noise no state repeats, so
     DOORMAX never knows a transition there and explores at random (the failure §4.5 describes).
 
 DOORMAX plans with its own discount (``--doormax-gamma``) and learns rewards too.
@@ -50,6 +51,7 @@ __all__ = [
     "doormax_curve",
     "doormax_unit",
     "doormax_units",
+    "doormax_variants",
     "imputed_note",
     "unit_of",
 ]
@@ -58,6 +60,15 @@ DOORMAX_FILL_WINDOW = 10
 
 DOORMAX_VARIANTS: dict[str, bool] = {"doormax": False, "doormax_added_in": True}
 """Curve name -> whether its OO-MDP describes the added variables (module docstring)."""
+
+
+def doormax_variants(kind: Kind, args: Any) -> tuple[str, ...]:
+    """The DOORMAX curves a run makes: both in `grid noisy`; in `grid redundant` the described one only
+    with ``--doormax-include-redundant`` (its WallDistance objects make every step slower: at N = 32 a
+    run takes about 10 times as long as without them)."""
+    if kind == "noisy" or args.doormax_include_redundant:
+        return tuple(DOORMAX_VARIANTS)
+    return ("doormax",)
 
 
 @dataclass
@@ -117,9 +128,9 @@ def unit_of(variant: str, n: int) -> str:
     return f"in{n}" if DOORMAX_VARIANTS[variant] and n else "n0"
 
 
-def doormax_units(ns: Sequence[int]) -> list[str]:
-    """The DOORMAX units of one seed for the numbers ``ns`` of added variables."""
-    return list(dict.fromkeys(unit_of(variant, n) for variant in DOORMAX_VARIANTS for n in ns))
+def doormax_units(ns: Sequence[int], variants: Sequence[str]) -> list[str]:
+    """The DOORMAX units of one seed for the numbers ``ns`` of added variables and the ``variants``."""
+    return list(dict.fromkeys(unit_of(variant, n) for variant in variants for n in ns))
 
 
 def doormax_unit(kind: Kind, args: Any, seed: int, unit: str) -> list[DoormaxCurve]:

@@ -48,10 +48,10 @@ from factored_skills.experiments.grid.arguments import (
     parse_n_values,
 )
 from factored_skills.experiments.grid.doormax_runs import (
-    DOORMAX_VARIANTS,
     DoormaxCurve,
     doormax_unit,
     doormax_units,
+    doormax_variants,
     unit_of,
 )
 from factored_skills.experiments.grid.extra_variable_domains import (
@@ -88,7 +88,7 @@ class AddedRun:
     training: np.ndarray
     """``(N values, training tasks, training episodes)``: the learning curves in the training domains."""
     baselines: dict[str, np.ndarray]
-    """Every registered method and each DOORMAX variant -> ``(N values, episodes)``."""
+    """Every registered method and each DOORMAX variant run -> ``(N values, episodes)``."""
     doormax_measured: dict[str, np.ndarray]
     """Per DOORMAX variant, ``(N values, test domains)``: episodes actually run (the rest is filled)."""
     doormax_steps: dict[str, np.ndarray]
@@ -117,7 +117,8 @@ def units(kind: Kind, args: AddedVariablesArgs) -> list[Unit]:
     """Per seed: the SMDP methods at every N (``smdp``, method ``n<N>``), then DOORMAX's runs
     (:func:`~factored_skills.experiments.grid.doormax_runs.doormax_units`)."""
     smdp = [Unit("smdp", seed, f"n{n}") for seed in range(args.seeds) for n in args.ns]
-    return smdp + [Unit("doormax", seed, u) for seed in range(args.seeds) for u in doormax_units(args.ns)]
+    doormax = doormax_units(args.ns, doormax_variants(kind, args))
+    return smdp + [Unit("doormax", seed, u) for seed in range(args.seeds) for u in doormax]
 
 
 def run_unit(payload: tuple[Kind, AddedVariablesArgs], unit: Unit) -> dict | list[DoormaxCurve]:
@@ -254,7 +255,7 @@ def assemble(kind: Kind, args: AddedVariablesArgs, results: Mapping[Unit, object
     parts = [results[Unit("smdp", seed, f"n{n}")] for n in args.ns]
     doormax = {
         variant: [results[Unit("doormax", seed, unit_of(variant, n))] for n in args.ns]
-        for variant in DOORMAX_VARIANTS
+        for variant in doormax_variants(kind, args)
     }
     return AddedRun(
         seed=seed,

@@ -47,12 +47,17 @@ from factoring.sweep import Unit
 __all__ = ["experiment", "findings", "report", "summarise_runs"]
 
 
-def methods() -> tuple[str, ...]:
-    """Table order: the learned φ, the baselines, DOORMAX both ways (this experiment's own), then every
-    other registered method (:mod:`factoring.methods`)."""
+def methods(variants: Sequence[str] = tuple(DOORMAX_VARIANTS)) -> tuple[str, ...]:
+    """Table order: the learned φ, the baselines, the DOORMAX ``variants`` run (this experiment's own),
+    then every other registered method (:mod:`factoring.methods`)."""
     baselines = [m.name for m in BASELINES]
     others = [m.name for m in registry.compared() if m.name not in baselines]
-    return ("factored", *baselines, *DOORMAX_VARIANTS, *others)
+    return ("factored", *baselines, *variants, *others)
+
+
+def _methods_of(runs: Sequence[AddedRun]) -> tuple[str, ...]:
+    """:func:`methods` with the DOORMAX variants the runs made."""
+    return methods(tuple(runs[0].doormax_measured))
 
 
 def labels() -> dict[str, str]:
@@ -75,7 +80,7 @@ PLOT_STYLES = {
 def _curves(runs: Sequence[AddedRun]) -> dict[str, np.ndarray]:
     """Method -> ``(seeds, N values, episodes)``; factored after the last training task."""
     curves = {"factored": np.stack([r.factored for r in runs])}
-    for name in methods()[1:]:
+    for name in _methods_of(runs)[1:]:
         curves[name] = np.stack([r.baselines[name] for r in runs])
     return curves
 
@@ -107,9 +112,9 @@ def findings(
     fall."""
     ns = list(ns)
     first, last = ns[0], ns[-1]
-    trend = {method: _trend(totals[method], ns, first, last) for method in methods()}
+    trend = {method: _trend(totals[method], ns, first, last) for method in totals}
     if first == 0 and len(ns) > 2:  # the same test among domains that all have added variables
-        for method in methods():
+        for method in totals:
             trend[method]["among_n_above_0"] = _trend(totals[method], ns, ns[1], last)
 
     def falls(method: str) -> bool:
@@ -189,7 +194,7 @@ def summarise_runs(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun
     curves = _curves(runs)
     none = curves["none"]
     table: dict[str, dict[str, dict[str, dict[str, float]]]] = {}
-    for method in methods():
+    for method in _methods_of(runs):
         table[method] = {
             str(n): curve_summary(curves[method][:, i], none[:, i], args.threshold) for i, n in enumerate(ns)
         }
@@ -249,7 +254,7 @@ def summarise_runs(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun
             str(n): float(np.mean([r.stuck[i] for r in runs])) for i, n in enumerate(ns)
         },
         "doormax": doormax_summary(args, runs),
-        "findings": findings(kind, {m: curves[m].sum(axis=-1) for m in methods()}, ns, args.top_level),
+        "findings": findings(kind, {m: c.sum(axis=-1) for m, c in curves.items()}, ns, args.top_level),
     }
 
 
@@ -262,7 +267,7 @@ def _plots(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun], summa
     total = summary["total_reward"]
     series = {
         LABELS[m]: ([total[m][str(n)]["mean"] for n in ns], [total[m][str(n)]["std"] for n in ns])
-        for m in methods()
+        for m in _methods_of(runs)
     }
     figures = [
         lambda: plot_metric_versus(
@@ -275,10 +280,10 @@ def _plots(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun], summa
         )
     ]
     curves = _curves(runs)
-    measured = {variant: measured_of(runs, variant) for variant in DOORMAX_VARIANTS}
+    measured = {variant: measured_of(runs, variant) for variant in runs[0].doormax_measured}
     for i, n in enumerate(ns):
         dashed = {}  # a DOORMAX variant's label -> its curve, marked where it was filled
-        for variant in DOORMAX_VARIANTS:
+        for variant in measured:
             shown = int(measured[variant][:, i].min())
             label = LABELS[variant]
             if shown < args.episodes:
@@ -330,7 +335,7 @@ def report(kind: Kind, args: AddedVariablesArgs, results: Mapping[Unit, object],
         f"{args.n_test} test domains, {args.view_size}x{args.view_size} view, {args.episodes} episodes "
         f"of at most {args.max_steps} steps",
         "\ntotal reward (area under the curve), mean ± std over seeds; N = number of added variables:",
-        *table_lines(summary["methods"], ns, column="N", methods=methods()),
+        *table_lines(summary["methods"], ns, column="N", methods=_methods_of(runs)),
     ]
     compact = ("v", "wallDist", "noise")
     for i, n in enumerate(ns):
@@ -338,7 +343,7 @@ def report(kind: Kind, args: AddedVariablesArgs, results: Mapping[Unit, object],
         lines += phi_lines(
             title, runs[0].factored_sets[i][-1], before=runs[0].raw_factored_sets[i][-1], compact=compact
         )
-    for variant in DOORMAX_VARIANTS:
+    for variant in runs[0].doormax_measured:
         measured = summary["doormax"][variant]["measured_episodes"]
         lines.append(
             f"\n{variant}: episodes run per test domain of {args.episodes} (rest of the curve filled): "
@@ -350,7 +355,7 @@ def report(kind: Kind, args: AddedVariablesArgs, results: Mapping[Unit, object],
         curves={
             **_curves(runs),
             "training": np.stack([r.training for r in runs]),
-            **{f"{v}_measured_episodes": measured_of(runs, v) for v in DOORMAX_VARIANTS},
+            **{f"{v}_measured_episodes": measured_of(runs, v) for v in runs[0].doormax_measured},
             "n_values": np.array(ns),
             "seeds": np.array([r.seed for r in runs]),
         },
