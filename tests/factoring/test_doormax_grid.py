@@ -160,3 +160,13 @@ def test_the_adapter_rejects_what_it_cannot_describe():
         GridOODomain(gym.make("FactoredSkills/KeyDoor-v0"), view_size=5)
     with pytest.raises(TypeError, match="KeyDoorEnv"):
         GridOODomain(gym.make("CartPole-v1"))
+
+
+def test_noisy_variables_are_sensors_unless_left_out():
+    given = GridOODomain(view_size=5, n_noise=3)
+    assert len(given.reset(seed=0).of_class("Sensor")) == 3
+    left_out = GridOODomain(view_size=5, n_noise=3, include_noise=False)
+    state = left_out.reset(seed=0)
+    assert not state.of_class("Sensor")
+    plain = GridOODomain(view_size=5)  # the same objects as without noise at all
+    assert state == plain.reset(seed=0)
