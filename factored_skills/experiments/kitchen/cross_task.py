@@ -31,8 +31,9 @@ How source skills map to target skills with ``--variables instance`` (:mod:`kitc
 Baselines, from the same starts with the same random numbers
     ``perfect``: the target test kitchen's own optimal options (the target task's skills); ``none``: no
     options; ``unfactored``: the first training kitchen's source skills carried by role without
-    factoring (their full source state, renamed); ``oracle`` / ``random``: φ replaced by the source
-    kitchen's ground truth or random sets of its size, then carried the same way.
+    factoring (their full source state, renamed, read over the variables the target kitchen has);
+    ``oracle`` / ``random``: φ replaced by the source kitchen's ground truth or random sets of its size,
+    then carried the same way.
 
 Outputs in ``--out`` (default ``results/kitchen_cross_task``)
     Those of `kitchen run` (``summary.json`` — with ``roles``, the mapping used — ``curves.npz``,

@@ -24,7 +24,8 @@ Protocol (per seed)
     projected onto φ, policies acting on the projected state — and SMDP Q-learning (γ = 0.9, α = 0.1,
     ε = 0.1, ``episodes`` episodes of at most 500 steps) runs from every test start with them. Baselines
     from the same starts, with the same random numbers: the test kitchen's own shortest-path options
-    (``perfect``), no options (``none``) and the first kitchen's options unfactored (``unfactored``).
+    (``perfect``), no options (``none``) and the first kitchen's options unfactored (``unfactored``), read
+    over the variables the test kitchen shares with the first one (:class:`factoring.methods.Unfactored`).
     Curves are averaged over the test kitchens and starts of a seed; metrics are mean and std over seeds.
 
 Stuck options
