@@ -216,7 +216,8 @@ def paired_differences(entry: Mapping[str, Any], columns: Sequence[str] = (), pa
     """
     if "difference" in entry and "ci95" in entry:
         low, high = entry["ci95"]
-        return [f"{path or 'a - b'}: {number(entry['difference'])} [{number(low)}, {number(high)}]"]
+        note = f" ({entry['note']})" if entry.get("note") else ""  # e.g. from a partly imputed curve
+        return [f"{path or 'a - b'}: {number(entry['difference'])} [{number(low)}, {number(high)}]{note}"]
     details: list[str] = []
     for key, value in entry.items():
         if isinstance(value, Mapping):

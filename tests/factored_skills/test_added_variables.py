@@ -120,6 +120,9 @@ def test_noisy_doormax_is_capped_only_where_it_is_given_the_noise_and_says_so(bo
     cell = summary["methods"]["doormax_added_in"]["2"]
     assert all(entry["note"] == given["imputed"]["2"] for entry in cell.values())
     assert "note" not in summary["methods"]["doormax"]["2"]["total_reward"]
+    fall = summary["findings"]["doormax_unfactored_and_q_learning_fall"]
+    assert fall["doormax_added_in"]["falls"]["note"] == "doormax_added_in imputed at N = 2"
+    assert "note" not in fall["none"]["falls"]
     table = (out / "summary.md").read_text()
     row = next(line for line in table.splitlines() if line.startswith("| doormax_added_in |"))
     assert row.endswith(f"({given['imputed']['2']}) |") and given["imputed"]["2"] not in row.split("|")[2]

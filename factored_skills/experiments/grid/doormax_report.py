@@ -19,7 +19,7 @@ import numpy as np
 
 from factored_skills.experiments.grid.doormax_runs import DOORMAX_FILL_WINDOW, imputed_note
 
-__all__ = ["LABELS", "doormax_summary", "mark_imputed", "measured_of"]
+__all__ = ["LABELS", "doormax_summary", "mark_imputed", "mark_imputed_findings", "measured_of"]
 
 LABELS = {
     "doormax": "DOORMAX (OO-MDP without the added variables)",
@@ -85,3 +85,23 @@ def doormax_summary(args: Any, runs: Sequence[Any]) -> dict:
             "unlearnable_test_domains": unlearnable,
         }
     return result
+
+
+def mark_imputed_findings(findings: dict, doormax: Mapping[str, Any]) -> None:
+    """Write into every paired difference of ``findings`` that reads a partly filled DOORMAX variant which
+    of its numbers of added variables were imputed (``doormax`` is :func:`doormax_summary`'s)."""
+    for variant, entry in doormax.items():
+        if not isinstance(entry, Mapping) or "imputed" not in entry:
+            continue
+        imputed = [n for n, note in entry["imputed"].items() if note]
+        if imputed:
+            _note_claims(findings, variant, f"{variant} imputed at N = {', '.join(imputed)}")
+
+
+def _note_claims(tree: Any, variant: str, note: str, inside: bool = False) -> None:
+    if not isinstance(tree, dict):
+        return
+    if inside and "difference" in tree and "ci95" in tree:
+        tree["note"] = note
+    for key, value in tree.items():
+        _note_claims(value, variant, note, inside or key == variant)

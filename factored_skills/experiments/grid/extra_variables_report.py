@@ -19,7 +19,12 @@ import numpy as np
 
 from factored_skills.experiments.args import config_of
 from factored_skills.experiments.grid.doormax_report import LABELS as DOORMAX_LABELS
-from factored_skills.experiments.grid.doormax_report import doormax_summary, mark_imputed, measured_of
+from factored_skills.experiments.grid.doormax_report import (
+    doormax_summary,
+    mark_imputed,
+    mark_imputed_findings,
+    measured_of,
+)
 from factored_skills.experiments.grid.doormax_runs import DOORMAX_VARIANTS
 from factored_skills.experiments.grid.extra_variable_domains import Kind, seed_layouts
 from factored_skills.experiments.grid.extra_variables import (
@@ -212,6 +217,9 @@ def summarise_runs(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun
     }
     prefix = "wallDist" if kind == "redundant" else "noise"
     mark_imputed(table, runs, args)
+    doormax = doormax_summary(args, runs)
+    found = findings(kind, {m: c.sum(axis=-1) for m, c in curves.items()}, ns, args.top_level)
+    mark_imputed_findings(found, doormax)
     return {
         "experiment": f"grid {kind}",
         "dissertation": "section 4.5, "
@@ -253,8 +261,8 @@ def summarise_runs(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun
         "stuck_executions_per_seed": {
             str(n): float(np.mean([r.stuck[i] for r in runs])) for i, n in enumerate(ns)
         },
-        "doormax": doormax_summary(args, runs),
-        "findings": findings(kind, {m: c.sum(axis=-1) for m, c in curves.items()}, ns, args.top_level),
+        "doormax": doormax,
+        "findings": found,
     }
 
 
