@@ -66,10 +66,14 @@ Episode End
 
 Arguments
     ``task`` (a name of :data:`kitchen_sim.tasks.TASKS`; fixed by each registered id). ``split``
-    (``"train"``/``"test"``) and ``index`` choose a stored layout (``index=None``: the split's first
-    layout that hosts the task; ``ValueError`` for one that does not, see
-    :func:`scenes.kitchen_dataset.kitchen_task_split`); ``layout_path`` a layout file instead;
-    ``layout`` a :class:`scenes.kitchen_layout.KitchenLayout` or a stored reference like ``"test/3"``.
+    (``"train"``/``"test"``) and ``index`` choose a stored layout (``ValueError`` for one that does not
+    host the task, see :func:`scenes.kitchen_dataset.kitchen_task_split`); ``layout_path`` a layout file
+    instead; ``layout`` a :class:`scenes.kitchen_layout.KitchenLayout` or a stored reference like
+    ``"test/3"``. With none of the three (the default) every reset draws a layout of the split that
+    hosts the task, as the grid ids do: ``reset(seed=s)`` takes hosting layout ``s % n``, so different
+    seeds give different kitchens (and the sub-envs of ``gymnasium.make_vec`` different ones); a reset
+    without a seed draws one from ``np_random``; before the first reset the env holds the first hosting
+    layout. Drawing needs the fixed-shape ``slots`` observation.
     ``random_start`` (default True): ``reset`` draws the start cell and rotation uniformly from the
     reachable ones with the env's ``np_random``; ``reset(options={"start": (x, y, rotation)})`` fixes
     it, ``{"start": "layout"}`` uses the layout's own. ``render_mode="rgb_array"`` renders the agent
@@ -97,7 +101,7 @@ Example
 
 from __future__ import annotations
 
-import re
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -105,32 +109,32 @@ import gymnasium as gym
 import numpy as np
 
 from kitchen_sim.dynamics import KitchenDynamics
+from kitchen_sim.env_arguments import OBSERVATIONS, check_arguments, chosen_layout, draw_index, whole
 from kitchen_sim.geometry import VISIBILITY_DISTANCE
 from kitchen_sim.slots import SlotEncoder
 from kitchen_sim.state import KitchenState, parse_action
 from kitchen_sim.tasks import KitchenTask, get_task
 from kitchen_sim.tasks.model import TaskModel
 from kitchen_sim.world import KitchenWorld
-from scenes.kitchen_dataset import SPLITS, kitchen_task_split, load_kitchen_layout
-from scenes.kitchen_layout import GRID_SIZE, KitchenLayout, load_layout_file
+from scenes.kitchen_dataset import kitchen_task_split, load_kitchen_layout
+from scenes.kitchen_layout import GRID_SIZE, KitchenLayout
 
 __all__ = ["OBSERVATIONS", "KitchenEnv", "PanToStoveEnv"]
 
-OBSERVATIONS = ("slots", "named")
-_METADATA_FORMATS = ("native", "thor")
+
+KEPT_KITCHENS = 4
+"""Kitchens a drawing env keeps built (:meth:`KitchenEnv._draw_layout`)."""
 
 
-MAX_VISIBILITY_DISTANCE = 100.0
-"""The farthest visibility distance in metres (a kitchen is a few metres across)."""
+@dataclass(frozen=True)
+class _Kitchen:
+    """One layout as the env reads it: the layout, its name, the task's model, slot encoder and starts."""
 
-
-def _whole(value: Any) -> int:
-    """``value`` as an int if it is a whole number (``2``, ``2.0``, ``np.int64(2)``); else ``ValueError``."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(value)
-    if not float(value).is_integer():
-        raise ValueError(value)
-    return int(value)
+    layout: KitchenLayout
+    name: str | None
+    model: TaskModel
+    slots: SlotEncoder
+    starts: tuple[KitchenState, ...]
 
 
 class KitchenEnv(gym.Env):
@@ -156,78 +160,76 @@ class KitchenEnv(gym.Env):
     ):
         self._init_kwargs = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
         self.task = get_task(task)
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be None or 'rgb_array', not {render_mode!r}")
-        if isinstance(frame_size, bool) or not isinstance(frame_size, int) or not 8 <= frame_size <= 2048:
-            raise ValueError(f"frame_size must be an integer in 8..2048, not {frame_size!r}")
-        if observation not in OBSERVATIONS:
-            raise ValueError(f"observation must be one of {OBSERVATIONS}, not {observation!r}")
-        if metadata_format not in _METADATA_FORMATS:
-            raise ValueError(f"metadata_format must be one of {_METADATA_FORMATS}, not {metadata_format!r}")
-        if not isinstance(random_start, (bool, np.bool_)):
-            raise ValueError(f"random_start must be True or False, not {random_start!r}")
-        if (
-            isinstance(visibility_distance, bool)
-            or not isinstance(visibility_distance, (int, float, np.integer, np.floating))
-            or not 0 < visibility_distance <= MAX_VISIBILITY_DISTANCE
-        ):
-            raise ValueError(
-                f"visibility_distance must be a number of metres in (0, {MAX_VISIBILITY_DISTANCE}], not {visibility_distance!r}"
-            )
-        self.layout = self._layout(split, index, layout_path, layout)
+        self.split = split
+        self._draw = index is None and layout is None and layout_path is None
+        check_arguments(
+            render_mode=render_mode,
+            frame_size=frame_size,
+            observation=observation,
+            metadata_format=metadata_format,
+            random_start=random_start,
+            visibility_distance=visibility_distance,
+            drawing=self._draw,
+        )
         self.render_mode = render_mode
         self.frame_size = frame_size
         self.random_start = bool(random_start)
         self._closed = False
         self.observation_mode = observation
         self._thor = metadata_format == "thor"
-        self.model = TaskModel.from_layout(
-            self.task, self.layout, visibility_distance=visibility_distance, renderer=renderer, cache=cache
-        )
-        try:
-            world = self.model.dynamics.world
-            self.variable_names = self.model.variable_names
-            self.variable_groups = self.model.variable_groups
-            types = {obj.name: obj.type for obj in world.objects}
-            self.slots = SlotEncoder(self.variable_names, types)
-            self.slot_names = SlotEncoder.names()
-            self.action_space = gym.spaces.Discrete(len(self.task.actions))
-            if observation == "slots":
-                self.observation_space = gym.spaces.Box(*SlotEncoder.bounds(), dtype=np.float32)
-            else:
-                self.observation_space = gym.spaces.Box(self.model.low, self.model.high, dtype=np.float32)
-            self._starts = self.model.start_states()
-        except BaseException:
-            self.model.close()
-            raise
+        self._world_kwargs = {
+            "visibility_distance": visibility_distance,
+            "renderer": renderer,
+            "cache": cache,
+        }
+        self.action_space = gym.spaces.Discrete(len(self.task.actions))
+        self.slot_names = SlotEncoder.names()
+        self._kitchens: dict[str | None, _Kitchen] = {}
+        self._use(self._build(*chosen_layout(self.task, split, index, layout_path, layout)))
+        if observation == "slots":
+            self.observation_space = gym.spaces.Box(*SlotEncoder.bounds(), dtype=np.float32)
+        else:
+            self.observation_space = gym.spaces.Box(self.model.low, self.model.high, dtype=np.float32)
         self.state: KitchenState | None = None
         self._done = False
 
-    def _layout(self, split, index, layout_path, layout) -> KitchenLayout:
-        self._layout_name: str | None = None
-        if isinstance(layout, KitchenLayout):
-            return layout
-        if layout is not None:
-            loaded = load_kitchen_layout(layout)
-            match = re.fullmatch(r"(train|test)/(\d+)", str(layout))
-            self._layout_name = f"{match.group(1)}/{int(match.group(2))}" if match else str(layout)
-            return loaded
-        if layout_path is not None:
-            self._layout_name = str(layout_path)
-            return load_layout_file(layout_path)
-        if split not in SPLITS:
-            raise ValueError(f"unknown split {split!r} (splits: {', '.join(SPLITS)})")
-        hosts = kitchen_task_split(self.task.name)[split]
-        if index is None:
-            if not hosts:
-                raise ValueError(f"no {split!r} layout hosts {self.task.name}")
-            index = hosts[0]
-        elif index not in hosts:
-            raise ValueError(
-                f"layout {split}/{index} does not host {self.task.name} (it hosts {split} {hosts})"
+    def _build(self, layout: KitchenLayout, name: str | None) -> _Kitchen:
+        """The task's model of ``layout`` and what the env reads from it, kept under its name."""
+        model = TaskModel.from_layout(self.task, layout, **self._world_kwargs)
+        try:
+            types = {obj.name: obj.type for obj in model.dynamics.world.objects}
+            kitchen = _Kitchen(
+                layout, name, model, SlotEncoder(model.variable_names, types), model.start_states()
             )
-        self._layout_name = f"{split}/{index}"
-        return load_kitchen_layout(self._layout_name)
+        except BaseException:
+            model.close()
+            raise
+        self._kitchens[name] = kitchen
+        while len(self._kitchens) > KEPT_KITCHENS:  # the least recently used other than this one
+            self._kitchens.pop(next(iter(self._kitchens))).model.close()
+        return kitchen
+
+    def _use(self, kitchen: _Kitchen) -> None:
+        self.layout, self._layout_name, self.model = kitchen.layout, kitchen.name, kitchen.model
+        self.variable_names = kitchen.model.variable_names
+        self.variable_groups = kitchen.model.variable_groups
+        self.slots, self._starts = kitchen.slots, kitchen.starts
+
+    def _draw_layout(self, seed: int | None, unseeded_first: bool) -> None:
+        """Switch to a hosting layout of the split for this reset (``index=None``; module docstring).
+
+        The :data:`KEPT_KITCHENS` most recently used kitchens are kept (about 30 MB each), so drawing one
+        of them again costs no rebuild (about 60 ms)."""
+        hosts = kitchen_task_split(self.task.name)[self.split]
+        index = draw_index(hosts, seed, unseeded_first, self.np_random)
+        name = f"{self.split}/{index}"
+        if name != self._layout_name:
+            kitchen = self._kitchens.pop(name, None)
+            if kitchen is None:
+                kitchen = self._build(load_kitchen_layout(name), name)
+            else:
+                self._kitchens[name] = kitchen  # now the most recently used
+            self._use(kitchen)
 
     @property
     def dynamics(self) -> KitchenDynamics:
@@ -282,7 +284,10 @@ class KitchenEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         self._require_open()
+        unseeded_first = seed is None and self._np_random is None
         super().reset(seed=seed)
+        if self._draw:
+            self._draw_layout(seed, unseeded_first)
         start = (options or {}).get("start")
         model = self.model
         if start is None:
@@ -297,7 +302,7 @@ class KitchenEnv(gym.Env):
             state = start
         else:
             try:
-                x, y, rotation = (_whole(v) for v in start)
+                x, y, rotation = (whole(v) for v in start)
             except (TypeError, ValueError, OverflowError):
                 raise ValueError(
                     f"options['start'] must be (x, y, rotation) of whole numbers, 'layout' or a KitchenState, "
@@ -347,7 +352,8 @@ class KitchenEnv(gym.Env):
             raise RuntimeError("call reset() before rendering")
 
     def close(self) -> None:
-        self.model.close()
+        for kitchen in self._kitchens.values():
+            kitchen.model.close()
         self._closed = True
         super().close()
 
@@ -356,6 +362,7 @@ class KitchenEnv(gym.Env):
         """What a copy needs to rebuild itself: the constructor's arguments, the state, the generator."""
         return {
             "init": self._init_kwargs,
+            "layout_name": self._layout_name,
             "state": self.state,
             "done": self._done,
             "np_random": self._np_random,
@@ -364,6 +371,9 @@ class KitchenEnv(gym.Env):
 
     def __setstate__(self, saved: dict[str, Any]) -> None:
         KitchenEnv.__init__(self, **saved["init"])  # a fresh PyBullet client of its own
+        name = saved.get("layout_name")
+        if self._draw and name != self._layout_name:
+            self._use(self._build(load_kitchen_layout(name), name))
         self.state = saved["state"]
         self._done = saved["done"]
         self._np_random = saved["np_random"]

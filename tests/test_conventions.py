@@ -135,3 +135,24 @@ def test_max_episode_steps_is_the_only_cap(env) -> None:
             assert truncated == (step == n), step
     finally:
         capped.close()
+
+
+def test_a_layout_of_the_split_per_reset(env) -> None:
+    """Different seeds, different stored layouts (the same seed, the same one); ``make_vec`` differs too."""
+    if "Random" in env.spec.id:  # samples a fresh, unnamed layout at every reset
+        return
+    names = []
+    for seed in range(4):
+        env.reset(seed=seed)
+        names.append(env.unwrapped.layout_name)
+    assert len(set(names)) == 4 and all(LAYOUT_NAME.fullmatch(name) for name in names), names
+    env.reset(seed=2)
+    assert env.unwrapped.layout_name == names[2]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        vec = gym.make_vec(env.spec.id, 4)
+    try:
+        vec.reset(seed=0)
+        assert len({sub.unwrapped.layout_name for sub in vec.envs}) == 4
+    finally:
+        vec.close()
