@@ -4,8 +4,9 @@ kitchens (the protocol is in :mod:`factored_skills.experiments.kitchen.settings`
 The factored options are the source kitchen's options with φ applied (``--policy-inputs phi``) or with a target view
 (``portable``), carried across tasks by the binding learned from both tasks' option executions
 (:mod:`factoring.binding`, lifted variables) or by the hand-written role table (:mod:`kitchen_sim.tasks.roles`,
-``--variables instance``); the baselines (perfect, none, unfactored) and the φ ablations (oracle, random) run from
-the same starts with the same random numbers.
+``--variables instance``); the baselines (perfect, none, unfactored) and the φ controls (oracle, random, all
+variables, effects only) run from the same starts with the same random numbers, and every φ control through the
+learned φ's own machinery (:func:`kitchen_bed`).
 """
 
 from __future__ import annotations
@@ -145,21 +146,33 @@ def kitchen_bed(
     config,
     rng_for,
     learned=None,
+    n: int | None = None,
 ) -> TestBed:
-    """The test kitchen's starts as the methods see them: the source kitchen is the pool of random φ (drawn
-    once per test kitchen, ``("test", slot, stream)``); φ methods get the source options factored with
-    projected policies (whatever ``--policy-inputs``), carried by role across tasks. The policies read φ, so
-    the oracle's φ is the policy truth of the unit (:attr:`EvalUnit.oracle_sets`), or the source kitchen's
-    I/β truth where none was computed (across tasks)."""
+    """The test kitchen's starts as the methods see them, after ``n + 1`` training kitchens (``None``: all).
+
+    Every φ method goes through the learned φ's own machinery: its options are
+    :func:`transferred_options` of its φ (projected policies under ``--policy-inputs phi``; with the target
+    view voted over the same training kitchens under ``portable``), carried across tasks the same way, and
+    learn in the views those options read (:func:`evaluated_views`); so a φ method given the learned φ
+    learns exactly the factored curve. The baselines (no φ) learn in the plain test kitchen. The source
+    kitchen is the pool of random φ (drawn once per test kitchen, ``("test", slot, stream)``); the oracle's
+    φ is the policy truth of the unit (:attr:`EvalUnit.oracle_sets`), or the source kitchen's I/β truth
+    where none was computed (across tasks)."""
+    n = len(unit.factored_sets) - 1 if n is None else n
     source = source_domain.options()
     seed_rng = rng_factory(EXPERIMENT_CODE, unit.seed)
+    seen = evaluated_views(args, list(views), unit, n, source_domain)
     made: dict[frozenset, list] = {}
 
     def factor(j: int, sets) -> list:
         key = frozenset((option, frozenset(names)) for option, names in sets.items())  # by content
         if key not in made:  # the same options at every start
-            made[key] = factored_options(args, test, source_domain, sets)[0]
+            made[key] = transferred_options(args, test, source_domain, sets, n, unit)[0]
         return made[key]
+
+    def learn(j: int, options, sets) -> np.ndarray:
+        domain = views[j] if sets is None else seen[j]
+        return smdp_q_learning(domain, options, rng_for(("test", j)), config).episode_rewards
 
     def carry(options: list) -> list:
         return carry_across(args, options, source_domain, test)[0]
@@ -167,9 +180,7 @@ def kitchen_bed(
     return TestBed(
         views,
         source,
-        lambda j, options, sets: (
-            smdp_q_learning(views[j], options, rng_for(("test", j)), config).episode_rewards
-        ),
+        learn,
         factor=factor,
         oracle=(
             (lambda j: {name: frozenset(phi) for name, phi in unit.oracle_sets.items()})
@@ -224,7 +235,7 @@ def evaluate_unit(payload: tuple[KitchenSettings, dict[Unit, EvalUnit]], key: Un
     }
     matched: dict[str, list[np.ndarray]] = {m.name: [] for m in registry.matched()}
     for n, sets in enumerate(unit.factored_sets):  # the controls matched to the φ learned by then
-        bed = kitchen_bed(args, unit, test, source_domain, views, config, rng_for, learned=sets)
+        bed = kitchen_bed(args, unit, test, source_domain, views, config, rng_for, learned=sets, n=n)
         bed.learned_effects = {name: frozenset(v) for name, v in unit.learned_effects[n].items()}
         for name, per_start in compare(bed, registry.matched()).items():
             matched[name].append(per_start.mean(axis=0))

@@ -1,0 +1,64 @@
+"""Every φ method of the kitchen run learns through the learned φ's own machinery (policy inputs, target view,
+views), so a control given the learned φ itself reproduces the factored curve exactly."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from factored_skills.experiments.kitchen.evaluation import evaluate_unit
+from factored_skills.experiments.kitchen.settings import EvalUnit, KitchenArgs
+from factored_skills.experiments.kitchen.training import train_seed
+from factoring import methods as registry
+from factoring.methods import PhiMethod
+from factoring.sweep import Unit
+
+SMALL = replace(
+    KitchenArgs(),
+    train_layouts=2,
+    train_starts=2,
+    train_episodes=20,
+    episodes=30,
+    test_starts=1,
+    seeds=1,
+)
+
+
+class LearnedAgain(PhiMethod):
+    """A control whose φ is the learned φ: it must learn what ``factored`` learns."""
+
+    name = "learned_again"
+    label = "learned phi, as a control"
+    glossary = "the learned φ run as a control (a test's check of the machinery)."
+    uses_history = True
+
+    def sets(self, bed, j):
+        return bed.learned
+
+
+@pytest.mark.parametrize("policy_inputs", ["portable", "phi"])
+def test_a_control_given_the_learned_phi_learns_the_factored_curve(policy_inputs):
+    args = replace(SMALL, policy_inputs=policy_inputs)
+    training = train_seed(args, 0)
+    unit = EvalUnit(
+        seed=0,
+        slot=0,
+        test_ref="test/2",
+        starts=[0],
+        source_ref=training.design.train_refs[0],
+        factored_sets=training.factored_sets,
+        keep_q=False,
+        train_refs=tuple(training.design.train_refs),
+        policy_targets=training.policy_targets,
+        oracle_sets=training.policy_truth,
+        learned_effects=training.learned_effects,
+    )
+    registry.register(LearnedAgain())
+    try:
+        result = evaluate_unit((args, {Unit("eval", 0, part=0): unit}), Unit("eval", 0, part=0))
+    finally:
+        registry.unregister("learned_again")
+    assert result.factored.shape == result.baselines["learned_again"].shape == (2, args.episodes)
+    assert np.array_equal(result.factored, result.baselines["learned_again"])
