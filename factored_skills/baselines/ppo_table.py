@@ -24,6 +24,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from factored_skills.experiments.choices import KITCHEN_TASKS
 from factored_skills.parsing import Parser
 from factored_skills.safe_io import check_out_folder, finite_json, make_out_folder
 
@@ -114,7 +115,7 @@ def ppo_parser(suite: str) -> Parser:
     if suite == "kitchen":
         parser.add_argument(
             "--task",
-            choices=["PanToStove", "MugToSink", "BreadToToaster", "AppleInFridge"],
+            choices=list(KITCHEN_TASKS),
             default="PanToStove",
             help="the kitchen task",
         )
@@ -229,6 +230,7 @@ def _run(suite: str, argv: Sequence[str]) -> int:
     from factored_skills.baselines.metrics import run_metrics, summarise
     from factored_skills.baselines.ppo import PPOSettings, ppo_runs
 
+    folder = make_out_folder(out)  # before the runs: an unwritable folder fails now, not after them
     settings = PPOSettings(pretrain_steps=options.pretrain_steps, steps=options.steps, n_envs=options.n_envs)
     per_seed: list[dict[str, Any]] = []
     scores: dict[str, dict[int, list]] = {
@@ -237,7 +239,7 @@ def _run(suite: str, argv: Sequence[str]) -> int:
     for seed in range(options.seeds):
         entries = []
         for case in _cases(suite, options, seed):
-            ppo = ppo_runs(case.make_train, case.make_test, seed, settings, max_steps=500)
+            ppo = ppo_runs(case.make_train, case.make_test, seed, settings, max_steps=case.max_steps)
             runs = {**case.runs, "ppo-scratch": ppo["ppo-scratch"], "ppo-finetuned": ppo["ppo-finetuned"]}
             metrics = {
                 name: run_metrics(
@@ -291,7 +293,6 @@ def _run(suite: str, argv: Sequence[str]) -> int:
         "summary": summary,
         "seeds": per_seed,
     }
-    folder = make_out_folder(out)
     _write(folder / "ppo.json", json.dumps(finite_json(document), indent=1, ensure_ascii=False) + "\n")
     _write(folder / "ppo.md", f"`{command}`\n\n{table}\n")
     if not options.quiet:

@@ -53,6 +53,8 @@ class Case:
     """``factored`` and ``none``: every episode's return and length."""
     make_train: list[Callable[[], gym.Env]]
     make_test: Callable[[], gym.Env]
+    max_steps: int
+    """The episode cap of every learner here (the tabular learners' ``config.max_steps``)."""
     matches_experiment: bool | None = None
     """Grid: the rerun's rewards equal the experiment's recorded curve (None: not checked)."""
 
@@ -63,8 +65,8 @@ def _run(result) -> Run:
 
 def kitchen_case(args: Any, seed: int) -> list[Case]:
     """The held-out kitchens of one seed of ``kitchen run`` with ``args`` (a ``KitchenArgs``)."""
-    from factored_skills.experiments.kitchen.evaluation import factored_options
-    from factored_skills.experiments.kitchen.settings import EXPERIMENT_CODE, kitchen_domain
+    from factored_skills.experiments.kitchen.evaluation import evaluated_views, transferred_options
+    from factored_skills.experiments.kitchen.settings import EXPERIMENT_CODE, EvalUnit, kitchen_domain
     from factored_skills.experiments.kitchen.training import train_seed
     from factored_skills.experiments.plumbing import rng_factory
     from factoring.smdp import smdp_q_learning
@@ -90,15 +92,29 @@ def kitchen_case(args: Any, seed: int) -> list[Case]:
 
     train = [kitchen(ref, kitchen_domain(ref, args, args.train_task)) for ref in design.train_refs]
     cases = []
+    last = len(training.factored_sets) - 1
     for j, ref in enumerate(design.test_refs):
         test = kitchen_domain(ref, args)
-        options = factored_options(args, test, source, training.factored_sets[-1])[0]
+        unit = EvalUnit(
+            seed=seed,
+            slot=j,
+            test_ref=ref,
+            starts=list(design.test_starts[j]),
+            source_ref=design.train_refs[0],
+            factored_sets=training.factored_sets,
+            keep_q=False,
+            train_refs=tuple(design.train_refs),
+            policy_targets=training.policy_targets,
+        )
+        # the factored options of `kitchen run` after the last training kitchen, with its policy inputs
+        options = transferred_options(args, test, source, training.factored_sets[-1], last, unit)[0]
         for k, position in enumerate(design.test_starts[j]):
             view = test.with_start(int(test.tables.start_indices[position]))
+            seen = evaluated_views(args, [view], unit, last, source)[0]
             key = ("test", j * len(design.test_starts[j]) + k)
             start = tuple(int(v) for v in view.states[view.start][:3])
             runs = {
-                "factored": _run(smdp_q_learning(view, options, rng_for(key), config)),
+                "factored": _run(smdp_q_learning(seen, options, rng_for(key), config)),
                 "none": _run(smdp_q_learning(view, [], rng_for(key), config)),
             }
             cases.append(
@@ -110,6 +126,7 @@ def kitchen_case(args: Any, seed: int) -> list[Case]:
                     runs,
                     train,
                     kitchen(ref, test, view.start),
+                    cap,
                 )
             )
     return cases
@@ -156,6 +173,7 @@ def grid_case(args: Any, seed: int) -> list[Case]:
                 runs,
                 train,
                 grid(test_layouts[j]),
+                config.max_steps,
             )
         )
     matches = bool(np.allclose(np.mean(rewards, axis=0), recorded.factored[-1]))
