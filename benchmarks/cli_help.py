@@ -10,7 +10,7 @@ beside the wall time. Each figure is printed as a ratio to the peer's.
     python benchmarks/cli_help.py [--repeats 5]
 
 The last line is JSON: ``{"peer_s": ..., "max_s": ..., "max_ratio": ..., "slowest": ..., "helps": {...}}``.
-The target is every help under 1 s on an idle core (on this machine the peer takes about 0.03 s).
+The target is every help under 1 s on an idle core (on this machine the peer takes about 0.02 s of CPU, 0.06 s of wall time).
 """
 
 from __future__ import annotations

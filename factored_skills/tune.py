@@ -82,7 +82,12 @@ def parse_grid(text: str, experiment: Experiment) -> list[dict[str, Any]]:
             )
         names.append(name)
     if listed:
-        return [{k.replace("-", "_"): v for k, v in combo.items()} for combo in grid]
+        combos = [{k.replace("-", "_"): v for k, v in combo.items()} for combo in grid]
+        seen = [json.dumps(c, sort_keys=True) for c in combos]
+        twice = next((c for c in seen if seen.count(c) > 1), None)
+        if twice is not None:
+            raise ValueError(f"--grid lists the combination {shown(twice)} twice")
+        return combos
     combinations = 1
     for values in grid.values():
         combinations *= len(values)

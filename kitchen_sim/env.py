@@ -71,8 +71,9 @@ Arguments
     instead; ``layout`` a :class:`scenes.kitchen_layout.KitchenLayout` or a stored reference like
     ``"test/3"``. With none of the three (the default) every reset draws a layout of the split that
     hosts the task, as the grid ids do: ``reset(seed=s)`` takes hosting layout ``s % n``, so different
-    seeds give different kitchens (and the sub-envs of ``gymnasium.make_vec`` different ones); a reset
-    without a seed draws one from ``np_random``; before the first reset the env holds the first hosting
+    seeds give different kitchens (and the sub-envs of ``gymnasium.make_vec`` different ones); an
+    env's first reset without a seed takes the process's next layout in turn (so unseeded sub-envs differ),
+    later unseeded resets draw one from ``np_random``; before the first reset the env holds the first hosting
     layout. Drawing needs the fixed-shape ``slots`` observation.
     ``random_start`` (default True): ``reset`` draws the start cell and rotation uniformly from the
     reachable ones with the env's ``np_random``; ``reset(options={"start": (x, y, rotation)})`` fixes

@@ -40,7 +40,8 @@ _UNSEEDED_DRAWS = itertools.count(int(np.random.SeedSequence().entropy % 1_000_0
 
 
 def whole(value: Any) -> int:
-    """``value`` as an int if it is a whole number (``2``, ``2.0``, ``np.int64(2)``); else ``ValueError``."""
+    """``value`` as an int if it is a whole number (``2``, ``2.0``, ``np.int64(2)``); ``ValueError`` for a
+    number that is not whole, ``TypeError`` for anything that is not a number."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise TypeError(value)
     if not float(value).is_integer():

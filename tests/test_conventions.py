@@ -139,8 +139,10 @@ def test_max_episode_steps_is_the_only_cap(env) -> None:
 
 def test_a_layout_of_the_split_per_reset(env) -> None:
     """Different seeds, different stored layouts (the same seed, the same one); ``make_vec`` differs too."""
-    if "Random" in env.spec.id:  # samples a fresh, unnamed layout at every reset
-        return
+    if "Random" in env.spec.id:
+        pytest.skip(
+            "samples a fresh, unnamed layout at every reset (tests/minigrid_like/test_layouts_per_seed.py)"
+        )
     names = []
     for seed in range(4):
         env.reset(seed=seed)

@@ -54,6 +54,7 @@ def test_a_departure_is_chosen_only_when_it_beats_the_reference():
             '{"alpha": [0.1, 0.2, 0.3, 0.4], "gamma": [0.1, 0.2, 0.3, 0.4], "epsilon": [0.1, 0.2, 0.3, 0.4, 0.5]}',
             "at most 64",
         ),
+        ('[{"branch": "max"}, {"branch": "max"}]', 'lists the combination {"branch": "max"} twice'),
     ],
 )
 def test_bad_grids_are_one_line_and_write_nothing(tmp_path, capsys, grid, message):

@@ -9,6 +9,7 @@ execution); with class-level names none is empty.
 
 from __future__ import annotations
 
+import re
 from functools import lru_cache
 
 import numpy as np
@@ -53,7 +54,7 @@ def test_phi_is_never_empty_for_a_skill_that_completes_in_a_stored_training_kitc
         phi = KitchenArgs().factorer(0).fit(log).factored_sets_
         empty = sorted(o for o in completed if not phi[o])
         assert not empty, f"{ref} {task}: empty phi for {empty}"
-        assert not any(v.split(".")[0][-2:-1] == "_" for p in phi.values() for v in p)  # class names only
+        assert not any(re.search(r"_\d+$", v.split(".")[0]) for p in phi.values() for v in p)  # classes only
 
 
 @pytest.mark.parametrize("source", sorted(TASKS))

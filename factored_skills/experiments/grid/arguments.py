@@ -4,7 +4,7 @@ Kept apart from the experiments themselves (which import NumPy, scikit-learn and
 `factored-skills grid COMMAND --help` answers without importing any of them: this module and the
 argument blocks it builds on use the standard library only. Each experiment module imports its
 arguments from here; :data:`COMMAND_LINES` names each experiment's for the CLI
-(:data:`factored_skills.cli.COMMAND_LINES`).
+(read through :data:`factored_skills.cli.COMMAND_LINE_MODULE`).
 """
 
 from __future__ import annotations
