@@ -17,7 +17,9 @@ over lifted variables (:mod:`factoring.lifted`):
 4. **matching**: each source option is bound to the target option whose signature shares the largest
    fraction of entries (Jaccard index; ties and no overlap leave it unbound), and the classes follow:
    the source's object class to the target's object class, target to target (``Pan`` → ``Mug``,
-   ``StoveBurner`` → ``Sink``). Classes are swapped, so no two variables of a state meet under one name.
+   ``StoveBurner`` → ``Sink``). The binding is one to one, for options and classes alike (a match that
+   would break that is left unbound), and classes are swapped, so no two variables of a state meet under
+   one name.
 
 :func:`carry_bound` renames a factored option's variables by that class map and gives it the bound
 target option's name. The executions are read from any log of ``(start, end)`` rows; :func:`execution_log`
@@ -44,6 +46,7 @@ __all__ = [
     "bind_options",
     "carry_bound",
     "execution_log",
+    "match_roles",
     "option_roles",
 ]
 
@@ -149,14 +152,22 @@ def bind_options(
     target_options: Sequence[ExecutableOption],
     gamma: float = 0.9,
 ) -> ClassBinding:
-    """The binding of ``source_options`` (run in ``source``) to ``target_options`` (run in ``target``).
+    """The binding of ``source_options`` (run in ``source``) to ``target_options`` (run in ``target``):
+    :func:`match_roles` of their roles read from the exhaustive logs."""
+    return match_roles(_roles(source, source_options, gamma), _roles(target, target_options, gamma))
 
-    Raises ``ValueError`` when two bound options send one class to two classes.
+
+def match_roles(source: Sequence[OptionRoles], target: Sequence[OptionRoles]) -> ClassBinding:
+    """Each source option bound to the target option of the most similar signature (module docstring).
+
+    The binding is one to one. A target option that best matches two source options binds neither (which
+    of them it stands for is not told by the logs), and a source option whose classes would send one
+    class to two, or two classes to one, is left unbound, the options bound before it keeping theirs
+    (source options in the order given).
     """
-    theirs = _roles(target, target_options, gamma)
-    options: dict[str, str] = {}
-    classes: dict[str, str] = {}
-    for mine in _roles(source, source_options, gamma):
+    theirs = list(target)
+    matches: list[tuple[OptionRoles, OptionRoles]] = []
+    for mine in source:
         scores = [
             (len(mine.signature & t.signature) / len(mine.signature | t.signature), t)
             for t in theirs
@@ -164,16 +175,28 @@ def bind_options(
         ]
         best = max((s for s, _ in scores), default=0.0)
         winners = [t for s, t in scores if s == best]
-        if best == 0.0 or len(winners) != 1:
+        if best > 0.0 and len(winners) == 1:
+            matches.append((mine, winners[0]))
+    chosen = Counter(t.name for _, t in matches)
+    options: dict[str, str] = {}
+    classes: dict[str, str] = {}
+    for mine, theirs_ in matches:
+        if chosen[theirs_.name] > 1:
             continue
-        chosen = winners[0]
-        options[mine.name] = chosen.name
-        for a, b in ((mine.object_class, chosen.object_class), (mine.target_class, chosen.target_class)):
-            if a is None or b is None:
-                continue
-            if classes.get(a, b) != b:
-                raise ValueError(f"class {a} is bound to both {classes[a]} and {b}")
-            classes[a] = b
+        pairs = [
+            (a, b)
+            for a, b in ((mine.object_class, theirs_.object_class), (mine.target_class, theirs_.target_class))
+            if a is not None and b is not None
+        ]
+        images = {a: b for a, b in pairs}
+        merged = {**classes, **images}
+        consistent = len(images) == len(pairs) or all(images[a] == b for a, b in pairs)
+        if not consistent or any(classes.get(a, b) != b for a, b in pairs):
+            continue  # one class to two
+        if len(set(merged.values())) != len(merged):
+            continue  # two classes to one
+        options[mine.name] = theirs_.name
+        classes = merged
     swapped = dict(classes)
     for a, b in classes.items():
         if a != b and b not in classes:
@@ -195,7 +218,7 @@ def carry_bound(
         names = [binding.rename(v) for v in option.factored_state_set]
         policy_names = tuple(binding.rename(v) for v in option.policy_variables)
         if len(set(names)) != len(names) or len(set(policy_names)) != len(policy_names):
-            dropped[name] = f"renaming merges variables: {sorted(names)}"
+            dropped[option.name] = f"renaming merges variables: {sorted(names)}"
             continue
         phi = canonical_variables(names)
         order = [names.index(v) for v in phi]
