@@ -100,6 +100,8 @@ DEFINITIONS: dict[str, str] = {
     "binding": "kitchen cross-task with object-class variables: the binding learned from the logged executions "
     "(factoring.binding) in seed 0's first test kitchen: which target option each source option became and the "
     "object and receptacle classes it acts on",
+    "bindings": "kitchen cross-task with object-class variables: each distinct binding learned in a test kitchen "
+    "(binding), with the units (seed/test kitchen) it was learned in; one entry when every kitchen agrees",
     "roles": "kitchen cross-task: how the source task's skills were carried to the target task by role "
     "(kitchen_sim.tasks.roles): skills (source name -> target name; pick-up -> pick-up, place -> place), "
     "types (object and receptacle types that trade places when variables are renamed, e.g. Pan <-> Mug) "

@@ -31,6 +31,9 @@ def test_a_tiny_budget_run_learns_on_the_source_and_tests_on_the_target(run):
         summary["binding"]["classes"]["Pan"] == "Mug"
         and summary["binding"]["classes"]["StoveBurner"] == "Sink"
     )
+    units = [unit for entry in summary["bindings"] for unit in entry["units"]]  # every test kitchen, once
+    assert "0/0" in units and len(units) == len(set(units))
+    assert summary["bindings"][0]["binding"] == summary["binding"]
     assert set(summary["methods"]) == {"factored", *(m.name for m in METHODS + HISTORY_CONTROLS)}
     assert "pickupPan" in summary["factored_sets"]["2"]  # phi is learned on the source's skills
     carried = set(summary["stuck"]["2"]) | {o.split(":")[0] for o in summary["skipped_test_options"]["2"]}

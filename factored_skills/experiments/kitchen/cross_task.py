@@ -9,8 +9,8 @@ Protocol (per seed)
     (``--split validation``: the target's validation kitchens), and ``test_starts`` start poses in each.
     φ is learned on the source task exactly as in `kitchen run` — the source's skills explored, logged,
     the per-variable trees refitted, Algorithms 1 and 2 — after each training kitchen. The first
-    training kitchen's source skills, factored with φ, are then carried to the target task by role and
-    learned with in the target's test kitchens (SMDP Q-learning from every start).
+    training kitchen's source skills, factored with φ, are then carried to the target task (by the
+    learned binding, or by role with ``--variables instance``) and learned with in the target's test kitchens (SMDP Q-learning from every start).
 
 How source skills map to target skills (:mod:`factoring.binding`, the default ``--variables lifted``)
     By the binding learned from both tasks' option executions: a source skill is bound to the target skill
@@ -30,7 +30,7 @@ How source skills map to target skills with ``--variables instance`` (:mod:`kitc
 
 Baselines, from the same starts with the same random numbers
     ``perfect``: the target test kitchen's own optimal options (the target task's skills); ``none``: no
-    options; ``unfactored``: the first training kitchen's source skills carried by role without
+    options; ``unfactored``: the first training kitchen's source skills carried the same way without
     factoring (their full source state, renamed); ``oracle`` / ``random``: φ replaced by the source
     kitchen's ground truth or random sets of its size, then carried the same way.
 
@@ -55,11 +55,21 @@ __all__ = ["EXPERIMENT", "CrossTaskArgs"]
 
 
 def cross_task_report(args: CrossTaskArgs, results: Mapping[Unit, object], out: Path) -> Outputs:
-    """`kitchen run`'s outputs, named for this experiment, with the mapping used in ``summary.json``: the
-    binding learned in seed 0's first test kitchen (lifted variables) or the hand-written role table."""
+    """`kitchen run`'s outputs, named for this experiment, with the mapping used in ``summary.json``: with
+    lifted variables the binding learned in each test kitchen (``bindings``: each distinct one with the
+    ``seed/part`` units it was learned in; ``binding``: seed 0's first, the usual one), else the
+    hand-written role table."""
     if args.variables == "lifted":
         first = results[Unit("eval", 0, part=0)]
-        extra = {"binding": dict(getattr(first, "binding", {}))}
+        distinct: list[dict] = []
+        for unit in sorted((u for u in results if u.stage == "eval"), key=lambda u: (u.seed, u.part)):
+            learned = dict(getattr(results[unit], "binding", {}))
+            entry = next((d for d in distinct if d["binding"] == learned), None)
+            if entry is None:
+                entry = {"binding": learned, "units": []}
+                distinct.append(entry)
+            entry["units"].append(f"{unit.seed}/{unit.part}")
+        extra = {"binding": dict(getattr(first, "binding", {})), "bindings": distinct}
     else:
         extra = {"roles": role_map(args.source, args.target).record()}
     return report(
