@@ -32,7 +32,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from factoring.domain import TransitionTable
+from factoring.domain import Domain, TransitionTable
 from factoring.options import ExecutableOption, missing_variables
 from factoring.stops import CONTINUE, StopReason, first_stop
 
@@ -47,6 +47,7 @@ __all__ = [
     "compiled_options",
     "compiled_outcomes",
     "dynamics",
+    "initiable_nowhere",
     "option_outcomes",
     "option_tables",
 ]
@@ -275,3 +276,16 @@ def compiled_outcomes(
         lambda: option_outcomes(table, compiled, gamma),
     )
     return compiled, outcomes
+
+
+def initiable_nowhere(domain: Domain, options: Sequence[ExecutableOption]) -> bool:
+    """True when none of ``options`` can start in any latent state of ``domain`` (then learning with them
+    is learning without them). False whenever that cannot be told: a domain with no table of its
+    noise-free observations."""
+    names, observations = domain.variable_names, domain.observation_table()
+    if observations is None:
+        names = getattr(domain, "deterministic_names", None)
+        observations = getattr(domain, "deterministic_table", None)
+        if names is None or observations is None:
+            return False
+    return not compiled_options(options, names, np.asarray(observations)).available.any()

@@ -24,7 +24,7 @@ Two kinds of method:
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -32,11 +32,10 @@ import numpy as np
 
 from factoring.controls import effects_only
 from factoring.domain import Domain
-from factoring.execution import compiled_options
-from factoring.ground_truth import ground_truth
+from factoring.execution import initiable_nowhere
 from factoring.learning import Learner, RngFor
 from factoring.options import ExecutableOption, Option, unfactored
-from factoring.phi_scores import oracle_sets, random_sets
+from factoring.phi_scores import oracle_of, random_sets
 from factoring.smdp import SMDPConfig, smdp_q_learning
 
 __all__ = [
@@ -44,6 +43,7 @@ __all__ = [
     "CONTROLS",
     "EffectsOnlyPhi",
     "HISTORY_CONTROLS",
+    "HandFrame",
     "METHODS",
     "AllVariables",
     "Factored",
@@ -56,6 +56,7 @@ __all__ = [
     "SizeMatchedRandomPhi",
     "TestBed",
     "Unfactored",
+    "applicable",
     "baseline_curves",
     "compare",
     "compared",
@@ -105,20 +106,8 @@ class TestBed:
     learned_effects: PhiSets | None = None
     """What the φ learner says each option changes, at the same number of tasks
     (:func:`factoring.controls.learned_effects`)."""
-
-
-def oracle_of(truth: Callable[[int], tuple[Domain, Sequence[Option]]]) -> Callable[[int], PhiSets]:
-    """The :attr:`TestBed.oracle` of ``truth(j)`` = (the domain whose rules are the truth for test domain
-    ``j``, the options whose truth it is): effects ∪ preconditions, computed once per truth domain."""
-    cache: dict[int, tuple[Domain, dict[str, frozenset[str]]]] = {}  # the domain kept: its id stays its own
-
-    def oracle(j: int) -> PhiSets:
-        domain, options = truth(j)
-        if id(domain) not in cache:
-            cache[id(domain)] = (domain, oracle_sets(ground_truth(domain, options)))
-        return cache[id(domain)][1]
-
-    return oracle
+    hand_frame: Callable[[int], PhiSets] | None = None
+    """φ of a hand-given agent space for test domain ``j`` (:mod:`factoring.agent_space`); None: no frame."""
 
 
 class Method:
@@ -131,6 +120,12 @@ class Method:
     may_start_nowhere: ClassVar[bool] = False
     """True when its options may be initiable in no state of a test domain (then :func:`compare` reuses
     the ``none`` run)."""
+    requires: ClassVar[tuple[str, ...]] = ()
+    """Optional :class:`TestBed` fields it needs: without them :func:`compare` leaves it out."""
+
+    def applies(self, bed: TestBed) -> bool:
+        """Whether the method can run on ``bed`` (every field it :attr:`requires` is set)."""
+        return all(getattr(bed, name) is not None for name in self.requires)
 
     def options_for(self, bed: TestBed, j: int) -> tuple[list[ExecutableOption], PhiSets | None]:
         """The options learning in test domain ``j``, and the φ that made them (None: no φ)."""
@@ -269,10 +264,25 @@ class EffectsOnlyPhi(PhiMethod):
         return effects_only(bed.learned, bed.learned_effects)
 
 
+class HandFrame(PhiMethod):
+    name = "hand_frame"
+    label = "hand-given frame"
+    glossary = (
+        "φ = the hand-given agent space's variables for every option (the portable frame or class-level"
+        " variables the reading supplies), no trees and no learning; only where such a frame exists."
+    )
+    requires = ("hand_frame",)
+
+    def sets(self, bed: TestBed, j: int) -> PhiSets:
+        if bed.hand_frame is None:
+            raise ValueError("this test bed has no hand-given frame: the hand-frame control does not apply")
+        return bed.hand_frame(j)
+
+
 #: The baselines: methods that ignore φ.
 BASELINES: tuple[Method, ...] = (Perfect(), NoOptions(), Unfactored())
 #: The controls of φ itself that do not depend on what was learned, tested the same way as the learned φ.
-CONTROLS: tuple[Method, ...] = (OraclePhi(), RandomPhi(), AllVariables())
+CONTROLS: tuple[Method, ...] = (OraclePhi(), RandomPhi(), AllVariables(), HandFrame())
 #: Every built-in method beside the learned φ evaluated once per seed, in table order.
 METHODS: tuple[Method, ...] = BASELINES + CONTROLS
 #: The controls matched to the learned φ: evaluated after every number of training tasks.
@@ -319,6 +329,11 @@ def matched() -> tuple[Method, ...]:
     return tuple(m for m in _REGISTRY if m.uses_history)
 
 
+def applicable(methods: Sequence[Method], fields: Iterable[str] = ()) -> tuple[Method, ...]:
+    """``methods`` that apply where the optional :class:`TestBed` fields ``fields`` are set."""
+    return tuple(m for m in methods if set(m.requires) <= set(fields))
+
+
 def _everything() -> dict[str, Method]:
     return {m.name: m for m in (Factored(), *_REGISTRY)}
 
@@ -349,8 +364,10 @@ def compare(bed: TestBed, methods: Sequence[Method]) -> dict[str, np.ndarray]:
     unfactored options: the full named state of the first training domain never recurs in another
     layout), its run *is* the run without options — the learners choose among the primitives and the
     initiable options only, from the same random numbers — so an already-learned ``none`` curve is
-    reused instead of learning it twice.
+    reused instead of learning it twice. A method that does not apply to ``bed`` (:meth:`Method.applies`)
+    has no curves.
     """
+    methods = [m for m in methods if m.applies(bed)]
     curves: dict[str, list[np.ndarray]] = {m.name: [] for m in methods}
     for j, test in enumerate(bed.test):
         for m in methods:
@@ -381,16 +398,3 @@ def baseline_curves(
     if any(not isinstance(m, (Perfect, NoOptions, Unfactored)) for m in chosen):
         raise ValueError(f"baseline_curves runs baselines only ({', '.join(m.name for m in BASELINES)})")
     return compare(TestBed(test_domains, source_options, learn), chosen)
-
-
-def initiable_nowhere(domain: Domain, options: Sequence[ExecutableOption]) -> bool:
-    """True when none of ``options`` can start in any latent state of ``domain`` (then learning with them
-    is learning without them). False whenever that cannot be told: a domain with no table of its
-    noise-free observations."""
-    names, observations = domain.variable_names, domain.observation_table()
-    if observations is None:
-        names = getattr(domain, "deterministic_names", None)
-        observations = getattr(domain, "deterministic_table", None)
-        if names is None or observations is None:
-            return False
-    return not compiled_options(options, names, np.asarray(observations)).available.any()

@@ -25,13 +25,23 @@ Ablations (methods beside the learned φ in the transfer experiments)
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 
-from factoring.ground_truth import GroundTruth
+from factoring.domain import Domain
+from factoring.ground_truth import GroundTruth, ground_truth
+from factoring.options import Option
 
-__all__ = ["mean_phi_scores", "oracle_sets", "phi_scores", "random_sets", "score_phi", "set_scores"]
+__all__ = [
+    "mean_phi_scores",
+    "oracle_of",
+    "oracle_sets",
+    "phi_scores",
+    "random_sets",
+    "score_phi",
+    "set_scores",
+]
 
 TARGETS = ("effects", "relevant", "policy")
 """What φ is scored against: the effects, effects ∪ preconditions (the truth where φ projects I and β),
@@ -100,3 +110,19 @@ def random_sets(
         picks = rng.choice(len(names), size=size, replace=False) if size else []
         chosen[option] = frozenset(names[i] for i in picks)
     return chosen
+
+
+def oracle_of(
+    truth: Callable[[int], tuple[Domain, Sequence[Option]]],
+) -> Callable[[int], dict[str, frozenset[str]]]:
+    """The :attr:`factoring.methods.TestBed.oracle` of ``truth(j)`` = (the domain whose rules are the truth for test domain
+    ``j``, the options whose truth it is): effects ∪ preconditions, computed once per truth domain."""
+    cache: dict[int, tuple[Domain, dict[str, frozenset[str]]]] = {}  # the domain kept: its id stays its own
+
+    def oracle(j: int) -> dict[str, frozenset[str]]:
+        domain, options = truth(j)
+        if id(domain) not in cache:
+            cache[id(domain)] = (domain, oracle_sets(ground_truth(domain, options)))
+        return cache[id(domain)][1]
+
+    return oracle

@@ -66,10 +66,17 @@ class PolicyTruth:
     """True when the set meets conditions 1–3 in every domain (module docstring)."""
 
 
-def policy_truths(uses: Uses, preferred: Mapping[str, Iterable[str]] | None = None) -> dict[str, PolicyTruth]:
+def policy_truths(
+    uses: Uses,
+    preferred: Mapping[str, Iterable[str]] | None = None,
+    candidates: Mapping[str, Iterable[str]] | None = None,
+) -> dict[str, PolicyTruth]:
     """``{option name: PolicyTruth}`` of the options of ``uses[0]`` (the source domain and the options
     whose φ is sought), kept in every domain of ``uses`` with that domain's same-named option;
-    ``preferred[name]`` are tried first among subsets of one size."""
+    ``preferred[name]`` are tried first among subsets of one size. ``candidates[name]``, where given,
+    are the only variables searched for that option (the inputs a reading lets its policy see); such a
+    search is exhaustive within the budget and, where no subset keeps the option, returns the subset with
+    the fewest violations (``kept`` False)."""
     source, options = uses[0]
     common = [n for n in source.variable_names if all(n in d.variable_names for d, _ in uses[1:])]
     blocks = []
@@ -93,9 +100,10 @@ def policy_truths(uses: Uses, preferred: Mapping[str, Iterable[str]] | None = No
         labels = _Labels.joined(parts)
         source_rows = np.zeros(len(labels.acting), dtype=bool)
         source_rows[: blocks[0][2].n_states] = True
-        order = _candidates(codes, common, set((preferred or {}).get(option.name, ())))
+        allowed = None if candidates is None else set(candidates.get(option.name, ()))
+        order = _candidates(codes, common, set((preferred or {}).get(option.name, ())), allowed)
         search = _Search(option, source, common, codes, labels, source_rows)
-        found[option.name] = search.smallest(order)
+        found[option.name] = search.smallest(order, fewest=allowed is not None)
     return found
 
 
@@ -155,9 +163,14 @@ def _combine(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.unique(a * (int(b.max(initial=0)) + 1) + b, return_inverse=True)[1].reshape(-1)
 
 
-def _candidates(codes: np.ndarray, names: Sequence[str], preferred: set[str]) -> list[int]:
-    """Varying columns, one per distinct partition of the states, the preferred ones first."""
+def _candidates(
+    codes: np.ndarray, names: Sequence[str], preferred: set[str], allowed: set[str] | None = None
+) -> list[int]:
+    """Varying columns (of ``allowed`` names, where given), one per distinct partition of the states, the
+    preferred ones first."""
     order = sorted(range(len(names)), key=lambda j: (names[j] not in preferred, j))
+    if allowed is not None:
+        order = [j for j in order if names[j] in allowed]
     kept, partitions = [], set()
     for j in order:
         column = codes[:, j]
@@ -229,8 +242,10 @@ class _Search:
             and (made.action[0, acting] == full.action[0, acting]).all()
         )
 
-    def smallest(self, order: list[int]) -> PolicyTruth:
-        spent = 0
+    def smallest(self, order: list[int], fewest: bool = False) -> PolicyTruth:
+        """The first subset that keeps the option, by size; with none, every candidate (or, ``fewest``,
+        the subset with the fewest violations, the smaller and earlier first)."""
+        spent, best = 0, (self.violations(()), ())
         for size in range(1, len(order) + 1):
             spent += comb(len(order), size)
             if spent > SEARCH_BUDGET:
@@ -238,7 +253,8 @@ class _Search:
             for subset in combinations(order, size):
                 if self.keeps(subset):
                     return self._truth(subset, exact=True)
-        return self._truth(order, exact=False, kept=False)
+                best = min(best, (self.violations(subset), subset), key=lambda b: b[0]) if fewest else best
+        return self._truth(best[1] if fewest else order, exact=False, kept=False)
 
     def _greedy(self, order: list[int]) -> PolicyTruth:
         chosen: tuple[int, ...] = ()
