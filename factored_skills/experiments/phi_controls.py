@@ -8,6 +8,9 @@ learning curves), by the rule of :mod:`factoring.statistics`:
 
 - ``learned_phi_beats_random_phi``: learned − size-matched random φ, after 1 task and after the last;
 - ``learned_phi_beats_all_variables``: learned − all variables, after 1 task and after the last;
+- ``learned_phi_vs_hand_frame`` (where the reading has a hand-given agent space): learned − the frame's
+  variables as φ without learning (``hand_frame``), after 1 task and after the last — what learning adds
+  over the hand-given structure (the Konidaris–Barto comparison);
 - ``gap_closed_to_oracle``: per number of tasks, (learned − none) / (oracle − none) on the means over seeds
   (0 = no better than primitives, 1 = as good as the ground truth; null where oracle and none tie).
 """
@@ -21,7 +24,7 @@ import numpy as np
 from factoring.metrics import gap_closed
 from factoring.statistics import paired_claim
 
-__all__ = ["control_findings", "per_n_control_findings"]
+__all__ = ["control_findings", "per_n_control_findings", "per_setting_finding"]
 
 
 def control_findings(factored: np.ndarray, aucs: Mapping[str, np.ndarray]) -> dict[str, dict]:
@@ -42,6 +45,7 @@ def control_findings(factored: np.ndarray, aucs: Mapping[str, np.ndarray]) -> di
     for finding, control in (
         ("learned_phi_beats_random_phi", "random_matched"),
         ("learned_phi_beats_all_variables", "all_variables"),
+        ("learned_phi_vs_hand_frame", "hand_frame"),
     ):
         if control not in aucs:
             continue
@@ -81,3 +85,13 @@ def per_n_control_findings(totals: Mapping[str, np.ndarray], ns: Sequence[int]) 
             one["gap_closed_to_oracle"] = {"last": one["gap_closed_to_oracle"]["1"]}
         found[f"N={n}"] = one
     return found
+
+
+def per_setting_finding(controls: Mapping[str, Mapping[str, dict]], name: str) -> dict | None:
+    """The finding ``name`` of every setting's :func:`control_findings` (``controls``: setting -> findings)
+    as one finding that holds when it holds in every setting, or None where no setting has it (a
+    control that does not apply to the reading): the top-level form a declared primary finding needs."""
+    found = {setting: dict(per[name]) for setting, per in controls.items() if name in per}
+    if not found:
+        return None
+    return {"reproduced": all(f["reproduced"] for f in found.values()), **found}

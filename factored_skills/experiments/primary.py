@@ -30,7 +30,7 @@ from typing import Any
 from factored_skills.experiments.args import config_of
 from factoring.statistics import ONE_SIDED_LEVEL, TOO_FEW_SEEDS, finding_p_value, holm, verdict_of
 
-__all__ = ["Primary", "declare", "primary_args", "primary_lines"]
+__all__ = ["Primary", "declare", "learned_vs_hand_frame", "primary_args", "primary_lines"]
 
 
 @dataclass(frozen=True)
@@ -68,6 +68,21 @@ class Primary:
                 entry = entry.get(step) if isinstance(entry, Mapping) else None
             values.append(finding_p_value(entry) if isinstance(entry, Mapping) else float("nan"))
         return max(values) if not any(v != v for v in values) else float("nan")
+
+
+def learned_vs_hand_frame(reading: Mapping[str, Any] | None = None) -> Primary:
+    """The finding every experiment with a hand-given agent space declares (the portable frame of the grid's
+    portable options, the kitchen's class-level variables; :mod:`factoring.agent_space`): learning φ adds
+    to what the frame hands the options. ``reading``: the settings that give the experiment its frame,
+    where its primary reading is not already one that has it."""
+    return Primary(
+        "learned_phi_vs_hand_frame",
+        "the learned phi beats the hand-given agent space used as phi without learning (Konidaris & Barto's"
+        " portable options: is the transfer the frame's or the learned phi's?)",
+        "one-sided paired t over seeds, after 1 task and after the last, in every setting:"
+        " AUC learned - AUC hand_frame > 0",
+        reading=dict(reading or {}),
+    )
 
 
 def primary_args(

@@ -29,9 +29,9 @@ from factored_skills.experiments.grid.report import grid_figures, grid_outputs, 
 from factored_skills.experiments.grid.transfer import GridSetting, GridUnits, grid_experiment, stacked
 from factored_skills.experiments.method_tables import STYLES, baseline_labelled, method_table
 from factored_skills.experiments.outputs import Outputs, consensus_lines
-from factored_skills.experiments.phi_controls import control_findings
+from factored_skills.experiments.phi_controls import control_findings, per_setting_finding
 from factored_skills.experiments.phi_recovery import recovery_figure
-from factored_skills.experiments.primary import Primary
+from factored_skills.experiments.primary import Primary, learned_vs_hand_frame
 from factoring import methods as registry
 from factoring.plots import plot_learning_curves
 from factoring.statistics import RULE, paired_claim
@@ -106,14 +106,17 @@ def report(args: GridsizeArgs, results: Mapping[Unit, object], out: Path) -> Out
         if k == 5:
             table["perfect"], table["none"] = per_view["perfect"], per_view["none"]
     found = findings(factored, table, label)
+    controls = {
+        label[k]: control_findings(
+            factored[k].sum(axis=-1), {n: c.sum(axis=-1) for n, c in baselines[k].items()}
+        )
+        for k in VIEW_SIZES
+    }
+    hand = per_setting_finding(controls, "learned_phi_vs_hand_frame")
     found = {
         **{k: v for k, v in found.items() if k != "rule"},
-        "learned_phi_controls": {
-            label[k]: control_findings(
-                factored[k].sum(axis=-1), {n: c.sum(axis=-1) for n, c in baselines[k].items()}
-            )
-            for k in VIEW_SIZES
-        },
+        "learned_phi_controls": controls,
+        **({"learned_phi_vs_hand_frame": hand} if hand else {}),
         "rule": found["rule"],
     }
     labelled = {label[k]: runs[k] for k in VIEW_SIZES}
@@ -167,6 +170,9 @@ def report(args: GridsizeArgs, results: Mapping[Unit, object], out: Path) -> Out
     )
 
 
+PORTABLE_READING = {"options": "portable", "mapping": "role", "explore": "own"}
+"""The reading with a hand-given frame: grouping's chosen portable options (the hand-frame finding's)."""
+
 PRIMARY = (
     Primary(
         "five_by_five_transfers_best",
@@ -174,7 +180,8 @@ PRIMARY = (
         "one-sided paired t over seeds, each of: AUC 5x5 - AUC 3x3 > 0 and AUC 5x5 - AUC 7x7 > 0, after "
         "the last task and averaged over task counts",
     ),
+    learned_vs_hand_frame(PORTABLE_READING),
 )
-"""The finding declared before the run (:mod:`factored_skills.experiments.primary`)."""
+"""The findings declared before the run (:mod:`factored_skills.experiments.primary`)."""
 
 EXPERIMENT = grid_experiment("grid gridsize", GridsizeArgs, UNITS, report, PRIMARY)

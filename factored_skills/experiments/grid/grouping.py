@@ -31,9 +31,9 @@ from factored_skills.experiments.grid.report import grid_figures, grid_outputs, 
 from factored_skills.experiments.grid.transfer import GridSetting, GridUnits, grid_experiment, stacked
 from factored_skills.experiments.method_tables import STYLES, method_table, tasks_shown
 from factored_skills.experiments.outputs import Outputs, phi_lines
-from factored_skills.experiments.phi_controls import control_findings
+from factored_skills.experiments.phi_controls import control_findings, per_setting_finding
 from factored_skills.experiments.phi_recovery import recovery_figure
-from factored_skills.experiments.primary import Primary
+from factored_skills.experiments.primary import Primary, learned_vs_hand_frame
 from factoring.grouping import HALF_GROUP, ONE_VARIABLE, GroupThreshold
 from factoring.metrics import asymptotic_performance
 from factoring.plots import plot_learning_curves
@@ -140,15 +140,18 @@ def report(args: GroupingArgs, results: Mapping[Unit, object], out: Path) -> Out
     )
     found = findings(factored, baselines)
     per_seed = {name: c.sum(axis=-1) for name, c in baselines.items()}
+    controls = {
+        LABELS[key].removeprefix("factored "): control_findings(
+            factored[key].sum(axis=-1),
+            {**per_seed, **{n: c.sum(axis=-1) for n, c in stacked(runs[key])[1].items() if c.ndim == 3}},
+        )
+        for key in THRESHOLDS
+    }
+    hand = per_setting_finding(controls, "learned_phi_vs_hand_frame")
     found = {
         **{k: v for k, v in found.items() if k != "rule"},
-        "learned_phi_controls": {
-            LABELS[key].removeprefix("factored "): control_findings(
-                factored[key].sum(axis=-1),
-                {**per_seed, **{n: c.sum(axis=-1) for n, c in stacked(runs[key])[1].items() if c.ndim == 3}},
-            )
-            for key in THRESHOLDS
-        },
+        "learned_phi_controls": controls,
+        **({"learned_phi_vs_hand_frame": hand} if hand else {}),
         "rule": found["rule"],
     }
     labelled = {LABELS[key]: runs[key] for key in THRESHOLDS}
@@ -203,6 +206,7 @@ PRIMARY = (
         "grouping with t = 50 % ends higher than t = 1 (§4.4.1)",
         "one-sided paired t over seeds after the last task: asymptotic performance t=50% - t=1 > 0",
     ),
+    learned_vs_hand_frame(),  # the chosen reading's portable options have the frame
 )
 """The findings declared before the run (:mod:`factored_skills.experiments.primary`)."""
 

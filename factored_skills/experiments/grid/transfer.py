@@ -26,6 +26,7 @@ from __future__ import annotations
 from collections import Counter
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
+from functools import cache
 from typing import Any
 
 import numpy as np
@@ -41,6 +42,7 @@ from factored_skills.experiments.grid.layouts import (
 from factored_skills.experiments.plumbing import phi_per_step, rng_factory
 from factored_skills.experiments.spec import Experiment
 from factoring import methods as registry
+from factoring.agent_space import hand_frame_sets, portable_policy_sets
 from factoring.controls import learned_effects
 from factoring.diagnostics import merge_profiles
 from factoring.evaluation import TestOptions, factored_test_options
@@ -48,7 +50,7 @@ from factoring.ground_truth import ground_truth
 from factoring.grouping import GroupThreshold
 from factoring.learning import Exploration
 from factoring.methods import TestBed, compare, oracle_of
-from factoring.portable import PortableSetting
+from factoring.portable import PortableSetting, carried, portable_options
 from factoring.smdp import smdp_q_learning
 from factoring.sweep import Unit
 from factoring.transfer import TransferSetting, sequential_transfer
@@ -193,14 +195,15 @@ def run_grid_baseline(
     experiment_code: int,
     test_options: TestOptions = "own",
     door_initiation: str = "key_held",
+    portable: PortableSetting | None = None,
 ) -> np.ndarray:
     """One method's learning curve (:mod:`factoring.methods`) for one seed, averaged over its test domains.
 
     ``args`` holds the grid suite and learner blocks (:func:`run_grid_transfer`); φ controls are tested
-    like the learned φ, with ``test_options``.
+    like the learned φ, with ``test_options`` (or as ``portable`` options).
     """
     _, _, train, test = seed_domains(args, seed, view_size, door_initiation)
-    bed = grid_bed(args, train, test, test_options, rng_factory(experiment_code, seed))
+    bed = grid_bed(args, train, test, test_options, rng_factory(experiment_code, seed), portable=portable)
     return compare(bed, [registry.method(method)])[method].mean(axis=0)
 
 
@@ -211,11 +214,18 @@ def grid_bed(
     test_options: TestOptions,
     rng_for,
     learned: Mapping[str, frozenset[str]] | None = None,
+    portable: PortableSetting | None = None,
 ) -> TestBed:
     """The grid's test domains as the methods see them: SMDP Q-learning in test domain ``j`` from
     ``rng_for(("test", j))``; φ applied to ``test_options``; the truth of transferred options is the first
     training domain's (one truth), of own options each test domain's; random φ drawn from the truth
-    domain's variables with ``rng_for(("test", j, stream))``."""
+    domain's variables with ``rng_for(("test", j, stream))``.
+
+    With ``portable`` options every φ is carried as the learned φ is (:func:`factoring.portable.
+    portable_options`, then :func:`~factoring.portable.carried` to test domain ``j``), the oracle is the
+    policy truth over the portable inputs in the first training domain and every test domain together
+    (:func:`factoring.agent_space.portable_policy_sets`), and the hand-frame control applies (φ = the
+    frame's portable variables, :func:`factoring.agent_space.hand_frame_sets`)."""
     source = list(train[0].options())
     config = args.config()
 
@@ -225,7 +235,7 @@ def grid_bed(
     def truth(j: int):
         return (train[0], source) if test_options == "transferred" else (test[j], test[j].optimal_options())
 
-    return TestBed(
+    bed = TestBed(
         test,
         source,
         learn,
@@ -235,6 +245,20 @@ def grid_bed(
         draw=lambda j, stream: rng_for(("test", j, stream)),
         learned=learned,
     )
+    if portable is None:
+        return bed
+    frame, made = train[0].portable_frame(), {}
+    oracle = cache(lambda: portable_policy_sets(train[0], source, test, portable.mapping == "role"))
+
+    def factor(j: int, sets) -> list:
+        key = frozenset((o, frozenset(v)) for o, v in sets.items())
+        if key not in made:  # built once, carried to each test domain
+            made[key] = portable_options(source, sets, train[0], portable, config.gamma)[0]
+        return list(carried(made[key], frame, test[j].portable_frame(), portable))
+
+    bed.factor, bed.oracle = factor, lambda j: oracle()
+    bed.hand_frame = lambda j: hand_frame_sets(source, frame)
+    return bed
 
 
 def first_truths(train: Sequence[GridDomain]) -> dict[str, Any]:
@@ -247,10 +271,12 @@ def first_truths(train: Sequence[GridDomain]) -> dict[str, Any]:
     return truths
 
 
-def method_names() -> list[str]:
-    """The methods every grid experiment runs once per seed beside its settings' transfer loops
-    (:func:`factoring.methods.once`; the controls matched to φ run inside the transfer loop's unit)."""
-    return [m.name for m in registry.once()]
+def method_names(setting: GridSetting | None = None) -> list[str]:
+    """The methods a grid experiment runs once per seed beside its settings' transfer loops
+    (:func:`factoring.methods.once`; the controls matched to φ run inside the transfer loop's unit) that
+    apply to ``setting``'s test bed: the hand-frame control where options are portable (None: no frame)."""
+    fields = ("hand_frame",) if setting is not None and setting.portable is not None else ()
+    return [m.name for m in registry.applicable(registry.once(), fields)]
 
 
 @dataclass(frozen=True)
@@ -271,9 +297,10 @@ class GridUnits:
 
     def baseline_names(self, args: Any) -> list[str]:
         """The ``method`` of every baseline unit of a seed."""
+        settings = self.settings(args)
         if not self.baselines_per_setting:
-            return method_names()
-        return [f"{method}_{name}" for name in self.settings(args) for method in method_names()]
+            return method_names(next(iter(settings.values())))
+        return [f"{method}_{name}" for name, s in settings.items() for method in method_names(s)]
 
     def units(self, args: Any) -> list[Unit]:
         """Each setting's transfer loop per seed, then each baseline per seed: transfer units come first,
@@ -300,17 +327,21 @@ class GridUnits:
             self.experiment_code,
             setting.test_options,
             setting.door_initiation,
+            setting.portable,
         )
 
     def runs(self, args: Any, results: Mapping[Unit, object]) -> dict[str, list[GridRun]]:
         """Per setting, every seed's transfer run with the curves of its baseline units attached."""
         runs: dict[str, list[GridRun]] = {}
-        for name in self.settings(args):
+        settings = self.settings(args)
+        first = next(iter(settings.values()))
+        for name, setting in settings.items():
             suffix = f"_{name}" if self.baselines_per_setting else ""
+            names = method_names(setting if self.baselines_per_setting else first)
             runs[name] = []
             for seed in range(args.seeds):
                 run: GridRun = results[Unit("transfer", seed, name)]  # type: ignore[assignment]
-                curves = {m: results[Unit("baseline", seed, m + suffix)] for m in method_names()}
+                curves = {m: results[Unit("baseline", seed, m + suffix)] for m in names}
                 runs[name].append(replace(run, baselines=curves))  # type: ignore[arg-type]
         return runs
 
