@@ -9,6 +9,10 @@ any learning:
   alone hands an option (Konidaris & Barto 2007's agent space, given by hand rather than learned). The
   portable reading keeps of it the flags and the option's targets, so the options it makes are the ones a
   learned φ containing the whole frame would make;
+- :func:`class_frame_sets`: the same for a domain read through object-class variables
+  (:mod:`factoring.lifted`): φ = every class-level variable (each class's egocentric attributes of its
+  nearest instance, its flags, its relations ``C.on.R``), i.e. every variable but the agent's own pose —
+  what the class-level reading hands an option in any layout;
 - :func:`portable_policy_sets`: the policy truth (:mod:`factoring.policy_truth`, π*-irrelevance) searched
   over the option's **portable inputs** only (flags and its targets), over the source domain and every
   test domain together — the truth of the use the portable reading makes of φ. Carried by role, a test
@@ -23,7 +27,7 @@ cannot reproduce that option from any φ, and the records say so.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -35,6 +39,7 @@ from factoring.portable import PortableFrame, effects
 
 __all__ = [
     "RoleRenamed",
+    "class_frame_sets",
     "hand_frame_sets",
     "portable_inputs",
     "portable_policy_sets",
@@ -45,6 +50,16 @@ __all__ = [
 def hand_frame_sets(options: Sequence[Option], frame: PortableFrame) -> dict[str, frozenset[str]]:
     """φ = the frame's portable variables, for every option (module docstring)."""
     return {option.name: frozenset(frame.portable) for option in options}
+
+
+def class_frame_sets(
+    variables: Sequence[str], classes: Iterable[str], options: Sequence[Option]
+) -> dict[str, frozenset[str]]:
+    """φ = the ``variables`` named after one of the object ``classes`` (``Pan.distance``, ``Pan.on.Sink``),
+    for every option (module docstring)."""
+    known = set(classes)
+    frame = frozenset(v for v in variables if v.split(".", 1)[0] in known)
+    return {option.name: frame for option in options}
 
 
 def portable_inputs(option: Option, frame: PortableFrame) -> frozenset[str]:

@@ -26,6 +26,7 @@ from factored_skills.experiments.kitchen.settings import (
 from factored_skills.experiments.kitchen.training import stop_counts
 from factored_skills.experiments.plumbing import rng_factory
 from factoring import methods as registry
+from factoring.agent_space import class_frame_sets
 from factoring.binding import ClassBinding, bind_options, carry_bound
 from factoring.diagnostics import initiation_precision
 from factoring.evaluation import evaluate, factored_test_options
@@ -150,7 +151,9 @@ def kitchen_bed(
     once per test kitchen, ``("test", slot, stream)``); φ methods get the source options factored with
     projected policies (whatever ``--policy-inputs``), carried by role across tasks. The policies read φ, so
     the oracle's φ is the policy truth of the unit (:attr:`EvalUnit.oracle_sets`), or the source kitchen's
-    I/β truth where none was computed (across tasks)."""
+    I/β truth where none was computed (across tasks). Under the portable reading with class-level variables
+    the hand-frame control applies: φ = every class-level variable (:func:`factoring.agent_space.
+    class_frame_sets`), factored like the other controls."""
     source = source_domain.options()
     seed_rng = rng_factory(EXPERIMENT_CODE, unit.seed)
     made: dict[frozenset, list] = {}
@@ -164,6 +167,9 @@ def kitchen_bed(
     def carry(options: list) -> list:
         return carry_across(args, options, source_domain, test)[0]
 
+    hand = None
+    if args.policy_inputs == "portable" and source_domain.lifted:  # the class-level frame, hand-given
+        hand = class_frame_sets(source_domain.variable_names, source_domain.object_classes.values(), source)
     return TestBed(
         views,
         source,
@@ -180,6 +186,7 @@ def kitchen_bed(
         draw=lambda j, stream: seed_rng(("test", unit.slot, stream)),
         carry=carry,
         learned=learned,
+        hand_frame=None if hand is None else (lambda j: hand),
     )
 
 

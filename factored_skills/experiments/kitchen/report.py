@@ -167,6 +167,7 @@ def _per_seed(units, results: Sequence[EvalResult], seeds: Sequence[int]):
     baselines = {
         name: np.stack([np.mean([r.baselines[name] for r in rs], axis=0) for rs in by_seed])
         for name in (m.name for m in registry.compared())
+        if name in results[0].baselines  # a control that does not apply to the reading has no curves
     }
     return factored, baselines
 

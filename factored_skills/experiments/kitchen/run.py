@@ -42,7 +42,7 @@ from factored_skills.experiments.kitchen.settings import (
     kitchen_domain,
 )
 from factored_skills.experiments.outputs import Outputs
-from factored_skills.experiments.primary import Primary
+from factored_skills.experiments.primary import Primary, learned_vs_hand_frame
 from factored_skills.experiments.spec import Experiment, Stage
 from factoring.sweep import StoreError, Unit
 
@@ -262,6 +262,7 @@ PRIMARY = (
         "learning which variables each option depends on beats a random phi of the same size",
         "one-sided paired t over seeds, after 1 kitchen and after the last: AUC learned - AUC random_matched > 0",
     ),
+    learned_vs_hand_frame(),  # the default reading (portable policy inputs, class-level variables) has it
 )
 """The findings declared before the run (:mod:`factored_skills.experiments.primary`)."""
 
