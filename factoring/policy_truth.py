@@ -64,6 +64,12 @@ class PolicyTruth:
     """True when the exhaustive search proved no smaller set keeps the option."""
     kept: bool = True
     """True when the set meets conditions 1–3 in every domain (module docstring)."""
+    violations: int = 0
+    """States whose label the projection gets wrong plus test states whose tuple the source lacks (0 when
+    ``kept``)."""
+    labelled: int = 0
+    """States the conditions are checked on, over every domain (starts and stops everywhere, actions
+    where executions pass): the scale of ``violations``."""
 
 
 def policy_truths(
@@ -273,7 +279,12 @@ class _Search:
         return self._truth(chosen, exact=False, kept=kept)
 
     def _truth(self, columns: Iterable[int], exact: bool, kept: bool = True) -> PolicyTruth:
-        return PolicyTruth(self.option.name, frozenset(self.names[j] for j in columns), exact, kept)
+        columns = tuple(columns)
+        wrong = 0 if kept else self.violations(columns)
+        labelled = int(self.labels.anywhere.sum() + self.labels.acting.sum())
+        return PolicyTruth(
+            self.option.name, frozenset(self.names[j] for j in columns), exact, kept, wrong, labelled
+        )
 
 
 def with_policy(truths: Mapping[str, GroundTruth], uses: Uses) -> dict[str, GroundTruth]:

@@ -8,12 +8,14 @@ import numpy as np
 import pytest
 
 from factored_skills.cli import main
-from factoring.methods import HISTORY_CONTROLS, METHODS
+from factoring.methods import HISTORY_CONTROLS, METHODS, applicable
 from tests.factored_skills.test_bad_input import help_text, refuses_a_file_as_out
 
 TINY = "--seeds 1 --train-domains 2 --test-domains 1 --episodes 15 --max-steps 80".split()
-#: Every compared method of the registry: each experiment's table must hold them all.
-ONCE = [m.name for m in METHODS]
+#: Every compared method of the registry that needs no hand-given frame: each experiment's table holds
+#: them all; the portable readings add the hand-frame control.
+ONCE = [m.name for m in applicable(METHODS)]
+FRAMED = [m.name for m in applicable(METHODS, ("hand_frame",))]
 MATCHED = [m.name for m in HISTORY_CONTROLS]
 METRICS = {"total_reward", "jumpstart", "asymptotic", "transfer_ratio", "time_to_threshold"}
 
@@ -98,6 +100,10 @@ def test_grouping_with_portable_options(tmp_path):
         "classifier",
     )
     assert summary["args"]["options"] == "portable" and summary["args"]["mapping"] == "role"
+    assert "hand_frame" in summary["methods"] and set(ONCE) < set(FRAMED) <= set(summary["methods"])
+    hand = summary["findings"]["learned_phi_vs_hand_frame"]
+    assert set(hand) >= {"t=1", "t=50%", "reproduced", "role", "p_holm"}  # declared, Holm-adjusted
+    assert set(hand["t=1"]) >= {"after_1_task", "after_2_tasks"}
     assert (
         summary["args"]["initiation"] == "classifier" and "egocentric" not in summary["args"]
     )  # default: unrecorded
@@ -106,9 +112,13 @@ def test_grouping_with_portable_options(tmp_path):
     assert any(name.endswith("Cell") for names in phi.values() for name in names)
 
 
-def test_default_reading_records_no_portable_settings(tmp_path):
+def test_default_reading_records_no_portable_settings_and_has_no_hand_frame(tmp_path):
     _, summary = run(tmp_path, "grouping", "--view-size", "3")
     assert not {"options", "egocentric", "initiation", "mapping", "explore"} & set(summary["args"])
+    # no frame in this reading: the hand-frame control and its finding are absent, not empty
+    assert "hand_frame" not in summary["methods"] and "learned_phi_vs_hand_frame" not in summary["findings"]
+    for per in summary["findings"]["learned_phi_controls"].values():
+        assert "learned_phi_vs_hand_frame" not in per
 
 
 def test_gridsize_end_to_end(tmp_path):

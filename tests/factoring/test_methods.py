@@ -75,7 +75,7 @@ def test_history_methods_need_the_learned_phi():
 def test_compare_runs_each_method_in_each_test_domain_in_order():
     b, calls = bed({"getRedKey": frozenset({"x"})})
     curves = compare(b, methods.once() + methods.matched())
-    assert list(curves) == [m.name for m in methods.compared()]
+    assert list(curves) == [m.name for m in methods.applicable(methods.compared())]  # no frame: no hand_frame
     assert all(c.shape == (2, 3) for c in curves.values())
     assert [j for j, _, _ in calls] == sorted(j for j, _, _ in calls)  # domain by domain
 
