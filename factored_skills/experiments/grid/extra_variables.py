@@ -252,7 +252,9 @@ def assemble(kind: Kind, args: AddedVariablesArgs, results: Mapping[Unit, object
         factored=np.stack([p["factored"] for p in parts]),
         training=np.stack([p["training"] for p in parts]),
         baselines={
-            **{m.name: np.stack([p[m.name] for p in parts]) for m in registry.compared()},
+            **{
+                m.name: np.stack([p[m.name] for p in parts]) for m in registry.applicable(registry.compared())
+            },
             "doormax": np.stack([np.mean([r.curve for r in runs], axis=0) for runs in doormax]),
         },
         doormax_measured=np.array([[r.measured for r in runs] for runs in doormax], dtype=np.int64),

@@ -49,7 +49,7 @@ def methods() -> tuple[str, ...]:
     """Table order: the learned φ, the baselines, DOORMAX (this experiment's own), then every other
     registered method (:mod:`factoring.methods`)."""
     baselines = [m.name for m in BASELINES]
-    others = [m.name for m in registry.compared() if m.name not in baselines]
+    others = [m.name for m in registry.applicable(registry.compared()) if m.name not in baselines]
     return ("factored", *baselines, "doormax", *others)
 
 
@@ -301,7 +301,7 @@ def _plots(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun], summa
             doormax_label += f": {shown}+ episode{'s' * (shown > 1)} run, rest filled (dashed)"
         labelled = {
             f"{LABELS['factored']} ({args.n_train} tasks)": curves["factored"][:, i],
-            **{LABELS[m.name]: curves[m.name][:, i] for m in registry.compared()},
+            **{LABELS[m.name]: curves[m.name][:, i] for m in registry.applicable(registry.compared())},
             doormax_label: curves["doormax"][:, i],
         }
         styles = {
