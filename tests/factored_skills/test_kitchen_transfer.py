@@ -136,6 +136,10 @@ def test_end_to_end_tiny_run_writes_every_output(tmp_path, capsys):
             assert METRICS <= set(metrics) and set(metrics["total_reward"]) == {"mean", "std", "ci95"}
     assert set(summary["stuck"]) == {"1", "2"}
     assert {"factored_beats_none", "factored_rises_toward_perfect"} <= set(summary["findings"])
+    # the default reading (portable inputs, class-level variables) has a hand-given frame: its control and
+    # its declared finding are there
+    hand = summary["findings"]["learned_phi_vs_hand_frame"]
+    assert {"after_1_task", "after_2_tasks", "p_holm"} <= set(hand)
     for per_option in summary["stuck"].values():
         for entry in per_option.values():
             assert entry["executions"] == sum(
