@@ -174,6 +174,15 @@ def test_end_to_end_tiny_run_writes_every_output(tmp_path, capsys):
     assert "total reward" in printed and "phi(pickupPan)" in printed and "stuck executions" in printed
 
 
+def test_a_reading_without_a_hand_given_frame_has_no_hand_frame_control(tmp_path):
+    out = tmp_path / "kitchen-phi"
+    assert main(["kitchen", "run", *TINY, "--policy-inputs", "phi", "--out", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert "hand_frame" not in summary["methods"] and "oracle" in summary["methods"]
+    assert "learned_phi_vs_hand_frame" not in summary["findings"]
+    assert "hand_frame" not in np.load(out / "curves.npz").files
+
+
 def test_out_that_is_a_file_is_refused(tmp_path, capsys):
     refuses_a_file_as_out(["kitchen", "run", *TINY], tmp_path, capsys)
 
