@@ -161,8 +161,10 @@ DEFINITIONS: dict[str, str] = {
     "by seed, after 1 task and after the last",
     "gap_closed_to_oracle": "per n, (AUC_factored - AUC_none) / (AUC_oracle - AUC_none) on the means: 0 = no "
     "better than no options, 1 = as good as the ground truth's phi; null when oracle and none tie",
+    "learned_phi_vs_hand_frame": "the learned phi against the hand-given agent space used as phi without "
+    "learning (hand_frame), paired by seed, after 1 task and after the last (per setting where there are several)",
     "learned_phi_controls": "the learned phi against its controls (learned_phi_beats_random_phi, "
-    "learned_phi_beats_all_variables, gap_closed_to_oracle), per setting",
+    "learned_phi_beats_all_variables, learned_phi_vs_hand_frame, gap_closed_to_oracle), per setting",
     "factored_auc": "total reward (AUC) of the factored options, mean over seeds",
     "none_auc": "total reward (AUC) with no options, mean over seeds",
     "perfect_auc": "total reward (AUC) with the perfect options, mean over seeds",
