@@ -33,8 +33,8 @@ from factoring.learning import (
     learn_factored_sets,
     merged_groups,
 )
-from factoring.methods import BASELINES, baseline_curves
-from factoring.options import FactoringSkip
+from factoring.methods import BASELINES, NoOptions, Perfect, PhiSets, TestBed, Unfactored, compare, method
+from factoring.options import ExecutableOption, FactoringSkip, Option
 from factoring.portable import PortableSetting, carried, portable_options
 from factoring.smdp import SMDPConfig, smdp_q_learning
 
@@ -137,3 +137,23 @@ def sequential_transfer(
     groups = merged_groups([*train_domains, *test_domains])
     learn_factored_sets(train_domains, setting.learning(), rng_for, learner, groups, on_step=test)
     return steps
+
+
+def baseline_curves(
+    source_options: Sequence[Option],
+    test_domains: Sequence[Domain],
+    config: SMDPConfig,
+    rng_for: RngFor,
+    learner: Learner = smdp_q_learning,
+    methods: Sequence[str] = tuple(m.name for m in BASELINES),
+) -> dict[str, np.ndarray]:
+    """:func:`compare` of the named baselines on plain test domains: one ``learner`` run per test domain
+    ``j`` from ``rng_for(("test", j))``."""
+
+    def learn(j: int, options: Sequence[ExecutableOption], sets: PhiSets | None) -> np.ndarray:
+        return learner(test_domains[j], options, rng_for(("test", j)), config).episode_rewards
+
+    chosen = [method(name) for name in methods]
+    if any(not isinstance(m, (Perfect, NoOptions, Unfactored)) for m in chosen):
+        raise ValueError(f"baseline_curves runs baselines only ({', '.join(m.name for m in BASELINES)})")
+    return compare(TestBed(test_domains, source_options, learn), chosen)
