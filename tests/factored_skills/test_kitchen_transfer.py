@@ -136,6 +136,10 @@ def test_end_to_end_tiny_run_writes_every_output(tmp_path, capsys):
             assert METRICS <= set(metrics) and set(metrics["total_reward"]) == {"mean", "std", "ci95"}
     assert set(summary["stuck"]) == {"1", "2"}
     assert {"factored_beats_none", "factored_rises_toward_perfect"} <= set(summary["findings"])
+    # the default reading (portable inputs, class-level variables) has a hand-given frame: its control and
+    # its declared finding are there
+    hand = summary["findings"]["learned_phi_vs_hand_frame"]
+    assert {"after_1_task", "after_2_tasks", "p_holm"} <= set(hand)
     for per_option in summary["stuck"].values():
         for entry in per_option.values():
             assert entry["executions"] == sum(
@@ -168,6 +172,15 @@ def test_end_to_end_tiny_run_writes_every_output(tmp_path, capsys):
     assert len(list((out / "frames").glob("agent_*.png"))) == video["frames"]
     printed = capsys.readouterr().out
     assert "total reward" in printed and "phi(pickupPan)" in printed and "stuck executions" in printed
+
+
+def test_a_reading_without_a_hand_given_frame_has_no_hand_frame_control(tmp_path):
+    out = tmp_path / "kitchen-phi"
+    assert main(["kitchen", "run", *TINY, "--policy-inputs", "phi", "--out", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert "hand_frame" not in summary["methods"] and "oracle" in summary["methods"]
+    assert "learned_phi_vs_hand_frame" not in summary["findings"]
+    assert "hand_frame" not in np.load(out / "curves.npz").files
 
 
 def test_out_that_is_a_file_is_refused(tmp_path, capsys):

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from factoring.methods import TestBed, baseline_curves, initiable_nowhere, method
+from factoring.methods import TestBed, initiable_nowhere, method
 from factoring.smdp import SMDPConfig, smdp_q_learning
+from factoring.transfer import baseline_curves
 from tests.factoring.toy_domains import corridor
 
 CONFIG = SMDPConfig(n_episodes=40, max_steps=40)

@@ -56,7 +56,7 @@ def methods(variants: Sequence[str] = tuple(DOORMAX_VARIANTS)) -> tuple[str, ...
     """Table order: the learned φ, the baselines, the DOORMAX ``variants`` run (this experiment's own),
     then every other registered method (:mod:`factoring.methods`)."""
     baselines = [m.name for m in BASELINES]
-    others = [m.name for m in registry.compared() if m.name not in baselines]
+    others = [m.name for m in registry.applicable(registry.compared()) if m.name not in baselines]
     return ("factored", *baselines, *variants, *others)
 
 
@@ -299,7 +299,7 @@ def _plots(kind: Kind, args: AddedVariablesArgs, runs: Sequence[AddedRun], summa
             dashed[label] = (variant, shown < args.episodes)
         labelled = {
             f"{LABELS['factored']} ({args.n_train} tasks)": curves["factored"][:, i],
-            **{LABELS[m.name]: curves[m.name][:, i] for m in registry.compared()},
+            **{LABELS[m.name]: curves[m.name][:, i] for m in registry.applicable(registry.compared())},
             **{label: curves[variant][:, i] for label, (variant, _) in dashed.items()},
         }
         styles = {
