@@ -263,7 +263,9 @@ def assemble(kind: Kind, args: AddedVariablesArgs, results: Mapping[Unit, object
         factored=np.stack([p["factored"] for p in parts]),
         training=np.stack([p["training"] for p in parts]),
         baselines={
-            **{m.name: np.stack([p[m.name] for p in parts]) for m in registry.applicable(registry.compared())},
+            **{
+                m.name: np.stack([p[m.name] for p in parts]) for m in registry.applicable(registry.compared())
+            },
             **{
                 variant: np.stack([np.mean([r.curve for r in runs], axis=0) for runs in per_n])
                 for variant, per_n in doormax.items()
