@@ -145,7 +145,10 @@ class PhiMethod(Method):
 class Factored(PhiMethod):
     name = "factored"
     label = "factored"
-    glossary = "the learned φ (Algorithm 1, grouped by Algorithm 2 where set) applied to the options."
+    glossary = (
+        "the learned φ (the experiment's φ learner: Algorithm 1's trees or the conditional-independence"
+        " learner; grouped by Algorithm 2 where set) applied to the options."
+    )
     uses_history = True
 
     def sets(self, bed: TestBed, j: int) -> PhiSets:

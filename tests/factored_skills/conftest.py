@@ -11,7 +11,7 @@ from factoring import methods as registry
 
 # 3 seeds x (1 transfer + one unit per method the registry evaluates once per seed), a few hundred ms each.
 SWEEP = ["grid", "initial", "--seeds", "3", "--train-domains", "2", "--test-domains", "1", "--episodes", "60"]
-N_UNITS = 3 * (1 + len(registry.once()))
+N_UNITS = 3 * (1 + len(registry.applicable(registry.once())))
 
 
 @pytest.fixture(scope="session")

@@ -19,7 +19,7 @@ TINY = ["grid", "initial", "--seeds", "2", "--train-domains", "1", "--test-domai
 
 #: Units of the 2-seed grid initial run the store tests make: per seed, the transfer loop and one unit per
 #: method the registry evaluates once per seed.
-GRID_UNITS = 2 * (1 + len(registry.once()))
+GRID_UNITS = 2 * (1 + len(registry.applicable(registry.once())))
 
 
 def snapshot(folder: Path) -> dict[str, bytes]:

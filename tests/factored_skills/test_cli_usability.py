@@ -20,7 +20,8 @@ from kitchen_sim import regenerate_layouts
 from scenes.kitchen_dataset import DATA_ROOT, load_kitchen_layout
 
 TINY = ["grid", "initial", "--seeds", "1", "--train-domains", "1", "--test-domains", "1", "--episodes", "20"]
-UNITS = 1 + len(registry.once())  # one seed: the transfer loop, then one unit per method run once per seed
+UNITS = 1 + len(registry.applicable(registry.once()))  # one seed: the transfer loop, then one unit per
+# method run once per seed (those that need no hand-given frame: grid initial has none)
 
 
 def messages(err: str) -> list[str]:
@@ -96,7 +97,7 @@ def test_progress_is_a_line_per_unit_when_stderr_is_not_a_terminal(tmp_path, cap
     ]
     assert {line.split("(")[1].rstrip(")") for line in progress} == {
         "transfer-seed000-factored",
-        *(f"baseline-seed000-{m.name}" for m in registry.once()),
+        *(f"baseline-seed000-{m.name}" for m in registry.applicable(registry.once())),
     }
 
 
