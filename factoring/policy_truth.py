@@ -249,8 +249,9 @@ class _Search:
         )
 
     def smallest(self, order: list[int], fewest: bool = False) -> PolicyTruth:
-        """The first subset that keeps the option, by size; with none, every candidate (or, ``fewest``,
-        the subset with the fewest violations, the smaller and earlier first)."""
+        """The first subset that keeps the option, by size; with none (or past the budget), the greedy
+        search's set (or, ``fewest``, the subset with the fewest violations, the smaller and earlier
+        first)."""
         spent, best = 0, (self.violations(()), ())
         for size in range(1, len(order) + 1):
             spent += comb(len(order), size)
@@ -260,7 +261,7 @@ class _Search:
                 if self.keeps(subset):
                     return self._truth(subset, exact=True)
                 best = min(best, (self.violations(subset), subset), key=lambda b: b[0]) if fewest else best
-        return self._truth(best[1] if fewest else order, exact=False, kept=False)
+        return self._truth(best[1], exact=False, kept=False) if fewest else self._greedy(order)
 
     def _greedy(self, order: list[int]) -> PolicyTruth:
         chosen: tuple[int, ...] = ()
