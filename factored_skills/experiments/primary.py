@@ -57,6 +57,18 @@ class Primary:
         """Its key for this run: ``{n}`` in ``name`` stands for the run's number of training tasks."""
         return self.name.format(n=getattr(args, "n_train", ""))
 
+    def missing(self, finding: Mapping[str, Any]) -> list[str]:
+        """The declared :attr:`parts` that ``finding`` does not hold (a report that drifted from its
+        declaration: then the finding cannot be judged)."""
+        gone = []
+        for path in self.parts:
+            entry: Any = finding
+            for step in path.split("/"):
+                entry = entry.get(step) if isinstance(entry, Mapping) else None
+            if not isinstance(entry, Mapping):
+                gone.append(path)
+        return gone
+
     def p_value(self, finding: Mapping[str, Any]) -> float:
         """The finding's one p-value: the largest of its parts' (intersection-union), NaN if one is missing."""
         if not self.parts:
@@ -161,6 +173,9 @@ def declare(
             reproduced=holds,
             verdict=TOO_FEW_SEEDS if raw == TOO_FEW_SEEDS else ("yes" if holds else "no"),
         )
+        gone = p.missing(out[p.key(args)])
+        if gone:  # said, not left to read as a plain "no"
+            entry["missing_parts"] = gone
         if departs:
             entry["why_exploratory"] = (
                 "declared primary, but this run is not its primary reading: "
@@ -185,5 +200,10 @@ def primary_lines(findings: Mapping[str, Any]) -> list[str]:
         lines.append(
             f"  {name} [{entry['role']}]: reproduced? {entry['verdict']} "
             f"(p = {entry['p_value']:.3g}, Holm p = {entry['p_holm']:.3g}; unadjusted: {entry['verdict_unadjusted']})"
+            + (
+                f"; cannot be judged, parts missing: {', '.join(entry['missing_parts'])}"
+                if "missing_parts" in entry
+                else ""
+            )
         )
     return lines

@@ -107,6 +107,17 @@ def test_grid_initial_writes_every_declared_finding_with_its_label(tmp_path):
         entry = findings[primary.name.format(n=2)]
         assert entry["family"] == len(spec.primary) and "p_holm" in entry
         assert entry["role"] == "exploratory" and "seeds=5" in entry["why_exploratory"]
+    assert not [
+        name for name, entry in findings.items() if isinstance(entry, dict) and "missing_parts" in entry
+    ]
     approach = findings["factored_approaches_perfect_by_2_tasks"]
     assert approach["threshold"] == 0.9 and set(approach) >= {"to_perfect", "to_oracle"}
     assert findings["factored_rises_by_2_tasks"]["role"] == "exploratory"
+
+
+def test_a_declared_part_the_report_lacks_is_named_not_read_as_no():
+    declared = [Primary("both", "claim", "one-sided paired t", parts=("a/falls", "b/falls"))]
+    findings = {"both": {"a": {"falls": {"reproduced": True, "p_value": 0.001, "ci95": [1.0, 2.0]}}}}
+    entry = declare(declared, InitialArgs(), GRID_PRESETS, findings)["both"]
+    assert entry["missing_parts"] == ["b/falls"] and entry["verdict"] == "no"
+    assert "parts missing: b/falls" in primary_lines({"both": entry})[-1]
