@@ -38,6 +38,13 @@ from factored_skills.reproduce_blocks import (
     unreproduced,
     write_pasted,
 )
+from factored_skills.reproduce_documented import (
+    ABLATIONS,
+    DOCUMENTED,
+    documented_blocks,
+    documented_plans,
+    run_documented,
+)
 from factored_skills.reproduce_tuning import tuning_block, tuning_plans
 from factored_skills.safe_io import check_sub_folder, make_sub_folder
 from factored_skills.tool_parsers import DOCS, DOCS_DEFAULT, reproduce_parser
@@ -93,7 +100,8 @@ DISSERTATION: dict[tuple[str, str], dict[str, Any]] = {
 #: defaults do not carry them.
 READINGS: dict[tuple[str, str], tuple[dict[str, Any], ...]] = {
     # objects named per instance (Mug_2), the chosen settings otherwise: what the class-level names add
-    ("kitchen", "run"): ({"variables": "instance"},),
+    # and policies over phi as well (the oracle as an upper bound, under the earlier defaults)
+    ("kitchen", "run"): ({"variables": "instance"}, {"variables": "instance", "policy_inputs": "phi"}),
     # door options initiable from the key stage on (p. 20's "(0, 0)"): the grid initial page's door table;
     # the dissertation's trees (the default is the per-option G-test learner, chosen on validation layouts)
     ("grid", "initial"): ({"door_initiation": "key_stage"}, {"phi_learner": "cart"}),
@@ -132,12 +140,12 @@ def _interval(entry: Mapping[str, Any]) -> str:
     return f"{number(entry['mean'])} [{number(low)}, {number(high)}]"
 
 
-def _columns(summary: Mapping[str, Any]) -> list[str]:
+def table_columns(summary: Mapping[str, Any]) -> list[str]:
     """The table's columns: numbers of tasks, or of added variables, in increasing order."""
     return sorted(next(iter(summary["methods"].values())), key=int)
 
 
-def _seed_count(summary: Mapping[str, Any]) -> int | None:
+def seed_count(summary: Mapping[str, Any]) -> int | None:
     """How many seeds the run had (``seeds``: the seed numbers, or their count), None if it does not say."""
     seeds = summary.get("seeds")
     if isinstance(seeds, list):
@@ -148,7 +156,7 @@ def _seed_count(summary: Mapping[str, Any]) -> int | None:
 def methods_table(summary: Mapping[str, Any]) -> list[str]:
     """Total reward (mean [95 % CI] over seeds) per method and column (tasks, or N added variables)."""
     methods = summary["methods"]
-    columns = _columns(summary)
+    columns = table_columns(summary)
     head = "N" if "n_values" in summary else "n"
     lines = [
         "| method | " + " | ".join(f"{head} = {c}" for c in columns) + " |",
@@ -207,7 +215,7 @@ def block(name: str, preset: str, runs: Mapping[str, Mapping[str, Any]], figures
             "",
             *methods_table(summary),
             "",
-            *findings_table(summary["findings"], _columns(summary), _seed_count(summary)),
+            *findings_table(summary["findings"], table_columns(summary), seed_count(summary)),
             "",
         ]
     lines += [f"![{Path(f).stem}]({f})" for f in figures]
@@ -215,23 +223,14 @@ def block(name: str, preset: str, runs: Mapping[str, Mapping[str, Any]], figures
     return lines
 
 
-def main(argv: Sequence[str]) -> int:
-    parser = reproduce_parser()
-    options = parser.parse_args(list(argv))
-    paste = paste_targets(options.paste_into) if options.paste_into is not None else None
-    readme = DOCS if options.readme == DOCS_DEFAULT else Path(options.readme)
-    documented = paste_targets([readme], "--readme") if readme.exists() else []
-    chosen = [(s, c) for s, c in EXPERIMENTS if not options.only or _name(s, c) in options.only.split(",")]
-    unknown = set(filter(None, options.only.split(","))) - {_name(s, c) for s, c in EXPERIMENTS}
-    if unknown:
-        raise ValueError(
-            f"--only: unknown experiments {sorted(unknown)} (known: {', '.join(_name(*e) for e in EXPERIMENTS)})"
-        )
-    execution_flags = ["--workers", options.workers] if options.workers else []
-    execution_flags += ["--ray", options.ray] if options.ray else []
-    execution_flags += ["--resume"] if options.resume else []
-    execution_flags += ["--quiet"] if options.quiet else []
-    plans = []  # every run is parsed and checked before anything is written
+def experiment_plans(
+    options: Any, chosen: Sequence[tuple[str, str]], execution_flags: Sequence[str], out: Path
+) -> list[tuple[str, str, Any, Any, list[tuple[str, str, Any]]]]:
+    """Every run of every chosen experiment, parsed and checked before anything is written: per experiment
+    its suite, command, spec, execution flags and runs (label, folder under ``out``, arguments) — the
+    settings chosen on validation, the dissertation's (``options.dissertation``), every reading of
+    :data:`READINGS` (``options.readings``)."""
+    plans = []
     for suite, command in chosen:
         spec = resolve_spec(suite, command)
         args, execution = parse_args(
@@ -257,8 +256,30 @@ def main(argv: Sequence[str]) -> int:
         for _, _, run_args in runs:
             spec.check(run_args)
         for _, folder, _ in runs:
-            check_sub_folder(Path(options.out), folder)  # a planted link is refused before any run
+            check_sub_folder(out, folder)  # a planted link is refused before any run
         plans.append((suite, command, spec, execution, runs))
+    return plans
+
+
+def main(argv: Sequence[str]) -> int:
+    parser = reproduce_parser()
+    options = parser.parse_args(list(argv))
+    paste = paste_targets(options.paste_into) if options.paste_into is not None else None
+    readme = DOCS if options.readme == DOCS_DEFAULT else Path(options.readme)
+    documented = paste_targets([readme], "--readme") if readme.exists() else []
+    chosen = [(s, c) for s, c in EXPERIMENTS if not options.only or _name(s, c) in options.only.split(",")]
+    known = [_name(*e) for e in EXPERIMENTS]
+    known += sorted(
+        {_name(*a[2:4] if a[0] == "--layouts-seed" else a[:2]) for a in DOCUMENTED.values()} - set(known)
+    )
+    unknown = set(filter(None, options.only.split(","))) - set(known)
+    if unknown:
+        raise ValueError(f"--only: unknown experiments {sorted(unknown)} (known: {', '.join(known)})")
+    execution_flags = ["--workers", options.workers] if options.workers else []
+    execution_flags += ["--ray", options.ray] if options.ray else []
+    execution_flags += ["--resume"] if options.resume else []
+    execution_flags += ["--quiet"] if options.quiet else []
+    plans = experiment_plans(options, chosen, execution_flags, Path(options.out))
     tunings = []
     if options.tuning == "true":  # every documented tune command, checked before anything is written
         from factored_skills import tune
@@ -267,6 +288,10 @@ def main(argv: Sequence[str]) -> int:
             if not options.only or _name(*tune_argv[:2]) in options.only.split(","):
                 tune.plan(tune_argv)
                 tunings.append((block_name, tune_argv))
+    only = [name for name in options.only.split(",") if name]
+    doc_plans = (
+        documented_plans(Path(options.out), execution_flags, only) if options.documented == "true" else []
+    )
     root = prepare_out_dir(options.out)
     seconds: dict[str, float] = {}  # wall time per run, figures and report included
     lines = [f"# factored-skills reproduce --preset {options.preset}", "", f"Statistics rule: {RULE}.", ""]
@@ -294,8 +319,20 @@ def main(argv: Sequence[str]) -> int:
         seconds[block_name] = round(time.perf_counter() - started, 1)
         lines += [f"`factored-skills tune {' '.join(tune_argv[:2])}` ({block_name})", ""]
         lines += [*tuning_block(block_name, Path(tune_argv[-1])), ""]
+    doc_summaries: dict[str, Any] = {}
+    for plan in doc_plans:
+        if not options.quiet:
+            print(f"\nreproduce: documented command {plan.name} -> {plan.out}", flush=True)
+        started = time.perf_counter()
+        doc_summaries[plan.name] = run_documented(plan, root)
+        seconds[plan.out.name] = round(time.perf_counter() - started, 1)
+    if doc_plans:
+        lines += ["## Documented commands", "", *documented_blocks(doc_plans, doc_summaries)]
     report = "\n".join(lines)
     ran = [_name(suite, command) for suite, command, *_ in plans] + [name for name, _ in tunings]
+    ran += [f"doc-{name}" for name in doc_summaries] + [
+        f"doc-{g}" for g, rows in ABLATIONS.items() if set(rows.values()) <= set(doc_summaries)
+    ]
     missing = [line for _, page_text in documented for line in unreproduced(page_text, report, ran)]
     lines += ["## Wall time", "", "| run | seconds |", "|---|---|"]
     lines += [f"| {folder} | {s:,.0f} |" for folder, s in seconds.items()] + [

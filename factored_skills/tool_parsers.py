@@ -83,6 +83,13 @@ def reproduce_parser() -> Parser:
         help="also run every documented tune command (reproduce_tuning.TUNING: hours at their budgets)",
     )
     parser.add_argument(
+        "--documented",
+        choices=["true", "false"],
+        default="false",
+        help="also run every command a documentation table outside the experiments' blocks names "
+        "(reproduce_documented.DOCUMENTED: hours at their budgets)",
+    )
+    parser.add_argument(
         "--readme",
         default=DOCS_DEFAULT,
         metavar="PATH",
