@@ -39,10 +39,10 @@ from factored_skills.reproduce_blocks import (
     write_pasted,
 )
 from factored_skills.reproduce_documented import (
-    ABLATIONS,
     DOCUMENTED,
     documented_blocks,
     documented_plans,
+    groups_ran,
     run_documented,
 )
 from factored_skills.reproduce_tuning import tuning_block, tuning_plans
@@ -330,9 +330,7 @@ def main(argv: Sequence[str]) -> int:
         lines += ["## Documented commands", "", *documented_blocks(doc_plans, doc_summaries)]
     report = "\n".join(lines)
     ran = [_name(suite, command) for suite, command, *_ in plans] + [name for name, _ in tunings]
-    ran += [f"doc-{name}" for name in doc_summaries] + [
-        f"doc-{g}" for g, rows in ABLATIONS.items() if set(rows.values()) <= set(doc_summaries)
-    ]
+    ran += [f"doc-{name}" for name in doc_summaries] + groups_ran(list(doc_summaries))
     missing = [line for _, page_text in documented for line in unreproduced(page_text, report, ran)]
     lines += ["## Wall time", "", "| run | seconds |", "|---|---|"]
     lines += [f"| {folder} | {s:,.0f} |" for folder, s in seconds.items()] + [

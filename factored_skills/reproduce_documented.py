@@ -27,7 +27,15 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-__all__ = ["ABLATIONS", "DOCUMENTED", "Documented", "command_line", "documented_plans", "fresh_layouts"]
+__all__ = [
+    "ABLATIONS",
+    "DOCUMENTED",
+    "GAIN_TABLES",
+    "Documented",
+    "command_line",
+    "documented_plans",
+    "fresh_layouts",
+]
 
 LAYOUTS_FLAG = "--layouts-seed"
 """Leads a documented command that runs on freshly sampled kitchens (see the module docstring)."""
@@ -175,10 +183,73 @@ DOCUMENTED: dict[str, tuple[str, ...]] = {
     "grid-ppo": ("grid", "ppo", "--seeds", "5", "--steps", "15000", "--pretrain-steps", "20000"),
 }
 
-#: group -> the documented runs one gap-closed table reads (label -> run name).
-ABLATIONS: dict[str, dict[str, str]] = {
-    "grid-grouping-ablation": {row: f"grid-grouping-ablation-{row}" for row in _ABLATION_ROWS},
+_ABLATION_LABELS = {
+    "default": "default (none)",
+    "egocentric": "egocentric variables only (`--egocentric on`)",
+    "portable-projected": "portable, I* projected (`--options portable --initiation projected`)",
+    "portable-gated": "portable, I* gated (`--options portable`)",
+    "role": "+ role mapping (`--mapping role`)",
+    "own": "+ explore own (`--explore own`): the chosen reading",
+    "classifier": "classifier I* (`--initiation classifier`, with role and own)",
 }
+
+#: group -> the documented runs one gap-closed table reads (row label -> run name).
+ABLATIONS: dict[str, dict[str, str]] = {
+    "grid-grouping-ablation": {
+        _ABLATION_LABELS[row]: f"grid-grouping-ablation-{row}" for row in _ABLATION_ROWS
+    },
+}
+
+
+_VARIANTS = {
+    "per-instance variables, `--policy-inputs phi` (the earlier defaults)": "-instance-phi",
+    "per-instance, `portable`": "-instance",
+    "lifted, `portable` (the defaults)": "",
+}
+
+#: table -> (its first column's heading, rows: label -> {column heading -> run name}); each cell is the
+#: run's factored − none after its last training kitchen, paired over seeds [95 % CI].
+GAIN_TABLES: dict[str, tuple[str, dict[str, dict[str, str]]]] = {
+    "kitchen-tasks": (
+        "task",
+        {
+            **{
+                f"`{task}`": {
+                    column: f"kitchen-task-{task}{suffix}"
+                    for column, suffix in _VARIANTS.items()
+                    if f"kitchen-task-{task}{suffix}" in DOCUMENTED
+                }
+                for task in _TASKS
+            },
+            "cross-task `PanToStove → MugToSink`": {
+                column: f"kitchen-cross-task-PanToStove-MugToSink{suffix}"
+                for column, suffix in _VARIANTS.items()
+                if f"kitchen-cross-task-PanToStove-MugToSink{suffix}" in DOCUMENTED
+            },
+        },
+    ),
+}
+
+
+def _k(value: float) -> str:
+    return f"{value / 1000:+.1f}k".replace("-", "−")
+
+
+def gain_table(first: str, rows: Mapping[str, Mapping[str, str]], summaries: Mapping[str, Any]) -> list[str]:
+    """A :data:`GAIN_TABLES` table from the runs' summaries (``–``: a cell with no run)."""
+    columns = list(dict.fromkeys(column for cells in rows.values() for column in cells))
+    lines = [f"| {first} | " + " | ".join(columns) + " |", "|---|" + "---|" * len(columns)]
+    for label, cells in rows.items():
+        shown = []
+        for column in columns:
+            if column not in cells:
+                shown.append("–")
+                continue
+            beats = summaries[cells[column]]["findings"]["factored_beats_none"]
+            low, high = beats["auc_gain_ci95"][-1]
+            shown.append(f"{_k(beats['auc_gain_over_none'][-1])} [{_k(low)}, {_k(high)}]")
+        lines.append(f"| {label} | " + " | ".join(shown) + " |")
+    return lines
 
 
 def command_line(argv: Sequence[str]) -> str:
@@ -203,6 +274,8 @@ class Documented:
     argv: tuple[str, ...]
     """The command's own arguments (after ``factored-skills``, ``--out`` included)."""
     layouts_seed: int | None
+    documented: tuple[str, ...] = ()
+    """The command as :data:`DOCUMENTED` has it (no execution flags, no ``--out``)."""
     spec: Any = None
     """The experiment spec, or None for a tool (the PPO baselines), run through the command line."""
     args: Any = None
@@ -224,7 +297,7 @@ def documented_plans(
 
     plans = []
     for name, argv in DOCUMENTED.items():
-        seed = None
+        documented, seed = argv, None
         if argv[0] == LAYOUTS_FLAG:
             seed, argv = int(argv[1]), argv[2:]
         suite, command = argv[:2]
@@ -235,9 +308,9 @@ def documented_plans(
             spec = resolve_spec(suite, command)
             args, execution = parse_args(spec.args, full[2:], f"reproduce {suite} {command}", spec.presets)
             spec.check(args)
-            plans.append(Documented(name, full, seed, spec, args, execution))
+            plans.append(Documented(name, full, seed, documented, spec, args, execution))
         else:
-            plans.append(Documented(name, tuple(a for a in full if a not in ("--resume",)), seed))
+            plans.append(Documented(name, tuple(a for a in full if a != "--resume"), seed, documented))
     return plans
 
 
@@ -293,15 +366,10 @@ def documented_blocks(
         if plan.name not in summaries:
             continue
         summary = summaries[plan.name]
-        shown = [a for a in plan.argv if a not in ("--resume", "--quiet")]
-        cut = shown.index("--out")
-        argv = shown[:cut] + shown[cut + 2 :]
-        if plan.layouts_seed is not None:
-            argv = [LAYOUTS_FLAG, str(plan.layouts_seed), *argv]
-        lines += [f"<!-- reproduce:doc-{plan.name} -->", f"`{command_line(argv)}`", ""]
+        lines += [f"<!-- reproduce:doc-{plan.name} -->", f"`{command_line(plan.documented)}`", ""]
         if summary is None:
-            table = (plan.out / "ppo.md").read_text(encoding="utf-8").strip().splitlines()
-            lines += [line for line in table if not line.startswith("`")]
+            text = (plan.out / "ppo.md").read_text(encoding="utf-8")  # its first line: the command
+            lines += "\n".join(x for x in text.splitlines() if not x.startswith("`")).strip().splitlines()
         else:
             lines += [
                 *methods_table(summary),
@@ -319,4 +387,18 @@ def documented_blocks(
                 f"<!-- /reproduce:doc-{group} -->",
                 "",
             ]
+    for table, (first, rows) in GAIN_TABLES.items():
+        if all(run in summaries for cells in rows.values() for run in cells.values()):
+            body = gain_table(first, rows, summaries)
+            lines += [f"<!-- reproduce:doc-{table} -->", *body, f"<!-- /reproduce:doc-{table} -->", ""]
     return lines
+
+
+def groups_ran(ran: Sequence[str]) -> list[str]:
+    """The blocks of the groups and tables whose every run is among ``ran`` (documented run names)."""
+    done = set(ran)
+    groups = [g for g, rows in ABLATIONS.items() if set(rows.values()) <= done]
+    tables = [
+        t for t, (_, rows) in GAIN_TABLES.items() if {r for c in rows.values() for r in c.values()} <= done
+    ]
+    return [f"doc-{name}" for name in groups + tables]

@@ -138,14 +138,18 @@ def test_a_folder_with_a_bad_page_is_refused_before_anything_runs(tmp_path, caps
 
 def test_the_docs_pages_hold_a_block_for_every_experiment():
     """The default comparison, the documentation folder, has one reproduce block per experiment and per
-    documented tuning (``reproduce --tuning true``)."""
+    documented tuning (``reproduce --tuning true``); every other block is a documented command's."""
     from factored_skills.reproduce import DOCS, EXPERIMENTS, paste_targets
     from factored_skills.reproduce_blocks import _blocks
     from factored_skills.reproduce_tuning import TUNING
 
+    from factored_skills.reproduce_documented import ABLATIONS, DOCUMENTED, GAIN_TABLES
+
     names = [name for _, text in paste_targets([DOCS], "--readme") for name in _blocks(text)]
     expected = [f"{s}-{c}" for s, c in EXPERIMENTS] + [f"tune-{name}" for name in TUNING]
-    assert sorted(names) == sorted(expected)
+    documented = {f"doc-{name}" for name in [*DOCUMENTED, *ABLATIONS, *GAIN_TABLES]}
+    assert sorted(n for n in names if not n.startswith("doc-")) == sorted(expected)
+    assert {n for n in names if n.startswith("doc-")} <= documented  # reproduce --documented true
 
 
 def test_a_line_present_in_both_is_reproduced():
