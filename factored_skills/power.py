@@ -34,7 +34,17 @@ from factored_skills.parsing import UsageError
 from factored_skills.tool_parsers import power_parser
 from factoring.statistics import MIN_SEEDS, ONE_SIDED_LEVEL
 
-__all__ = ["MAX_SEEDS", "Recovered", "candidates", "claims", "main", "power", "recover", "seeds_needed"]
+__all__ = [
+    "MAX_SEEDS",
+    "Recovered",
+    "candidates",
+    "claims",
+    "main",
+    "power",
+    "primary_plan",
+    "recover",
+    "seeds_needed",
+]
 
 MAX_SEEDS = 1_000_000
 """The search for a seed count stops here (reported as more than this)."""
@@ -91,15 +101,40 @@ def candidates(curves: Mapping[str, np.ndarray], n_seeds: int) -> dict[str, np.n
     return found
 
 
-def claims(findings: Mapping[str, Any], path: str = "") -> Iterator[tuple[str, Mapping[str, Any]]]:
-    """Every claim (a mapping with ``difference``, ``ci95`` and ``seeds``) inside ``findings``, by path."""
+def _listed(finding: Mapping[str, Any], where: str, seeds: int) -> Iterator[tuple[str, Mapping[str, Any]]]:
+    """The claims a finding keeps as a value (or one per number of tasks) beside ``<stem>_ci95`` (the
+    kitchen's ``auc_gain_over_none`` / ``auc_gain_ci95``), as claims "a > b" of ``seeds`` seeds."""
+    for key, intervals in finding.items():
+        if not key.endswith("_ci95") or key == "ci95":
+            continue
+        stem = key[: -len("_ci95")]
+        partner = next(
+            (k for k in finding if k.startswith(stem) and k != key and not k.endswith("_ci95")), None
+        )
+        if partner is None:
+            continue
+        means = finding[partner]
+        many = isinstance(means, list)
+        for j, (mean, ci) in enumerate(zip(means, intervals) if many else [(means, intervals)]):
+            if isinstance(mean, int | float) and not isinstance(mean, bool):
+                label = f"{where}/{partner}[{j}]" if many else f"{where}/{partner}"
+                yield label, {"difference": mean, "ci95": ci, "seeds": seeds, "claim": f"{partner} > 0"}
+
+
+def claims(
+    findings: Mapping[str, Any], path: str = "", seeds: int | None = None
+) -> Iterator[tuple[str, Mapping[str, Any]]]:
+    """Every claim (a mapping with ``difference``, ``ci95`` and ``seeds``) inside ``findings``, by path; with
+    ``seeds`` (the run's), also the claims kept as ``<stem>_ci95`` beside their values."""
     for key, value in findings.items():
         if not isinstance(value, Mapping):
             continue
         where = f"{path}/{key}" if path else str(key)
         if "difference" in value and "ci95" in value and "seeds" in value:
             yield where, value
-        yield from claims(value, where)
+        elif seeds is not None:
+            yield from _listed(value, where, seeds)
+        yield from claims(value, where, seeds)
 
 
 def _direction(claim: Mapping[str, Any]) -> str | None:
@@ -138,29 +173,94 @@ def recover(
     means = np.array([d.mean() for _, _, d in pairs]) if pairs else np.zeros(0)
     matched: list[Recovered] = []
     missed: list[tuple[str, str]] = []
-    for path, claim in claims(findings):
-        recorded = claim["difference"]
-        if claim["seeds"] != n_seeds:
-            missed.append((path, f"{claim['seeds']} seeds, the curves have {n_seeds}"))
+    for path, claim in claims(findings, seeds=n_seeds):
+        if "threshold" in claim:  # a gap closed: d = (a - b) - t (c - b), over triples of totals
+            pairs_now = _gap_pairs(totals, float(claim["threshold"]))
+            found = _match(path, claim, pairs_now, n_seeds, missed)
+            if found is not None:
+                matched.append(found)
             continue
-        if not isinstance(recorded, int | float) or not math.isfinite(recorded):
-            missed.append((path, "no finite difference recorded"))
-            continue
-        scale = max(1.0, abs(float(recorded)))
-        hits = [pairs[i] for i in np.flatnonzero(np.abs(means - recorded) <= 1e-9 * scale)]
-        spreads = {float(f"{d.std(ddof=1):.10g}") for _, _, d in hits} if n_seeds > 1 else set()
-        if not hits:
-            missed.append((path, "no pair of per-seed total rewards in curves.npz has this mean difference"))
-        elif len(spreads) > 1:
-            missed.append(
-                (path, f"{len(hits)} pairs of per-seed totals have this mean difference, with different sd")
-            )
-        else:
-            hits.sort(key=lambda hit: -sum(label.split("[")[0] in path for label in hit[:2]))  # named first
-            found = Recovered(path, claim, *hits[0])
-            found.alternatives = [f"{a} - {b}" for a, b, _ in hits[1:]]
+        found = _match(path, claim, (pairs, means), n_seeds, missed)
+        if found is not None:
             matched.append(found)
     return matched, missed
+
+
+def _gap_pairs(totals: Mapping[str, np.ndarray], threshold: float) -> tuple[list, np.ndarray]:
+    """Every ``(a, "b | c", (a - b) - t (c - b))`` over distinct totals, with the mean of each."""
+    triples = [
+        (a, f"{b} | {c}", (totals[a] - totals[b]) - threshold * (totals[c] - totals[b]))
+        for a in totals
+        for b in totals
+        for c in totals
+        if len({a, b, c}) == 3
+    ]
+    return triples, np.array([d.mean() for _, _, d in triples]) if triples else np.zeros(0)
+
+
+def _match(
+    path: str, claim: Mapping[str, Any], candidates_: tuple[list, np.ndarray], n_seeds: int, missed: list
+) -> Recovered | None:
+    """The claim matched to the candidate differences whose mean is its recorded one (or why not)."""
+    pairs, means = candidates_
+    recorded = claim["difference"]
+    if claim["seeds"] != n_seeds:
+        missed.append((path, f"{claim['seeds']} seeds, the curves have {n_seeds}"))
+        return None
+    if not isinstance(recorded, int | float) or not math.isfinite(recorded):
+        missed.append((path, "no finite difference recorded"))
+        return None
+    scale = max(1.0, abs(float(recorded)))
+    hits = [pairs[i] for i in np.flatnonzero(np.abs(means - recorded) <= 1e-9 * scale)]
+    spreads = {float(f"{d.std(ddof=1):.10g}") for _, _, d in hits} if n_seeds > 1 else set()
+    if not hits:
+        missed.append((path, "no pair of per-seed total rewards in curves.npz has this mean difference"))
+        return None
+    if len(spreads) > 1:
+        missed.append(
+            (path, f"{len(hits)} pairs of per-seed totals have this mean difference, with different sd")
+        )
+        return None
+    hits.sort(key=lambda hit: -sum(label.split("[")[0] in path for label in hit[:2]))  # named first
+    found = Recovered(path, claim, *hits[0])
+    found.alternatives = [f"{a} - {b}" for a, b, _ in hits[1:]]
+    return found
+
+
+def primary_plan(
+    findings: Mapping[str, Any], matched: Sequence[Recovered], effect: float, target: float = 0.8
+) -> list[dict[str, Any]]:
+    """Per declared finding (one with ``p_holm``): the seeds it needs for ``target`` power, each of its
+    claims tested at ``ONE_SIDED_LEVEL / family`` (Holm's strictest step, so the plan holds whatever the
+    other findings' p-values) and the finding needing all of them (the largest count; a lower bound when
+    its claims are not perfectly correlated). ``observed``: the smallest observed effect of its claims and
+    the seeds at it (None: some claim has no effect on its side); ``planned``: the seeds at ``effect`` sd.
+    Equivalence claims (no direction) are counted but not planned."""
+    rows = []
+    for name, entry in findings.items():
+        if not isinstance(entry, Mapping) or "p_holm" not in entry:
+            continue
+        parts = entry.get("declared", {}).get("parts") or [""]
+        prefixes = [f"{name}/{part}".rstrip("/") for part in parts]
+        mine = [f for f in matched if any(f.path == p or f.path.startswith(p + "/") for p in prefixes)]
+        tested = [f for f in mine if f.direction is not None]
+        level = ONE_SIDED_LEVEL / max(1, int(entry.get("family", 1)))
+        effects = [f.effect for f in tested]
+        needs = [seeds_needed(e, target, level) for e in effects]
+        rows.append(
+            {
+                "finding": name,
+                "claims": len(tested),
+                "equivalence_claims": len(mine) - len(tested),
+                "family": int(entry.get("family", 1)),
+                "level": level,
+                "seeds": tested[0].d.size if tested else None,
+                "observed_effect": min(effects) if effects else None,
+                "seeds_at_observed": max(needs) if needs and None not in needs else None,
+                "seeds_at_effect": seeds_needed(effect, target, level) if tested else None,
+            }
+        )
+    return rows
 
 
 def _count(effect: float, target: float) -> str:
@@ -231,6 +331,33 @@ def lines(out: Path, effect: float | None, difference: float | None, target: flo
         )
     result += ["", f"recovered from curves.npz: {len(matched)} claim(s); not recovered: {len(missed)}"]
     result += [f"  {path}: {why}" for path, why in missed]
+    planning = effect if effect is not None else 0.5
+    plan = primary_plan(summary.get("findings", {}), matched, planning, target)
+    if plan:
+        result += [
+            "",
+            f"declared findings (each claim at {ONE_SIDED_LEVEL:.1%} / family; all its claims must hold):",
+        ]
+    for row in plan:
+        observed = row["observed_effect"]
+        at_observed = row["seeds_at_observed"]
+        result.append(
+            f"  {row['finding']}: {row['claims']} claim(s) at level {row['level']:.4g}"
+            + (
+                f" (+{row['equivalence_claims']} equivalence, not planned)"
+                if row["equivalence_claims"]
+                else ""
+            )
+            + f"; smallest observed effect {_g(observed)} sd: "
+            + (
+                f"{at_observed} seeds"
+                if at_observed is not None
+                else "never (a claim has no effect on its side)"
+                if row["claims"]
+                else "no claim of it recovered from curves.npz"
+            )
+            + f"; at {planning:g} sd: {row['seeds_at_effect']} seeds"
+        )
     return result
 
 

@@ -70,3 +70,46 @@ def test_the_power_search_is_the_exact_noncentral_t():
 def test_a_folder_that_is_not_a_run_is_one_line(tmp_path, capsys):
     assert main(["power", str(tmp_path)]) == 2
     assert "summary.json does not exist" in capsys.readouterr().err
+
+
+def test_a_gap_claim_is_read_back_from_three_totals(run, capsys):
+    """The gap-closed claim, d = (factored - none) - 0.9 (reference - none), is recovered as such."""
+    assert main(["power", str(run)]) == 0
+    printed = capsys.readouterr().out
+    curves = np.load(run / "curves.npz")
+    f, none, perfect = (curves[k].sum(axis=-1) for k in ("factored", "none", "perfect"))
+    d = (f[:, -1] - none) - 0.9 * (perfect - none)
+    text = block(printed, "factored_approaches_perfect_by_2_tasks/to_perfect")
+    assert "a = factored[:, 1], b = none | perfect" in text and f"sd = {d.std(ddof=1):.4g}," in text
+
+
+def test_the_declared_findings_are_planned_at_the_holm_level(run, capsys):
+    from factored_skills.power import primary_plan, recover
+
+    summary = json.loads((run / "summary.json").read_text())
+    curves = dict(np.load(run / "curves.npz"))
+    matched, _ = recover(summary["findings"], curves)
+    plan = {row["finding"]: row for row in primary_plan(summary["findings"], matched, 0.5)}
+    assert set(plan) == {k for k, v in summary["findings"].items() if isinstance(v, dict) and "p_holm" in v}
+    row = plan["learned_phi_beats_random_phi"]
+    assert row["family"] == 3 and row["level"] == pytest.approx(ONE_SIDED_LEVEL / 3)
+    assert row["seeds_at_effect"] == seeds_needed(0.5, 0.8, ONE_SIDED_LEVEL / 3) > seeds_needed(0.5)
+    claims = [m for m in matched if m.path.startswith("learned_phi_beats_random_phi/")]
+    assert row["claims"] == len(claims) == 2
+    assert row["observed_effect"] == pytest.approx(min(m.effect for m in claims))
+    main(["power", str(run)])
+    assert "declared findings (each claim at 2.5% / family" in capsys.readouterr().out
+
+
+def test_the_kitchens_listed_claims_are_read_as_claims():
+    from factored_skills.power import claims
+
+    finding = {"f": {"auc_gain_over_none": [1.0, 2.0], "auc_gain_ci95": [[0, 2], [1, 3]], "none_auc": 4.0}}
+    found = dict(claims(finding, seeds=5))
+    assert found["f/auc_gain_over_none[1]"] == {
+        "difference": 2.0,
+        "ci95": [1, 3],
+        "seeds": 5,
+        "claim": "auc_gain_over_none > 0",
+    }
+    assert list(claims(finding)) == []  # without the run's seed count, only full claims
