@@ -47,6 +47,14 @@ REFERENCE = {
     ): "settings, by test_chosen_settings",
     ("docs/experiments/results.md", "| experiment | primary findings"): "the declared findings (PRIMARY)",
     ("docs/experiments/sweeps.md", "| experiment | units |"): "how each experiment is cut into units",
+    (
+        "docs/experiments/results.md",
+        "| experiment | declared finding |",
+    ): "the power plan, by test_power_plan",
+    (
+        "docs/experiments/results.md",
+        "| run of `reproduce",
+    ): "CPU seconds (never in tests), measured as stated",
     ("docs/factoring.md", "| method | what it is |"): "the methods, checked against factoring/methods.py",
     ("docs/factoring.md", "| lifted variable |"): "a definition",
     ("docs/getting-started.md", "| what | command | CPU |"): "timings (never in tests), measured as stated",
