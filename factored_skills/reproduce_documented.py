@@ -317,7 +317,8 @@ def documented_plans(
 @contextlib.contextmanager
 def fresh_layouts(root: Path, seed: int | None) -> Iterator[None]:
     """Within: the kitchens are read from a set sampled with ``seed`` into ``root/layouts-seed<seed>``
-    (sampled once, kept for the next command); nothing changes for ``seed`` None."""
+    (sampled once, kept for the next command), and the kitchens this process tabulated before are
+    forgotten on the way in and out; nothing changes for ``seed`` None."""
     if seed is None:
         yield
         return
@@ -329,12 +330,16 @@ def fresh_layouts(root: Path, seed: int | None) -> Iterator[None]:
         code = regenerate_layouts.main(["--seed", str(seed), "--out", str(folder)])
         if code:
             raise RuntimeError(f"kitchen_sim.regenerate_layouts --seed {seed} failed (exit status {code})")
+    from factored_skills.experiments.kitchen.settings import _tabulated
+
     before = dataset.DATA_ROOT
     dataset.DATA_ROOT = folder.resolve()
+    _tabulated.cache_clear()  # kitchens tabulated in this process are the stored ones: keyed by name only
     try:
         yield
     finally:
         dataset.DATA_ROOT = before
+        _tabulated.cache_clear()
 
 
 def run_documented(plan: Documented, root: Path) -> Mapping[str, Any] | None:

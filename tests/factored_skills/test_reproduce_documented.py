@@ -110,3 +110,31 @@ def test_the_tasks_table_has_a_cell_per_run_and_a_dash_where_none_ran():
         == "| `PanToStove` | +75.3k [+29.3k, +121.3k] | +75.3k [+29.3k, +121.3k] | +75.3k [+29.3k, +121.3k] |"
     )
     assert "| `AppleInFridge` | +75.3k [+29.3k, +121.3k] | – |" in lines[5]  # not run per instance, portable
+
+
+def test_fresh_layouts_are_sampled_once_and_the_stored_ones_restored(tmp_path, monkeypatch):
+    import scenes.kitchen_dataset as dataset
+    from kitchen_sim import regenerate_layouts
+
+    sampled = []
+
+    def fake_regenerate(argv):
+        out = Path(argv[argv.index("--out") + 1]) / dataset.CURRENT_VERSION
+        out.mkdir(parents=True)
+        (out / "manifest.json").write_text("{}")
+        sampled.append(argv[argv.index("--seed") + 1])
+        return 0
+
+    monkeypatch.setattr(regenerate_layouts, "main", fake_regenerate)
+    from factored_skills.experiments.kitchen.settings import _tabulated
+
+    stored = dataset.DATA_ROOT
+    for _ in range(2):
+        _tabulated("train/0", False, "PanToStove", "")  # a stored kitchen, tabulated in this process
+        with reproduce_documented.fresh_layouts(tmp_path, 7):
+            assert dataset.DATA_ROOT == (tmp_path / "layouts-seed7").resolve()
+            assert _tabulated.cache_info().currsize == 0  # not the stored kitchen under its name
+        assert dataset.DATA_ROOT == stored
+    assert sampled == ["7"]
+    with reproduce_documented.fresh_layouts(tmp_path, None):
+        assert dataset.DATA_ROOT == stored
