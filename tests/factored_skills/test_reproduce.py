@@ -141,9 +141,8 @@ def test_the_docs_pages_hold_a_block_for_every_experiment():
     documented tuning (``reproduce --tuning true``); every other block is a documented command's."""
     from factored_skills.reproduce import DOCS, EXPERIMENTS, paste_targets
     from factored_skills.reproduce_blocks import _blocks
-    from factored_skills.reproduce_tuning import TUNING
-
     from factored_skills.reproduce_documented import ABLATIONS, DOCUMENTED, GAIN_TABLES
+    from factored_skills.reproduce_tuning import TUNING
 
     names = [name for _, text in paste_targets([DOCS], "--readme") for name in _blocks(text)]
     expected = [f"{s}-{c}" for s, c in EXPERIMENTS] + [f"tune-{name}" for name in TUNING]
