@@ -40,147 +40,55 @@ __all__ = [
 LAYOUTS_FLAG = "--layouts-seed"
 """Leads a documented command that runs on freshly sampled kitchens (see the module docstring)."""
 
-_ABLATION_ROWS: dict[str, tuple[str, ...]] = {
-    "default": (),
-    "egocentric": ("--egocentric", "on"),
-    "portable-projected": ("--options", "portable", "--initiation", "projected"),
-    "portable-gated": ("--options", "portable"),
-    "role": ("--options", "portable", "--mapping", "role"),
-    "own": ("--options", "portable", "--mapping", "role", "--explore", "own"),
-    "classifier": (
-        "--options",
-        "portable",
-        "--mapping",
-        "role",
-        "--explore",
-        "own",
-        "--initiation",
-        "classifier",
-    ),
+_ABLATION_ROWS = {
+    "default": "",
+    "egocentric": "--egocentric on",
+    "portable-projected": "--options portable --initiation projected",
+    "portable-gated": "--options portable",
+    "role": "--options portable --mapping role",
+    "own": "--options portable --mapping role --explore own",
+    "classifier": "--options portable --mapping role --explore own --initiation classifier",
 }
 _TASKS = ("PanToStove", "MugToSink", "BreadToToaster", "AppleInFridge")
-_INSTANCE_PHI = ("--variables", "instance", "--policy-inputs", "phi")
+_CROSS = "kitchen cross-task --preset tasks --source PanToStove --target MugToSink"
+_FRESH = f"{LAYOUTS_FLAG} 7 kitchen run --preset"
 
 #: name -> the documented command's arguments (after ``factored-skills``, without ``--out``).
 DOCUMENTED: dict[str, tuple[str, ...]] = {
-    **{
-        f"grid-initial-door-{stage.replace('_', '-')}": (
-            "grid",
-            "initial",
-            "--preset",
-            "paper",
-            "--seeds",
-            "10",
-            "--door-initiation",
-            stage,
-        )
-        for stage in ("key_held", "key_stage")
-    },
-    **{
-        f"grid-grouping-ablation-{row}": ("grid", "grouping", "--seeds", "8", *flags)
-        for row, flags in _ABLATION_ROWS.items()
-    },
-    **{f"kitchen-task-{task}": ("kitchen", "run", "--preset", "tasks", "--task", task) for task in _TASKS},
-    **{
-        f"kitchen-task-{task}-instance-phi": (
-            "kitchen",
-            "run",
-            "--preset",
-            "tasks",
-            "--task",
-            task,
-            *_INSTANCE_PHI,
-        )
-        for task in _TASKS
-    },
-    **{
-        f"kitchen-task-{task}-instance": (
-            "kitchen",
-            "run",
-            "--preset",
-            "tasks",
-            "--task",
-            task,
-            "--variables",
-            "instance",
-        )
-        for task in _TASKS[:3]
-    },
-    "kitchen-cross-task-PanToStove-MugToSink": (
-        "kitchen",
-        "cross-task",
-        "--preset",
-        "tasks",
-        "--source",
-        "PanToStove",
-        "--target",
-        "MugToSink",
-    ),
-    "kitchen-cross-task-PanToStove-MugToSink-instance-phi": (
-        "kitchen",
-        "cross-task",
-        "--preset",
-        "tasks",
-        "--source",
-        "PanToStove",
-        "--target",
-        "MugToSink",
-        *_INSTANCE_PHI,
-    ),
-    # the portable policy inputs on stored and on fresh kitchens, measured with objects named per instance
-    **{
-        f"kitchen-quick-instance-{inputs}": (
-            "kitchen",
-            "run",
-            "--preset",
-            "quick",
-            "--variables",
-            "instance",
-            "--policy-inputs",
-            inputs,
-        )
-        for inputs in ("phi", "portable")
-    },
-    **{
-        f"kitchen-fresh7-quick-instance-{inputs}": (
-            LAYOUTS_FLAG,
-            "7",
-            "kitchen",
-            "run",
-            "--preset",
-            "quick",
-            "--variables",
-            "instance",
-            "--policy-inputs",
-            inputs,
-        )
-        for inputs in ("phi", "portable")
-    },
-    "kitchen-fresh7-paper-instance-portable": (
-        LAYOUTS_FLAG,
-        "7",
-        "kitchen",
-        "run",
-        "--preset",
-        "paper",
-        "--variables",
-        "instance",
-        "--policy-inputs",
-        "portable",
-    ),
-    "kitchen-ppo": (
-        "kitchen",
-        "ppo",
-        "--seeds",
-        "5",
-        "--steps",
-        "15000",
-        "--pretrain-steps",
-        "20000",
-        "--train-layouts",
-        "2",
-    ),
-    "grid-ppo": ("grid", "ppo", "--seeds", "5", "--steps", "15000", "--pretrain-steps", "20000"),
+    name: tuple(command.split())
+    for name, command in {
+        **{
+            f"grid-initial-door-{stage.replace('_', '-')}": f"grid initial --preset paper --seeds 10 --door-initiation {stage}"
+            for stage in ("key_held", "key_stage")
+        },
+        **{
+            f"grid-grouping-ablation-{row}": f"grid grouping --seeds 8 {flags}"
+            for row, flags in _ABLATION_ROWS.items()
+        },
+        **{f"kitchen-task-{task}": f"kitchen run --preset tasks --task {task}" for task in _TASKS},
+        **{
+            f"kitchen-task-{task}-instance-phi": f"kitchen run --preset tasks --task {task} --variables instance --policy-inputs phi"
+            for task in _TASKS
+        },
+        **{
+            f"kitchen-task-{task}-instance": f"kitchen run --preset tasks --task {task} --variables instance"
+            for task in _TASKS[:3]
+        },
+        "kitchen-cross-task-PanToStove-MugToSink": _CROSS,
+        "kitchen-cross-task-PanToStove-MugToSink-instance-phi": f"{_CROSS} --variables instance --policy-inputs phi",
+        # the portable policy inputs on stored and on fresh kitchens, measured with objects named per instance
+        **{
+            f"kitchen-quick-instance-{inputs}": f"kitchen run --preset quick --variables instance --policy-inputs {inputs}"
+            for inputs in ("phi", "portable")
+        },
+        **{
+            f"kitchen-fresh7-quick-instance-{inputs}": f"{_FRESH} quick --variables instance --policy-inputs {inputs}"
+            for inputs in ("phi", "portable")
+        },
+        "kitchen-fresh7-paper-instance-portable": f"{_FRESH} paper --variables instance --policy-inputs portable",
+        "kitchen-ppo": "kitchen ppo --seeds 5 --steps 15000 --pretrain-steps 20000 --train-layouts 2",
+        "grid-ppo": "grid ppo --seeds 5 --steps 15000 --pretrain-steps 20000",
+    }.items()
 }
 
 _ABLATION_LABELS = {
