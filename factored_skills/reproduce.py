@@ -28,7 +28,6 @@ from typing import Any
 
 from factored_skills.cli import resolve_spec
 from factored_skills.experiments.command_line import parse_args
-from factored_skills.experiments.outputs import number, paired_differences
 from factored_skills.experiments.plumbing import prepare_out_dir, write_json
 from factored_skills.experiments.spec import run_parsed
 from factored_skills.reproduce_blocks import (
@@ -45,10 +44,16 @@ from factored_skills.reproduce_documented import (
     groups_ran,
     run_documented,
 )
+from factored_skills.reproduce_tables import (
+    findings_table,
+    methods_table,
+    seed_count,
+    table_columns,
+)
 from factored_skills.reproduce_tuning import tuning_block, tuning_plans
 from factored_skills.safe_io import check_sub_folder, make_sub_folder
 from factored_skills.tool_parsers import DOCS, DOCS_DEFAULT, reproduce_parser
-from factoring.statistics import RULE, verdict_of
+from factoring.statistics import RULE
 from factoring.sweep.atomic import atomic_write
 
 __all__ = [
@@ -135,78 +140,6 @@ def _name(suite: str, command: str) -> str:
     return f"{suite}-{command}"
 
 
-def _interval(entry: Mapping[str, Any]) -> str:
-    low, high = entry.get("ci95", [None, None])
-    text = f"{number(entry['mean'])} [{number(low)}, {number(high)}]"
-    return f"{text} ({entry['note']})" if entry.get("note") else text  # e.g. a partly imputed curve
-
-
-def table_columns(summary: Mapping[str, Any]) -> list[str]:
-    """The table's columns: numbers of tasks, or of added variables, in increasing order."""
-    return sorted(next(iter(summary["methods"].values())), key=int)
-
-
-def seed_count(summary: Mapping[str, Any]) -> int | None:
-    """How many seeds the run had (``seeds``: the seed numbers, or their count), None if it does not say."""
-    seeds = summary.get("seeds")
-    if isinstance(seeds, list):
-        return len(seeds)
-    return seeds if isinstance(seeds, int) and not isinstance(seeds, bool) else None
-
-
-def methods_table(summary: Mapping[str, Any]) -> list[str]:
-    """Total reward (mean [95 % CI] over seeds) per method and column (tasks, or N added variables)."""
-    methods = summary["methods"]
-    columns = table_columns(summary)
-    head = "N" if "n_values" in summary else "n"
-    lines = [
-        "| method | " + " | ".join(f"{head} = {c}" for c in columns) + " |",
-        "|---|" + "---|" * len(columns),
-    ]
-    for method, per_column in methods.items():
-        lines.append(
-            f"| {method} | " + " | ".join(_interval(per_column[c]["total_reward"]) for c in columns) + " |"
-        )
-    return lines
-
-
-MAX_DETAILS = 6
-"""Paired differences shown per finding in the report; the rest are counted and left to ``summary.json``."""
-
-
-def _p_cell(entry: Mapping[str, Any]) -> str:
-    """``p`` of a declared finding, raw and Holm-adjusted (``–`` for one that has none)."""
-    if "p_holm" not in entry:
-        return "–"
-    return f"{entry['p_value']:.2g} / {entry['p_holm']:.2g}"
-
-
-def findings_table(
-    findings: Mapping[str, Any], columns: Sequence[str] = (), seeds: int | None = None
-) -> list[str]:
-    """Every finding with a verdict: its name, its role (primary: declared before the run and run at its
-    primary reading; exploratory otherwise), reproduced? (yes / no / too few seeds, by
-    :func:`factoring.statistics.verdict_of`, the declared findings' from their Holm-adjusted p; ``seeds``
-    the run's seed count), the declared findings' raw and Holm-adjusted p, its paired differences [95 % CI].
-    The primary findings come first."""
-    lines = [
-        "| finding | role | reproduced? | p / Holm p | paired difference [95 % CI] |",
-        "|---|---|---|---|---|",
-    ]
-    entries = [(n, e) for n, e in findings.items() if isinstance(e, Mapping) and "reproduced" in e]
-    entries.sort(key=lambda item: item[1].get("role") != "primary")  # stable: primaries first
-    for name, entry in entries:
-        details = paired_differences(entry, columns)
-        shown = details[:MAX_DETAILS]
-        if len(details) > MAX_DETAILS:
-            shown.append(f"{len(details) - MAX_DETAILS} more in summary.json")
-        role = entry.get("role", "exploratory")
-        lines.append(
-            f"| {name} | {role} | {verdict_of(entry, seeds)} | {_p_cell(entry)} | {'; '.join(shown) or '–'} |"
-        )
-    return lines
-
-
 def block(name: str, preset: str, runs: Mapping[str, Mapping[str, Any]], figures: Sequence[str]) -> list[str]:
     """The report's block for one experiment: tables of every run (chosen settings, dissertation's)."""
     lines = [f"<!-- reproduce:{name} -->", f"*{name}, preset `{preset}`*", ""]
@@ -230,7 +163,8 @@ def experiment_plans(
     """Every run of every chosen experiment, parsed and checked before anything is written: per experiment
     its suite, command, spec, execution flags and runs (label, folder under ``out``, arguments) — the
     settings chosen on validation, the dissertation's (``options.dissertation``), every reading of
-    :data:`READINGS` (``options.readings``)."""
+    :data:`READINGS` (``options.readings``), and the primary reading of every declared finding that none
+    of those is."""
     plans = []
     for suite, command in chosen:
         spec = resolve_spec(suite, command)
@@ -254,6 +188,13 @@ def experiment_plans(
         for reading in READINGS.get((suite, command), ()) if options.readings == "true" else ():
             label = "reading: " + ", ".join(f"{k}={v}" for k, v in reading.items())
             runs.append((label, _reading_folder(name, reading), replace(args, **reading)))
+        for primary in spec.primary:  # a declared finding's own reading runs whatever --readings says
+            wanted = replace(args, **{**spec.chosen, **primary.reading})
+            if primary.preset == options.preset and all(wanted != a for _, _, a in runs):
+                label = f"primary reading of {primary.name}: " + ", ".join(
+                    f"{k}={v}" for k, v in primary.reading.items()
+                )
+                runs.append((label, _reading_folder(name, primary.reading), wanted))
         for _, _, run_args in runs:
             spec.check(run_args)
         for _, folder, _ in runs:

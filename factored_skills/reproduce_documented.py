@@ -272,7 +272,7 @@ def documented_blocks(
     """The report's blocks of the documented commands that ran (``summaries`` by name): one per command,
     then one per complete :data:`ABLATIONS` group."""
     from factored_skills.experiments.grid.ablation_table import load, markdown
-    from factored_skills.reproduce import findings_table, methods_table, seed_count, table_columns
+    from factored_skills.reproduce_tables import findings_table, methods_table, seed_count, table_columns
 
     lines: list[str] = []
     for plan in plans:

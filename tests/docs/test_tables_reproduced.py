@@ -56,6 +56,7 @@ REFERENCE = {
         "| run of `reproduce",
     ): "CPU seconds (never in tests), measured as stated",
     ("docs/factoring.md", "| method | what it is |"): "the methods, checked against factoring/methods.py",
+    ("README.md", "| method | what it is |"): "the methods' glossary, by tests/docs/test_readme_glossary.py",
     ("docs/factoring.md", "| lifted variable |"): "a definition",
     ("docs/getting-started.md", "| what | command | CPU |"): "timings (never in tests), measured as stated",
     ("docs/getting-started.md", "| `SPEC` | size |"): "install sizes",

@@ -9,7 +9,8 @@ from pathlib import Path
 import pytest
 
 from factored_skills.cli import main
-from factored_skills.reproduce import MAX_DETAILS, findings_table, paste_blocks, unreproduced
+from factored_skills.reproduce import paste_blocks, unreproduced
+from factored_skills.reproduce_tables import MAX_DETAILS, findings_table
 
 
 def test_reproduce_one_experiment_with_the_dissertation_beside(tmp_path, monkeypatch):
