@@ -95,17 +95,7 @@ def kitchen_case(args: Any, seed: int) -> list[Case]:
     last = len(training.factored_sets) - 1
     for j, ref in enumerate(design.test_refs):
         test = kitchen_domain(ref, args)
-        unit = EvalUnit(
-            seed=seed,
-            slot=j,
-            test_ref=ref,
-            starts=list(design.test_starts[j]),
-            source_ref=design.train_refs[0],
-            factored_sets=training.factored_sets,
-            keep_q=False,
-            train_refs=tuple(design.train_refs),
-            policy_targets=training.policy_targets,
-        )
+        unit = EvalUnit.of(training, j, ref, design.test_starts[j])
         # the factored options of `kitchen run` after the last training kitchen, with its policy inputs
         options = transferred_options(args, test, source, training.factored_sets[-1], last, unit)[0]
         for k, position in enumerate(design.test_starts[j]):

@@ -69,17 +69,7 @@ def completion_from_held_states(args: KitchenArgs, unit: EvalUnit, test_ref: str
 
 def test_the_target_view_lets_place_pan_reach_a_burner_in_a_held_out_kitchen():
     training = train_seed(PORTABLE, 0)
-    unit = EvalUnit(
-        seed=0,
-        slot=0,
-        test_ref="test/2",
-        starts=[0],
-        source_ref=training.design.train_refs[0],
-        factored_sets=training.factored_sets,
-        keep_q=False,
-        train_refs=tuple(training.design.train_refs),
-        policy_targets=training.policy_targets,
-    )
+    unit = EvalUnit.of(training, 0, "test/2", [0])
     portable = completion_from_held_states(PORTABLE, unit, "test/2")
     projected = completion_from_held_states(replace(PORTABLE, policy_inputs="phi"), unit, "test/2")
     assert portable > 0.3 and portable > projected + 0.2

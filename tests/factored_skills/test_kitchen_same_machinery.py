@@ -42,19 +42,7 @@ class LearnedAgain(PhiMethod):
 def test_a_control_given_the_learned_phi_learns_the_factored_curve(policy_inputs):
     args = replace(SMALL, policy_inputs=policy_inputs)
     training = train_seed(args, 0)
-    unit = EvalUnit(
-        seed=0,
-        slot=0,
-        test_ref="test/2",
-        starts=[0],
-        source_ref=training.design.train_refs[0],
-        factored_sets=training.factored_sets,
-        keep_q=False,
-        train_refs=tuple(training.design.train_refs),
-        policy_targets=training.policy_targets,
-        oracle_sets=training.policy_truth,
-        learned_effects=training.learned_effects,
-    )
+    unit = EvalUnit.of(training, 0, "test/2", [0])
     registry.register(LearnedAgain())
     try:
         result = evaluate_unit((args, {Unit("eval", 0, part=0): unit}), Unit("eval", 0, part=0))

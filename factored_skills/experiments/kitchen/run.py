@@ -114,18 +114,8 @@ def eval_units(args: KitchenSettings, training: Mapping[Unit, KitchenTraining]) 
     for seed in range(args.seeds):
         t = training[Unit("train", seed)]
         for j, ref in enumerate(t.design.test_refs):
-            evals[Unit("eval", seed, part=j)] = EvalUnit(
-                seed=seed,
-                slot=j,
-                test_ref=ref,
-                starts=t.design.test_starts[j],
-                source_ref=t.design.train_refs[0],
-                factored_sets=t.factored_sets,
-                keep_q=seed == 0 and j == 0,
-                train_refs=tuple(t.design.train_refs),
-                policy_targets=t.policy_targets,
-                oracle_sets=t.policy_truth,
-                learned_effects=t.learned_effects,
+            evals[Unit("eval", seed, part=j)] = EvalUnit.of(
+                t, j, ref, t.design.test_starts[j], keep_q=seed == 0 and j == 0
             )
     return evals
 

@@ -236,6 +236,24 @@ class EvalUnit:
     oracle_sets: dict[str, list[str]] = field(default_factory=dict)
     """:attr:`KitchenTraining.policy_truth`: the oracle's φ (empty: the source kitchen's I/β truth)."""
 
+    @classmethod
+    def of(cls, training: KitchenTraining, slot: int, test_ref: str, starts: list[int], keep_q: bool = False):
+        """The unit of test kitchen ``test_ref`` (``slot`` in its seed's list) after ``training``."""
+        design = training.design
+        return cls(
+            seed=design.seed,
+            slot=slot,
+            test_ref=test_ref,
+            starts=list(starts),
+            source_ref=design.train_refs[0],
+            factored_sets=training.factored_sets,
+            keep_q=keep_q,
+            train_refs=tuple(design.train_refs),
+            policy_targets=training.policy_targets,
+            learned_effects=training.learned_effects,
+            oracle_sets=training.policy_truth,
+        )
+
 
 @dataclass
 class EvalResult:
