@@ -100,7 +100,7 @@ def report(args: GridsizeArgs, results: Mapping[Unit, object], out: Path) -> Out
         per_view = method_table({label[k]: factored[k]}, baselines[k], args.threshold)
         table[label[k]] = per_view[label[k]]
         for name in (m.name for m in registry.compared() if m.name not in ("perfect", "none")):
-            if name not in per_view:  # the controls matched to φ are not run for portable options
+            if name not in per_view:  # a control that does not apply to this reading (the hand frame)
                 continue
             table[f"{name} {k}x{k}"] = per_view[name]
         if k == 5:

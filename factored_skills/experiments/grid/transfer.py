@@ -103,7 +103,7 @@ class GridRun:
     """Per training-domain count, per test option: :func:`factoring.diagnostics.merge_profiles` over test domains."""
     history: dict[str, np.ndarray] = field(default_factory=dict)
     """Controls matched to the learned φ (:func:`factoring.methods.matched`): name ->
-    ``(training domains, episodes)``; empty for portable options, which carry φ through their frames."""
+    ``(training domains, episodes)``; with portable options each φ is carried as the learned φ is."""
 
 
 def figure_variable(train_colours: list[tuple[str, str]]) -> str:
@@ -160,12 +160,19 @@ def run_grid_transfer(args: Any, seed: int, setting: GridSetting, experiment_cod
         if 1 <= n <= len(steps) and variable in steps[n - 1].factorer.trees_:
             trees[n] = (steps[n - 1].factorer.trees_[variable], steps[n - 1].factorer.feature_names_)
     history: dict[str, list[np.ndarray]] = {m.name: [] for m in registry.matched()}
-    if setting.portable is None:
-        for step in steps:
-            bed = grid_bed(args, train, test, setting.test_options, rng_for, learned=step.factored_sets)
-            bed.learned_effects = learned_effects(step.factorer)
-            for name, per_domain in compare(bed, registry.matched()).items():
-                history[name].append(per_domain.mean(axis=0))
+    for step in steps:  # portable options too: their beds carry every φ as the learned φ is carried
+        bed = grid_bed(
+            args,
+            train,
+            test,
+            setting.test_options,
+            rng_for,
+            learned=step.factored_sets,
+            portable=setting.portable,
+        )
+        bed.learned_effects = learned_effects(step.factorer)
+        for name, per_domain in compare(bed, registry.matched()).items():
+            history[name].append(per_domain.mean(axis=0))
     return GridRun(
         seed=seed,
         history={name: np.vstack(rows) for name, rows in history.items() if rows},
