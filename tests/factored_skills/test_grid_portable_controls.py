@@ -7,22 +7,11 @@ import numpy as np
 
 from factored_skills.cli import main
 from factoring import methods as registry
-from factoring.methods import HISTORY_CONTROLS, PhiMethod
+from factoring.methods import HISTORY_CONTROLS
+from tests.factored_skills.learned_again import LearnedAgain
 
 SMALL = "--seeds 1 --train-domains 2 --test-domains 1 --episodes 30 --max-steps 300".split()
 PORTABLE = ["--options", "portable", "--mapping", "role", "--explore", "own"]
-
-
-class LearnedAgain(PhiMethod):
-    """A control whose φ is the learned φ: it must learn what ``factored`` learns."""
-
-    name = "learned_again"
-    label = "learned phi, as a control"
-    glossary = "the learned φ run as a control (a test's check of the machinery)."
-    uses_history = True
-
-    def sets(self, bed, j):
-        return bed.learned
 
 
 def test_matched_controls_run_under_portable_options_and_share_the_learned_machinery(tmp_path):

@@ -12,8 +12,8 @@ from factored_skills.experiments.kitchen.evaluation import evaluate_unit
 from factored_skills.experiments.kitchen.settings import EvalUnit, KitchenArgs
 from factored_skills.experiments.kitchen.training import train_seed
 from factoring import methods as registry
-from factoring.methods import PhiMethod
 from factoring.sweep import Unit
+from tests.factored_skills.learned_again import LearnedAgain
 
 SMALL = replace(
     KitchenArgs(),
@@ -24,18 +24,6 @@ SMALL = replace(
     test_starts=1,
     seeds=1,
 )
-
-
-class LearnedAgain(PhiMethod):
-    """A control whose φ is the learned φ: it must learn what ``factored`` learns."""
-
-    name = "learned_again"
-    label = "learned phi, as a control"
-    glossary = "the learned φ run as a control (a test's check of the machinery)."
-    uses_history = True
-
-    def sets(self, bed, j):
-        return bed.learned
 
 
 @pytest.mark.parametrize("policy_inputs", ["portable", "phi"])
