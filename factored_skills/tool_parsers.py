@@ -57,6 +57,11 @@ def power_parser() -> Parser:
     return parser
 
 
+def _switch(parser: Parser, flag: str, default: str, help: str) -> None:
+    """A ``true``/``false`` setting (kept as the string: the reproduce plans compare it so)."""
+    parser.add_argument(flag, choices=["true", "false"], default=default, help=help)
+
+
 def reproduce_parser() -> Parser:
     parser = _parser("reproduce")
     parser.add_argument("--preset", choices=["quick", "paper"], default="quick", help="how long the runs are")
@@ -64,29 +69,19 @@ def reproduce_parser() -> Parser:
     parser.add_argument(
         "--only", default="", help="comma-separated experiments to run, e.g. 'grid-initial,kitchen-run'"
     )
-    parser.add_argument(
-        "--dissertation",
-        choices=["true", "false"],
-        default="true",
-        help="also run the dissertation's settings",
-    )
-    parser.add_argument(
-        "--readings",
-        choices=["true", "false"],
-        default="true",
-        help="also run every other reading (READINGS)",
-    )
-    parser.add_argument(
+    _switch(parser, "--dissertation", "true", "also run the dissertation's settings")
+    _switch(parser, "--readings", "true", "also run every other reading (READINGS)")
+    _switch(
+        parser,
         "--tuning",
-        choices=["true", "false"],
-        default="false",
-        help="also run every documented tune command (reproduce_tuning.TUNING: hours at their budgets)",
+        "false",
+        "also run every documented tune command (reproduce_tuning.TUNING: hours at their budgets)",
     )
-    parser.add_argument(
+    _switch(
+        parser,
         "--documented",
-        choices=["true", "false"],
-        default="false",
-        help="also run every command a documentation table outside the experiments' blocks names "
+        "false",
+        "also run every command a documentation table outside the experiments' blocks names "
         "(reproduce_documented.DOCUMENTED: hours at their budgets)",
     )
     parser.add_argument(

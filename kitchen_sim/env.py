@@ -163,6 +163,7 @@ class KitchenEnv(gym.Env):
         self.task = get_task(task)
         self.split = split
         self._draw = index is None and layout is None and layout_path is None
+        self._hosts: list[int] | None = None
         check_arguments(
             render_mode=render_mode,
             frame_size=frame_size,
@@ -221,8 +222,9 @@ class KitchenEnv(gym.Env):
 
         The :data:`KEPT_KITCHENS` most recently used kitchens are kept (about 30 MB each), so drawing one
         of them again costs no rebuild (about 60 ms)."""
-        hosts = kitchen_task_split(self.task.name)[self.split]
-        index = draw_index(hosts, seed, unseeded_first, self.np_random)
+        if self._hosts is None:  # read once: tasks.json is not read again at every reset
+            self._hosts = kitchen_task_split(self.task.name)[self.split]
+        index = draw_index(self._hosts, seed, unseeded_first, self.np_random)
         name = f"{self.split}/{index}"
         if name != self._layout_name:
             kitchen = self._kitchens.pop(name, None)

@@ -60,26 +60,23 @@ class Primary:
     def missing(self, finding: Mapping[str, Any]) -> list[str]:
         """The declared :attr:`parts` that ``finding`` does not hold (a report that drifted from its
         declaration: then the finding cannot be judged)."""
-        gone = []
-        for path in self.parts:
-            entry: Any = finding
-            for step in path.split("/"):
-                entry = entry.get(step) if isinstance(entry, Mapping) else None
-            if not isinstance(entry, Mapping):
-                gone.append(path)
-        return gone
+        return [path for path in self.parts if _part(finding, path) is None]
 
     def p_value(self, finding: Mapping[str, Any]) -> float:
         """The finding's one p-value: the largest of its parts' (intersection-union), NaN if one is missing."""
         if not self.parts:
             return finding_p_value(finding)
-        values = []
-        for path in self.parts:
-            entry: Any = finding
-            for step in path.split("/"):
-                entry = entry.get(step) if isinstance(entry, Mapping) else None
-            values.append(finding_p_value(entry) if isinstance(entry, Mapping) else float("nan"))
+        entries = [_part(finding, path) for path in self.parts]
+        values = [finding_p_value(entry) if entry is not None else float("nan") for entry in entries]
         return max(values) if not any(v != v for v in values) else float("nan")
+
+
+def _part(finding: Mapping[str, Any], path: str) -> Mapping[str, Any] | None:
+    """The claim at ``path`` (``/``-separated keys) inside ``finding``, or None where it has none."""
+    entry: Any = finding
+    for step in path.split("/"):
+        entry = entry.get(step) if isinstance(entry, Mapping) else None
+    return entry if isinstance(entry, Mapping) else None
 
 
 def learned_vs_hand_frame(reading: Mapping[str, Any] | None = None) -> Primary:

@@ -148,6 +148,7 @@ def kitchen_bed(
     rng_for,
     learned=None,
     n: int | None = None,
+    seen: list | None = None,
 ) -> TestBed:
     """The test kitchen's starts as the methods see them, after ``n + 1`` training kitchens (``None``: all).
 
@@ -164,7 +165,8 @@ def kitchen_bed(
     n = len(unit.factored_sets) - 1 if n is None else n
     source = source_domain.options()
     seed_rng = rng_factory(EXPERIMENT_CODE, unit.seed)
-    seen = evaluated_views(args, list(views), unit, n, source_domain)
+    if seen is None:  # the views the options of n + 1 training kitchens read (evaluate_unit passes its own)
+        seen = evaluated_views(args, list(views), unit, n, source_domain)
     made: dict[frozenset, list] = {}
 
     def factor(j: int, sets) -> list:
@@ -217,10 +219,14 @@ def evaluate_unit(payload: tuple[KitchenSettings, dict[Unit, EvalUnit]], key: Un
         return seed_rng(("test", offset + int(key[1])))
 
     curves, stops, skipped, q_values, initiation = [], [], [], [], []
+    # the views the options of each number of training kitchens read: built once, for every method
+    seen_after = [
+        evaluated_views(args, views, unit, n, source_domain) for n in range(len(unit.factored_sets))
+    ]
     for n, sets in enumerate(unit.factored_sets):
         options, reasons = transferred_options(args, test, source_domain, sets, n, unit)
         keep_q = unit.keep_q and n == len(unit.factored_sets) - 1
-        seen = evaluated_views(args, views, unit, n, source_domain)
+        seen = seen_after[n]
         result = evaluate(seen, [options] * len(views), config, rng_for, keep_q=keep_q)
         curves.append(result.rewards.mean(axis=0))
         names = [o.name for o in options]
@@ -237,12 +243,15 @@ def evaluate_unit(payload: tuple[KitchenSettings, dict[Unit, EvalUnit]], key: Un
     baselines = {
         name: curves.mean(axis=0)
         for name, curves in compare(
-            kitchen_bed(args, unit, test, source_domain, views, config, rng_for), registry.once()
+            kitchen_bed(args, unit, test, source_domain, views, config, rng_for, seen=seen_after[-1]),
+            registry.once(),
         ).items()
     }
     matched: dict[str, list[np.ndarray]] = {m.name: [] for m in registry.matched()}
     for n, sets in enumerate(unit.factored_sets):  # the controls matched to the φ learned by then
-        bed = kitchen_bed(args, unit, test, source_domain, views, config, rng_for, learned=sets, n=n)
+        bed = kitchen_bed(
+            args, unit, test, source_domain, views, config, rng_for, learned=sets, n=n, seen=seen_after[n]
+        )
         bed.learned_effects = {name: frozenset(v) for name, v in unit.learned_effects[n].items()}
         for name, per_start in compare(bed, registry.matched()).items():
             matched[name].append(per_start.mean(axis=0))
